@@ -1,0 +1,42 @@
+# mld_nav: every target creates .venv from scratch on first use (only Python 3.11+ and pip needed).
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+RESULTS ?= results
+
+export FASTRTPS_DEFAULT_PROFILES_FILE := $(CURDIR)/config/dds/fastdds_shm_only.xml
+export RMW_IMPLEMENTATION := rmw_fastrtps_cpp
+export PYTHONPATH := $(CURDIR)
+export MPLBACKEND := Agg
+
+.PHONY: venv demo test bench clean contact-sheet benchmark
+
+$(STAMP): requirements.txt setup.py
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+## The main job: the closed-loop demo in the simulated world (metrics, bag and picture in results/).
+demo: $(STAMP)
+	$(PY) -m mld_nav.cli demo --out $(RESULTS)/demo
+
+## The test suite (what .ci/run runs).
+test: $(STAMP)
+	$(PY) -m pytest -q test
+
+## Speed and memory figures against the budgets in DESIGN.md.
+bench: $(STAMP)
+	$(PY) benchmarks/run_all.py
+
+contact-sheet: $(STAMP)
+	$(PY) -m mld_nav.cli contact-sheet --out $(RESULTS)/scenarios
+
+benchmark: $(STAMP)
+	$(PY) -m mld_nav.cli benchmark --out $(RESULTS)/benchmark
+
+clean:
+	rm -rf $(VENV) build install log .pytest_cache

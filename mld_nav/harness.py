@@ -1,0 +1,117 @@
+"""
+The headless closed loop: one simulated world, one planner, one run.
+
+This is the only place (with the benchmark built on it) where the simulator and a planner meet
+(DESIGN.md, rule 2). The loop is lock-step: scan -> planner.step -> world.step(cmd) at the
+scan period, so the same scenario and seed always give the same run.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
+from mld_nav.planner_base import Planner, RobotLimits, make_planner
+from mld_nav.types import Decision, Goal, Status
+from sim_world.spec import WorldSpec
+from sim_world.world import World
+
+__all__ = ['Episode', 'limits_for', 'run_episode', 'STUCK_WINDOW', 'STUCK_DISTANCE']
+
+STUCK_WINDOW = 15.0  # [s] a run that moves less than STUCK_DISTANCE in this long is stuck
+STUCK_DISTANCE = 0.1  # [m]
+
+
+@dataclass
+class Episode:
+    """A finished run: its metrics, the trajectory and (optionally) what the planner said."""
+
+    metrics: RunMetrics
+    trajectory: Trajectory
+    decisions: list[Decision] = field(default_factory=list)  # filled when keep_decisions
+    # obstacle snapshots (t, [(polygon, vx, vy), ...]) every `snapshot_every` steps, for figures
+    snapshots: list = field(default_factory=list)
+
+
+def limits_for(spec: WorldSpec) -> RobotLimits:
+    """The robot limits a planner gets for a world: its robot and its scan period."""
+    r = spec.robot
+    return RobotLimits(footprint_side=r.side, max_v=r.max_v, min_v=r.min_v,
+                       max_omega=r.max_omega, acc_v=r.acc_v, acc_omega=r.acc_omega,
+                       control_period=1.0 / spec.lidar.rate)
+
+
+def run_episode(spec: WorldSpec, planner: Planner | str, *, optimal_length: float = math.nan,
+                keep_decisions: bool = False, snapshot_every: int = 0,
+                planner_params: dict | None = None, dynamic: bool = True) -> Episode:
+    """
+    Run `planner` in `spec` until the goal, a collision, a planner failure, stuck or timeout.
+
+    `planner` is a Planner or a registered name (built with the world's robot limits and the
+    world's seed). Success is judged on the ground truth, never on the planner's word.
+    """
+    if isinstance(planner, str):
+        planner = make_planner(planner, limits_for(spec), seed=spec.seed,
+                               **(planner_params or {}))
+    wall_start = time.perf_counter()
+    world = World(spec)
+    gx, gy = spec.goal
+    planner.reset(Goal(gx, gy, spec.goal_tolerance),
+                  world.static_map() if planner.map_based else None)
+    dt = 1.0 / spec.lidar.rate
+    traj = Trajectory()
+    episode = Episode(RunMetrics(), traj)
+    step_times: list[float] = []
+    collided = False
+    reason = 'timeout'
+    k = 0
+    while True:
+        pose, vel = world.pose, world.velocity
+        traj.add(world.t, pose.x, pose.y, pose.theta, vel.v, vel.omega, world.clearance(),
+                 collided)
+        if snapshot_every and k % snapshot_every == 0:
+            episode.snapshots.append((world.t, world.obstacle_states()))
+        if collided:
+            reason = 'collision'
+            break
+        if math.hypot(pose.x - gx, pose.y - gy) <= spec.goal_tolerance:
+            reason = 'reached'
+            break
+        if world.t >= spec.time_limit - 1e-9:
+            reason = 'timeout'
+            break
+        if _stuck(traj):
+            reason = 'stuck'
+            break
+        scan = world.scan()
+        t0 = time.perf_counter()
+        decision = planner.step(scan, pose, vel, world.t)
+        step_times.append(time.perf_counter() - t0)
+        if keep_decisions:
+            episode.decisions.append(decision)
+        if decision.status is Status.FAILED:
+            reason = f'planner_failed: {decision.reason}'
+            break
+        collided = world.step(decision.cmd, dt)
+        k += 1
+    episode.metrics = compute_metrics(
+        traj, spec.goal, spec.goal_tolerance, reason=reason, optimal_length=optimal_length,
+        step_times=step_times, runtime_total=time.perf_counter() - wall_start,
+        scenario=spec.name, category=spec.category, planner=getattr(planner, 'name', ''),
+        seed=spec.seed, dynamic=dynamic)
+    return episode
+
+
+def _stuck(traj: Trajectory) -> bool:
+    """True when the robot has moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
+    if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
+        return False
+    # samples are evenly spaced in the closed loop; find the one STUCK_WINDOW ago
+    t_now = traj.t[-1]
+    i = len(traj.t) - 1
+    while i > 0 and t_now - traj.t[i] < STUCK_WINDOW:
+        i -= 1
+    xs, ys = traj.x[i:], traj.y[i:]
+    return max(math.hypot(x - xs[-1], y - ys[-1]) for x, y in zip(xs, ys)) < STUCK_DISTANCE

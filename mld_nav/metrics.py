@@ -1,0 +1,191 @@
+"""
+The run metrics, one definition used everywhere (DESIGN.md, "Metrics").
+
+The headless harness, the recorder node and the rosbag replay all fill a `Trajectory` and call
+`compute_metrics`; nothing else computes a path length or a success.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+__all__ = ['Trajectory', 'RunMetrics', 'compute_metrics', 'path_length', 'heading_change',
+           'rms_jerk', 'time_near', 'rising_edges', 'NEAR_DISTANCE']
+
+NEAR_DISTANCE = 0.2  # [m] clearance under which time counts as "near an obstacle"
+
+
+@dataclass
+class Trajectory:
+    """Samples of a run, one per control step (times strictly increasing)."""
+
+    t: list[float] = field(default_factory=list)  # [s]
+    x: list[float] = field(default_factory=list)  # [m]
+    y: list[float] = field(default_factory=list)  # [m]
+    theta: list[float] = field(default_factory=list)  # [rad]
+    v: list[float] = field(default_factory=list)  # [m/s] measured forward speed
+    omega: list[float] = field(default_factory=list)  # [rad/s]
+    clearance: list[float] = field(default_factory=list)  # [m] footprint to nearest obstacle
+    collision: list[bool] = field(default_factory=list)  # in contact at this sample
+
+    def add(self, t: float, x: float, y: float, theta: float, v: float = 0.0,
+            omega: float = 0.0, clearance: float = math.inf, collision: bool = False) -> None:
+        """Append one sample; a sample not later than the last one is ignored."""
+        if self.t and not t > self.t[-1]:
+            return
+        self.t.append(float(t))
+        self.x.append(float(x))
+        self.y.append(float(y))
+        self.theta.append(float(theta))
+        self.v.append(float(v))
+        self.omega.append(float(omega))
+        self.clearance.append(float(clearance))
+        self.collision.append(bool(collision))
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+@dataclass
+class RunMetrics:
+    """The outcome of one run."""
+
+    scenario: str = ''
+    category: str = ''
+    planner: str = ''
+    seed: int = 0
+    dynamic: bool = True
+    success: bool = False
+    reason: str = ''  # reached | collision | timeout | stuck | planner_failed: <why> | ...
+    path_length: float = 0.0  # [m] eq. 17
+    optimal_length: float = math.nan  # [m] visibility graph through inflated static obstacles
+    straight_line: float = math.nan  # [m] start to goal
+    optimality: float = math.nan  # optimal / actual path length (successful runs)
+    arrival_time: float = math.nan  # [s] sim time start -> goal (eq. 18), successful runs
+    sim_time: float = 0.0  # [s] simulated duration of the run
+    steps: int = 0
+    runtime_planner: float = 0.0  # [s] wall-clock time spent in planner.step over the run
+    runtime_total: float = 0.0  # [s] wall-clock time of the whole run
+    step_time_p50: float = math.nan  # [s]
+    step_time_p99: float = math.nan  # [s]
+    min_clearance: float = math.inf  # [m]
+    time_near: float = 0.0  # [s] with clearance < NEAR_DISTANCE
+    collisions: int = 0  # rising edges of contact
+    heading_change: float = 0.0  # [rad] sum |delta heading|
+    jerk_rms: float = 0.0  # [m/s^3]
+
+    def to_dict(self) -> dict:
+        """Plain dict for JSON; non-finite floats become None."""
+        out = asdict(self)
+        for key, value in out.items():
+            if isinstance(value, float) and not math.isfinite(value):
+                out[key] = None
+        return out
+
+    @staticmethod
+    def from_dict(data: dict) -> RunMetrics:
+        """Inverse of `to_dict`; unknown keys raise ValueError."""
+        known = RunMetrics.__dataclass_fields__
+        unknown = set(data) - set(known)
+        if unknown:
+            raise ValueError(f'unknown metric fields: {sorted(unknown)}')
+        values = {}
+        for key, value in data.items():
+            default = known[key].default
+            if value is None and isinstance(default, float):
+                value = math.inf if key == 'min_clearance' else math.nan
+            values[key] = value
+        return RunMetrics(**values)
+
+
+def path_length(x: np.ndarray, y: np.ndarray) -> float:
+    """Paper eq. 17: L = sum sqrt((x_{i+1} - x_i)^2 + (y_{i+1} - y_i)^2)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.size < 2:
+        return 0.0
+    return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+
+
+def heading_change(theta: np.ndarray) -> float:
+    """Sum of |wrapped heading differences| [rad]: a smoothness measure."""
+    theta = np.asarray(theta, dtype=float)
+    if theta.size < 2:
+        return 0.0
+    d = (np.diff(theta) + math.pi) % (2.0 * math.pi) - math.pi
+    return float(np.sum(np.abs(d)))
+
+
+def rms_jerk(t: np.ndarray, v: np.ndarray) -> float:
+    """RMS of the forward jerk d^2 v / dt^2 [m/s^3] from speed samples."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v, dtype=float)
+    if t.size < 3:
+        return 0.0
+    acc = np.diff(v) / np.diff(t)
+    jerk = np.diff(acc) / np.diff(t)[1:]
+    return float(np.sqrt(np.mean(jerk ** 2)))
+
+
+def time_near(t: np.ndarray, clearance: np.ndarray, threshold: float = NEAR_DISTANCE) -> float:
+    """Time [s] spent with clearance below `threshold` (each sample holds until the next)."""
+    t = np.asarray(t, dtype=float)
+    c = np.asarray(clearance, dtype=float)
+    if t.size < 2:
+        return 0.0
+    return float(np.sum(np.diff(t)[c[:-1] < threshold]))
+
+
+def rising_edges(flags) -> int:
+    """Number of False -> True transitions (a contact that starts at sample 0 counts)."""
+    f = np.asarray(flags, dtype=bool)
+    if f.size == 0:
+        return 0
+    return int(f[0]) + int(np.count_nonzero(f[1:] & ~f[:-1]))
+
+
+def compute_metrics(traj: Trajectory, goal: tuple[float, float], tolerance: float, *,
+                    reason: str, optimal_length: float = math.nan,
+                    step_times: list[float] | None = None, runtime_total: float = 0.0,
+                    **labels) -> RunMetrics:
+    """
+    Compute every metric of a run from its trajectory.
+
+    `reason` is why the run ended; the run is a success only when it is 'reached', the last
+    sample is within `tolerance` of `goal` and no collision happened.
+    """
+    t = np.asarray(traj.t, dtype=float)
+    x = np.asarray(traj.x, dtype=float)
+    y = np.asarray(traj.y, dtype=float)
+    collisions = rising_edges(traj.collision)
+    at_goal = bool(len(traj)) and math.hypot(x[-1] - goal[0], y[-1] - goal[1]) <= tolerance
+    success = reason == 'reached' and at_goal and collisions == 0
+    length = path_length(x, y)
+    steps = list(step_times or [])
+    m = RunMetrics(
+        success=success,
+        reason=reason,
+        path_length=length,
+        optimal_length=float(optimal_length),
+        straight_line=(math.hypot(goal[0] - x[0], goal[1] - y[0]) if len(traj) else math.nan),
+        sim_time=float(t[-1] - t[0]) if len(traj) else 0.0,
+        steps=len(steps),
+        runtime_planner=float(sum(steps)),
+        runtime_total=float(runtime_total),
+        step_time_p50=float(np.percentile(steps, 50)) if steps else math.nan,
+        step_time_p99=float(np.percentile(steps, 99)) if steps else math.nan,
+        min_clearance=float(np.min(traj.clearance)) if len(traj) else math.inf,
+        time_near=time_near(t, traj.clearance),
+        collisions=collisions,
+        heading_change=heading_change(traj.theta),
+        jerk_rms=rms_jerk(t, traj.v),
+        **labels,
+    )
+    if success:
+        m.arrival_time = m.sim_time
+        if length > 0 and math.isfinite(m.optimal_length):
+            m.optimality = m.optimal_length / length
+    return m

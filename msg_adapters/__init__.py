@@ -1,0 +1,1 @@
+"""msg_adapters: the only code that converts ROS messages to and from the core types."""
