@@ -80,7 +80,11 @@ def planner_names() -> list[str]:
     names = []
     for name, target in PLANNERS.items():
         module = target.split(':')[0]
-        if importlib.util.find_spec(module) is not None:
+        try:
+            found = importlib.util.find_spec(module) is not None
+        except ModuleNotFoundError:  # its parent package is absent
+            found = False
+        if found:
             names.append(name)
     return names
 

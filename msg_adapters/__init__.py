@@ -1,1 +1,40 @@
-"""msg_adapters: the only code that converts ROS messages to and from the core types."""
+"""
+msg_adapters: the only code that converts ROS messages to and from the core types.
+
+Pure functions both ways; a message that cannot be converted raises `AdapterError` with the
+reason, and the node that called answers with a zero Twist. Names are imported lazily
+(PEP 562), so a ROS-free submodule (e.g. `msg_adapters.rosbags_adapters`) can be imported
+without loading rclpy's message packages.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+# public name -> submodule that defines it
+_EXPORTS = {
+    'AdapterError': 'errors',
+    'MAX_BEAMS': 'laser', 'scan_from_msg': 'laser', 'scan_to_msg': 'laser',
+    'debug_to_markers': 'markers', 'obstacles_to_markers': 'markers',
+    'goal_from_msg': 'motion', 'goal_to_msg': 'motion', 'odometry_from_msg': 'motion',
+    'odometry_to_msg': 'motion', 'quaternion_from_yaw': 'motion', 'twist_from_msg': 'motion',
+    'twist_stamped_to_msg': 'motion', 'twist_to_msg': 'motion',
+    'yaw_from_quaternion': 'motion',
+    'PlannerStatus': 'sim_state', 'clock_to_msg': 'sim_state', 'safety_from_msg': 'sim_state',
+    'safety_to_msg': 'sim_state', 'status_from_msg': 'sim_state', 'status_to_msg': 'sim_state',
+    'sec_to_stamp': 'stamps', 'stamp_to_ns': 'stamps', 'stamp_to_sec': 'stamps',
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(importlib.import_module(f'{__name__}.{_EXPORTS[name]}'), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

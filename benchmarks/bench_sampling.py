@@ -1,0 +1,140 @@
+"""
+The sampling planners (PRM, RRT, RBB, GS) on the paper's 20 environments.
+
+Planning: the first plan of each (environment, seed) in the static version of the world, its
+wall time (median and max per category; budget: well under 1 s per plan) and whether a path
+was found. With --closed-loop also the whole runs through the harness, static and dynamic:
+success, path length against the optimum, clearance, time near obstacles, replans; with
+--mld the MLD planner runs the same worlds for the crowded-region comparison (paper Sec. IV).
+
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_sampling.py [--seeds 3] [--closed-loop]
+        [--mld] [--envs convex_1,maze_2]
+
+Timings on a shared 2-core machine are noisy: medians are reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import math
+import statistics
+import time
+
+import numpy as np
+
+from mld_nav.harness import limits_for, run_episode
+from mld_nav.planner_base import make_planner, planner_names
+from mld_nav.types import Goal
+from sim_world.optimal import optimal_path
+from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError, load_scenario, scenario_path
+from sim_world.world import World
+
+PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
+PLAN_BUDGET = 1.0  # [s] per plan ("well under a second")
+
+
+def available(envs) -> list:
+    """(name, Scenario) for the environments whose file exists."""
+    out = []
+    for name in envs:
+        try:
+            out.append((name, load_scenario(scenario_path(name))))
+        except ScenarioError as exc:
+            print(f'# skipped {name}: {exc}')
+    return out
+
+
+def first_plan(name: str, spec) -> tuple[float, bool, int, str]:
+    """Time [s], success, samples and reason of the first plan in `spec` (static)."""
+    world = World(spec)
+    planner = make_planner(name, limits_for(spec), seed=spec.seed)
+    planner.reset(Goal(*spec.goal, spec.goal_tolerance), world.static_map())
+    t0 = time.perf_counter()
+    decision = planner.step(world.scan(), world.pose, world.velocity, 0.0)
+    elapsed = time.perf_counter() - t0
+    plan = planner.plans[-1] if planner.plans else None
+    return elapsed, plan is not None and plan.path is not None, \
+        plan.samples if plan else 0, decision.reason
+
+
+def planning_table(envs, seeds: int) -> None:
+    """Median / max first-plan time per planner and category, and plan success."""
+    times = collections.defaultdict(list)
+    found = collections.Counter()
+    tried = collections.Counter()
+    for env, scenario in envs:
+        for seed in range(seeds):
+            spec = scenario.instantiate(seed, dynamic=False)
+            for name in PLANNERS:
+                elapsed, ok, _, reason = first_plan(name, spec)
+                times[(name, spec.category)].append(elapsed)
+                tried[name] += 1
+                found[name] += ok
+                if not ok:
+                    print(f'# {name} {env} seed {seed}: {reason}')
+    cats = sorted({c for _, c in times})
+    print(f'\n## planning time of the first plan [ms], median (max) over envs x {seeds} seeds; '
+          f'budget {PLAN_BUDGET * 1e3:.0f} ms')
+    print('| planner | ' + ' | '.join(cats) + ' | all | paths found |')
+    print('|---' * (len(cats) + 3) + '|')
+    for name in PLANNERS:
+        cells = [f'{statistics.median(times[(name, c)]) * 1e3:.0f} '
+                 f'({max(times[(name, c)]) * 1e3:.0f})' for c in cats]
+        every = [t for c in cats for t in times[(name, c)]]
+        verdict = 'OK' if statistics.median(every) < PLAN_BUDGET else 'OVER'
+        cells.append(f'{statistics.median(every) * 1e3:.0f} {verdict}')
+        print(f'| {name} (map-based) | ' + ' | '.join(cells) + f' | {found[name]}/{tried[name]} |')
+
+
+def closed_loop_table(envs, seeds: int, planners) -> None:
+    """Whole runs, static and dynamic: success, length vs optimum, clearance, replans."""
+    rows = collections.defaultdict(list)
+    for env, scenario in envs:
+        for seed in range(seeds):
+            for dynamic in (False, True):
+                spec = scenario.instantiate(seed, dynamic=dynamic)
+                opt = optimal_path(spec)[0]
+                for name in planners:
+                    ep = run_episode(spec, name, optimal_length=opt, keep_decisions=True,
+                                     dynamic=dynamic)
+                    m = ep.metrics
+                    extra = dict(ep.decisions[-1].debug.extra) if ep.decisions else {}
+                    clear = np.asarray(ep.trajectory.clearance, float)
+                    rows[(name, dynamic)].append(dict(
+                        ok=m.success, opt=m.optimality, near=m.time_near / max(m.sim_time, 1e-9),
+                        mean_clear=float(np.median(clear[np.isfinite(clear)])),
+                        runtime=m.runtime_planner, plans=extra.get('plans', math.nan),
+                        reason=m.reason.split(':')[0]))
+    print(f'\n## closed loop over {len(envs)} envs x {seeds} seeds')
+    print('| planner | world | success | optimality (ok runs) | median clearance [m] | '
+          'time within 0.2 m | planner runtime [s] med | plans/run | failures |')
+    print('|---|---|---|---|---|---|---|---|---|')
+    for (name, dynamic), rs in sorted(rows.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        ok = [r for r in rs if r['ok']]
+        fails = collections.Counter(r['reason'] for r in rs if not r['ok'])
+        opt = statistics.mean(r['opt'] for r in ok) if ok else math.nan
+        print(f'| {name} | {"dynamic" if dynamic else "static"} | {len(ok)}/{len(rs)} | '
+              f'{opt:.3f} | {statistics.median(r["mean_clear"] for r in rs):.2f} | '
+              f'{statistics.mean(r["near"] for r in rs) * 100:.1f}% | '
+              f'{statistics.median(r["runtime"] for r in rs):.3f} | '
+              f'{np.nanmean([r["plans"] for r in rs]):.1f} | {dict(fails)} |')
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--seeds', type=int, default=3)
+    ap.add_argument('--envs', default=','.join(PAPER_ENVIRONMENTS))
+    ap.add_argument('--closed-loop', action='store_true')
+    ap.add_argument('--mld', action='store_true', help='also run MLD in the closed loop')
+    args = ap.parse_args(argv)
+    envs = available(args.envs.split(','))
+    planning_table(envs, args.seeds)
+    if args.closed_loop:
+        planners = PLANNERS + (('mld',) if args.mld and 'mld' in planner_names() else ())
+        closed_loop_table(envs, args.seeds, planners)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

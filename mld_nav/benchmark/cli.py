@@ -1,0 +1,187 @@
+"""
+`mld_nav benchmark`: planners x environments x seeds, headless; Table 1, figures, report.
+
+The defaults are the paper's protocol: MLD, the 20 environments, 100 randomised runs each
+(seeds 0..99), moving obstacles on. Example (the full comparison, static and dynamic):
+
+    mld_nav benchmark --planners mld,bug2,dwa,vfh,vo --envs all --runs 100 \\
+        --obstacles both --workers 2 --out results/
+
+Rerunning the same command resumes: the runs already in <out>/runs.jsonl are not redone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from mld_nav.benchmark.runner import RESULTS_FILE, make_jobs, read_results, run_jobs
+
+__all__ = ['main', 'parse_planners', 'resolve_envs', 'BenchmarkInputError']
+
+
+class BenchmarkInputError(ValueError):
+    """A bad command-line value: an unknown planner or environment, an unreadable scenario."""
+
+
+def parse_planners(text: str) -> list[str]:
+    """Comma-separated planner names ('all' = every installed one); unknown names raise."""
+    from mld_nav.planner_base import planner_names
+    valid = planner_names()
+    names = valid if text.strip() == 'all' else [n.strip() for n in text.split(',') if n.strip()]
+    bad = [n for n in names if n not in valid]
+    if bad or not names:
+        raise BenchmarkInputError(f'unknown planner {", ".join(map(repr, bad)) or "(none)"}; '
+                                  f'valid: {", ".join(valid)}')
+    return list(dict.fromkeys(names))
+
+
+def _known_envs() -> list[str]:
+    from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR
+    files = sorted(p.stem for p in SCENARIO_DIR.glob('*.yaml'))
+    return list(dict.fromkeys(list(PAPER_ENVIRONMENTS) + files))
+
+
+def resolve_envs(text: str) -> dict[str, str]:
+    """
+    Environment name -> scenario file, from comma-separated names, files and folders.
+
+    'all' is the paper's 20; a folder means every *.yaml in it; a name is looked up in
+    config/scenarios (or the installed share dir). Each file is loaded once to validate it.
+    """
+    from sim_world.scenario import (PAPER_ENVIRONMENTS, ScenarioError, load_scenario,
+                                    scenario_path)
+    items = [s.strip() for s in text.split(',') if s.strip()]
+    paths: list[Path] = []
+    for item in items:
+        if item == 'all':
+            items_all = [scenario_path(n) if _exists(n) else None for n in PAPER_ENVIRONMENTS]
+            missing = [n for n, p in zip(PAPER_ENVIRONMENTS, items_all) if p is None]
+            if missing:
+                raise BenchmarkInputError(f'scenario files missing for: {", ".join(missing)}')
+            paths += items_all
+        elif Path(item).is_dir():
+            paths += sorted(Path(item).glob('*.yaml'))
+        else:
+            try:
+                paths.append(scenario_path(item))
+            except ScenarioError:
+                raise BenchmarkInputError(f'unknown environment {item!r}; valid: '
+                                          f'{", ".join(_known_envs())}, or a scenario file '
+                                          'or folder') from None
+    out: dict[str, str] = {}
+    for p in paths:
+        if not p.is_file():
+            raise BenchmarkInputError(f'unknown environment {str(p)!r}: no such file; valid: '
+                                      f'{", ".join(_known_envs())}')
+        try:
+            load_scenario(p)
+        except ScenarioError as exc:
+            raise BenchmarkInputError(str(exc)) from None
+        if p.stem in out and out[p.stem] != str(p):
+            raise BenchmarkInputError(f'two scenario files named {p.stem!r}: {out[p.stem]}, {p}')
+        out[p.stem] = str(p)
+    if not out:
+        raise BenchmarkInputError(f'no environments given; valid: {", ".join(_known_envs())}')
+    return out
+
+
+def _exists(name: str) -> bool:
+    from sim_world.scenario import ScenarioError, scenario_path
+    try:
+        return scenario_path(name).is_file()
+    except ScenarioError:
+        return False
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line."""
+    p = argparse.ArgumentParser(prog='mld_nav benchmark', description=__doc__.split('\n')[1],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--planners', default='mld', help="comma list, or 'all' (default: mld)")
+    p.add_argument('--envs', default='all',
+                   help="comma list of names, scenario files or folders; 'all' = the paper's 20")
+    p.add_argument('--runs', type=int, default=100, help='randomised runs per environment')
+    p.add_argument('--seed-start', type=int, default=0, help='first seed (seeds: start..+runs)')
+    p.add_argument('--obstacles', choices=('dynamic', 'static', 'both'), default='dynamic',
+                   help='moving obstacles on, frozen, or both (default: dynamic)')
+    p.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
+    p.add_argument('--out', default='results', help='output folder (runs.jsonl, tables, ...)')
+    p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--no-figures', action='store_true', help='tables and report only')
+    p.add_argument('--report-only', action='store_true',
+                   help='do no runs: rebuild tables, figures and report from runs.jsonl')
+    p.add_argument('--animate', default='', help='environment of the GIF (default: the first)')
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark, then write tables, figures and REPORT.md."""
+    args = build_parser().parse_args(argv)
+    try:
+        planners = parse_planners(args.planners)
+        envs = resolve_envs(args.envs)
+        if args.runs < 1 or args.workers < 1:
+            raise BenchmarkInputError('--runs and --workers must be at least 1')
+    except BenchmarkInputError as exc:
+        print(f'mld_nav benchmark: {exc}', file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    modes = ['dynamic', 'static'] if args.obstacles == 'both' else [args.obstacles]
+    seeds = list(range(args.seed_start, args.seed_start + args.runs))
+    jobs = make_jobs(envs, planners, seeds, modes)
+    summary = {'ran': 0, 'elapsed': 0.0, 'before': 0, 'errors': 0, 'workers': args.workers}
+    if not args.report_only:
+        summary = run_jobs(jobs, out / RESULTS_FILE, workers=args.workers,
+                           progress=not args.no_progress)
+        _log_invocation(out, argv, summary, len(jobs))
+        print(f'{summary["ran"]} runs in {summary["elapsed"]:.1f} s on {args.workers} '
+              f'workers ({summary["before"]} already done, {summary["errors"]} errors)')
+    return write_outputs(out, jobs, envs, figures=not args.no_figures, animate=args.animate)
+
+
+def write_outputs(out: Path, jobs, envs: dict[str, str], figures: bool = True,
+                  animate: str = '') -> int:
+    """Tables, figures and the report for the runs of `jobs` found in <out>/runs.jsonl."""
+    from mld_nav.benchmark import report
+    from mld_nav.benchmark.table import summaries, write_summary, write_table1
+    wanted = {j.key for j in jobs}
+    records = {k: r for k, r in read_results(out / RESULTS_FILE).items() if k in wanted}
+    if not records:
+        print('mld_nav benchmark: no finished runs to report', file=sys.stderr)
+        return 1
+    sums = summaries(records, list(envs))
+    write_summary(sums, out)
+    planners = sorted({k.planner for k in records})
+    table_planner = 'mld' if 'mld' in planners else planners[0]
+    mode = 'dynamic' if any(k.mode == 'dynamic' for k in records) else 'static'
+    write_table1(sums, out, table_planner, mode)
+    pictures = {}
+    if figures:
+        from mld_nav.benchmark import figures as figs
+        pictures = figs.make_all(out, records, sums, envs, table_planner, mode,
+                                 animate or next(iter(envs)))
+    path = report.write_report(out, records, sums, pictures, table_planner, mode,
+                               _invocations(out))
+    print(f'wrote {out / "table1.md"}, {out / "summary.md"} and {path}')
+    return 0
+
+
+def _log_invocation(out: Path, argv, summary: dict, n_jobs: int) -> None:
+    log = _invocations(out)
+    log.append({'time': time.strftime('%Y-%m-%dT%H:%M:%S'), 'argv': list(argv or sys.argv[1:]),
+                'jobs': n_jobs, **summary})
+    (out / 'benchmark_log.json').write_text(json.dumps(log, indent=1), encoding='utf-8')
+
+
+def _invocations(out: Path) -> list[dict]:
+    try:
+        data = json.loads((out / 'benchmark_log.json').read_text(encoding='utf-8'))
+        return data if isinstance(data, list) else []
+    except (OSError, ValueError):
+        return []

@@ -1,0 +1,216 @@
+"""
+The benchmark runner: planners x environments x seeds x obstacle modes, in parallel, resumable.
+
+Each run is a pure function of (scenario file, seed, planner, obstacle mode): the world is drawn
+from the file with the seed, the planner is seeded with it, and nothing else is random. So the
+same run gives the same metrics on any number of worker processes. Every finished run is
+appended at once, as one JSON line, to `runs.jsonl`; a rerun reads the file, skips the runs it
+holds and does only the rest. A line that cannot be read is reported and skipped.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import multiprocessing
+import sys
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from mld_nav.metrics import RunMetrics
+
+__all__ = ['RunKey', 'Job', 'RunRecord', 'make_jobs', 'run_job', 'read_results', 'run_jobs',
+           'RESULTS_FILE', 'NONDETERMINISTIC_FIELDS']
+
+RESULTS_FILE = 'runs.jsonl'
+# wall-clock fields: they differ between two executions of the same run
+NONDETERMINISTIC_FIELDS = ('runtime_planner', 'runtime_total', 'step_time_p50', 'step_time_p99')
+
+
+@dataclass(frozen=True, order=True)
+class RunKey:
+    """What identifies a run: sorted by environment, planner, mode, seed."""
+
+    scenario: str  # environment name (the scenario file's stem)
+    planner: str
+    mode: str  # 'dynamic' | 'static'
+    seed: int
+
+    def as_tuple(self) -> tuple[str, str, str, int]:
+        """The key as a plain tuple."""
+        return (self.scenario, self.planner, self.mode, self.seed)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run to do: its key and the scenario file it reads."""
+
+    key: RunKey
+    path: str  # scenario file
+    planner_params: tuple[tuple[str, object], ...] = ()
+
+
+@dataclass
+class RunRecord:
+    """One finished run, as written to runs.jsonl."""
+
+    key: RunKey
+    metrics: RunMetrics
+    path: str = ''
+    # [s] wall-clock: 'optimal' (visibility graph), 'instantiate', 'episode', 'planner'
+    timing: dict = field(default_factory=dict)
+    error: str = ''  # the exception, if the run could not be done at all
+
+    def to_json(self) -> str:
+        """One JSON line (no trailing newline)."""
+        return json.dumps({'key': asdict(self.key), 'path': self.path,
+                           'metrics': self.metrics.to_dict(), 'timing': self.timing,
+                           'error': self.error}, sort_keys=True)
+
+    @staticmethod
+    def from_json(line: str) -> RunRecord:
+        """Inverse of `to_json`; a malformed line raises ValueError."""
+        try:
+            data = json.loads(line)
+            key = RunKey(**data['key'])
+            metrics = RunMetrics.from_dict(data['metrics'])
+        except (json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise ValueError(f'{type(exc).__name__}: {exc}') from exc
+        if key.mode not in ('dynamic', 'static') or not isinstance(key.seed, int):
+            raise ValueError(f'bad key {data["key"]!r}')
+        return RunRecord(key, metrics, data.get('path', ''), data.get('timing') or {},
+                         data.get('error') or '')
+
+
+def make_jobs(envs: dict[str, str], planners: list[str], seeds: list[int],
+              modes: list[str]) -> list[Job]:
+    """All combinations, interleaved so that slow environments spread over the workers."""
+    jobs = [Job(RunKey(env, planner, mode, seed), path)
+            for seed in seeds for mode in modes for env, path in envs.items()
+            for planner in planners]
+    return jobs
+
+
+@functools.lru_cache(maxsize=64)
+def _scenario(path: str):
+    from sim_world.scenario import load_scenario
+    return load_scenario(path)
+
+
+@functools.lru_cache(maxsize=256)
+def _optimal(path: str, seed: int) -> tuple[float, float]:
+    """(optimal length [m], seconds it took) through the static obstacles of the seed's world."""
+    from sim_world.optimal import optimal_path
+    t0 = time.perf_counter()
+    length, _ = optimal_path(_scenario(path).instantiate(seed, dynamic=True))
+    return float(length), time.perf_counter() - t0
+
+
+def run_job(job: Job) -> RunRecord:
+    """Do one run; an exception becomes a record with `error` set, never a crash."""
+    from mld_nav.harness import run_episode
+    key = job.key
+    timing: dict = {}
+    try:
+        t0 = time.perf_counter()
+        spec = _scenario(job.path).instantiate(key.seed, dynamic=key.mode == 'dynamic')
+        timing['instantiate'] = time.perf_counter() - t0
+        hits = _optimal.cache_info().hits
+        optimal, timing['optimal'] = _optimal(job.path, key.seed)
+        if _optimal.cache_info().hits > hits:
+            timing['optimal'] = 0.0  # computed for an earlier run of this seed
+        episode = run_episode(spec, key.planner, optimal_length=optimal,
+                              planner_params=dict(job.planner_params),
+                              dynamic=key.mode == 'dynamic')
+        m = episode.metrics
+        timing['episode'] = m.runtime_total
+        timing['planner'] = m.runtime_planner
+        m.scenario = key.scenario
+        return RunRecord(key, m, job.path, timing)
+    except Exception as exc:  # noqa: BLE001 - a broken run must not stop the benchmark
+        m = RunMetrics(scenario=key.scenario, planner=key.planner, seed=key.seed,
+                       dynamic=key.mode == 'dynamic', reason=f'error: {type(exc).__name__}')
+        return RunRecord(key, m, job.path, timing, f'{type(exc).__name__}: {exc}')
+
+
+def read_results(path: Path) -> dict[RunKey, RunRecord]:
+    """The runs held by a results file; a corrupted line is warned about and skipped."""
+    out: dict[RunKey, RunRecord] = {}
+    if not path.exists():
+        return out
+    with path.open(encoding='utf-8', errors='replace') as f:
+        for number, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                rec = RunRecord.from_json(line)
+            except ValueError as exc:
+                warnings.warn(f'{path}:{number}: skipping a corrupted results line ({exc})',
+                              stacklevel=2)
+                continue
+            out[rec.key] = rec
+    return out
+
+
+def _open_for_append(path: Path):
+    """Open for appending; a last line cut short by an interruption is closed first."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    needs_newline = path.exists() and path.stat().st_size > 0 and \
+        path.read_bytes()[-1:] != b'\n'
+    f = path.open('a', encoding='utf-8')
+    if needs_newline:
+        f.write('\n')
+    return f
+
+
+def _progress(total: int, initial: int, enabled: bool):
+    from tqdm import tqdm
+    return tqdm(total=total, initial=initial, unit='run', dynamic_ncols=True,
+                disable=not enabled, file=sys.stderr, smoothing=0.05)
+
+
+def run_jobs(jobs: list[Job], results: Path, workers: int = 1, progress: bool = True,
+             limit: int | None = None) -> dict:
+    """
+    Do the jobs not yet in `results`, appending each record as soon as it is done.
+
+    `limit` stops after that many new runs (to test interruption). Returns a summary:
+    done before, run now, errors, elapsed [s].
+    """
+    done = read_results(results)
+    todo = [j for j in jobs if j.key not in done]
+    if limit is not None:
+        todo = todo[:limit]
+    held = sum(1 for j in jobs if j.key in done)
+    t0 = time.perf_counter()
+    errors = 0
+    with _open_for_append(results) as f, _progress(held + len(todo), held, progress) as bar:
+        for rec in _execute(todo, workers):
+            f.write(rec.to_json() + '\n')
+            f.flush()
+            errors += bool(rec.error)
+            bar.update(1)
+    return {'before': held, 'ran': len(todo), 'errors': errors,
+            'elapsed': time.perf_counter() - t0, 'workers': workers}
+
+
+def _execute(todo: list[Job], workers: int):
+    """Yield records as they finish: in this process, or over a pool of `workers`."""
+    if workers <= 1 or len(todo) <= 1:
+        for job in todo:
+            yield run_job(job)
+        return
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context('fork' if 'fork' in methods else 'spawn')
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', DeprecationWarning)  # fork with threads (3.12)
+        pool = ctx.Pool(processes=workers, maxtasksperchild=200)
+    try:
+        yield from pool.imap_unordered(run_job, todo, chunksize=1)
+    finally:
+        pool.terminate()
+        pool.join()
+

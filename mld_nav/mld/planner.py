@@ -1,0 +1,274 @@
+"""
+MLDPlanner: the multilayer decision planner of Kamil et al. 2017 (flowchart, paper Fig. 6).
+
+One step per scan: sensor reading -> obstacle detectable? -> record obstacle positions in two
+successive iterations (tracking.py, sensing_circles.py) -> static or dynamic -> does it cut the
+path? -> if not, goal seeking (eqs. 9-10); if so, deviate by the priority behaviour
+(eqs. 14-16, priority.py), ranked through the scan memory when the straight way is known to be
+blocked (escape.py) -> new position found? no: failure (stop and say why) -> navigate to it
+(command.py) -> goal reached?
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mld_nav.mld import inputs
+from mld_nav.mld.command import brake, velocity_command
+from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.escape import ScanMemory, surface_samples
+from mld_nav.mld.perception import scan_problem
+from mld_nav.mld.priority import (build_candidates, dynamic_clearance, free_distance,
+                                  trajectory_penalty)
+from mld_nav.mld.sensing_circles import circle_counts, compare_counts
+from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
+from mld_nav.planner_base import Planner, RobotLimits
+from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap,
+                           Status, Twist2D, wrap_angle)
+
+__all__ = ['MLDPlanner']
+
+
+class MLDPlanner(Planner):
+    """The MLD planner: `reset(goal)`, then `step(scan, pose, velocity, t)` per scan."""
+
+    name = 'mld'
+    map_based = False
+
+    def __init__(self, limits: RobotLimits, seed: int = 0, config: MLDConfig | None = None,
+                 **overrides):
+        self.limits = limits
+        self.seed = seed  # the planner is deterministic; kept for the common constructor
+        self.config = (config or MLDConfig()).replace(**overrides) if overrides else (
+            config or MLDConfig())
+        self.tracker = ObstacleTracker(self.config)
+        self.goal: Goal | None = None
+        self.memory: ScanMemory | None = None
+        self._clear_run()
+
+    def _clear_run(self) -> None:
+        self._last_t: float | None = None
+        self._last_pose: Pose2D | None = None
+        self._last_cmd = Twist2D()
+        self._prev_points = np.zeros((0, 2))
+        self._prev_heading: float | None = None
+        self._start: tuple[float, float] | None = None
+        self._blocked_since: float | None = None
+        self._goal_hidden_since: float | None = None
+
+    def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
+        """Forget the previous run and aim for `goal` (the static map is not used)."""
+        self.goal = goal
+        self.tracker.reset()
+        self.memory = None
+        self._clear_run()
+
+    def step(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> Decision:
+        """One decision per scan; never raises (bad input: a defined, safe decision)."""
+        ref = inputs.measured_velocity(velocity, self._last_cmd)
+        try:
+            decision = self._step(scan, pose, ref, float(t))
+        except Exception as exc:  # noqa: BLE001 - the contract: step never raises
+            decision = Decision(brake(self.limits, ref), Status.RUNNING,
+                                f'internal error: {type(exc).__name__}: {exc}')
+        self._last_cmd = decision.cmd
+        return decision
+
+    def _stop(self, ref: Twist2D, reason: str, status: Status = Status.RUNNING,
+              debug: DebugInfo | None = None) -> Decision:
+        return Decision(brake(self.limits, ref), status, reason, debug or DebugInfo())
+
+    def _step(self, scan: Scan, pose: Pose2D, ref: Twist2D, t: float) -> Decision:
+        if self.goal is None:
+            return self._stop(ref, 'no goal')
+        why = inputs.pose_problem(pose) or inputs.time_problem(t, self._last_t)
+        if why:
+            if why.startswith('time went backwards'):
+                self.tracker.reset()
+                self._last_t = t
+            return self._stop(ref, why)
+        dt = t - self._last_t if self._last_t is not None else self.limits.control_period
+        if inputs.pose_jumped(pose, self._last_pose, dt, self.limits.max_v,
+                              self.config.max_pose_jump):
+            self.tracker.reset()
+            self.memory = None
+            self._prev_points = np.zeros((0, 2))
+        self._last_t, self._last_pose = t, pose
+        if self._start is None:
+            self._start = (pose.x, pose.y)
+        goal_distance = pose.distance_to(self.goal.x, self.goal.y)  # eq. 10
+        if goal_distance <= self.goal.tolerance:
+            return self._stop(ref, 'goal reached', Status.REACHED)
+        bad = scan_problem(scan)
+        if bad:
+            self.tracker.reset()
+            return self._stop(ref, f'bad scan: {bad}')
+        frame = self.tracker.update(scan, pose, t) and self.tracker.frame or self.tracker.frame
+        return self._decide(frame, pose, ref, t, goal_distance)
+
+    # -- the decision layers --
+    def _decide(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
+                goal_distance: float) -> Decision:
+        cfg, lim = self.config, self.limits
+        centre = np.array([pose.x, pose.y])
+        goal = np.array([self.goal.x, self.goal.y])
+        seg = frame.segments
+        static_xy = seg.xy[~frame.point_dynamic] if seg.xy.shape[0] else seg.xy
+        reading = self._circles(seg.xy, centre)
+        self._remember(frame)
+        goal_heading = math.atan2(goal[1] - centre[1], goal[0] - centre[0])  # eq. 9
+        cands = build_candidates(cfg, centre, pose.theta, goal_heading, static_xy, lim.radius,
+                                 lim.max_v)
+        radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
+        clear = dynamic_clearance(cands, centre, pose.theta, lim.max_omega, frame.dyn_future,
+                                  radius, frame.times)
+        admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
+        failed = self._goal_blocked(static_xy, goal, goal_distance, t)
+        if failed:
+            return self._stop(ref, failed, Status.FAILED, self._debug('failed', frame, cands,
+                                                                      admissible, None, None))
+        mode, best, score = self._choose(cands, admissible, clear, frame, centre, goal,
+                                         goal_heading, static_xy, t)
+        debug = self._debug(mode, frame, cands, admissible, score, best, reading)
+        if best is None:
+            return self._no_admissible(ref, t, debug)
+        self._blocked_since = None
+        heading, speed = float(cands.heading[best]), float(cands.speed[best])
+        self._prev_heading = heading if speed > 0.0 else self._prev_heading
+        ahead = free_distance(static_xy, centre, np.array([pose.theta]), lim.radius,
+                              lim.max_v * 2.0)[0]
+        clearance = _clearance(static_xy, centre) - lim.radius
+        cmd = velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, clearance,
+                               goal_distance - 0.5 * self.goal.tolerance)
+        return Decision(cmd, Status.RUNNING, '', debug)
+
+    def _choose(self, cands, admissible, clear, frame, centre, goal, goal_heading, static_xy,
+                t):
+        """Goal seeking when the way to the goal is free, else the priority ranking."""
+        cfg, lim = self.config, self.limits
+        blocked_memory = self._memory_blocks(centre, goal)
+        goal_idx = cfg.n_headings * cfg.speed_levels  # goal heading at top speed
+        d_goal = float(np.hypot(*(goal - centre)))
+        sweep = free_distance(static_xy, centre, np.array([goal_heading]),
+                              lim.radius + cfg.safety_margin, d_goal)[0]
+        if admissible[goal_idx] and sweep >= d_goal - 1e-6 and not blocked_memory and (
+                trajectory_penalty(cands.end[goal_idx:goal_idx + 1], frame.dyn_future,
+                                   frame.dyn_radius, lim.radius, cfg.trajectory_sigma)[0] < 0.5):
+            return 'goal_seeking', goal_idx, None
+        if blocked_memory:
+            self.memory.refresh(t, cfg.replan_period, cfg.memory_hits, cfg.memory_inflation,
+                                cfg.memory_soft)
+            dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)))
+        else:
+            dist = np.hypot(*(np.vstack((centre, cands.end)) - goal).T)
+        score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
+        score = np.where(admissible, score, np.inf)
+        if not np.any(np.isfinite(score)):
+            return self._evade(cands, clear, score)
+        return ('escape' if blocked_memory else 'priority'), int(np.argmin(score)), score
+
+    def _evade(self, cands, clear, score):
+        """No admissible position: if a moving obstacle closes in, take the safest free move."""
+        wait = cands.heading.size - 1
+        if clear[wait] >= self.config.dynamic_margin or not np.isfinite(clear[wait]):
+            return 'failure', None, score
+        options = np.where(cands.static_ok, clear, -np.inf)
+        best = int(np.argmax(options))
+        if options[best] <= clear[wait]:
+            return 'failure', None, score
+        return 'evade', best, score
+
+    def _score(self, cands, progress, frame, centre, goal) -> np.ndarray:
+        """Priorities 1-3 and commitment as one score (lower is better)."""
+        cfg = self.config
+        traj = trajectory_penalty(cands.end, frame.dyn_future, frame.dyn_radius,
+                                  self.limits.radius, cfg.trajectory_sigma)
+        start = np.asarray(self._start)
+        path = goal - start
+        norm = max(float(np.hypot(*path)), 1e-9)
+        lateral = np.abs((cands.end - start) @ np.array([-path[1], path[0]]) / norm)
+        turn = 0.0
+        if self._prev_heading is not None:
+            turn = np.abs(wrap_angle_array(cands.heading - self._prev_heading))
+        return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral * 0.1
+                + cfg.w_turn * turn * 0.2 + cfg.w_narrow * cands.narrow)
+
+    def _no_admissible(self, ref: Twist2D, t: float, debug: DebugInfo) -> Decision:
+        """Fig. 6 'new position found? no': stop; report failure when it lasts."""
+        if self._blocked_since is None:
+            self._blocked_since = t
+        waited = t - self._blocked_since
+        if waited >= self.config.fail_after:
+            return self._stop(ref, f'no admissible position for {waited:.1f} s',
+                              Status.FAILED, debug)
+        return self._stop(ref, 'waiting: no admissible position', debug=debug)
+
+    # -- helpers --
+    def _circles(self, xy: np.ndarray, centre: np.ndarray):
+        """Eqs. 11-13 on this scan and on the previous one brought into this frame."""
+        cfg = self.config
+        now = circle_counts(xy, tuple(centre), cfg.circle_radii, cfg.circle_samples)
+        before = circle_counts(self._prev_points, tuple(centre), cfg.circle_radii,
+                               cfg.circle_samples)
+        self._prev_points = xy
+        return compare_counts(before, now, cfg.circle_change_tolerance)
+
+    def _remember(self, frame: TrackFrame) -> None:
+        """Fold the settled static surfaces of this scan into the memory (escape.py)."""
+        cfg = self.config
+        seg = frame.segments
+        label = np.where(frame.point_settled, seg.label, -1)
+        walls = surface_samples(seg.xy[frame.point_settled], label[frame.point_settled],
+                                0.5 * cfg.memory_cell, 0.6)
+        if self.memory is None:
+            self.memory = ScanMemory(self._start, (self.goal.x, self.goal.y), cfg.memory_cell,
+                                     cfg.memory_padding, cfg.memory_max_cells)
+        pts = frame.points
+        self.memory.update(walls, pts.origin, pts.free_angles[::2], pts.free_ranges[::2],
+                           cfg.memory_hits)
+
+    def _memory_blocks(self, centre: np.ndarray, goal: np.ndarray) -> bool:
+        return self.memory is not None and self.memory.blocked_line(
+            centre, goal, self.config.memory_hits, self.limits.radius)
+
+    def _goal_blocked(self, static_xy, goal, goal_distance, t) -> str:
+        """FAILED when static points cover the goal for `goal_blocked_after` seconds."""
+        cfg = self.config
+        inside = goal_distance < cfg.sensing_radius and static_xy.shape[0] > 0 and bool(
+            np.any(np.hypot(*(static_xy - goal).T) < 0.5 * self.limits.footprint_side))
+        if not inside:
+            self._goal_hidden_since = None
+            return ''
+        if self._goal_hidden_since is None:
+            self._goal_hidden_since = t
+        if t - self._goal_hidden_since >= cfg.goal_blocked_after:
+            return 'goal inside an obstacle'
+        return ''
+
+    def _debug(self, mode, frame, cands, admissible, score, best, reading=None) -> DebugInfo:
+        """Per-heading best candidate, the chosen heading and the sensing-circle verdict."""
+        levels = self.config.speed_levels
+        out = []
+        for k in range(0, cands.heading.size - 1, levels):
+            ok = bool(admissible[k])
+            s = float(score[k]) if score is not None and ok else math.inf
+            reason = '' if ok else ('static' if not cands.static_ok[k] else 'dynamic')
+            out.append(Candidate(float(cands.heading[k]), ok, s, reason))
+        extra = ()
+        if reading is not None:
+            extra = (('circles_' + reading.verdict, 1.0), ('inside_r1', float(reading.inside_r1)))
+        chosen = float(cands.heading[best]) if best is not None else None
+        return DebugInfo(mode, frame.tracks, tuple(out), chosen, (), extra)
+
+
+def wrap_angle_array(a: np.ndarray) -> np.ndarray:
+    """Wrap angles [rad] to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _clearance(points: np.ndarray, centre: np.ndarray) -> float:
+    if points.shape[0] == 0:
+        return math.inf
+    return float(np.min(np.hypot(*(points - centre).T)))

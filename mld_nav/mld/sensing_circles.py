@@ -1,0 +1,75 @@
+"""
+The paper's predictive layer on sensing circles (eqs. 11-13, Figs. 4-5).
+
+Four concentric circles R1 < R2 < R3 < R4 around the robot centre (eq. 11), each split into the
+four world-axis areas [0, 90), [90, 180), [-180, -90), [-90, 0) deg. A circle sample at bearing
+psi is "inside an obstacle" when the scan sees an obstacle point at that bearing no farther than
+R_i (eq. 12: the laser equivalent of the paper's point-in-polygon test). The counts
+N(i, q) = sum of inside samples of circle i in area q (eq. 13) are compared between t and t + T,
+the earlier scan being brought into the current frame first (its points are kept in the
+odometry frame, so only the new robot centre is needed).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ['CircleReading', 'circle_counts', 'compare_counts']
+
+
+@dataclass(frozen=True, eq=False)
+class CircleReading:
+    """Verdict of comparing the counts at t and t + T (paper section III.2)."""
+
+    counts: np.ndarray  # (4, 4) N(i, q) at t + T; rows circles R1..R4, columns areas 1..4
+    previous: np.ndarray  # (4, 4) N(i, q) at t, the earlier scan in the current frame
+    verdict: str  # 'free' | 'static' | 'approaching' | 'receding' | 'dynamic'
+    changed_areas: tuple[int, ...]  # areas (1..4) whose counts changed
+    inside_r1: bool  # something is closer than R1, the minimum safe threshold
+
+
+def circle_counts(xy: np.ndarray, centre: tuple[float, float], radii, samples: int) -> np.ndarray:
+    """
+    Eqs. 12-13: N(i, q) for points `xy` (odometry frame) around `centre`.
+
+    Sample k of every circle sits at world bearing psi_k = -pi + (k + 0.5) * 2 pi / samples; it
+    is inside an obstacle when the nearest point seen in its bearing bin is within R_i.
+    """
+    counts = np.zeros((4, 4), dtype=np.int64)
+    if xy.shape[0] == 0:
+        return counts
+    dx = xy[:, 0] - centre[0]
+    dy = xy[:, 1] - centre[1]
+    dist = np.hypot(dx, dy)
+    near = dist <= radii[3]
+    if not np.any(near):
+        return counts
+    width = 2.0 * math.pi / samples
+    k = ((np.arctan2(dy[near], dx[near]) + math.pi) // width).astype(np.int64) % samples
+    nearest = np.full(samples, np.inf)
+    np.minimum.at(nearest, k, dist[near])
+    psi = -math.pi + (np.arange(samples) + 0.5) * width
+    # area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0)  (paper Fig. 5)
+    area = np.select([psi >= math.pi / 2, psi >= 0.0, psi >= -math.pi / 2], [1, 0, 3], 2)
+    inside = nearest[None, :] <= np.asarray(radii, dtype=float)[:, None]  # (4, samples)
+    for q in range(4):
+        counts[:, q] = inside[:, area == q].sum(axis=1)
+    return counts
+
+
+def compare_counts(previous: np.ndarray, counts: np.ndarray, tolerance: int) -> CircleReading:
+    """Paper section III.2: unchanged -> static, growing -> approaching, shrinking -> receding."""
+    delta = counts - previous
+    changed = np.abs(delta) > tolerance
+    areas = tuple(int(q) + 1 for q in np.flatnonzero(changed.any(axis=0)))
+    if not counts.any() and not previous.any():
+        verdict = 'free'
+    elif not changed.any():
+        verdict = 'static'
+    else:
+        net = int(delta[changed].sum())
+        verdict = 'approaching' if net > 0 else 'receding' if net < 0 else 'dynamic'
+    return CircleReading(counts, previous, verdict, areas, bool(counts[0].any()))

@@ -1,0 +1,253 @@
+"""
+ObstacleTracker: segment, associate and estimate each obstacle's velocity (our addition).
+
+The paper records obstacle positions in two successive iterations and takes the difference
+(section III.2). We generalise it: every scan is segmented into obstacles, segments are
+associated with tracks (nearest predicted centroid, optimal assignment), each track's
+displacement is measured by aligning its points (alignment.py) and a constant-velocity Kalman
+filter over all scans of the track gives the velocity and its uncertainty. The robot's own
+motion is removed because all points live in the odometry frame (the earlier scan is, in
+effect, transformed by the odometry delta). A track is *moving* once its speed is above
+`dynamic_speed` with sigma below `dynamic_confidence`, and stays moving until its speed falls
+below `static_speed` (hysteresis); clusters larger than `max_dynamic_extent` are walls.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
+
+from mld_nav.mld.alignment import align_tracks
+from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
+from mld_nav.mld.prediction import predict_positions, prediction_times
+from mld_nav.mld.segmentation import Segments, segment_scan
+from mld_nav.types import Pose2D, Scan, TrackedObstacle
+
+__all__ = ['ObstacleTracker', 'TrackFrame']
+
+
+@dataclass(frozen=True, eq=False)
+class TrackFrame:
+    """Everything the tracker knows after one scan (arrays over the tracks in view)."""
+
+    points: ScanPoints
+    segments: Segments
+    point_dynamic: np.ndarray  # (n,) bool over segments.xy: point belongs to a moving track
+    point_settled: np.ndarray  # (n,) bool: point of a static track seen >= 3 scans
+    tracks: tuple[TrackedObstacle, ...]
+    dyn_centre: np.ndarray  # [m] (d, 2) moving tracks only
+    dyn_velocity: np.ndarray  # [m/s] (d, 2)
+    dyn_radius: np.ndarray  # [m] (d,)
+    dyn_future: np.ndarray  # [m] (d, K, 2) predicted centres at `times`
+    times: np.ndarray  # [s] (K,)
+
+
+class ObstacleTracker:
+    """Multi-obstacle tracker over laser scans: `update(scan, pose, t)` once per scan."""
+
+    def __init__(self, config: MLDConfig | None = None):
+        self.config = config or MLDConfig()
+        self.times = prediction_times(self.config.prediction_horizon, self.config.prediction_dt)
+        self.frame: TrackFrame | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every track (used on time jumps, pose jumps and at a new goal)."""
+        self._next_id = 0
+        self._ids = np.zeros(0, dtype=np.int64)
+        self._centre = np.zeros((0, 2))
+        self._vel = np.zeros((0, 2))
+        self._cov = np.zeros((0, 2, 2))
+        self._radius = np.zeros(0)
+        self._age = np.zeros(0, dtype=np.int64)
+        self._missed = np.zeros(0, dtype=np.int64)
+        self._dynamic = np.zeros(0, dtype=bool)
+        self._prev: tuple | None = None  # previous scan: points, ids, chord tree, chords, ids
+        self._cur_tree = None
+        self._t: float | None = None
+
+    def update(self, scan: Scan, pose: Pose2D, t: float) -> tuple[TrackedObstacle, ...]:
+        """Fold one scan into the tracks; returns the tracks in view with their predictions."""
+        if scan_problem(scan):
+            self.reset()
+            points = scan_to_points(_EMPTY, pose, t)
+        else:
+            points = scan_to_points(scan, pose, t)
+        if self._t is not None and not t > self._t:
+            self.reset()  # time stood still or went backwards: velocities would be garbage
+        cfg = self.config
+        seg = segment_scan(points, cfg.segment_gap, cfg.segment_gap_ratio, cfg.min_cluster_points)
+        dt = t - self._t if self._t is not None else 0.0
+        self._predict(dt)
+        rows = self._associate(seg)
+        self._measure(seg, rows, dt)
+        self._spawn_and_prune(seg, rows)
+        self._classify()
+        self._t = t
+        self.frame = self._make_frame(points, seg, rows)
+        self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_tree, seg.chord_mid,
+                      seg.chord_normal, self._chord_ids(seg, rows))
+        return self.frame.tracks
+
+    # -- filter steps --
+    def _predict(self, dt: float) -> None:
+        """Constant-velocity prediction of centres and covariance growth."""
+        self._centre = self._centre + self._vel * dt
+        q = (self.config.accel_noise * dt) ** 2
+        self._cov = self._cov + q * np.eye(2)[None]
+
+    def _associate(self, seg: Segments) -> np.ndarray:
+        """Track row per segment (-1: new) by optimal assignment on centroid distance."""
+        rows = np.full(len(seg), -1, dtype=np.int64)
+        if len(seg) == 0 or self._ids.size == 0:
+            return rows
+        d = np.hypot(*(seg.centroid[:, None, :] - self._centre[None, :, :]).transpose(2, 0, 1))
+        gate = self.config.association_gate + 0.3 * np.minimum(
+            seg.radius[:, None], self._radius[None, :])
+        cost = np.where(d <= gate, d, 1e6)
+        si, ti = linear_sum_assignment(cost)
+        ok = cost[si, ti] < 1e6
+        rows[si[ok]] = ti[ok]
+        return rows
+
+    def _measure(self, seg: Segments, rows: np.ndarray, dt: float) -> None:
+        """Align matched tracks to their previous points; Kalman update of the velocity."""
+        cfg = self.config
+        small = seg.radius <= 0.5 * cfg.max_dynamic_extent
+        self._cur_tree = _chord_tree(seg, small)
+        m = self._ids.size
+        if self._prev is None or dt <= 0.0 or m == 0 or len(seg) == 0:
+            return
+        seg_row = np.where(small, rows, -1)
+        id_to_row = np.full(self._next_id + 1, -1, dtype=np.int64)
+        id_to_row[self._ids] = np.arange(m)
+        p_xy, p_id, p_tree, p_mid, p_nrm, p_cid = self._prev
+        prev = (p_xy, id_to_row[p_id], p_tree, p_mid, p_nrm, id_to_row[p_cid])
+        chord_row = seg_row[seg.chord_label] if seg.chord_label.size else seg.chord_label
+        cur = (seg.xy, _per_point(seg, seg_row), self._cur_tree, seg.chord_mid,
+               seg.chord_normal, chord_row)
+        guess = self._vel * dt
+        young = (seg_row >= 0) & (self._age[np.maximum(seg_row, 0)] == 1)
+        guess[seg_row[young]] = seg.centroid[young] - self._centre[seg_row[young]]
+        anchor = guess.copy()
+        matched = seg_row >= 0
+        before = self._centre - self._vel * dt  # centroids measured in the previous scan
+        anchor[seg_row[matched]] = seg.centroid[matched] - before[seg_row[matched]]
+        shift, info, matches = align_tracks(prev, cur, guess, anchor, cfg.icp_iterations,
+                                            cfg.icp_gate, 3.0 * cfg.range_noise + 0.02)
+        ok = matches >= 4
+        if np.any(ok):
+            self._kalman_update(ok, shift[ok] / dt, info[ok], dt)
+
+    def _kalman_update(self, ok: np.ndarray, z: np.ndarray, info: np.ndarray, dt: float):
+        """Velocity update with measurement covariance from the alignment's information."""
+        cfg = self.config
+        sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
+        meas_cov = sigma2 / dt ** 2 * np.linalg.inv(info)
+        cov = self._cov[ok]
+        innov = z - self._vel[ok]
+        s_inv = np.linalg.inv(cov + meas_cov)
+        nis = np.einsum('ki,kij,kj->k', innov, s_inv, innov)
+        # a manoeuvre (bounce) the constant-velocity model cannot explain: restart from z
+        cov = np.where((nis > 25.0)[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
+        gain = cov @ np.linalg.inv(cov + meas_cov)
+        self._vel[ok] = self._vel[ok] + np.einsum('kij,kj->ki', gain, innov)
+        self._cov[ok] = (np.eye(2)[None] - gain) @ cov
+        speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
+        cap = np.minimum(1.0, cfg.max_obstacle_speed / np.maximum(speed, 1e-9))
+        self._vel *= cap[:, None]
+
+    def _spawn_and_prune(self, seg: Segments, rows: np.ndarray) -> None:
+        """Matched tracks take the new centroid; new segments start tracks; stale ones go."""
+        matched = rows >= 0
+        seen = np.zeros(self._ids.size, dtype=bool)
+        seen[rows[matched]] = True
+        self._centre[rows[matched]] = seg.centroid[matched]
+        self._radius[rows[matched]] = seg.radius[matched]
+        self._age[seen] += 1
+        self._missed[seen] = 0
+        self._missed[~seen] += 1
+        keep = self._missed <= np.where(self._dynamic, self.config.track_max_missed, 0)
+        new = np.flatnonzero(~matched)
+        rows[matched] = np.cumsum(keep)[rows[matched]] - 1
+        rows[new] = keep.sum() + np.arange(new.size)
+        p0 = (0.5 * self.config.max_obstacle_speed) ** 2 * np.eye(2)
+        self._ids = np.concatenate((self._ids[keep], self._next_id + np.arange(new.size)))
+        self._next_id += new.size
+        self._centre = np.concatenate((self._centre[keep], seg.centroid[new]))
+        self._vel = np.concatenate((self._vel[keep], np.zeros((new.size, 2))))
+        self._cov = np.concatenate((self._cov[keep], np.repeat(p0[None], new.size, axis=0)))
+        self._radius = np.concatenate((self._radius[keep], seg.radius[new]))
+        self._age = np.concatenate((self._age[keep], np.ones(new.size, dtype=np.int64)))
+        self._missed = np.concatenate((self._missed[keep], np.zeros(new.size, dtype=np.int64)))
+        self._dynamic = np.concatenate((self._dynamic[keep], np.zeros(new.size, dtype=bool)))
+
+    def _classify(self) -> None:
+        """Moving / static with hysteresis; walls and unconfirmed tracks are static."""
+        cfg = self.config
+        speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
+        sigma = np.sqrt(np.maximum(self._cov[:, 0, 0], self._cov[:, 1, 1]))
+        small = self._radius <= 0.5 * cfg.max_dynamic_extent
+        start = (speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence) & (self._age >= 2)
+        stay = self._dynamic & (speed >= cfg.static_speed)
+        self._dynamic = small & (start | stay)
+
+    # -- outputs --
+    def _point_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
+        """Track id of every point of `seg` (-1 for dropped noise)."""
+        row = _per_point(seg, rows)
+        return np.where(row >= 0, self._ids[np.maximum(row, 0)], -1)
+
+    def _chord_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
+        """Track id of every chord of `seg`."""
+        if seg.chord_label.size == 0:
+            return np.zeros(0, dtype=np.int64)
+        row = rows[seg.chord_label]
+        return np.where(row >= 0, self._ids[np.maximum(row, 0)], -1)
+
+    def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray) -> TrackFrame:
+        """Assemble the public view: TrackedObstacle records and planner arrays."""
+        row = _per_point(seg, rows)
+        point_dynamic = (row >= 0) & self._dynamic[np.maximum(row, 0)]
+        point_settled = (row >= 0) & ~self._dynamic[np.maximum(row, 0)] & (
+            self._age[np.maximum(row, 0)] >= 3)
+        visible = (self._missed == 0) | self._dynamic
+        dyn = np.flatnonzero(self._dynamic)
+        future = predict_positions(self._centre[dyn], self._vel[dyn], self.times)
+        tracks = tuple(self._record(k, future, dyn) for k in np.flatnonzero(visible))
+        return TrackFrame(points, seg, point_dynamic, point_settled, tracks, self._centre[dyn],
+                          self._vel[dyn], self._radius[dyn], future, self.times)
+
+    def _record(self, k: int, future: np.ndarray, dyn: np.ndarray) -> TrackedObstacle:
+        """One TrackedObstacle, with its predicted centres when it moves."""
+        predicted = ()
+        if self._dynamic[k]:
+            f = future[int(np.searchsorted(dyn, k))]
+            predicted = tuple((float(t), float(x), float(y))
+                              for t, (x, y) in zip(self.times, f))
+        return TrackedObstacle(int(self._ids[k]), float(self._centre[k, 0]),
+                               float(self._centre[k, 1]), float(self._radius[k]),
+                               float(self._vel[k, 0]), float(self._vel[k, 1]),
+                               bool(self._dynamic[k]), predicted)
+
+
+def _chord_tree(seg: Segments, small: np.ndarray):
+    """KD-tree over the chord midpoints (chords of large segments are moved far away)."""
+    if seg.chord_mid.shape[0] == 0:
+        return None
+    mid = np.where(small[seg.chord_label][:, None], seg.chord_mid, 1e9)
+    return cKDTree(mid)
+
+
+def _per_point(seg: Segments, per_segment: np.ndarray) -> np.ndarray:
+    """Spread a per-segment integer array over the points (-1 for dropped points)."""
+    if per_segment.size == 0:
+        return np.full(seg.label.size, -1, dtype=np.int64)
+    return np.where(seg.label >= 0, per_segment[np.maximum(seg.label, 0)], -1)
+
+
+_EMPTY = Scan(np.zeros(0), 0.0, 1.0, 0.0, 1.0)

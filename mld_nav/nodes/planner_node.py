@@ -1,0 +1,247 @@
+"""
+The planner node: /scan + /odom + /goal_pose in, /cmd_vel out, for a simulated or real robot.
+
+One planner step per scan, with the latest odometry (or, with `sync_odom`, the odometry of the
+scan's own time step: lock-step simulation). Publishes the planner's status
+(`planner_status`, diagnostic_msgs/DiagnosticArray) and its view (`planner_markers`).
+Safe behaviours: a malformed message or an error of the core is logged and answered with a
+zero Twist; no fresh scan or odometry for `watchdog_timeout` -> zero Twist until data returns;
+Ctrl-C (or SIGTERM) -> a last zero Twist, then a clean exit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
+from visualization_msgs.msg import MarkerArray
+
+from msg_adapters import (AdapterError, debug_to_markers, goal_from_msg, odometry_from_msg,
+                          scan_from_msg, status_to_msg, twist_stamped_to_msg, twist_to_msg)
+from mld_nav.nodes.params import ParameterError, ParamSpec, declare_table, in_range
+from mld_nav.nodes.planner_params import (DYNAMIC_NAMES, PlannerNodeConfig, config_from_values,
+                                          planner_table)
+from mld_nav.nodes.runner import run_node
+from mld_nav.planner_base import Planner, make_planner
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
+
+__all__ = ['PlannerNode', 'default_factory', 'main']
+
+ZERO = Twist2D(0.0, 0.0)
+STATUS_QOS = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
+ODOM_QOS = qos_profile_sensor_data  # best effort matches reliable and best-effort bases
+
+
+def default_factory(cfg: PlannerNodeConfig) -> Planner:
+    """Build the configured planner from the registry (MLD parameters validated first)."""
+    if cfg.planner == 'mld':
+        from mld_nav.mld.config import MLDConfig
+        MLDConfig(**cfg.core_params)  # raises ConfigError (a ValueError) naming the field
+    return make_planner(cfg.planner, cfg.limits, seed=cfg.seed, **cfg.core_params)
+
+
+class PlannerNode(Node):
+    """Thin node around a `Planner`: convert, step, convert back, publish."""
+
+    def __init__(self, factory: Callable[[PlannerNodeConfig], Planner] = default_factory,
+                 **node_kwargs) -> None:
+        super().__init__('planner', **node_kwargs)
+        name = self.declare_parameter('planner', 'mld').value
+        self._table = planner_table(name)
+        values = declare_table(self, self._table[1:])
+        values['planner'] = name
+        self.cfg = config_from_values(values)
+        try:
+            self.planner = factory(self.cfg)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+        self._caps = (self.cfg.limits.max_v, self.cfg.limits.max_omega)
+        self._tolerance = self.cfg.xy_goal_tolerance
+        self._mount = Pose2D(*self.cfg.scan_mount)
+        self._goal: Goal | None = None
+        self._pending: Scan | None = None
+        self._odom: tuple[Pose2D, Twist2D, float] | None = None
+        self._last_stamp = -math.inf
+        self._last_scan_rx: float | None = None  # [s] node clock at receipt
+        self._last_odom_rx: float | None = None
+        self._stale = False
+        self.bad_messages = 0
+        self._wire()
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        if self.cfg.goal is not None:
+            self._set_goal(Goal(*self.cfg.goal, self._tolerance))
+        else:
+            self._publish_status(None, 'waiting for a goal', 0.0)
+        self.get_logger().info(f'planner {self.cfg.planner!r} ready, {self.cfg.limits}')
+
+    def _wire(self) -> None:
+        cmd_type = TwistStamped if self.cfg.cmd_vel_stamped else Twist
+        self.cmd_pub = self.create_publisher(cmd_type, 'cmd_vel', 10)
+        self.status_pub = self.create_publisher(DiagnosticArray, 'planner_status', STATUS_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, 'planner_markers', 10)
+        self.create_subscription(LaserScan, 'scan', self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
+        self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, 10)
+        self.create_timer(self.cfg.limits.control_period, self._watchdog)
+
+    # -- callbacks: every one converts, and answers bad input with a zero Twist --
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        try:
+            scan = scan_from_msg(msg, self._mount, self.cfg.scan_frame)
+        except AdapterError as exc:
+            return self._reject('scan', exc)
+        self._last_scan_rx = self._now()
+        self._pending = scan
+        self._try_step()
+
+    def _on_odom(self, msg: Odometry) -> None:
+        try:
+            self._odom = odometry_from_msg(msg, self.cfg.odom_frame, self.cfg.base_frame)
+        except AdapterError as exc:
+            return self._reject('odometry', exc)
+        self._last_odom_rx = self._now()
+        self._try_step()  # a scan may be waiting for (this step's) odometry
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        try:
+            goal = goal_from_msg(msg, self._tolerance, self.cfg.goal_frames)
+        except AdapterError as exc:
+            return self._reject('goal', exc)
+        self._set_goal(goal)
+        self._try_step()
+
+    def _reject(self, what: str, exc: Exception) -> None:
+        self.bad_messages += 1
+        self.get_logger().warning(f'ignored a malformed {what} message: {exc}',
+                                  throttle_duration_sec=1.0)
+        self.publish_cmd(ZERO)
+
+    def _set_goal(self, goal: Goal) -> None:
+        self.planner.reset(goal)
+        self._goal = goal
+        self._last_stamp = -math.inf
+        self.get_logger().info(f'new goal ({goal.x:.2f}, {goal.y:.2f}) +- {goal.tolerance} m')
+        self._publish_status(Status.RUNNING, '', self._odom[2] if self._odom else 0.0)
+
+    # -- the step --
+    def _try_step(self) -> None:
+        if self._goal is None or self._pending is None or self._odom is None:
+            return
+        scan = self._pending
+        pose, velocity, odom_t = self._odom
+        if self.cfg.sync_odom and odom_t < scan.stamp - 1e-6:
+            return  # the odometry of this scan's step is still on its way
+        self._pending = None
+        if scan.stamp <= self._last_stamp:
+            return  # a re-sent or out-of-order scan: answered already
+        self._last_stamp = scan.stamp
+        self._decide(scan, pose, velocity)
+
+    def _decide(self, scan: Scan, pose: Pose2D, velocity: Twist2D) -> None:
+        t0 = time.perf_counter()
+        try:
+            decision = self.planner.step(scan, pose, velocity, scan.stamp)
+        except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+            self.get_logger().error(f'planner core raised {type(exc).__name__}: {exc}; '
+                                    'answering with a zero Twist', throttle_duration_sec=1.0)
+            decision = Decision(ZERO, Status.RUNNING, f'core error: {exc}')
+        elapsed = time.perf_counter() - t0
+        self._publish_status(decision.status, decision.reason, scan.stamp,
+                             decision.debug.mode, elapsed)
+        if self.cfg.publish_markers:
+            self.marker_pub.publish(debug_to_markers(decision.debug, pose, scan.stamp,
+                                                     self.cfg.odom_frame))
+        if decision.status is Status.RUNNING:
+            self.publish_cmd(decision.cmd, scan.stamp)
+            return
+        self.publish_cmd(ZERO, scan.stamp)
+        log = self.get_logger().info if decision.status is Status.REACHED \
+            else self.get_logger().error
+        log(f'goal {decision.status.value}{": " + decision.reason if decision.reason else ""}')
+        self._goal = None
+
+    def _watchdog(self) -> None:
+        if self._goal is None or self._last_scan_rx is None or self._last_odom_rx is None:
+            return
+        age = self._now() - min(self._last_scan_rx, self._last_odom_rx)
+        if age > self.cfg.watchdog_timeout:
+            if not self._stale:
+                self.get_logger().warning(f'no fresh scan or odometry for {age:.2f} s: '
+                                          'zero Twist until data returns')
+            self._stale = True
+            self.publish_cmd(ZERO)
+        elif self._stale:
+            self._stale = False
+            self.get_logger().info('scan and odometry are back')
+
+    # -- output --
+    def publish_cmd(self, cmd: Twist2D, stamp: float | None = None) -> None:
+        """Publish a command, capped by the run-time speed limits."""
+        v_cap, w_cap = self._caps
+        v = min(max(cmd.v, self.cfg.limits.min_v), v_cap)
+        w = min(max(cmd.omega, -w_cap), w_cap)
+        if not (math.isfinite(v) and math.isfinite(w)):
+            v = w = 0.0
+        out = Twist2D(v, w)
+        if self.cfg.cmd_vel_stamped:
+            t = self._now() if stamp is None else stamp
+            self.cmd_pub.publish(twist_stamped_to_msg(out, max(t, 0.0), self.cfg.base_frame))
+        else:
+            self.cmd_pub.publish(twist_to_msg(out))
+
+    def _publish_status(self, status: Status | None, reason: str, t: float, mode: str = '',
+                        step_time: float = math.nan) -> None:
+        self.status_pub.publish(status_to_msg(status, reason, max(t, 0.0), mode, step_time))
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        specs: dict[str, ParamSpec] = {s.name: s for s in self._table}
+        for p in params:
+            if p.name not in DYNAMIC_NAMES:
+                continue  # read-only ones are refused by rclpy itself
+            why = in_range(specs[p.name], p.value)
+            if not why and p.name in ('max_vel_x', 'max_vel_theta'):
+                built = self.cfg.limits.max_v if p.name == 'max_vel_x' \
+                    else self.cfg.limits.max_omega
+                if p.value > built:
+                    why = f'{p.name}={p.value} exceeds the {built} the planner was built with'
+            if why:
+                return SetParametersResult(successful=False, reason=why)
+        for p in params:
+            if p.name == 'max_vel_x':
+                self._caps = (float(p.value), self._caps[1])
+            elif p.name == 'max_vel_theta':
+                self._caps = (self._caps[0], float(p.value))
+            elif p.name == 'xy_goal_tolerance':
+                self._tolerance = float(p.value)
+            elif p.name in ('watchdog_timeout', 'publish_markers'):
+                self.cfg = dataclasses.replace(self.cfg, **{p.name: p.value})
+        return SetParametersResult(successful=True)
+
+    @property
+    def active(self) -> bool:
+        """A goal is being pursued."""
+        return self._goal is not None
+
+    def stop(self) -> None:
+        """Last words on shutdown: a zero Twist, delivered before the node goes."""
+        self.publish_cmd(ZERO)
+        self.cmd_pub.wait_for_all_acked(Duration(seconds=0.5))
+
+
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run mld_nav planner`."""
+    return run_node(PlannerNode, args)
+

@@ -1,0 +1,176 @@
+"""
+What the recorder node keeps, without ROS: the run's trajectory and end, metrics files, the bag.
+
+`RunRecorder` applies the headless harness's end rules in the harness's order (collision,
+reached, timeout, stuck; a planner failure ends the run at the step it was declared), so that
+a lock-step run through ROS and `mld_nav.harness.run_episode` give the same metrics.
+`BagWriter` writes a rosbag2 directory (metadata.yaml + MCAP, format version 9 as ros2 bag of
+Jazzy writes it) from serialized CDR bytes.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rosbags.interfaces import Qos
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
+from mld_nav.types import Goal, Pose2D, Twist2D
+
+__all__ = ['RunRecorder', 'BagWriter', 'write_metrics', 'is_stuck', 'METRICS_JSON',
+           'METRICS_CSV']
+
+METRICS_JSON = 'metrics.json'
+METRICS_CSV = 'metrics.csv'
+
+
+def is_stuck(traj: Trajectory) -> bool:
+    """The harness's rule: moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
+    from mld_nav.harness import STUCK_DISTANCE, STUCK_WINDOW  # the harness pulls in the sim
+
+    if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
+        return False
+    t_now = traj.t[-1]
+    i = len(traj.t) - 1
+    while i > 0 and t_now - traj.t[i] < STUCK_WINDOW:
+        i -= 1
+    xs, ys = traj.x[i:], traj.y[i:]
+    return max(math.hypot(x - xs[-1], y - ys[-1]) for x, y in zip(xs, ys)) < STUCK_DISTANCE
+
+
+@dataclass
+class RunRecorder:
+    """One run's samples and its end; `add_sample` returns the end reason once it is known."""
+
+    time_limit: float = math.inf  # [s] from the first sample
+    goal: Goal | None = None
+    labels: dict = field(default_factory=dict)  # scenario, category, planner, seed, dynamic
+    optimal_length: float = math.nan  # [m]
+    traj: Trajectory = field(default_factory=Trajectory)
+    step_times: dict = field(default_factory=dict)  # stamp [ns] -> planner step time [s]
+    reason: str | None = None  # set when the run has ended
+    _collided: bool = False
+
+    def add_sample(self, t: float, pose: Pose2D, vel: Twist2D, clearance: float = math.inf,
+                   collision: bool = False) -> str | None:
+        """
+        Record the state at time `t` [s]; return why the run ended, or None.
+
+        `collision` is the contact produced by the step that led here; like the harness, the
+        sample is recorded with it and the run then ends with 'collision'.
+        """
+        if self.reason is not None:
+            return self.reason
+        before = len(self.traj)
+        self.traj.add(t, pose.x, pose.y, pose.theta, vel.v, vel.omega, clearance, collision)
+        if len(self.traj) == before:
+            return None  # a repeated stamp (re-sent observation)
+        self._collided = self._collided or collision
+        if self._collided:
+            self.reason = 'collision'
+        elif self.goal is not None and pose.distance_to(self.goal.x, self.goal.y) \
+                <= self.goal.tolerance:
+            self.reason = 'reached'
+        elif t - self.traj.t[0] >= self.time_limit - 1e-9:
+            self.reason = 'timeout'
+        elif is_stuck(self.traj):
+            self.reason = 'stuck'
+        return self.reason
+
+    def add_step_time(self, stamp_ns: int, seconds: float) -> None:
+        """Planner compute time of the step decided at `stamp_ns` (one per step, last wins)."""
+        if math.isfinite(seconds) and self.reason is None:
+            self.step_times[stamp_ns] = seconds
+
+    def planner_failed(self, t: float, why: str) -> str:
+        """End the run at the step the planner declared failure (later samples are dropped)."""
+        if self.reason is None:
+            self._truncate(t)
+            self.reason = f'planner_failed: {why}'
+        return self.reason
+
+    def stop(self, reason: str = 'interrupted') -> str:
+        """End the run from outside (node stopped, run time exceeded)."""
+        if self.reason is None:
+            self.reason = reason
+        return self.reason
+
+    def _truncate(self, t: float) -> None:
+        keep = sum(1 for ti in self.traj.t if ti <= t + 1e-9)
+        for name in ('t', 'x', 'y', 'theta', 'v', 'omega', 'clearance', 'collision'):
+            del getattr(self.traj, name)[keep:]
+
+    def metrics(self, runtime_total: float = 0.0) -> RunMetrics:
+        """The run's metrics, the one definition (`mld_nav.metrics.compute_metrics`)."""
+        goal = (self.goal.x, self.goal.y) if self.goal else (math.nan, math.nan)
+        tol = self.goal.tolerance if self.goal else 0.0
+        t_end = self.traj.t[-1] if self.traj.t else math.inf
+        steps = [s for ns, s in sorted(self.step_times.items()) if ns * 1e-9 <= t_end + 1e-6]
+        return compute_metrics(self.traj, goal, tol, reason=self.reason or 'interrupted',
+                               optimal_length=self.optimal_length, step_times=steps,
+                               runtime_total=runtime_total, **self.labels)
+
+
+def write_metrics(metrics: RunMetrics, out_dir: str | Path) -> tuple[Path, Path]:
+    """Write `metrics.json` (atomically) and append a row to `metrics.csv` in `out_dir`."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    row = metrics.to_dict()
+    json_path = out / METRICS_JSON
+    tmp = json_path.with_suffix('.json.tmp')
+    tmp.write_text(json.dumps(row, indent=2) + '\n')
+    os.replace(tmp, json_path)
+    csv_path = out / METRICS_CSV
+    new = not csv_path.exists() or csv_path.stat().st_size == 0
+    with csv_path.open('a', newline='') as f:
+        writer = csv.DictWriter(f, fieldnames=list(row))
+        if new:
+            writer.writeheader()
+        writer.writerow({k: '' if v is None else v for k, v in row.items()})
+        f.flush()
+        os.fsync(f.fileno())
+    return json_path, csv_path
+
+
+class BagWriter:
+    """A rosbag2 directory (MCAP storage, version 9) written from CDR bytes."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._connections: dict[str, object] = {}
+        self.counts: dict[str, int] = {}
+
+    @property
+    def is_open(self) -> bool:
+        """Messages can still be written."""
+        return self._writer is not None
+
+    def add_topic(self, topic: str, msgtype: str, qos: Qos | None = None) -> None:
+        """Declare `topic` of type `pkg/msg/Type` with the QoS it was offered."""
+        self._connections[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=self._typestore,
+            offered_qos_profiles=[qos] if qos is not None else [])
+        self.counts[topic] = 0
+
+    def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
+        """Append one serialized message received at `stamp_ns` [ns]."""
+        if self._writer is None:
+            return
+        self._writer.write(self._connections[topic], int(stamp_ns), data)
+        self.counts[topic] += 1
+
+    def close(self) -> None:
+        """Finish the bag (metadata.yaml); safe to call twice."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None

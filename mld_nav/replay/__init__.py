@@ -1,0 +1,13 @@
+"""
+Rosbag replay for evaluation (DESIGN.md): a planner run over a recorded rosbag2, without DDS.
+
+`reader` streams a bag (rosbag2 directory with MCAP or sqlite3 storage, or one .mcap/.db3
+file), `pairing` matches each scan with its odometry and its recorded command, `offline` steps
+a planner through the recording, `outputs` writes the per-step CSV, the annotated bag and the
+picture, `bag_metrics` computes the run metrics from a bag's /odom, and `cli` is the command.
+Nothing here imports ROS; messages become core types in `msg_adapters.rosbags_adapters`.
+"""
+
+from mld_nav.replay.errors import ReplayError
+
+__all__ = ['ReplayError']

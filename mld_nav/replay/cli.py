@@ -1,0 +1,182 @@
+"""
+`mld_nav replay` (also the `replay` console script and `ros2 run mld_nav replay`).
+
+    replay [run] BAG [--planner mld] [--goal X Y] [--out DIR] ...   offline evaluation, no DDS
+    replay metrics BAG [--goal X Y] [--json FILE]                   the run metrics of a bag
+    replay publish BAG [--rate 2.0]                                 /scan, /odom, /clock on DDS
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mld_nav.planner_base import RobotLimits
+from mld_nav.replay.errors import ReplayError
+from mld_nav.replay.reader import TopicNames
+from mld_nav.types import Goal, Pose2D
+
+__all__ = ['main', 'run_main', 'metrics_main', 'publish_main']
+
+SUBCOMMANDS = ('run', 'metrics', 'publish')
+
+
+def _topic_args(p: argparse.ArgumentParser) -> None:
+    d = TopicNames()
+    for role in ('scan', 'odom', 'cmd_vel', 'clock', 'goal'):
+        p.add_argument(f'--{role.replace("_", "-")}-topic', dest=f'{role}_topic',
+                       default=getattr(d, role), help=f'topic of the {role} (default %(default)s)')
+
+
+def _topics(a) -> TopicNames:
+    return TopicNames(a.scan_topic, a.odom_topic, a.cmd_vel_topic, a.clock_topic, a.goal_topic)
+
+
+def _goal_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument('--goal', nargs=2, type=float, metavar=('X', 'Y'),
+                   help='goal in the odometry frame [m] (default: first message on the goal '
+                        'topic)')
+    p.add_argument('--goal-tolerance', type=float, default=0.2, help='[m] (default 0.2)')
+
+
+def _goal(a) -> Goal | None:
+    return Goal(a.goal[0], a.goal[1], a.goal_tolerance) if a.goal else None
+
+
+def _robot_args(p: argparse.ArgumentParser) -> None:
+    d = RobotLimits()
+    for name, help_text in (('footprint_side', '[m]'), ('max_v', '[m/s]'),
+                            ('max_omega', '[rad/s]'), ('acc_v', '[m/s^2]'),
+                            ('acc_omega', '[rad/s^2]'), ('control_period', '[s]')):
+        p.add_argument(f'--{name.replace("_", "-")}', type=float, default=getattr(d, name),
+                       help=f'robot limit {help_text} (default %(default)s)')
+
+
+def _limits(a) -> RobotLimits:
+    return RobotLimits(footprint_side=a.footprint_side, max_v=a.max_v, max_omega=a.max_omega,
+                       acc_v=a.acc_v, acc_omega=a.acc_omega, control_period=a.control_period)
+
+
+def _params(items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition('=')
+        if not sep:
+            raise ReplayError(f'--param {item!r}: expected NAME=VALUE')
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
+def _run_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='mld_nav replay [run]',
+                                description='evaluate a planner on a recorded rosbag2, no DDS')
+    p.add_argument('bag', help='rosbag2 directory (MCAP or sqlite3), or one .mcap/.db3 file')
+    p.add_argument('--planner', default='mld', help='registered planner (default mld)')
+    p.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
+                   help='planner parameter (JSON value), repeatable')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--out', default='results/replay', help='output folder')
+    p.add_argument('--no-bag', action='store_true', help='skip the annotated output bag')
+    p.add_argument('--bag-storage', choices=('mcap', 'sqlite3'), default='mcap')
+    p.add_argument('--no-picture', action='store_true', help='skip the PNG')
+    p.add_argument('--scan-mount', nargs=3, type=float, default=(0.0, 0.0, 0.0),
+                   metavar=('X', 'Y', 'YAW'), help='sensor pose in the base frame [m, m, rad]')
+    _goal_args(p)
+    _robot_args(p)
+    _topic_args(p)
+    return p
+
+
+def run_main(argv: list[str]) -> int:
+    """Offline evaluation; writes steps.csv, summary.json, annotated/ and replay.png."""
+    from mld_nav.replay.offline import ReplayConfig, replay_bag
+    from mld_nav.replay.outputs import AnnotatedBagSink, CsvSink, PictureSink, write_json
+    a = _run_parser().parse_args(argv)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    config = ReplayConfig(planner=a.planner, planner_params=_params(a.param), seed=a.seed,
+                          limits=_limits(a), goal=_goal(a), goal_tolerance=a.goal_tolerance,
+                          topics=_topics(a), scan_mount=Pose2D(*a.scan_mount),
+                          copy_all=not a.no_bag)
+    annotated = out / 'annotated'
+    if not a.no_bag and annotated.exists():
+        raise ReplayError(f'output bag {annotated} exists already; remove it or use --out')
+    sinks = [CsvSink(out / 'steps.csv')]
+    if not a.no_bag:
+        sinks.append(AnnotatedBagSink(annotated, storage=a.bag_storage))
+    if not a.no_picture:
+        sinks.append(PictureSink(out / 'replay.png'))
+    result = replay_bag(a.bag, config, sinks)
+    write_json(out / 'summary.json', result.summary())
+    _print_result(result, out)
+    return 0
+
+
+def _print_result(result, out: Path) -> None:
+    st, dv, m = result.step_time, result.divergence, result.metrics
+    print(f'{result.bag}: {result.steps} steps of {result.planner}; statuses {result.statuses}')
+    if st:
+        print(f'step time p50 {st["p50"] * 1e3:.3f} ms, p90 {st["p90"] * 1e3:.3f} ms, '
+              f'p99 {st["p99"] * 1e3:.3f} ms, max {st["max"] * 1e3:.3f} ms')
+    if dv.get('steps_compared'):
+        print(f'vs recorded /cmd_vel over {dv["steps_compared"]} steps: agree '
+              f'{dv["agree_fraction"]:.1%}, mean |dv| {dv["mean_abs_dv"]:.4f} m/s, '
+              f'mean |dw| {dv["mean_abs_domega"]:.4f} rad/s')
+    print(f'recorded run: {m.reason}, path {m.path_length:.3f} m, arrival {m.arrival_time} s, '
+          f'min clearance {m.min_clearance:.3f} m, time near {m.time_near:.2f} s')
+    if result.dropped:
+        print(f'dropped: {result.dropped}')
+    print(f'outputs in {out}/')
+
+
+def metrics_main(argv: list[str]) -> int:
+    """Print (and optionally save) a bag's run metrics as JSON."""
+    from mld_nav.replay.bag_metrics import metrics_from_bag
+    p = argparse.ArgumentParser(prog='mld_nav replay metrics',
+                                description="the recorder's run metrics from a bag's /odom")
+    p.add_argument('bag')
+    p.add_argument('--no-scan', action='store_true', help='ignore /scan (clearance unknown)')
+    p.add_argument('--footprint-side', type=float, default=RobotLimits().footprint_side)
+    p.add_argument('--planner', default='', help='label for the metrics record')
+    p.add_argument('--json', help='also write the metrics to this file')
+    _goal_args(p)
+    _topic_args(p)
+    a = p.parse_args(argv)
+    m = metrics_from_bag(a.bag, topics=_topics(a), goal=_goal(a),
+                         goal_tolerance=a.goal_tolerance, footprint_side=a.footprint_side,
+                         use_scan=not a.no_scan, planner=a.planner, scenario=Path(a.bag).name)
+    text = json.dumps(m.to_dict(), indent=2, sort_keys=True)
+    print(text)
+    if a.json:
+        Path(a.json).write_text(text + '\n')
+    return 0
+
+
+def publish_main(argv: list[str]) -> int:
+    """Replay a bag's /scan, /odom and /clock onto DDS (needs rclpy)."""
+    from mld_nav.nodes.replay_publisher_node import main as node_main
+    return node_main(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Dispatch; a first argument that is not a subcommand means `run`."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in SUBCOMMANDS:
+        name, argv = argv[0], argv[1:]
+    else:
+        name = 'run'
+    handler = {'run': run_main, 'metrics': metrics_main, 'publish': publish_main}[name]
+    try:
+        return handler(argv)
+    except ReplayError as exc:
+        print(f'mld_nav replay: error: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

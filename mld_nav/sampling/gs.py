@@ -1,0 +1,45 @@
+"""
+Gaussian sampling: a roadmap whose nodes lie near obstacle boundaries (Boor, Overmars & van der
+Stappen 1999, "The Gaussian sampling strategy for probabilistic roadmap planners").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mld_nav.sampling.collision import InflatedMap
+from mld_nav.sampling.prm import RoadmapPlanner, draw_free, uniform_configurations
+
+__all__ = ['GSPlanner', 'gaussian_pairs']
+
+
+def gaussian_pairs(rng: np.random.Generator, cmap: InflatedMap, m: int,
+                   sigma: float) -> np.ndarray:
+    """
+    Boor et al.'s Gaussian sampler on m pairs: c1 uniform, c2 ~ N(c1, sigma^2 I); when exactly
+    one of the two is free, it is a sample. Accepted points lie within about sigma of the
+    boundary of the free space.
+    """
+    c1 = uniform_configurations(rng, cmap, m)
+    c2 = c1 + rng.normal(0.0, sigma, size=(m, 2))
+    f1, f2 = cmap.points_free(c1), cmap.points_free(c2)
+    return np.vstack([c1[f1 & ~f2], c2[f2 & ~f1]])
+
+
+class GSPlanner(RoadmapPlanner):
+    """
+    Roadmap over Gaussian samples, with `uniform_fraction` uniform nodes.
+
+    Departure: Boor et al. use Gaussian samples alone; without a few uniform nodes the middle
+    of wide open rooms (20-40 m worlds) stays unconnected, so a share is uniform.
+    """
+
+    name = 'gs'
+    map_based = True
+
+    def sample(self, n: int, cmap: InflatedMap) -> np.ndarray:
+        """n free nodes near obstacle boundaries, with `uniform_fraction` uniform ones."""
+        n_uniform = int(round(self.config.uniform_fraction * n))
+        sigma = self.config.gaussian_sigma
+        near = draw_free(lambda m: gaussian_pairs(self.rng, cmap, m, sigma), n - n_uniform)
+        return np.vstack([near, super().sample(n - len(near), cmap)])

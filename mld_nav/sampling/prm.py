@@ -1,0 +1,116 @@
+"""
+Probabilistic roadmaps (Kavraki, Svestka, Latombe & Overmars 1996) and the planner shared by
+the roadmap variants (RBB, GS), which differ only in how they sample configurations.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from mld_nav.sampling.base import PlanResult, SamplingPlanner
+from mld_nav.sampling.collision import InflatedMap
+from mld_nav.sampling.roadmap import Roadmap, shortcut_path
+
+__all__ = ['RoadmapPlanner', 'PRMPlanner', 'uniform_configurations', 'draw_free']
+
+_MAX_DRAWS_PER_NODE = 200  # bound on candidate draws per wanted node (a slow sampler stops)
+
+
+def uniform_configurations(rng: np.random.Generator, cmap: InflatedMap, n: int) -> np.ndarray:
+    """n configurations drawn uniformly over the free box (free or not) [m]."""
+    x0, y0, x1, y1 = cmap.sample_box
+    return np.stack([rng.uniform(x0, x1, n), rng.uniform(y0, y1, n)], axis=1)
+
+
+def draw_free(draw, n: int) -> np.ndarray:
+    """
+    Call `draw(m) -> accepted points` in batches until n points are accepted or the draw bound
+    (_MAX_DRAWS_PER_NODE * n candidates) is spent; return at most n points.
+    """
+    out, drawn, total = [], 0, 0
+    batch = max(4 * n, 64)
+    while total < n and drawn < _MAX_DRAWS_PER_NODE * n:
+        pts = draw(batch)
+        drawn += batch
+        out.append(pts)
+        total += len(pts)
+    return np.vstack(out)[:n] if out else np.zeros((0, 2))
+
+
+class RoadmapPlanner(SamplingPlanner):
+    """
+    Learning phase on the static map at the first plan, then queries on the same roadmap.
+
+    While a query fails the roadmap grows by `batch_samples` nodes per round, a share
+    `expansion_fraction` of them from Kavraki's expansion step, up to `max_samples` nodes or
+    `time_budget` seconds; then the query fails with its reason.
+    """
+
+    def on_reset(self) -> None:
+        self._roadmap: Roadmap | None = None
+
+    def sample(self, n: int, cmap: InflatedMap) -> np.ndarray:
+        """Construction step sampler: n free configurations [m] (uniform for PRM)."""
+        def draw(m: int) -> np.ndarray:
+            pts = uniform_configurations(self.rng, cmap, m)
+            return pts[cmap.points_free(pts)]
+        return draw_free(draw, n)
+
+    def expand(self, n: int, roadmap: Roadmap, cmap: InflatedMap) -> np.ndarray:
+        """
+        Expansion step (Kavraki 1996): free configurations near nodes chosen with probability
+        proportional to their failure ratio, i.e. near the "difficult" regions.
+
+        Departure: one Gaussian step of std `expansion_spread` instead of the paper's
+        random-bounce walk.
+        """
+        if not len(roadmap) or n <= 0:
+            return np.zeros((0, 2))
+        weights = roadmap.expansion_weights()
+        spread = self.config.expansion_spread
+
+        def draw(m: int) -> np.ndarray:
+            base = roadmap.nodes[self.rng.choice(len(roadmap), size=m, p=weights)]
+            pts = base + self.rng.normal(0.0, spread, size=(m, 2))
+            return pts[cmap.points_free(pts)]
+        return draw_free(draw, n)
+
+    def plan(self, start: np.ndarray, goal: np.ndarray, cmap: InflatedMap,
+             temporary=None) -> PlanResult:
+        """Query the roadmap; grow it (construction + expansion) while the query fails."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        static = self._cmap  # the roadmap lives on the static map; cmap may add scan obstacles
+        if self._roadmap is None:
+            self._roadmap = Roadmap(static, cfg.k_neighbours, cfg.max_edge)
+            self._roadmap.add_nodes(self.sample(min(cfg.n_samples, cfg.max_samples), static))
+        roadmap = self._roadmap
+        while True:
+            path, reason = roadmap.query(start, goal, cmap, temporary)
+            if path is not None:
+                if cfg.shortcut:
+                    path = shortcut_path(path, cmap)
+                return PlanResult(path, '', len(roadmap), time.perf_counter() - t0)
+            if len(roadmap) >= cfg.max_samples:
+                return PlanResult(None, f'no path: {reason} after {len(roadmap)} samples '
+                                  f'(max_samples)', len(roadmap))
+            if time.perf_counter() - t0 > cfg.time_budget:
+                return PlanResult(None, f'no path: {reason} within the time budget of '
+                                  f'{cfg.time_budget:g} s ({len(roadmap)} samples)', len(roadmap))
+            batch = min(cfg.batch_samples, cfg.max_samples - len(roadmap))
+            n_exp = int(round(cfg.expansion_fraction * batch))
+            before = len(roadmap)
+            roadmap.add_nodes(np.vstack([self.sample(batch - n_exp, static),
+                                         self.expand(n_exp, roadmap, static)]))
+            if len(roadmap) == before:
+                return PlanResult(None, f'no path: {reason}; the sampler finds no more free '
+                                  f'configurations ({len(roadmap)} samples)', len(roadmap))
+
+
+class PRMPlanner(RoadmapPlanner):
+    """PRM: uniform sampling, k-nearest straight-line connections, Dijkstra, shortcutting."""
+
+    name = 'prm'
+    map_based = True

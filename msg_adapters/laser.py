@@ -1,0 +1,93 @@
+"""
+sensor_msgs/LaserScan <-> mld_nav.types.Scan.
+
+The geometry comes from the message's own angle fields (DESIGN.md, "ROS conventions"), never
+from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid", -inf is
+"too close to measure". Defined conversions of unusual readings:
+
+- a reading above range_max, or +inf, becomes +inf (no return);
+- a reading below range_min, NaN, or a negative value becomes NaN (invalid);
+- -inf becomes range_min (something is closer than the sensor can see: assume the worst).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from sensor_msgs.msg import LaserScan
+
+from msg_adapters.errors import AdapterError
+from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
+from mld_nav.types import Pose2D, Scan
+
+__all__ = ['scan_from_msg', 'scan_to_msg', 'MAX_BEAMS']
+
+MAX_BEAMS = 100_000  # more beams than any planar lidar makes: a corrupt message
+
+
+def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
+                  frame_id: str | None = None) -> Scan:
+    """
+    Convert a LaserScan to a Scan.
+
+    Parameters
+    ----------
+    msg : the message
+    mount : the pose of the scan frame in the robot's base frame (no tf2 here)
+    frame_id : when given, the only accepted header.frame_id
+
+    Raises
+    ------
+    AdapterError
+        wrong frame, empty or absurdly long ranges, non-finite or zero angle increment,
+        a range interval that is not 0 <= range_min < range_max, or a ranges length that
+        does not match (angle_max - angle_min) / angle_increment + 1 within one beam.
+
+    """
+    if frame_id is not None and msg.header.frame_id != frame_id:
+        raise AdapterError(f'scan frame is {msg.header.frame_id!r}, expected {frame_id!r}')
+    n = len(msg.ranges)
+    if n == 0:
+        raise AdapterError('scan has no ranges')
+    if n > MAX_BEAMS:
+        raise AdapterError(f'scan has {n} ranges, more than {MAX_BEAMS}')
+    a_min, a_max, inc = float(msg.angle_min), float(msg.angle_max), float(msg.angle_increment)
+    if not all(math.isfinite(v) for v in (a_min, a_max, inc)) or inc == 0.0:
+        raise AdapterError(f'scan angles are invalid: angle_min={a_min}, angle_max={a_max}, '
+                           f'angle_increment={inc}')
+    r_min, r_max = float(msg.range_min), float(msg.range_max)
+    if not (math.isfinite(r_min) and math.isfinite(r_max) and 0.0 <= r_min < r_max):
+        raise AdapterError(f'scan range interval is invalid: range_min={r_min}, '
+                           f'range_max={r_max}')
+    expected = (a_max - a_min) / inc + 1.0
+    if abs(expected - n) > 1.0:
+        raise AdapterError(f'scan has {n} ranges but its angles imply {expected:.1f} '
+                           f'(angle_min={a_min}, angle_max={a_max}, angle_increment={inc})')
+    return Scan(_clean_ranges(np.asarray(msg.ranges, dtype=np.float64), r_min, r_max),
+                a_min, inc, r_min, r_max, stamp_to_sec(msg.header.stamp), mount)
+
+
+def _clean_ranges(r: np.ndarray, r_min: float, r_max: float) -> np.ndarray:
+    """Apply the REP-117 conventions of the module docstring."""
+    out = r.copy()
+    too_close = np.isneginf(r)
+    with np.errstate(invalid='ignore'):
+        out[(r < r_min) | np.isnan(r)] = np.nan
+        out[r > r_max] = np.inf
+    out[too_close] = r_min
+    return out
+
+
+def scan_to_msg(scan: Scan, frame_id: str = 'base_scan') -> LaserScan:
+    """Convert a Scan to a LaserScan (ranges float32, angle_max from the beam count)."""
+    msg = LaserScan()
+    msg.header.stamp = sec_to_stamp(scan.stamp)
+    msg.header.frame_id = frame_id
+    msg.angle_min = float(scan.angle_min)
+    msg.angle_increment = float(scan.angle_increment)
+    msg.angle_max = float(scan.angle_min + scan.angle_increment * (len(scan) - 1))
+    msg.range_min = float(scan.range_min)
+    msg.range_max = float(scan.range_max)
+    msg.ranges = np.asarray(scan.ranges, dtype=np.float32)
+    return msg

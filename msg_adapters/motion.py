@@ -1,0 +1,132 @@
+"""
+Odometry, Twist / TwistStamped, PoseStamped <-> Pose2D, Twist2D, Goal.
+
+Planar only (REP-103): yaw from the quaternion, x forward and z yaw rate from the twist.
+"""
+
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import PoseStamped, Quaternion, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+
+from msg_adapters.errors import AdapterError
+from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
+from mld_nav.types import Goal, Pose2D, Twist2D
+
+__all__ = ['yaw_from_quaternion', 'quaternion_from_yaw', 'odometry_from_msg', 'odometry_to_msg',
+           'twist_from_msg', 'twist_to_msg', 'twist_stamped_to_msg', 'goal_from_msg',
+           'goal_to_msg', 'MAX_SPEED']
+
+MAX_SPEED = 100.0  # [m/s] and [rad/s]: a command beyond this is corrupt, not ambitious
+
+
+def yaw_from_quaternion(q: Quaternion) -> float:
+    """Yaw [rad] of a quaternion (normalised first); a zero or non-finite one raises."""
+    w, x, y, z = float(q.w), float(q.x), float(q.y), float(q.z)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if not math.isfinite(norm) or norm < 1e-9:
+        raise AdapterError(f'orientation quaternion is invalid: ({x}, {y}, {z}, {w})')
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    if x == 0.0 and y == 0.0:  # a pure yaw: 2 atan2(z, w) is closer to the original angle
+        yaw = 2.0 * math.atan2(z, w)
+        return yaw - 2.0 * math.pi if yaw > math.pi else yaw + 2.0 * math.pi \
+            if yaw < -math.pi else yaw
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw: float) -> Quaternion:
+    """The quaternion of a rotation by `yaw` [rad] about z."""
+    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+
+
+def _finite(name: str, *values: float) -> None:
+    if not all(math.isfinite(float(v)) for v in values):
+        raise AdapterError(f'{name} has non-finite values: {values}')
+
+
+def odometry_from_msg(msg: Odometry, frame_id: str | None = None,
+                      child_frame_id: str | None = None) -> tuple[Pose2D, Twist2D, float]:
+    """Return (pose in the odom frame, velocity in the base frame, stamp [s])."""
+    if frame_id is not None and msg.header.frame_id != frame_id:
+        raise AdapterError(f'odometry frame is {msg.header.frame_id!r}, expected {frame_id!r}')
+    if child_frame_id is not None and msg.child_frame_id != child_frame_id:
+        raise AdapterError(f'odometry child frame is {msg.child_frame_id!r}, '
+                           f'expected {child_frame_id!r}')
+    p = msg.pose.pose.position
+    _finite('odometry position', p.x, p.y)
+    pose = Pose2D(float(p.x), float(p.y), yaw_from_quaternion(msg.pose.pose.orientation))
+    return pose, _twist2d(msg.twist.twist, 'odometry twist'), stamp_to_sec(msg.header.stamp)
+
+
+def odometry_to_msg(pose: Pose2D, velocity: Twist2D, t: float, frame_id: str = 'odom',
+                    child_frame_id: str = 'base_link') -> Odometry:
+    """An Odometry message for a planar pose and body velocity at time `t` [s]."""
+    msg = Odometry()
+    msg.header.stamp = sec_to_stamp(t)
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = float(pose.x)
+    msg.pose.pose.position.y = float(pose.y)
+    msg.pose.pose.orientation = quaternion_from_yaw(pose.theta)
+    msg.twist.twist.linear.x = float(velocity.v)
+    msg.twist.twist.angular.z = float(velocity.omega)
+    return msg
+
+
+def _twist2d(twist: Twist, name: str) -> Twist2D:
+    v, w = float(twist.linear.x), float(twist.angular.z)
+    _finite(name, v, w)
+    if abs(v) > MAX_SPEED or abs(w) > MAX_SPEED:
+        raise AdapterError(f'{name} is absurd: linear.x={v}, angular.z={w}')
+    return Twist2D(v, w)
+
+
+def twist_from_msg(msg: Twist | TwistStamped) -> Twist2D:
+    """The planar command of a Twist or TwistStamped; NaN, inf or absurd speeds raise."""
+    twist = msg.twist if isinstance(msg, TwistStamped) else msg
+    return _twist2d(twist, 'twist')
+
+
+def twist_to_msg(cmd: Twist2D) -> Twist:
+    """A Twist for a planar command."""
+    msg = Twist()
+    msg.linear.x = float(cmd.v)
+    msg.angular.z = float(cmd.omega)
+    return msg
+
+
+def twist_stamped_to_msg(cmd: Twist2D, t: float, frame_id: str = 'base_link') -> TwistStamped:
+    """A TwistStamped for a planar command at time `t` [s]."""
+    msg = TwistStamped()
+    msg.header.stamp = sec_to_stamp(t)
+    msg.header.frame_id = frame_id
+    msg.twist = twist_to_msg(cmd)
+    return msg
+
+
+def goal_from_msg(msg: PoseStamped, tolerance: float,
+                  frames: tuple[str, ...] = ('odom',)) -> Goal:
+    """
+    A Goal from a PoseStamped; its frame must be one of `frames` (no tf2 here).
+
+    An empty frame_id is read as the first accepted frame.
+    """
+    frame = msg.header.frame_id or frames[0]
+    if frame not in frames:
+        raise AdapterError(f'goal frame is {frame!r}, expected one of {list(frames)}')
+    p = msg.pose.position
+    _finite('goal position', p.x, p.y)
+    return Goal(float(p.x), float(p.y), float(tolerance))
+
+
+def goal_to_msg(goal: Goal, t: float = 0.0, frame_id: str = 'odom') -> PoseStamped:
+    """A PoseStamped at the goal position (identity orientation)."""
+    msg = PoseStamped()
+    msg.header.stamp = sec_to_stamp(t)
+    msg.header.frame_id = frame_id
+    msg.pose.position.x = float(goal.x)
+    msg.pose.position.y = float(goal.y)
+    msg.pose.orientation.w = 1.0
+    return msg

@@ -1,0 +1,276 @@
+"""
+Conversions between rosbags message objects and the core types, for the rosbag replay.
+
+rosbags deserializes CDR into its own typestore classes (no rclpy needed), with the same field
+names as the ROS messages. These pure functions turn them into `Scan`, `Pose2D` and `Twist2D`,
+and build rosbags-typed `Twist` and `MarkerArray` messages from a planner's `Decision`, which
+`typestore.serialize_cdr` writes to an output bag without DDS.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from rosbags.typesys import Stores, get_typestore
+
+from msg_adapters.errors import AdapterError
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+
+__all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
+           'scan_from_rosbags', 'odometry_from_rosbags', 'twist_from_rosbags',
+           'goal_from_rosbags', 'twist_to_rosbags', 'status_to_rosbags', 'clock_to_rosbags',
+           'markers_from_decision', 'scan_to_rosbags', 'odometry_to_rosbags', 'goal_to_rosbags',
+           'safety_from_rosbags']
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+_T = TYPESTORE.types
+MARKER_NS = 'mld_replay'
+MARKER_LIFETIME = 0.5  # [s] markers vanish if the replay stops publishing
+MAX_BEAMS = 100_000  # as msg_adapters.laser: more beams than any planar lidar makes
+MAX_SPEED = 100.0  # [m/s], [rad/s] as msg_adapters.motion: beyond this a twist is corrupt
+
+
+def stamp_to_ns(stamp) -> int:
+    """A builtin_interfaces/Time as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns: int):
+    """Integer nanoseconds as a builtin_interfaces/Time."""
+    sec, nanosec = divmod(int(ns), 1_000_000_000)
+    return _T['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
+
+
+def yaw_from_quaternion(q) -> float:
+    """Yaw [rad] of a geometry_msgs/Quaternion, normalised first (as `msg_adapters.motion`)."""
+    w, x, y, z = float(q.w), float(q.x), float(q.y), float(q.z)
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if not math.isfinite(norm) or norm < 1e-9:
+        raise AdapterError(f'orientation quaternion is invalid: ({x}, {y}, {z}, {w})')
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    if x == 0.0 and y == 0.0:  # a pure yaw: 2 atan2(z, w), as msg_adapters.motion
+        yaw = 2.0 * math.atan2(z, w)
+        if yaw > math.pi:
+            return yaw - 2.0 * math.pi
+        return yaw + 2.0 * math.pi if yaw < -math.pi else yaw
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def _check_scan(msg) -> None:
+    """The validity rules of `msg_adapters.laser.scan_from_msg`, on a rosbags LaserScan."""
+    n = len(msg.ranges)
+    if n == 0 or n > MAX_BEAMS:
+        raise AdapterError(f'scan has {n} ranges (expected 1..{MAX_BEAMS})')
+    a_min, a_max, inc = float(msg.angle_min), float(msg.angle_max), float(msg.angle_increment)
+    if not all(math.isfinite(v) for v in (a_min, a_max, inc)) or inc == 0.0:
+        raise AdapterError(f'scan angles are invalid: angle_min={a_min}, angle_max={a_max}, '
+                           f'angle_increment={inc}')
+    r_min, r_max = float(msg.range_min), float(msg.range_max)
+    if not (math.isfinite(r_min) and math.isfinite(r_max) and 0.0 <= r_min < r_max):
+        raise AdapterError(f'scan range interval is invalid: range_min={r_min}, '
+                           f'range_max={r_max}')
+    expected = (a_max - a_min) / inc + 1.0
+    if abs(expected - n) > 1.0:
+        raise AdapterError(f'scan has {n} ranges but its angles imply {expected:.1f}')
+
+
+def _clean_ranges(r: np.ndarray, r_min: float, r_max: float) -> np.ndarray:
+    """REP-117 as in `msg_adapters.laser`: >max or +inf -> +inf, <min or NaN -> NaN, -inf -> min."""
+    out = r.copy()
+    too_close = np.isneginf(r)
+    with np.errstate(invalid='ignore'):
+        out[(r < r_min) | np.isnan(r)] = np.nan
+        out[r > r_max] = np.inf
+    out[too_close] = r_min
+    return out
+
+
+def scan_from_rosbags(msg, stamp_ns: int | None = None, mount: Pose2D | None = None) -> Scan:
+    """
+    Convert a sensor_msgs/LaserScan to a `Scan`, by the rules of `msg_adapters.laser`.
+
+    The geometry comes from the message's own angle fields. `stamp_ns` overrides the header
+    stamp (the replay passes the log time when a driver left the stamp at zero); `mount` is
+    the sensor pose in the base frame (a bag has no static transform we could read).
+    Raises AdapterError for a scan the planner node would reject.
+    """
+    _check_scan(msg)
+    ns = stamp_to_ns(msg.header.stamp) if stamp_ns is None else stamp_ns
+    r_min, r_max = float(msg.range_min), float(msg.range_max)
+    ranges = _clean_ranges(np.asarray(msg.ranges, dtype=np.float64), r_min, r_max)
+    return Scan(ranges=ranges, angle_min=float(msg.angle_min),
+                angle_increment=float(msg.angle_increment), range_min=r_min,
+                range_max=r_max, stamp=ns * 1e-9, mount=mount or Pose2D())
+
+
+def _twist2d(twist, name: str) -> Twist2D:
+    v, w = float(twist.linear.x), float(twist.angular.z)
+    if not (math.isfinite(v) and math.isfinite(w)) or abs(v) > MAX_SPEED or abs(w) > MAX_SPEED:
+        raise AdapterError(f'{name} is invalid: linear.x={v}, angular.z={w}')
+    return Twist2D(v, w)
+
+
+def odometry_from_rosbags(msg) -> tuple[Pose2D, Twist2D]:
+    """Convert a nav_msgs/Odometry to (pose in its frame, velocity in the child frame)."""
+    p = msg.pose.pose
+    x, y = float(p.position.x), float(p.position.y)
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise AdapterError(f'odometry position has non-finite values: ({x}, {y})')
+    pose = Pose2D(x, y, yaw_from_quaternion(p.orientation))
+    return pose, _twist2d(msg.twist.twist, 'odometry twist')
+
+
+def twist_from_rosbags(msg) -> Twist2D:
+    """Convert a geometry_msgs/Twist or TwistStamped to a `Twist2D`."""
+    return _twist2d(msg.twist if hasattr(msg, 'header') else msg, 'twist')
+
+
+def goal_from_rosbags(msg, tolerance: float = 0.2) -> Goal:
+    """A Goal from a geometry_msgs/PoseStamped (its frame is taken to be the odometry frame)."""
+    x, y = float(msg.pose.position.x), float(msg.pose.position.y)
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise AdapterError(f'goal position has non-finite values: ({x}, {y})')
+    return Goal(x, y, float(tolerance))
+
+
+def twist_to_rosbags(cmd: Twist2D):
+    """A geometry_msgs/Twist carrying a planner command."""
+    vec = _T['geometry_msgs/msg/Vector3']
+    return _T['geometry_msgs/msg/Twist'](linear=vec(x=float(cmd.v), y=0.0, z=0.0),
+                                         angular=vec(x=0.0, y=0.0, z=float(cmd.omega)))
+
+
+def _header(ns: int, frame_id: str):
+    return _T['std_msgs/msg/Header'](stamp=ns_to_stamp(ns), frame_id=frame_id)
+
+
+def scan_to_rosbags(scan: Scan, stamp_ns: int, frame_id: str = 'base_scan'):
+    """A sensor_msgs/LaserScan of a `Scan` (ranges float32, as on the wire)."""
+    n = len(scan)
+    return _T['sensor_msgs/msg/LaserScan'](
+        header=_header(stamp_ns, frame_id), angle_min=float(scan.angle_min),
+        angle_max=float(scan.angle_min + scan.angle_increment * (n - 1)),
+        angle_increment=float(scan.angle_increment), time_increment=0.0, scan_time=0.0,
+        range_min=float(scan.range_min), range_max=float(scan.range_max),
+        ranges=np.asarray(scan.ranges, dtype=np.float32),
+        intensities=np.zeros(0, dtype=np.float32))
+
+
+def odometry_to_rosbags(pose: Pose2D, velocity: Twist2D, stamp_ns: int,
+                        frame_id: str = 'odom', child_frame_id: str = 'base_link'):
+    """A nav_msgs/Odometry of a planar pose and body velocity."""
+    vec, pt = _T['geometry_msgs/msg/Vector3'], _point
+    quat = _T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=math.sin(pose.theta / 2.0),
+                                              w=math.cos(pose.theta / 2.0))
+    cov = np.zeros(36, dtype=np.float64)
+    pose_msg = _T['geometry_msgs/msg/PoseWithCovariance'](
+        pose=_T['geometry_msgs/msg/Pose'](position=pt(pose.x, pose.y), orientation=quat),
+        covariance=cov)
+    twist = _T['geometry_msgs/msg/Twist'](linear=vec(x=float(velocity.v), y=0.0, z=0.0),
+                                          angular=vec(x=0.0, y=0.0, z=float(velocity.omega)))
+    return _T['nav_msgs/msg/Odometry'](
+        header=_header(stamp_ns, frame_id), child_frame_id=child_frame_id, pose=pose_msg,
+        twist=_T['geometry_msgs/msg/TwistWithCovariance'](twist=twist, covariance=cov.copy()))
+
+
+def goal_to_rosbags(goal: Goal, stamp_ns: int = 0, frame_id: str = 'odom'):
+    """A geometry_msgs/PoseStamped at the goal (identity orientation)."""
+    quat = _T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
+    return _T['geometry_msgs/msg/PoseStamped'](
+        header=_header(stamp_ns, frame_id),
+        pose=_T['geometry_msgs/msg/Pose'](position=_point(goal.x, goal.y), orientation=quat))
+
+
+SAFETY_LABEL = 't,clearance,collision'  # as msg_adapters.sim_state
+
+
+def safety_from_rosbags(msg) -> tuple[float, float, bool]:
+    """The simulator's /sim/safety (Float64MultiArray) as (t [s], clearance [m], collision)."""
+    labels = [d.label for d in msg.layout.dim]
+    if labels != [SAFETY_LABEL] or len(msg.data) != 3:
+        raise AdapterError(f'safety message has layout {labels} and {len(msg.data)} values, '
+                           f'expected [{SAFETY_LABEL!r}] and 3')
+    t, clearance, collision = (float(v) for v in msg.data)
+    if not math.isfinite(t):
+        raise AdapterError(f'safety message has time {t}')
+    return t, clearance, collision != 0.0
+
+
+def status_to_rosbags(decision: Decision):
+    """A std_msgs/String 'status|mode|reason' for one decision."""
+    d = decision
+    return _T['std_msgs/msg/String'](data=f'{d.status.value}|{d.debug.mode}|{d.reason}')
+
+
+def clock_to_rosbags(ns: int):
+    """A rosgraph_msgs/Clock at `ns` nanoseconds."""
+    return _T['rosgraph_msgs/msg/Clock'](clock=ns_to_stamp(ns))
+
+
+def _color(r: float, g: float, b: float, a: float = 1.0):
+    return _T['std_msgs/msg/ColorRGBA'](r=r, g=g, b=b, a=a)
+
+
+def _point(x: float, y: float, z: float = 0.0):
+    return _T['geometry_msgs/msg/Point'](x=float(x), y=float(y), z=float(z))
+
+
+def _marker(header, mid: int, kind: int, *, x=0.0, y=0.0, scale=(0.05, 0.05, 0.05),
+            color=(1.0, 1.0, 1.0, 1.0), points=(), text='', action=0):
+    """One visualization_msgs/Marker with every field filled (CDR needs them all)."""
+    pose = _T['geometry_msgs/msg/Pose'](
+        position=_point(x, y), orientation=_T['geometry_msgs/msg/Quaternion'](
+            x=0.0, y=0.0, z=0.0, w=1.0))
+    sec, nanosec = divmod(int(MARKER_LIFETIME * 1e9), 1_000_000_000)
+    return _T['visualization_msgs/msg/Marker'](
+        header=header, ns=MARKER_NS, id=mid, type=kind, action=action, pose=pose,
+        scale=_T['geometry_msgs/msg/Vector3'](x=scale[0], y=scale[1], z=scale[2]),
+        color=_color(*color),
+        lifetime=_T['builtin_interfaces/msg/Duration'](sec=sec, nanosec=nanosec),
+        frame_locked=False, points=[_point(*p) for p in points], colors=[],
+        texture_resource='',
+        texture=_T['sensor_msgs/msg/CompressedImage'](
+            header=header, format='', data=np.zeros(0, dtype=np.uint8)),
+        uv_coordinates=[], text=text, mesh_resource='',
+        mesh_file=_T['visualization_msgs/msg/MeshFile'](
+            filename='', data=np.zeros(0, dtype=np.uint8)),
+        mesh_use_embedded_materials=False)
+
+
+def markers_from_decision(decision: Decision, pose: Pose2D, stamp_ns: int,
+                          frame_id: str = 'odom'):
+    """
+    A visualization_msgs/MarkerArray of what the planner thinks at one step.
+
+    A DELETEALL first, then per tracked obstacle a cylinder (red: moving, grey: static), an
+    arrow of its estimated velocity over 1 s and a line strip of its predicted centroids, and
+    the chosen heading as a green arrow from the robot.
+    """
+    M = _T['visualization_msgs/msg/Marker']
+    header = _T['std_msgs/msg/Header'](stamp=ns_to_stamp(stamp_ns), frame_id=frame_id)
+    markers = [_marker(header, 0, M.CUBE, action=M.DELETEALL)]
+    mid = 1
+    for track in decision.debug.tracks:
+        color = (0.9, 0.1, 0.1, 0.6) if track.dynamic else (0.5, 0.5, 0.5, 0.6)
+        d = max(2.0 * track.radius, 0.02)
+        markers.append(_marker(header, mid, M.CYLINDER, x=track.x, y=track.y,
+                               scale=(d, d, 0.1), color=color))
+        mid += 1
+        if track.dynamic:
+            tip = (track.x + track.vx, track.y + track.vy)
+            markers.append(_marker(header, mid, M.ARROW, scale=(0.04, 0.08, 0.1),
+                                   color=(1.0, 0.5, 0.0, 1.0),
+                                   points=[(track.x, track.y), tip]))
+            mid += 1
+        if len(track.predicted) >= 2:
+            markers.append(_marker(header, mid, M.LINE_STRIP, scale=(0.02, 0.0, 0.0),
+                                   color=(1.0, 0.5, 0.0, 0.8),
+                                   points=[(px, py) for _, px, py in track.predicted]))
+            mid += 1
+    heading = decision.debug.chosen_heading
+    if heading is not None:
+        tip = (pose.x + math.cos(heading), pose.y + math.sin(heading))
+        markers.append(_marker(header, mid, M.ARROW, scale=(0.05, 0.1, 0.1),
+                               color=(0.1, 0.8, 0.1, 1.0), points=[(pose.x, pose.y), tip]))
+    return _T['visualization_msgs/msg/MarkerArray'](markers=markers)

@@ -1,0 +1,29 @@
+"""Conversions between builtin_interfaces/Time and seconds."""
+
+from __future__ import annotations
+
+import math
+
+from builtin_interfaces.msg import Time
+
+from msg_adapters.errors import AdapterError
+
+__all__ = ['stamp_to_sec', 'sec_to_stamp', 'stamp_to_ns']
+
+
+def stamp_to_ns(stamp: Time) -> int:
+    """Nanoseconds since the clock's epoch."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def stamp_to_sec(stamp: Time) -> float:
+    """Seconds [s] since the clock's epoch."""
+    return stamp_to_ns(stamp) * 1e-9
+
+
+def sec_to_stamp(t: float) -> Time:
+    """A Time message for `t` [s] (rounded to the nanosecond); negative or non-finite raises."""
+    if not math.isfinite(t) or t < 0.0:
+        raise AdapterError(f'time must be finite and >= 0, got {t!r}')
+    ns = int(round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)

@@ -1,0 +1,118 @@
+"""
+A planar 2D lidar: vectorised ray casting against segments, with LaserScan conventions.
+
+Conventions (sensor_msgs/LaserScan, REP-117):
+- beam k points at angle_min + k * angle_increment in the sensor frame (counter-clockwise);
+- a beam that hits nothing within range_max, or that drops out, reads +inf;
+- a true range below range_min reads range_min (clipped, still a return: "something is at
+  most this close"), so that a planner never sees a near obstacle as free space;
+- Gaussian noise N(0, noise_std) is added to returns, then clipped to [range_min, range_max].
+
+Ray casting is sparse: each segment is tested only against the beams inside the angle it
+subtends from the sensor, so the work grows with (beams hitting a segment), not beams x segments.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sim_world.spec import LidarSpec
+
+__all__ = ['Lidar', 'cast_rays']
+
+_EPS_INDEX = 1e-9  # [beam index units] widening of a segment's angular interval
+_EPS_PARAM = 1e-9  # tolerance on the segment parameter of a hit
+
+
+def _beam_ranges(lo: np.ndarray, hi: np.ndarray, n: int):
+    """Flatten index intervals [lo, hi] (clipped to 0..n-1) into (owner, beam index) pairs."""
+    lo = np.maximum(lo, 0)
+    hi = np.minimum(hi, n - 1)
+    counts = np.maximum(hi - lo + 1, 0)
+    total = int(counts.sum())
+    owner = np.repeat(np.arange(lo.size), counts)
+    starts = np.cumsum(counts) - counts
+    k = np.arange(total) - np.repeat(starts - lo, counts)
+    return owner, k
+
+
+def cast_rays(ox: float, oy: float, heading: float, segs: np.ndarray, beams: int,
+              angle_min: float, increment: float, range_max: float,
+              full_circle: bool) -> np.ndarray:
+    """
+    True ranges [m] of `beams` rays from (ox, oy) against segments (m, 4); +inf for no hit.
+
+    Ray k leaves at heading + angle_min + k * increment (world frame, increment > 0).
+    """
+    ranges = np.full(beams, np.inf)
+    if segs.shape[0] == 0:
+        return ranges
+    ax, ay = segs[:, 0] - ox, segs[:, 1] - oy
+    ex, ey = segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
+    # cull segments farther than range_max from the sensor
+    t = np.clip(-(ax * ex + ay * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+    cx, cy = ax + t * ex, ay + t * ey
+    near = cx * cx + cy * cy <= range_max * range_max
+    ax, ay, ex, ey = ax[near], ay[near], ex[near], ey[near]
+    if ax.size == 0:
+        return ranges
+    base = heading + angle_min
+    two_pi = 2.0 * math.pi
+    a0 = np.arctan2(ay, ax) - base
+    span = np.arctan2(ax * ey - ay * ex, ax * (ax + ex) + ay * (ay + ey))  # signed angle a->b
+    start = np.where(span >= 0.0, a0, a0 + span)
+    u0 = np.mod(start, two_pi) / increment
+    u1 = u0 + np.abs(span) / increment
+    period = float(beams) if full_circle else two_pi / increment
+    lo = np.ceil(u0 - _EPS_INDEX).astype(np.int64)
+    hi = np.floor(u1 + _EPS_INDEX).astype(np.int64)
+    lo2 = np.ceil(u0 - period - _EPS_INDEX).astype(np.int64)
+    hi2 = np.floor(u1 - period + _EPS_INDEX).astype(np.int64)
+    owner, k = _beam_ranges(np.concatenate([lo, lo2]), np.concatenate([hi, hi2]), beams)
+    if k.size == 0:
+        return ranges
+    owner = np.where(owner >= ax.size, owner - ax.size, owner)
+    ang = base + k * increment
+    dx, dy = np.cos(ang), np.sin(ang)
+    sax, say, sex, sey = ax[owner], ay[owner], ex[owner], ey[owner]
+    denom = dx * sey - dy * sex
+    with np.errstate(divide='ignore', invalid='ignore'):
+        r = (sax * sey - say * sex) / denom
+        s = (sax * dy - say * dx) / denom
+    hit = (r >= 0.0) & (s >= -_EPS_PARAM) & (s <= 1.0 + _EPS_PARAM) & np.isfinite(r)
+    np.minimum.at(ranges, k[hit], r[hit])
+    return ranges
+
+
+class Lidar:
+    """A lidar of a `LidarSpec`, drawing noise and dropout from its own generators."""
+
+    def __init__(self, spec: LidarSpec, noise_rng: np.random.Generator,
+                 dropout_rng: np.random.Generator) -> None:
+        self.spec = spec
+        self.increment = spec.angle_increment
+        self.full_circle = math.isclose(spec.fov, 2.0 * math.pi)
+        self._noise_rng = noise_rng
+        self._dropout_rng = dropout_rng
+
+    def measure(self, ox: float, oy: float, heading: float, segs: np.ndarray) -> np.ndarray:
+        """Ranges [m] as the sensor at (ox, oy), facing `heading` [rad], reports them."""
+        sp = self.spec
+        true = cast_rays(ox, oy, heading, segs, sp.beams, sp.angle_min, self.increment,
+                         sp.range_max, self.full_circle)
+        return self.corrupt(true)
+
+    def corrupt(self, true: np.ndarray) -> np.ndarray:
+        """True ranges -> reported ranges: noise, clipping, +inf beyond range and dropouts."""
+        sp = self.spec
+        out = np.where(true <= sp.range_max, true, np.inf)
+        if sp.noise_std > 0.0:
+            noise = self._noise_rng.normal(0.0, sp.noise_std, out.size)
+            out = np.where(np.isfinite(out), out + noise, out)
+        finite = np.isfinite(out)
+        out[finite] = np.clip(out[finite], sp.range_min, sp.range_max)
+        if sp.dropout > 0.0:
+            out[self._dropout_rng.random(out.size) < sp.dropout] = np.inf
+        return out

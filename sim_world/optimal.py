@@ -1,0 +1,222 @@
+"""
+The optimal path length of a world: the shortest collision-free path for the robot.
+
+DESIGN.md's definition: the shortest path from start to goal through the static obstacles
+inflated by the robot's circumradius, by visibility graph. The configuration space of the disc
+that encloses the square robot is the free space
+    F = box(bounds shrunk by r) - union(obstacle.buffer(r)).
+Shortest paths in F are polylines that bend only at reflex vertices of F (the convex corners of
+the inflated obstacles), along edges that are tangent to the obstacle at both ends. We build the
+graph on those vertices (tangent pruning in numpy, visibility by an STRtree query for proper
+crossings and a midpoint-in-F test) and run scipy's Dijkstra.
+
+Approximation (documented departure from the exact round buffer): the buffer's arcs are
+polygons with `QUAD_SEGS` segments per quarter circle, enlarged so that they *enclose* the exact
+arcs, then simplified by `SIMPLIFY_TOL`; paths are therefore collision-free for the disc and at
+most a few centimetres longer than the exact optimum per corner they bend around.
+Moving obstacles are ignored (they are not part of the optimum).
+"""
+
+from __future__ import annotations
+
+import argparse
+import heapq
+import math
+import sys
+import time
+
+import numpy as np
+import shapely
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+from shapely.geometry import Polygon
+from shapely.geometry.polygon import orient
+
+__all__ = ['optimal_path', 'shortest_path', 'free_space', 'reachable', 'main']
+
+QUAD_SEGS = 2  # segments per quarter circle of the inflation arcs
+SIMPLIFY_TOL = 0.02  # [m]
+_EPS = 1e-9
+_ON_BOUNDARY = 1e-7  # [m] a midpoint this close to F counts as in F (rounding)
+
+
+def free_space(bounds, obstacles, radius: float):
+    """The free space F of a disc of `radius` [m]: a Polygon or MultiPolygon (maybe empty)."""
+    xmin, ymin, xmax, ymax = bounds
+    box = shapely.box(xmin + radius, ymin + radius, xmax - radius, ymax - radius)
+    if xmax - xmin <= 2 * radius or ymax - ymin <= 2 * radius:
+        return Polygon()
+    if not len(obstacles):
+        return box
+    grow = radius / math.cos(math.pi / (4 * QUAD_SEGS)) + SIMPLIFY_TOL
+    inflated = shapely.buffer(np.asarray(obstacles, dtype=object), grow, quad_segs=QUAD_SEGS)
+    inflated = shapely.simplify(inflated, SIMPLIFY_TOL)
+    return box.difference(shapely.union_all(inflated))
+
+
+def _parts(free) -> list[Polygon]:
+    return [g for g in getattr(free, 'geoms', [free]) if not g.is_empty]
+
+
+def reachable(bounds, obstacles, radius: float, start, goal) -> bool:
+    """True when start and goal lie in the same connected part of the free space."""
+    for part in _parts(free_space(bounds, obstacles, radius)):
+        if shapely.intersects_xy(part, *start) and shapely.intersects_xy(part, *goal):
+            return True
+    return False
+
+
+def _reflex_vertices(part: Polygon) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Reflex vertices of F (where paths may bend) with their previous and next vertices."""
+    # exterior CCW, holes CW: free space on the left; repeated points would hide corners
+    part = orient(shapely.remove_repeated_points(part, 1e-9), sign=1.0)
+    pts, prev, nxt = [], [], []
+    for ring in [part.exterior, *part.interiors]:
+        c = np.asarray(ring.coords)[:-1]
+        if len(c) < 3:
+            continue
+        p, n = np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)
+        turn = np.cross(c - p, n - c)
+        keep = turn < -_EPS  # a right turn with free space on the left: a reflex vertex of F
+        pts.append(c[keep]), prev.append(p[keep]), nxt.append(n[keep])
+    if not pts:
+        return (np.empty((0, 2)),) * 3
+    return np.concatenate(pts), np.concatenate(prev), np.concatenate(nxt)
+
+
+def _tangent(origin, direction, prev, nxt) -> np.ndarray:
+    """True where the line through origin along direction leaves corner prev-origin-nxt aside."""
+    a = np.cross(direction, prev - origin)
+    b = np.cross(direction, nxt - origin)
+    return a * b >= -1e-12
+
+
+class _Visibility:
+    """Segment-in-free-space tests against one part of F (an STRtree of its boundary edges)."""
+
+    def __init__(self, part: Polygon):
+        coords = [np.asarray(r.coords) for r in [part.exterior, *part.interiors]]
+        edges = np.concatenate([np.stack([c[:-1], c[1:]], axis=1) for c in coords])
+        self.part = part
+        self.tree = shapely.STRtree(shapely.linestrings(edges))
+        shapely.prepare(part)
+
+    def visible(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """True where segment a -> b[k] stays in F: no proper crossing, midpoint in F."""
+        if not len(b):
+            return np.zeros(0, dtype=bool)
+        segs = shapely.linestrings(np.stack([np.broadcast_to(a, b.shape), b], axis=1))
+        ok = np.ones(len(b), dtype=bool)
+        ok[self.tree.query(segs, predicate='crosses')[0]] = False
+        mid = shapely.points(0.5 * (a + b[ok]))  # on F's boundary for edges along it
+        ok[np.flatnonzero(ok)[~shapely.dwithin(self.part, mid, _ON_BOUNDARY)]] = False
+        return ok
+
+
+def _lazy_astar(nodes, prev, nxt, vis: _Visibility) -> tuple[float, list[int]]:
+    """
+    A* from node 0 to node 1 over the visibility graph, built lazily.
+
+    Nodes >= 2 are reflex vertices of F; an edge u-v is a candidate only if it is tangent at each
+    reflex end (a shortest path never leaves a corner into the obstacle's side). Visibility is
+    tested for the candidate edges of the node being expanded only, in one vectorised batch.
+    """
+    n = len(nodes)
+    goal = nodes[1]
+    h = np.hypot(*(nodes - goal).T)
+    g = np.full(n, math.inf)
+    g[0] = 0.0
+    parent = np.full(n, -1)
+    closed = np.zeros(n, dtype=bool)
+    reflex = np.arange(n) >= 2
+    heap = [(h[0], 0)]
+    while heap:
+        _, u = heapq.heappop(heap)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == 1:
+            break
+        v = np.flatnonzero(~closed)
+        d = nodes[v] - nodes[u]
+        step = np.hypot(d[:, 0], d[:, 1])
+        ok = g[u] + step < g[v] - _EPS
+        if reflex[u]:
+            ok &= _tangent(nodes[u], d, prev[u - 2], nxt[u - 2])
+        rv = reflex[v] & ok
+        ok[rv] = _tangent(nodes[v[rv]], -d[rv], prev[v[rv] - 2], nxt[v[rv] - 2])
+        v, step = v[ok], step[ok]
+        seen = vis.visible(nodes[u], nodes[v])
+        for k, w in zip(v[seen], step[seen]):
+            g[k], parent[k] = g[u] + w, u
+            heapq.heappush(heap, (g[k] + h[k], int(k)))
+    if not math.isfinite(g[1]):
+        return math.inf, []
+    path = [1]
+    while path[-1] != 0:
+        path.append(int(parent[path[-1]]))
+    return float(g[1]), path[::-1]
+
+
+def shortest_path(bounds, obstacles, radius: float, start, goal):
+    """(length [m], [(x, y), ...]) of the shortest path of a disc; (inf, []) when unreachable."""
+    free = free_space(bounds, obstacles, radius)
+    part = next((p for p in _parts(free)
+                 if shapely.intersects_xy(p, *start) and shapely.intersects_xy(p, *goal)), None)
+    if part is None:
+        return math.inf, []
+    pts, prev, nxt = _reflex_vertices(part)
+    nodes = np.vstack([np.asarray([start, goal], dtype=float), pts])
+    length, path = _lazy_astar(nodes, prev, nxt, _Visibility(part))
+    return length, [(float(nodes[k, 0]), float(nodes[k, 1])) for k in path]
+
+
+def optimal_path(spec) -> tuple[float, list[tuple[float, float]]]:
+    """The optimal path of a WorldSpec: (length [m], waypoints); (inf, []) when unreachable."""
+    return shortest_path(spec.bounds, spec.static_obstacles, spec.robot.circumradius,
+                         (spec.start.x, spec.start.y), spec.goal)
+
+
+def _row(name: str, seeds: int) -> tuple:
+    from sim_world.scenario import PAPER_OPTIMAL_LENGTH, load_scenario
+    sc = load_scenario(name)
+    lengths, t_inst, t_opt = [], [], []
+    for seed in range(seeds):
+        t0 = time.perf_counter()
+        spec = sc.instantiate(seed)
+        t1 = time.perf_counter()
+        lengths.append(optimal_path(spec)[0])
+        t_opt.append(time.perf_counter() - t1)
+        t_inst.append(t1 - t0)
+    straight = math.hypot(sc.goal[0] - sc.start.x, sc.goal[1] - sc.start.y)
+    finite = [v for v in lengths if math.isfinite(v)]
+    return (sc.name, lengths[0], float(np.mean(finite)) if finite else math.inf,
+            float(np.std(finite)) if finite else math.nan, straight,
+            PAPER_OPTIMAL_LENGTH.get(sc.name, math.nan), len(finite), 1e3 * np.median(t_inst),
+            1e3 * np.median(t_opt), 1e3 * np.max(t_opt))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`mld_nav optimal [scenario ...] [--seeds N]`: the optimal length table (Markdown)."""
+    from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError
+    ap = argparse.ArgumentParser(prog='mld_nav optimal',
+                                 description='optimal path length of scenarios (Markdown table)')
+    ap.add_argument('scenarios', nargs='*', help='files or names (default: the paper\'s 20)')
+    ap.add_argument('--seeds', type=int, default=100, help='seeds 0..N-1 (default 100)')
+    args = ap.parse_args(argv)
+    if args.seeds < 1:
+        ap.error('--seeds must be >= 1')
+    print('| env | optimal, seed 0 [m] | optimal, mean ± std over seeds [m] | straight line [m] '
+          '| paper Table 1 | reachable seeds | instantiate median [ms] '
+          '| optimal median / max [ms] |')
+    print('|---|---|---|---|---|---|---|---|')
+    for name in args.scenarios or PAPER_ENVIRONMENTS:
+        try:
+            r = _row(name, args.seeds)
+        except ScenarioError as exc:
+            print(f'mld_nav optimal: {exc}', file=sys.stderr)
+            return 1
+        print(f'| {r[0]} | {r[1]:.2f} | {r[2]:.2f} ± {r[3]:.2f} | {r[4]:.2f} | {r[5]:.2f} '
+              f'| {r[6]}/{args.seeds} | {r[7]:.1f} | {r[8]:.1f} / {r[9]:.1f} |')
+        sys.stdout.flush()
+    return 0

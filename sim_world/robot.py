@@ -1,0 +1,76 @@
+"""
+The differential-drive robot: command limits and the exact motion of paper eqs. 1-8.
+
+The paper's kinematics (eqs. 1-3): x' = v cos(phi), y' = v sin(phi), phi' = omega. For a
+command (v, omega) held constant over a step of length h these integrate in closed form to a
+circular arc of radius v / omega (a straight line when omega is 0), which is what
+`integrate_arc` returns: no Euler error, whatever the step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from mld_nav.types import Pose2D, Twist2D, wrap_angle
+from sim_world.geometry import square
+from sim_world.spec import RobotSpec
+
+__all__ = ['limit_command', 'integrate_arc', 'footprint_corners', 'footprint_polygon',
+           'OMEGA_EPS']
+
+OMEGA_EPS = 1e-9  # [rad/s] below this yaw rate a step is integrated as a straight line
+
+
+def _finite_or_zero(value: float) -> float:
+    value = float(value)
+    return value if math.isfinite(value) else 0.0
+
+
+def limit_command(cmd: Twist2D, current: Twist2D, robot: RobotSpec, dt: float) -> Twist2D:
+    """
+    The velocity the robot actually reaches over a step of `dt` [s] when asked for `cmd`.
+
+    A NaN or infinite component is replaced by 0 (a safe stop request). The request is clamped
+    to the velocity limits (min_v..max_v, +-max_omega), then the change from `current` is
+    clamped to the acceleration limits (acc_v * dt, acc_omega * dt). The result is held
+    constant over the step.
+    """
+    v = min(max(_finite_or_zero(cmd.v), robot.min_v), robot.max_v)
+    w = min(max(_finite_or_zero(cmd.omega), -robot.max_omega), robot.max_omega)
+    dv, dw = robot.acc_v * dt, robot.acc_omega * dt
+    v = min(max(v, current.v - dv), current.v + dv)
+    w = min(max(w, current.omega - dw), current.omega + dw)
+    return Twist2D(v, w)
+
+
+def integrate_arc(pose: Pose2D, v: float, omega: float, h: float) -> Pose2D:
+    """
+    Pose after `h` [s] at constant (v [m/s], omega [rad/s]) from `pose`: eqs. 1-3 solved exactly.
+
+    x(h) = x + v/omega (sin(phi + omega h) - sin(phi)), y(h) = y - v/omega (cos(phi + omega h)
+    - cos(phi)), phi(h) = phi + omega h; the limit omega -> 0 is the straight line.
+    """
+    phi = pose.theta
+    dphi = omega * h
+    if abs(omega) < OMEGA_EPS:
+        return Pose2D(pose.x + v * h * math.cos(phi), pose.y + v * h * math.sin(phi),
+                      wrap_angle(phi + dphi))
+    # chord form (numerically better than differences of sines for small dphi)
+    chord = 2.0 * v / omega * math.sin(0.5 * dphi)
+    mid = phi + 0.5 * dphi
+    return Pose2D(pose.x + chord * math.cos(mid), pose.y + chord * math.sin(mid),
+                  wrap_angle(phi + dphi))
+
+
+def footprint_corners(pose: Pose2D, side: float) -> np.ndarray:
+    """Corners (4, 2) [m] of the square footprint at `pose`, counter-clockwise."""
+    c, s = math.cos(pose.theta), math.sin(pose.theta)
+    return square(side) @ np.array([[c, s], [-s, c]]) + (pose.x, pose.y)
+
+
+def footprint_polygon(pose: Pose2D, side: float) -> Polygon:
+    """The square footprint at `pose` as a shapely Polygon."""
+    return Polygon(footprint_corners(pose, side))

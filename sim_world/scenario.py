@@ -1,0 +1,181 @@
+"""
+Scenario files: one YAML file describes one of the paper's "arbitrary environments".
+
+`load_scenario(path)` reads and validates a file (every error is a `ScenarioError` that names
+the file, the field and the reason) into a `Scenario`: the nominal world plus its randomisation
+block. `Scenario.instantiate(seed)` draws one concrete `WorldSpec` (`sim_world.scenario_random`);
+same file + same seed -> same WorldSpec, bit for bit. The format is documented, with a complete
+annotated example, in `docs/scenarios.md` and `config/scenarios/example_annotated.yaml`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import shapely
+import yaml
+
+from mld_nav.types import Pose2D
+from sim_world.optimal import reachable
+from sim_world.scenario_read import (DynamicItem, Randomisation, StaticItem, read_bounds,
+                                     read_dynamic, read_lidar, read_randomisation, read_robot)
+from sim_world.scenario_schema import Field, ScenarioError, Where, check_mapping
+from sim_world.scenario_shapes import make_shape, read_shape
+from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
+
+__all__ = ['Scenario', 'ScenarioError', 'StaticItem', 'DynamicItem', 'load_scenario', 'parse_scenario', 'scenario_path',
+           'PAPER_ENVIRONMENTS', 'PAPER_OPTIMAL_LENGTH', 'CATEGORIES', 'SCENARIO_DIR']
+
+CATEGORIES = ('convex', 'concave', 'maze', 'narrow', 'mix', 'custom')
+# the paper's 20 environments, in Table 1 order
+PAPER_ENVIRONMENTS = tuple(f'{c}_{i}' for c in CATEGORIES[:5] for i in range(1, 5))
+# the paper's Table 1 "optimal length" per environment (MLD_PAPER_DIGEST.md), world units ~ m
+PAPER_OPTIMAL_LENGTH = dict(zip(PAPER_ENVIRONMENTS, (
+    13.12, 12.15, 13.16, 13.01, 12.90, 13.38, 11.44, 7.56, 15.89, 45.67,
+    12.33, 8.88, 20.61, 14.94, 8.75, 9.65, 9.59, 12.04, 12.40, 23.20)))
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
+
+_TOP = {
+    'name': Field('str', required=True),
+    'category': Field('str', required=True, choices=CATEGORIES),
+    'description': Field('str', default=''),
+    'bounds': Field('list', required=True),
+    'start': Field('mapping', required=True),
+    'goal': Field('mapping', required=True),
+    'time_limit': Field('number', required=True, gt=0.0),
+    'wall_thickness': Field('number', default=0.1, gt=0.0),
+    'robot': Field('mapping', default={}),
+    'lidar': Field('mapping', default={}),
+    'static_obstacles': Field('list', default=[]),
+    'dynamic_obstacles': Field('list', default=[]),
+    'randomisation': Field('mapping', default={}),
+}
+_START = {'x': Field('number', required=True), 'y': Field('number', required=True),
+          'theta_deg': Field('number', default=0.0)}
+_GOAL = {'x': Field('number', required=True), 'y': Field('number', required=True),
+         'tolerance': Field('number', default=0.3, gt=0.0)}
+_STATIC_EXTRA = {'fixed': Field('bool', default=False)}
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A validated scenario file: the nominal world and what is re-drawn per run."""
+
+    source: str  # the file it came from (as given)
+    name: str
+    category: str
+    description: str
+    bounds: tuple[float, float, float, float]  # [m] walled
+    start: Pose2D
+    goal: tuple[float, float]  # [m]
+    goal_tolerance: float  # [m]
+    time_limit: float  # [s]
+    wall_thickness: float  # [m]
+    robot: RobotSpec
+    lidar: LidarSpec
+    static: tuple[StaticItem, ...]
+    dynamic: tuple[DynamicItem, ...]
+    randomisation: Randomisation
+
+    def instantiate(self, seed: int, dynamic: bool = True) -> WorldSpec:
+        """Draw the concrete world for `seed`; dynamic=False freezes the moving obstacles."""
+        from sim_world.scenario_random import instantiate
+        return instantiate(self, seed, dynamic=dynamic)
+
+
+def scenario_path(name: str | Path) -> Path:
+    """A scenario file by path, or by name ('mix_1') in config/scenarios or the share dir."""
+    p = Path(name)
+    if p.suffix in ('.yaml', '.yml') or p.exists():
+        return p
+    dirs = [SCENARIO_DIR]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        dirs.append(Path(get_package_share_directory('mld_nav')) / 'config' / 'scenarios')
+    except Exception:  # not installed, or ament_index_python missing: source tree only
+        pass
+    for d in dirs:
+        if (d / f'{name}.yaml').is_file():
+            return d / f'{name}.yaml'
+    known = ', '.join(sorted(q.stem for q in SCENARIO_DIR.glob('*.yaml')))
+    raise ScenarioError(f'{name}: no such scenario (files in {SCENARIO_DIR}: {known})')
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file (a path, or a name such as 'mix_1')."""
+    path = scenario_path(path)
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ScenarioError(f'{path}: cannot read: {exc.strerror or exc}') from None
+    return parse_scenario(text, source=str(path))
+
+
+def parse_scenario(text: str, source: str = '<string>') -> Scenario:
+    """Validate the YAML text of a scenario; errors name `source`, the field and the reason."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        at = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
+        raise ScenarioError(f'{source}: malformed YAML: {at}{getattr(exc, "problem", exc)}') \
+            from None
+    top = Where(source)
+    d = check_mapping(data, top, _TOP)
+    bounds = read_bounds(d['bounds'], top.key('bounds'))
+    robot = read_robot(d['robot'], top.key('robot'))
+    start = check_mapping(d['start'], top.key('start'), _START)
+    goal = check_mapping(d['goal'], top.key('goal'), _GOAL)
+    statics = tuple(_read_static(item, top.key('static_obstacles').index(i))
+                    for i, item in enumerate(d['static_obstacles']))
+    dynamics = tuple(read_dynamic(item, top.key('dynamic_obstacles').index(i), robot, bounds)
+                     for i, item in enumerate(d['dynamic_obstacles']))
+    sc = Scenario(
+        source=source, name=d['name'], category=d['category'], description=d['description'],
+        bounds=bounds, start=Pose2D(start['x'], start['y'], math.radians(start['theta_deg'])),
+        goal=(goal['x'], goal['y']), goal_tolerance=goal['tolerance'],
+        time_limit=d['time_limit'], wall_thickness=d['wall_thickness'], robot=robot,
+        lidar=read_lidar(d['lidar'], top.key('lidar')), static=statics, dynamic=dynamics,
+        randomisation=read_randomisation(d['randomisation'], top.key('randomisation'), bounds,
+                                         robot))
+    _check_nominal(sc, top)
+    return sc
+
+
+def _read_static(item, where: Where) -> StaticItem:
+    p = read_shape(item, where, extra=_STATIC_EXTRA)
+    return StaticItem(make_shape(p, where), p['fixed'], p['name'] or where.path)
+
+
+def point_clearance_error(sc: Scenario, x: float, y: float, polygons, names) -> str:
+    """Why (x, y) is not a free robot position with the margin, or '' when it is."""
+    r, margin = sc.robot.circumradius, sc.randomisation.margin
+    xmin, ymin, xmax, ymax = sc.bounds
+    wall = min(x - xmin, xmax - x, y - ymin, ymax - y)
+    if wall < r + margin:
+        return (f'({x:g}, {y:g}) is outside the bounds or within circumradius {r:.3f} m + '
+                f'margin {margin:g} m of a wall')
+    if len(polygons):
+        dist = shapely.distance(shapely.points(x, y), list(polygons))
+        k = int(dist.argmin())
+        if dist[k] < r + margin:
+            return (f'({x:g}, {y:g}) is inside or within circumradius {r:.3f} m + margin '
+                    f'{margin:g} m of {names[k]} (distance {dist[k]:.3f} m)')
+    return ''
+
+
+def _check_nominal(sc: Scenario, top: Where) -> None:
+    """Start and goal free, and the goal reachable, in the nominal (un-randomised) world."""
+    polys = [s.polygon for s in sc.static]
+    names = [s.name for s in sc.static]
+    for key, (x, y) in (('start', (sc.start.x, sc.start.y)), ('goal', sc.goal)):
+        why = point_clearance_error(sc, x, y, polys, names)
+        if why:
+            raise top.key(key).error(why)
+    if not reachable(sc.bounds, polys, sc.robot.circumradius, (sc.start.x, sc.start.y),
+                     sc.goal):
+        raise top.key('goal').error(
+            f'unreachable: no collision-free path from the start for the robot (circumradius '
+            f'{sc.robot.circumradius:.3f} m) through the static obstacles')

@@ -1,0 +1,221 @@
+"""
+The simulated world: walls, static and moving obstacles, a lidar and a differential-drive robot.
+
+`World(spec)` simulates one `WorldSpec`. The pose is the true pose and also the (perfect)
+odometry. `step(cmd, dt)` limits the command, drives the exact arc of eqs. 1-8, moves the
+obstacles and checks for collisions continuously over the step; a collision ends the run: the
+robot stays at the contact pose and `collided` stays True. Same spec (and seed) -> same run,
+bit for bit: randomness comes only from generators derived from `spec.seed`, one stream each
+for range noise, dropout and every random-walking obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon, box
+
+from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
+from sim_world.collision import first_collision
+from sim_world.contact import Environment
+from sim_world.geometry import polygon_segments, wall_polygons
+from sim_world.lidar import Lidar
+from sim_world.motion import make_motion
+from sim_world.robot import footprint_polygon, integrate_arc, limit_command
+from sim_world.spec import WorldSpec
+from sim_world.validate import validate_spec
+
+__all__ = ['World', 'ObstacleState']
+
+_STREAM_NOISE, _STREAM_DROPOUT, _STREAM_WALK = 0, 1, 2
+
+
+@dataclass(frozen=True, eq=False)
+class ObstacleState:
+    """One obstacle now: its polygon in the world frame and its velocity."""
+
+    name: str
+    polygon: Polygon  # [m] world frame, at the world's current time
+    vx: float = 0.0  # [m/s]
+    vy: float = 0.0  # [m/s]
+    dynamic: bool = False  # it moves (False for static and frozen obstacles)
+
+
+def _rng(seed: int, *key: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=key))
+
+
+class World:
+    """The simulator of one `WorldSpec` (see the module docstring)."""
+
+    def __init__(self, spec: WorldSpec) -> None:
+        validate_spec(spec)
+        self.spec = spec
+        self.t = 0.0  # [s]
+        self.pose = spec.start
+        self.velocity = Twist2D(0.0, 0.0)
+        self.collided = False
+        self._side = spec.robot.side
+        self._radius = spec.robot.circumradius
+        self._build_static(spec)
+        self._build_dynamic(spec)
+        self._lidar = Lidar(spec.lidar, _rng(spec.seed, _STREAM_NOISE),
+                            _rng(spec.seed, _STREAM_DROPOUT))
+        self.collided = self.clearance() <= 0.0
+
+    # ---------------------------------------------------------------- construction
+    def _build_static(self, spec: WorldSpec) -> None:
+        walls = wall_polygons(spec.bounds, spec.wall_thickness)
+        geoms = list(walls) + list(spec.static_obstacles)
+        self._static_geoms = np.array(geoms, dtype=object)
+        self._static_tree = shapely.STRtree(self._static_geoms)
+        self._static_segs = polygon_segments(geoms)
+        self._env = Environment(self._static_segs)
+
+    def _build_dynamic(self, spec: WorldSpec) -> None:
+        obs = spec.dynamic_obstacles
+        self._dyn_shapes = np.array([shapely.orient_polygons(o.shape) for o in obs],
+                                    dtype=object)
+        self._dyn_local_segs = [polygon_segments(s) for s in self._dyn_shapes]
+        self._dyn_seg_counts = np.array([len(s) for s in self._dyn_local_segs], dtype=np.int64)
+        self._dyn_segs_cat = (np.vstack(self._dyn_local_segs) if obs else np.zeros((0, 4)))
+        self._dyn_coord_counts = shapely.get_num_coordinates(self._dyn_shapes)
+        self._dyn_reach = np.array(  # [m] radius of the circle around the origin holding it
+            [np.hypot(*shapely.get_coordinates(s).T).max() for s in self._dyn_shapes])
+        self._motions = []
+        for i, o in enumerate(obs):
+            segs = self._dyn_local_segs[i]
+            self._motions.append(make_motion(o, segs[:, :2].copy(), segs, self._env,
+                                             _rng(spec.seed, _STREAM_WALK, i)))
+        self._speed_bounds = np.array([m.speed_bound for m in self._motions])
+        self._dyn_pos = self._positions_at(0.0)
+        self._dyn_cache = None  # current polygons, built on demand
+
+    # ---------------------------------------------------------------- obstacles
+    def _positions_at(self, t: float) -> np.ndarray:
+        if not self._motions:
+            return np.zeros((0, 2))
+        return np.array([m.position(t) for m in self._motions], dtype=np.float64)
+
+    def _moving_polygons(self, pos: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        """Polygons of the moving obstacles `idx` (all when None) with origins at pos (k, 2)."""
+        shapes, counts = self._dyn_shapes, self._dyn_coord_counts
+        if idx is not None:
+            shapes, counts = shapes[idx], counts[idx]
+        if shapes.size == 0:
+            return shapes
+        offsets = np.repeat(pos, counts, axis=0)
+        return shapely.transform(shapes, lambda xy: xy + offsets)
+
+    def _current_polygons(self) -> np.ndarray:
+        if self._dyn_cache is None:
+            self._dyn_cache = self._moving_polygons(self._dyn_pos)
+        return self._dyn_cache
+
+    def _moving_segments(self) -> np.ndarray:
+        off = np.repeat(self._dyn_pos, self._dyn_seg_counts, axis=0)
+        return self._dyn_segs_cat + np.hstack([off, off])
+
+    # ---------------------------------------------------------------- sensing
+    def footprint(self, pose: Pose2D | None = None) -> Polygon:
+        """The robot's square footprint at `pose` (default: now) [m]."""
+        return footprint_polygon(self.pose if pose is None else pose, self._side)
+
+    def scan(self) -> Scan:
+        """A lidar scan at the current time, from the sensor at spec.lidar.mount."""
+        li = self.spec.lidar
+        sensor = self.pose.compose(li.mount)
+        segs = self._static_segs
+        if self._motions:
+            segs = np.vstack([segs, self._moving_segments()])
+        ranges = self._lidar.measure(sensor.x, sensor.y, sensor.theta, segs)
+        return Scan(ranges, li.angle_min, self._lidar.increment, li.range_min, li.range_max,
+                    stamp=self.t, mount=li.mount)
+
+    def clearance(self) -> float:
+        """Minimum distance [m] between the footprint and any obstacle or wall (0 in contact)."""
+        fp = self.footprint()
+        _, dist = self._static_tree.query_nearest(fp, return_distance=True)
+        best = float(dist.min()) if dist.size else math.inf
+        if self._motions:
+            # only obstacles whose enclosing circle is nearer than `best` can be nearer
+            lower = (np.hypot(self._dyn_pos[:, 0] - self.pose.x, self._dyn_pos[:, 1] - self.pose.y)
+                     - self._dyn_reach - self._radius)
+            idx = np.flatnonzero(lower < best)
+            if idx.size:
+                polys = self._moving_polygons(self._dyn_pos[idx], idx)
+                best = min(best, float(shapely.distance(fp, polys).min()))
+        return best
+
+    def obstacle_states(self) -> list[ObstacleState]:
+        """Every obstacle now (static ones first, walls excluded), in the world frame."""
+        states = [ObstacleState(f'static_{i}', p) for i, p in
+                  enumerate(self.spec.static_obstacles)]
+        polys = self._current_polygons()
+        for i, (o, m) in enumerate(zip(self.spec.dynamic_obstacles, self._motions)):
+            vx, vy = m.velocity(self.t)
+            states.append(ObstacleState(o.name or f'dynamic_{i}', polys[i], vx, vy,
+                                        o.motion.kind != 'static'))
+        return states
+
+    def static_map(self) -> StaticMap:
+        """The walled bounds and the static obstacles, for map-based planners."""
+        return StaticMap(self.spec.bounds, tuple(self.spec.static_obstacles))
+
+    # ---------------------------------------------------------------- stepping
+    def step(self, cmd: Twist2D, dt: float) -> bool:
+        """Advance `dt` [s] under `cmd`; return True when the robot is in collision."""
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f'World.step: dt must be finite and > 0, got {dt!r}')
+        t0, t1 = self.t, self.t + dt
+        for m in self._motions:
+            m.advance(t0, t1)
+        if self.collided:
+            self.velocity = Twist2D(0.0, 0.0)
+        else:
+            vel = limit_command(cmd, self.velocity, self.spec.robot, dt)
+            tau = self._sweep(vel, t0, dt)
+            if tau is None:
+                self.pose = integrate_arc(self.pose, vel.v, vel.omega, dt)
+                self.velocity = vel
+            else:
+                self.pose = integrate_arc(self.pose, vel.v, vel.omega, tau)
+                self.velocity = Twist2D(0.0, 0.0)
+                self.collided = True
+        self.t = t1
+        self._dyn_pos = self._positions_at(t1)
+        self._dyn_cache = None
+        return self.collided
+
+    def _sweep(self, vel: Twist2D, t0: float, dt: float) -> float | None:
+        """Time of first contact [s] after t0 while driving vel for dt, or None."""
+        p0 = self.pose
+        reach = abs(vel.v) * dt + self._radius  # [m] the robot stays in this disc
+        win = box(p0.x - reach, p0.y - reach, p0.x + reach, p0.y + reach)
+        static = self._static_geoms[self._static_tree.query(win)]
+        moving = np.zeros(0, dtype=np.int64)
+        if self._motions:
+            gap = (np.hypot(self._dyn_pos[:, 0] - p0.x, self._dyn_pos[:, 1] - p0.y)
+                   - self._dyn_reach - self._speed_bounds * dt)
+            moving = np.flatnonzero(gap <= reach)
+        if static.size == 0 and moving.size == 0:
+            return None
+        bound = abs(vel.v) + abs(vel.omega) * self._radius
+        if moving.size:
+            bound += float(self._speed_bounds[moving].max())
+
+        def distance(tau: float) -> float:
+            fp = self.footprint(integrate_arc(p0, vel.v, vel.omega, tau))
+            d = float(shapely.distance(fp, static).min()) if static.size else math.inf
+            if moving.size:
+                pos = np.array([self._motions[i].position(t0 + tau) for i in moving])
+                polys = self._moving_polygons(pos, moving)
+                d = min(d, float(shapely.distance(fp, polys).min()))
+            return d
+
+        return first_collision(distance, dt, bound)
+

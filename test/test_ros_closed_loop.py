@@ -1,0 +1,68 @@
+"""Closed loop through DDS: sim_world + planner + recorder, against the headless harness."""
+
+import json
+import math
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from mld_nav.harness import run_episode
+from mld_nav.nodes.bringup import run_scenario
+from sim_world.scenario import load_scenario
+
+pytestmark = pytest.mark.ros
+
+SCENARIOS = ['convex_1', 'concave_1']
+LOCKSTEP_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
+                   '/scan', '/cmd_vel', '/planner_markers')
+
+
+@pytest.mark.parametrize('scenario', SCENARIOS)
+def test_mld_through_ros_reaches_the_goal_like_the_headless_harness(tmp_path, scenario):
+    m = run_scenario(scenario, 0, tmp_path, picture=scenario == SCENARIOS[0])
+    assert (m.success, m.reason, m.collisions) == (True, 'reached', 0)
+    assert m.min_clearance > 0.0
+    ref = run_episode(load_scenario(scenario).instantiate(0), 'mld').metrics
+    assert ref.success
+    assert m.path_length == pytest.approx(ref.path_length, rel=0.01)
+    assert m.arrival_time == pytest.approx(ref.arrival_time, abs=0.2 + 1e-9)
+    assert m.optimal_length > 0 and m.optimality == pytest.approx(
+        m.optimal_length / m.path_length)
+    saved = json.loads((tmp_path / 'metrics.json').read_text())
+    assert saved['path_length'] == m.path_length and saved['scenario'] == scenario
+    rows = (tmp_path / 'metrics.csv').read_text().splitlines()
+    assert len(rows) == 2 and rows[0].startswith('scenario,category,planner,seed')
+    if scenario == SCENARIOS[0]:
+        assert (tmp_path / 'trajectory.png').stat().st_size > 10_000
+    check_bag(tmp_path / 'bag', samples=m.steps + 1)
+
+
+def check_bag(path, samples):
+    """Topics, types and counts of a lock-step run's bag, read without ROS."""
+    with AnyReader([path]) as reader:
+        topics = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
+        first_scan = next(reader.deserialize(raw, c.msgtype) for c, _, raw in
+                          reader.messages([c for c in reader.connections if c.topic == '/scan']))
+    assert topics['/scan'][0] == 'sensor_msgs/msg/LaserScan'
+    assert topics['/odom'][0] == topics['/sim/ground_truth'][0] == 'nav_msgs/msg/Odometry'
+    assert topics['/cmd_vel'][0] == 'geometry_msgs/msg/Twist'
+    assert topics['/goal_pose'] == ('geometry_msgs/msg/PoseStamped', 1)
+    assert topics['/planner_status'][0] == 'diagnostic_msgs/msg/DiagnosticArray'
+    assert topics['/sim/safety'][0] == 'std_msgs/msg/Float64MultiArray'
+    assert topics['/sim/obstacles'][0] == 'visualization_msgs/msg/MarkerArray'
+    for topic in LOCKSTEP_TOPICS:
+        assert topics[topic][1] == samples, topic
+    assert first_scan.header.frame_id == 'base_scan' and len(first_scan.ranges) == 360
+    meta = (path / 'metadata.yaml').read_text()
+    assert 'storage_identifier: mcap' in meta and 'offered_qos_profiles' in meta
+    assert 'reliability: best_effort' in meta  # /scan on sensor-data QoS
+
+
+def test_a_frozen_world_run_is_labelled_static(tmp_path):
+    m = run_scenario('convex_1', 3, tmp_path, dynamic=False, record_bag=False, picture=False)
+    assert m.dynamic is False and m.seed == 3
+    ref = run_episode(load_scenario('convex_1').instantiate(3, dynamic=False), 'mld').metrics
+    assert m.reason == ref.reason
+    if ref.success:
+        assert m.path_length == pytest.approx(ref.path_length, rel=0.01)
+    assert not (tmp_path / 'bag').exists() and math.isfinite(m.path_length)
