@@ -22,16 +22,19 @@ import statistics
 import time
 
 import numpy as np
+import shapely
+from shapely.geometry import box
 
 from mld_nav.harness import limits_for, run_episode
-from mld_nav.planner_base import make_planner, planner_names
-from mld_nav.types import Goal
+from mld_nav.planner_base import RobotLimits, make_planner, planner_names
+from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Twist2D
 from sim_world.optimal import optimal_path
 from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError, load_scenario, scenario_path
 from sim_world.world import World
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
 PLAN_BUDGET = 1.0  # [s] per plan ("well under a second")
+EMPTY_SCAN = Scan(np.full(360, np.inf), -math.pi, 2 * math.pi / 360, 0.05, 6.0)
 
 
 def available(envs) -> list:
@@ -56,6 +59,43 @@ def first_plan(name: str, spec) -> tuple[float, bool, int, str]:
     plan = planner.plans[-1] if planner.plans else None
     return elapsed, plan is not None and plan.path is not None, \
         plan.samples if plan else 0, decision.reason
+
+
+def large_map(seed: int) -> StaticMap:
+    """A 40 x 40 m world: three walls with one 0.6-0.7 m passage each, 60 boxes between."""
+    rng = np.random.default_rng(seed)
+    obstacles = []
+    for y, gap, width in ((10.0, 33.0, 0.6), (20.0, 6.0, 0.7), (30.0, 24.0, 0.65)):
+        obstacles += [box(0.0, y - 0.15, gap - width / 2, y + 0.15),
+                      box(gap + width / 2, y - 0.15, 40.0, y + 0.15)]
+    walls = shapely.union_all(obstacles).buffer(1.5)
+    while len(obstacles) < 66:
+        x, y = rng.uniform(2.0, 38.0, 2)
+        b = box(x - 0.5, y - 0.5, x + 0.5, y + 0.5)
+        if not b.intersects(walls) and b.distance(shapely.Point(2, 2)) > 1 \
+                and b.distance(shapely.Point(38, 38)) > 1:
+            obstacles.append(b)
+    return StaticMap((0.0, 0.0, 40.0, 40.0), tuple(obstacles))
+
+
+def large_table(seeds: int) -> None:
+    """First-plan time in the 40 x 40 m world with narrow passages (the issue's size)."""
+    print('\n## synthetic 40 x 40 m world, 0.6-0.7 m passages: first plan [ms], '
+          f'median (max) over {seeds} seeds')
+    print('| planner | time | paths found | nodes/vertices median |')
+    print('|---|---|---|---|')
+    for name in PLANNERS:
+        times, found, samples = [], 0, []
+        for seed in range(seeds):
+            planner = make_planner(name, RobotLimits(), seed=seed)
+            planner.reset(Goal(38.0, 38.0, 0.2), large_map(seed))
+            t0 = time.perf_counter()
+            planner.step(EMPTY_SCAN, Pose2D(2.0, 2.0, 0.0), Twist2D(), 0.0)
+            times.append(time.perf_counter() - t0)
+            found += planner.plans[-1].path is not None
+            samples.append(planner.plans[-1].samples)
+        print(f'| {name} (map-based) | {statistics.median(times) * 1e3:.0f} '
+              f'({max(times) * 1e3:.0f}) | {found}/{seeds} | {statistics.median(samples):.0f} |')
 
 
 def planning_table(envs, seeds: int) -> None:
@@ -99,6 +139,9 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
                     ep = run_episode(spec, name, optimal_length=opt, keep_decisions=True,
                                      dynamic=dynamic)
                     m = ep.metrics
+                    if not m.success:
+                        print(f'# {name} {env} seed {seed} '
+                              f'{"dynamic" if dynamic else "static"}: {m.reason}')
                     extra = dict(ep.decisions[-1].debug.extra) if ep.decisions else {}
                     clear = np.asarray(ep.trajectory.clearance, float)
                     rows[(name, dynamic)].append(dict(
@@ -118,7 +161,13 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
               f'{opt:.3f} | {statistics.median(r["mean_clear"] for r in rs):.2f} | '
               f'{statistics.mean(r["near"] for r in rs) * 100:.1f}% | '
               f'{statistics.median(r["runtime"] for r in rs):.3f} | '
-              f'{np.nanmean([r["plans"] for r in rs]):.1f} | {dict(fails)} |')
+              f'{plans_per_run(rs)} | {dict(fails)} |')
+
+
+def plans_per_run(rows) -> str:
+    """Mean number of plans per run, or '-' for a planner that does not plan (MLD)."""
+    plans = [r['plans'] for r in rows if not math.isnan(r['plans'])]
+    return f'{statistics.mean(plans):.1f}' if plans else '-'
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -127,9 +176,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--envs', default=','.join(PAPER_ENVIRONMENTS))
     ap.add_argument('--closed-loop', action='store_true')
     ap.add_argument('--mld', action='store_true', help='also run MLD in the closed loop')
+    ap.add_argument('--large-only', action='store_true', help='only the 40 x 40 m world')
     args = ap.parse_args(argv)
+    if args.large_only:
+        large_table(max(args.seeds, 5))
+        return 0
     envs = available(args.envs.split(','))
     planning_table(envs, args.seeds)
+    large_table(max(args.seeds, 5))
     if args.closed_loop:
         planners = PLANNERS + (('mld',) if args.mld and 'mld' in planner_names() else ())
         closed_loop_table(envs, args.seeds, planners)

@@ -4,12 +4,13 @@ Speed of the simulated world against DESIGN.md's budgets (timings are medians of
 Budget: a 360-beam scan in a world of 50 obstacles <= 1 ms median. Also printed: the 1081-beam
 scan, clearance(), world steps per second, and a ~20 m drive like a planner's run.
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_sim.py [--repeats N]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_sim.py [--repeats N] [--figure PNG]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import statistics
 import time
@@ -122,10 +123,49 @@ def drive_world(beams: int = 360) -> WorldSpec:
                      tuple(statics), tuple(moving))
 
 
+def draw_figure(path: str) -> None:
+    """The 50-obstacle world: a scan's rays, and 8 s of every moving obstacle's path."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    from shapely.plotting import plot_polygon
+
+    world = World(dataclasses.replace(fifty_obstacle_world(360), start=Pose2D(6.3, 6.6, 0.4)))
+    scan = world.scan()
+    fig, ax = plt.subplots(figsize=(7, 7))
+    for s in world.obstacle_states():
+        plot_polygon(s.polygon, ax=ax, add_points=False, color='tab:blue' if s.dynamic else 'k',
+                     alpha=0.5)
+    paths = [[] for _ in world.spec.dynamic_obstacles]
+    for _ in range(80):
+        world.step(Twist2D(0.0, 0.0), 0.1)
+        for trace, s in zip(paths, world.obstacle_states()[len(world.spec.static_obstacles):]):
+            trace.append(s.polygon.centroid.coords[0])
+    for trace in paths:
+        ax.plot(*np.array(trace).T, color='tab:blue', lw=0.8)
+    ok = np.isfinite(scan.ranges)
+    ang = scan.angles[ok] + world.spec.start.theta
+    x0, y0 = world.spec.start.x, world.spec.start.y
+    ends = np.column_stack([x0 + scan.ranges[ok] * np.cos(ang), y0 + scan.ranges[ok] * np.sin(ang)])
+    for ex, ey in ends[::3]:
+        ax.plot([x0, ex], [y0, ey], color='tab:red', lw=0.3)
+    ax.plot(*ends.T, '.', color='tab:red', ms=1.5)
+    plot_polygon(world.footprint(world.spec.start), ax=ax, add_points=False, color='tab:green')
+    ax.set_xlim(-0.2, 15.2)
+    ax.set_ylim(-0.2, 15.2)
+    ax.set_aspect('equal')
+    ax.set_title('bench50: static (black), moving (blue, 8 s paths), 360-beam scan (red)')
+    fig.savefig(path, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--repeats', type=int, default=300)
+    parser.add_argument('--figure', default='', help='also draw the benchmark world to this PNG')
     args = parser.parse_args(argv)
+    if args.figure:
+        draw_figure(args.figure)
     n = args.repeats
     world = World(fifty_obstacle_world(360))
     for _ in range(5):

@@ -8,9 +8,12 @@ scan period, so the same scenario and seed always give the same run.
 
 from __future__ import annotations
 
+import bisect
 import math
 import time
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
 from mld_nav.planner_base import Planner, RobotLimits, make_planner
@@ -108,10 +111,7 @@ def _stuck(traj: Trajectory) -> bool:
     """True when the robot has moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
     if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
         return False
-    # samples are evenly spaced in the closed loop; find the one STUCK_WINDOW ago
-    t_now = traj.t[-1]
-    i = len(traj.t) - 1
-    while i > 0 and t_now - traj.t[i] < STUCK_WINDOW:
-        i -= 1
-    xs, ys = traj.x[i:], traj.y[i:]
-    return max(math.hypot(x - xs[-1], y - ys[-1]) for x, y in zip(xs, ys)) < STUCK_DISTANCE
+    # the last sample at least STUCK_WINDOW old (times are strictly increasing)
+    i = max(bisect.bisect_right(traj.t, traj.t[-1] - STUCK_WINDOW) - 1, 0)
+    xs, ys = np.asarray(traj.x[i:]), np.asarray(traj.y[i:])
+    return float(np.max(np.hypot(xs - xs[-1], ys - ys[-1]))) < STUCK_DISTANCE

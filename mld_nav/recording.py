@@ -118,6 +118,18 @@ class RunRecorder:
                                runtime_total=runtime_total, **self.labels)
 
 
+def _remove_old_bag(path: Path) -> None:
+    if not path.exists():
+        return
+    files = list(path.iterdir()) if path.is_dir() else [path]
+    if not path.is_dir() or not all(f.name == 'metadata.yaml' or f.suffix == '.mcap'
+                                    for f in files):
+        raise FileExistsError(f'{path} exists and is not a bag of ours; not overwriting')
+    for f in files:
+        f.unlink()
+    path.rmdir()
+
+
 def write_metrics(metrics: RunMetrics, out_dir: str | Path) -> tuple[Path, Path]:
     """Write `metrics.json` (atomically) and append a row to `metrics.csv` in `out_dir`."""
     out = Path(out_dir)
@@ -140,10 +152,16 @@ def write_metrics(metrics: RunMetrics, out_dir: str | Path) -> tuple[Path, Path]
 
 
 class BagWriter:
-    """A rosbag2 directory (MCAP storage, version 9) written from CDR bytes."""
+    """
+    A rosbag2 directory (MCAP storage, version 9) written from CDR bytes.
+
+    An earlier bag at `path` (a directory holding only metadata.yaml and .mcap files) is
+    replaced, so a results folder can be re-run; anything else there raises FileExistsError.
+    """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
+        _remove_old_bag(self.path)
         self._typestore = get_typestore(Stores.ROS2_JAZZY)
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()

@@ -21,7 +21,7 @@ __all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
            'scan_from_rosbags', 'odometry_from_rosbags', 'twist_from_rosbags',
            'goal_from_rosbags', 'twist_to_rosbags', 'status_to_rosbags', 'clock_to_rosbags',
            'markers_from_decision', 'scan_to_rosbags', 'odometry_to_rosbags', 'goal_to_rosbags',
-           'safety_from_rosbags']
+           'safety_from_rosbags', 'safety_to_rosbags']
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _T = TYPESTORE.types
@@ -76,7 +76,7 @@ def _check_scan(msg) -> None:
 
 
 def _clean_ranges(r: np.ndarray, r_min: float, r_max: float) -> np.ndarray:
-    """REP-117 as in `msg_adapters.laser`: >max or +inf -> +inf, <min or NaN -> NaN, -inf -> min."""
+    """REP-117 as `msg_adapters.laser`: > max, +inf -> +inf; < min, NaN -> NaN; -inf -> min."""
     out = r.copy()
     too_close = np.isneginf(r)
     with np.errstate(invalid='ignore'):
@@ -195,6 +195,14 @@ def safety_from_rosbags(msg) -> tuple[float, float, bool]:
     if not math.isfinite(t):
         raise AdapterError(f'safety message has time {t}')
     return t, clearance, collision != 0.0
+
+
+def safety_to_rosbags(t: float, clearance: float, collision: bool):
+    """The simulator's /sim/safety message (Float64MultiArray [t, clearance, collision])."""
+    dim = _T['std_msgs/msg/MultiArrayDimension'](label=SAFETY_LABEL, size=3, stride=3)
+    return _T['std_msgs/msg/Float64MultiArray'](
+        layout=_T['std_msgs/msg/MultiArrayLayout'](dim=[dim], data_offset=0),
+        data=np.array([t, clearance, 1.0 if collision else 0.0], dtype=np.float64))
 
 
 def status_to_rosbags(decision: Decision):

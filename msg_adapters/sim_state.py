@@ -6,7 +6,8 @@ The simulator's ground truth and the planner's status on standard messages.
   `/sim/ground_truth` as nav_msgs/Odometry, same stamp);
 - `/planner_status`, diagnostic_msgs/DiagnosticArray with one DiagnosticStatus named
   'mld_nav/planner': message 'idle' | 'running' | 'reached' | 'failed', level OK / OK / OK /
-  ERROR, values 'reason', 'mode' and 'step_time' (planner compute time [s]); header.stamp is the stamp of the scan decided on.
+  ERROR, values 'reason', 'mode' and 'step_time' (planner compute time [s]); header.stamp
+  is the stamp of the scan decided on.
 """
 
 from __future__ import annotations

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+from scipy.ndimage import distance_transform_cdt
 
 __all__ = ['Environment', 'first_contact', 'reflect', 'swept_box']
 
@@ -34,6 +35,9 @@ class Environment:
         for box in zip(lox, loy, hix, hiy):
             i0, j0, i1, j1 = self._cells(*box)
             self._grid[i0:i1, j0:j1] = True
+        # chessboard distance [cells] from each cell to the nearest marked one (a list of lists:
+        # scalar look-ups in plain Python are what the per-obstacle broad phase needs)
+        self._free = distance_transform_cdt(~self._grid, metric='chessboard').tolist()
 
     def _cells(self, x0: float, y0: float, x1: float, y1: float) -> tuple[int, int, int, int]:
         """Grid index ranges [i0, i1) x [j0, j1) covering the box, clipped to the grid."""
@@ -44,11 +48,23 @@ class Environment:
                 min(max(int((x1 - ox) // GRID_CELL) + 1, 0), nx),
                 min(max(int((y1 - oy) // GRID_CELL) + 1, 0), ny))
 
+    def box_is_free(self, cx: float, cy: float, hx: float, hy: float) -> bool:
+        """True when no fixed segment can reach the box of centre (cx, cy), half sizes hx, hy."""
+        i = int((cx - self._origin[0]) // GRID_CELL)
+        j = int((cy - self._origin[1]) // GRID_CELL)
+        free = self._free
+        if not (0 <= i < len(free) and 0 <= j < len(free[0])):
+            return False
+        return free[i][j] > max(hx, hy) / GRID_CELL + 1.0
+
     def near(self, lo, hi) -> np.ndarray:
         """Segments whose bounding boxes overlap the box [lo, hi] (corners (x, y)) [m]."""
         i0, j0, i1, j1 = self._cells(lo[0], lo[1], hi[0], hi[1])
-        if not self.segs.shape[0] or not self._grid[i0:i1, j0:j1].any():
+        if i0 >= i1 or j0 >= j1 or not self.segs.shape[0]:
             return self.segs[:0]
+        ic, jc = (i0 + i1 - 1) // 2, (j0 + j1 - 1) // 2
+        if self._free[ic][jc] > max(ic - i0, i1 - 1 - ic, jc - j0, j1 - 1 - jc):
+            return self.segs[:0]  # every cell of the box is unmarked
         idx = self._tree.query(shapely.box(lo[0], lo[1], hi[0], hi[1]))
         return self.segs[np.sort(idx)]
 

@@ -38,6 +38,29 @@ def _beam_ranges(lo: np.ndarray, hi: np.ndarray, n: int):
     return owner, k
 
 
+def _cull(ax, ay, ex, ey, range_max: float):
+    """Mask of segments (relative start a, direction e) within range_max of the origin."""
+    t = np.clip(-(ax * ex + ay * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+    cx, cy = ax + t * ex, ay + t * ey
+    return cx * cx + cy * cy <= range_max * range_max
+
+
+def _subtended_beams(ax, ay, ex, ey, base: float, increment: float, beams: int,
+                     full_circle: bool):
+    """(segment, beam) pairs: every beam inside the angle each segment subtends."""
+    two_pi = 2.0 * math.pi
+    a0 = np.arctan2(ay, ax) - base
+    span = np.arctan2(ax * ey - ay * ex, ax * (ax + ex) + ay * (ay + ey))  # signed angle a->b
+    start = np.where(span >= 0.0, a0, a0 + span)
+    u0 = np.mod(start, two_pi) / increment  # [beam index units]
+    u1 = u0 + np.abs(span) / increment
+    period = float(beams) if full_circle else two_pi / increment  # beams per turn
+    lo = np.ceil(np.concatenate([u0, u0 - period]) - _EPS_INDEX).astype(np.int64)
+    hi = np.floor(np.concatenate([u1, u1 - period]) + _EPS_INDEX).astype(np.int64)
+    owner, k = _beam_ranges(lo, hi, beams)
+    return np.where(owner >= ax.size, owner - ax.size, owner), k
+
+
 def cast_rays(ox: float, oy: float, heading: float, segs: np.ndarray, beams: int,
               angle_min: float, increment: float, range_max: float,
               full_circle: bool) -> np.ndarray:
@@ -47,41 +70,23 @@ def cast_rays(ox: float, oy: float, heading: float, segs: np.ndarray, beams: int
     Ray k leaves at heading + angle_min + k * increment (world frame, increment > 0).
     """
     ranges = np.full(beams, np.inf)
-    if segs.shape[0] == 0:
-        return ranges
     ax, ay = segs[:, 0] - ox, segs[:, 1] - oy
     ex, ey = segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
-    # cull segments farther than range_max from the sensor
-    t = np.clip(-(ax * ex + ay * ey) / (ex * ex + ey * ey), 0.0, 1.0)
-    cx, cy = ax + t * ex, ay + t * ey
-    near = cx * cx + cy * cy <= range_max * range_max
+    near = _cull(ax, ay, ex, ey, range_max)
     ax, ay, ex, ey = ax[near], ay[near], ex[near], ey[near]
     if ax.size == 0:
         return ranges
     base = heading + angle_min
-    two_pi = 2.0 * math.pi
-    a0 = np.arctan2(ay, ax) - base
-    span = np.arctan2(ax * ey - ay * ex, ax * (ax + ex) + ay * (ay + ey))  # signed angle a->b
-    start = np.where(span >= 0.0, a0, a0 + span)
-    u0 = np.mod(start, two_pi) / increment
-    u1 = u0 + np.abs(span) / increment
-    period = float(beams) if full_circle else two_pi / increment
-    lo = np.ceil(u0 - _EPS_INDEX).astype(np.int64)
-    hi = np.floor(u1 + _EPS_INDEX).astype(np.int64)
-    lo2 = np.ceil(u0 - period - _EPS_INDEX).astype(np.int64)
-    hi2 = np.floor(u1 - period + _EPS_INDEX).astype(np.int64)
-    owner, k = _beam_ranges(np.concatenate([lo, lo2]), np.concatenate([hi, hi2]), beams)
-    if k.size == 0:
-        return ranges
-    owner = np.where(owner >= ax.size, owner - ax.size, owner)
-    ang = base + k * increment
-    dx, dy = np.cos(ang), np.sin(ang)
+    owner, k = _subtended_beams(ax, ay, ex, ey, base, increment, beams, full_circle)
+    beam = base + increment * np.arange(beams)  # one cos/sin per beam, gathered per pair
+    dx, dy = np.cos(beam)[k], np.sin(beam)[k]
     sax, say, sex, sey = ax[owner], ay[owner], ex[owner], ey[owner]
     denom = dx * sey - dy * sex
     with np.errstate(divide='ignore', invalid='ignore'):
-        r = (sax * sey - say * sex) / denom
-        s = (sax * dy - say * dx) / denom
-    hit = (r >= 0.0) & (s >= -_EPS_PARAM) & (s <= 1.0 + _EPS_PARAM) & np.isfinite(r)
+        r = (sax * sey - say * sex) / denom  # ray parameter = range [m]
+        s = (sax * dy - say * dx) / denom  # segment parameter
+    # a parallel pair gives nan or inf: every comparison below is False or harmless
+    hit = (r >= 0.0) & (s >= -_EPS_PARAM) & (s <= 1.0 + _EPS_PARAM)
     np.minimum.at(ranges, k[hit], r[hit])
     return ranges
 

@@ -69,6 +69,8 @@ class BounceMotion(Motion):
         self._verts, self._segs, self._env = local_verts, local_segs, env
         lo, hi = local_verts.min(axis=0), local_verts.max(axis=0)
         self._box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))  # local bbox [m]
+        self._box_mid = (float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0)
+        self._box_half = (float(hi[0] - lo[0]) / 2.0, float(hi[1] - lo[1]) / 2.0)
         self._knots = [(0.0, self.x, self.y)]
 
     def _move(self, t: float, h: float, knots: list) -> None:
@@ -77,6 +79,12 @@ class BounceMotion(Motion):
             dx, dy = self.vx * h, self.vy * h
             if h <= 1e-12 or (dx == 0.0 and dy == 0.0):
                 break
+            if self._env.box_is_free(self.x + self._box_mid[0] + 0.5 * dx,
+                                     self.y + self._box_mid[1] + 0.5 * dy,
+                                     self._box_half[0] + 0.5 * abs(dx),
+                                     self._box_half[1] + 0.5 * abs(dy)):
+                self.x, self.y = self.x + dx, self.y + dy  # broad phase: nothing in reach
+                return
             lo, hi = swept_box(self._box, self.x, self.y, dx, dy)
             fixed = self._env.near(lo, hi)
             frac = None

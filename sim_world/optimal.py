@@ -8,13 +8,17 @@ that encloses the square robot is the free space
 Shortest paths in F are polylines that bend only at reflex vertices of F (the convex corners of
 the inflated obstacles), along edges that are tangent to the obstacle at both ends. We build the
 graph on those vertices (tangent pruning in numpy, visibility by an STRtree query for proper
-crossings and a midpoint-in-F test) and run scipy's Dijkstra.
+crossings and a midpoint-in-F test).
 
-Approximation (documented departure from the exact round buffer): the buffer's arcs are
-polygons with `QUAD_SEGS` segments per quarter circle, enlarged so that they *enclose* the exact
-arcs, then simplified by `SIMPLIFY_TOL`; paths are therefore collision-free for the disc and at
-most a few centimetres longer than the exact optimum per corner they bend around.
-Moving obstacles are ignored (they are not part of the optimum).
+Approximation (documented departure from the exact round buffer): the obstacles are buffered
+by g = (r + SIMPLIFY_TOL) / cos(pi / (4 QUAD_SEGS)) with `QUAD_SEGS` chords per quarter circle
+and then simplified by `SIMPLIFY_TOL`, so the inflated polygons *contain* the exact C-obstacles:
+every path found keeps >= r from every obstacle (collision-free for the disc). The price is a
+slightly fatter robot: g = 0.251 m instead of r = 0.212 m for the paper profile, so passages
+narrower than 2 g ~ 0.50 m count as closed, and lengths are a few centimetres longer than the
+exact optimum per obstacle the path bends around (tests compare with a fine-grid search).
+Moving obstacles are ignored (they are not part of the optimum). The graph is searched by A*
+built lazily (`_lazy_astar`): visibility is only tested from the nodes it expands.
 """
 
 from __future__ import annotations
@@ -27,8 +31,6 @@ import time
 
 import numpy as np
 import shapely
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
@@ -48,10 +50,16 @@ def free_space(bounds, obstacles, radius: float):
         return Polygon()
     if not len(obstacles):
         return box
-    grow = radius / math.cos(math.pi / (4 * QUAD_SEGS)) + SIMPLIFY_TOL
+    # chords of the buffer's arcs stay >= radius + tol from the obstacle, simplify takes <= tol
+    grow = (radius + SIMPLIFY_TOL) / math.cos(math.pi / (4 * QUAD_SEGS))
     inflated = shapely.buffer(np.asarray(obstacles, dtype=object), grow, quad_segs=QUAD_SEGS)
     inflated = shapely.simplify(inflated, SIMPLIFY_TOL)
     return box.difference(shapely.union_all(inflated))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z of the 2D cross product a x b, row-wise."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def _parts(free) -> list[Polygon]:
@@ -76,7 +84,7 @@ def _reflex_vertices(part: Polygon) -> tuple[np.ndarray, np.ndarray, np.ndarray]
         if len(c) < 3:
             continue
         p, n = np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)
-        turn = np.cross(c - p, n - c)
+        turn = _cross(c - p, n - c)
         keep = turn < -_EPS  # a right turn with free space on the left: a reflex vertex of F
         pts.append(c[keep]), prev.append(p[keep]), nxt.append(n[keep])
     if not pts:
@@ -86,8 +94,8 @@ def _reflex_vertices(part: Polygon) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 def _tangent(origin, direction, prev, nxt) -> np.ndarray:
     """True where the line through origin along direction leaves corner prev-origin-nxt aside."""
-    a = np.cross(direction, prev - origin)
-    b = np.cross(direction, nxt - origin)
+    a = _cross(direction, prev - origin)
+    b = _cross(direction, nxt - origin)
     return a * b >= -1e-12
 
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import shapely
 from shapely.geometry import Polygon
 
 from mld_nav.types import Pose2D, Twist2D, wrap_angle
-from sim_world.geometry import square
 from sim_world.spec import RobotSpec
 
 __all__ = ['limit_command', 'integrate_arc', 'footprint_corners', 'footprint_polygon',
@@ -66,11 +66,15 @@ def integrate_arc(pose: Pose2D, v: float, omega: float, h: float) -> Pose2D:
 
 
 def footprint_corners(pose: Pose2D, side: float) -> np.ndarray:
-    """Corners (4, 2) [m] of the square footprint at `pose`, counter-clockwise."""
-    c, s = math.cos(pose.theta), math.sin(pose.theta)
-    return square(side) @ np.array([[c, s], [-s, c]]) + (pose.x, pose.y)
+    """Corners (4, 2) [m] of the square footprint at `pose`, counter-clockwise from front-left."""
+    h = side / 2.0
+    c, s = h * math.cos(pose.theta), h * math.sin(pose.theta)
+    ax, ay = c - s, s + c  # front-left corner relative to the centre
+    bx, by = -c - s, -s + c  # rear-left
+    x, y = pose.x, pose.y
+    return np.array([(x + ax, y + ay), (x + bx, y + by), (x - ax, y - ay), (x - bx, y - by)])
 
 
 def footprint_polygon(pose: Pose2D, side: float) -> Polygon:
     """The square footprint at `pose` as a shapely Polygon."""
-    return Polygon(footprint_corners(pose, side))
+    return shapely.polygons(footprint_corners(pose, side))

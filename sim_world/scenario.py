@@ -174,8 +174,23 @@ def _check_nominal(sc: Scenario, top: Where) -> None:
         why = point_clearance_error(sc, x, y, polys, names)
         if why:
             raise top.key(key).error(why)
+    _check_lanes(sc, top, polys, names)
     if not reachable(sc.bounds, polys, sc.robot.circumradius, (sc.start.x, sc.start.y),
                      sc.goal):
         raise top.key('goal').error(
             f'unreachable: no collision-free path from the start for the robot (circumradius '
             f'{sc.robot.circumradius:.3f} m) through the static obstacles')
+
+
+def _check_lanes(sc: Scenario, top: Where, polys, names) -> None:
+    """A patrol or keyframed path must not run through a static obstacle (nominal world)."""
+    from sim_world.scenario_random import path_lane
+    for i, item in enumerate(sc.dynamic):
+        lane = path_lane(item, 0.0)
+        if lane is None or not polys:
+            continue
+        hits = shapely.intersects(lane, polys)
+        if hits.any():
+            key = 'waypoints' if item.motion['kind'] == 'patrol' else 'keyframes'
+            raise top.key('dynamic_obstacles').index(i).key('motion').key(key).error(
+                f'the path of {item.name} runs through {names[int(hits.argmax())]}')

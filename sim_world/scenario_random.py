@@ -68,6 +68,32 @@ def _jittered_statics(sc, rng: np.random.Generator) -> list[Polygon]:
     return out
 
 
+def _reach(shape: Polygon) -> float:
+    """Radius [m] of the circle about the local origin that holds the shape."""
+    return float(np.hypot(*np.asarray(shape.exterior.coords).T).max())
+
+
+def path_lane(item, margin: float):
+    """The area a scripted mover (patrol, keyframes) sweeps, grown by margin [m]; else None."""
+    m = item.motion
+    if m['kind'] == 'patrol':
+        pts = list(m['waypoints'])
+        pts += pts[:1] if m['loop'] and len(pts) > 2 else []
+    elif m['kind'] == 'keyframes':
+        pts = [(x, y) for _, x, y in m['keyframes']]
+        pts += pts[:1]
+    else:
+        return None
+    return LineString(pts).buffer(_reach(item.shape) + margin, quad_segs=4)
+
+
+def _mover_lanes(sc):
+    """Where the scripted movers may sweep (with their xy jitter): extra obstacles keep off."""
+    lanes = [path_lane(item, sc.randomisation.dynamic_xy + _TOUCH) for item in sc.dynamic]
+    lanes = [lane for lane in lanes if lane is not None]
+    return shapely.union_all(lanes) if lanes else None
+
+
 def _place_extra_statics(sc, rng, statics: list[Polygon]) -> None:
     ex: ExtraObstacles | None = sc.randomisation.extra_static
     if ex is None:
@@ -75,12 +101,15 @@ def _place_extra_statics(sc, rng, statics: list[Polygon]) -> None:
     box = shapely.box(*sc.bounds)
     keep = sc.robot.circumradius + sc.randomisation.margin + 0.3
     ends = shapely.points([(sc.start.x, sc.start.y), sc.goal])
+    lanes = _mover_lanes(sc)
     for k in range(_draw(rng, ex.count, integer=True)):
         for _ in range(PLACE_TRIES):
             shape = _draw_template(rng, ex.shapes)
             x, y = rng.uniform(ex.region[:2], ex.region[2:])
             poly = affinity.translate(shape, float(x), float(y))
             if not box.contains(poly) or shapely.distance(poly, ends).min() < keep:
+                continue
+            if lanes is not None and poly.intersects(lanes):
                 continue
             if statics and shapely.distance(poly, statics).min() < ex.gap:
                 continue
@@ -107,18 +136,19 @@ def _draw_statics(sc, rng) -> list[Polygon]:
     return statics
 
 
-def _footprint_ok(sc, swept: Polygon, start_shape: Polygon, statics, movers) -> str:
+def _footprint_ok(sc, swept: Polygon, start_shape: Polygon, statics, movers,
+                  gap: float = _TOUCH) -> str:
     """Why a moving obstacle may not start here (or sweep its path here), '' if it may."""
     if not shapely.box(*sc.bounds).contains(swept):
         return 'does not fit inside the bounds'
-    if statics and shapely.distance(swept, statics).min() < _TOUCH:
+    if statics and shapely.distance(swept, statics).min() < gap:
         return 'touches a static obstacle'
     ends = shapely.points([(sc.start.x, sc.start.y), sc.goal])
     d = shapely.distance(start_shape, ends)
     if d.min() < sc.randomisation.keep_clear:
         where = 'start' if d[0] <= d[1] else 'goal'
         return f'starts within keep_clear {sc.randomisation.keep_clear:g} m of the {where}'
-    if movers and shapely.distance(start_shape, [m[0] for m in movers]).min() < _TOUCH:
+    if movers and shapely.distance(start_shape, [m[0] for m in movers]).min() < gap:
         return 'overlaps another moving obstacle'
     return ''
 
@@ -155,16 +185,17 @@ def _path_of(motion: MotionSpec) -> list[tuple[float, float]]:
     return []
 
 
-def _place_mover(sc, rng, shape: Polygon, make, statics, movers, label: str):
+def _place_mover(sc, rng, shape: Polygon, make, statics, movers, label: str,
+                 gap: float = _TOUCH):
     """Try placements; `make(rng)` -> (x, y, MotionSpec). Returns the spec or raises _Reject."""
-    reach = float(np.hypot(*np.asarray(shape.exterior.coords).T).max())
+    reach = _reach(shape)
     why = ''
     for _ in range(PLACE_TRIES):
         x, y, motion = make(rng)
         start_shape = affinity.translate(shape, x, y)
         path = _path_of(motion)
         swept = start_shape if not path else LineString(path).buffer(reach, quad_segs=4)
-        why = _footprint_ok(sc, swept, start_shape, statics, movers)
+        why = _footprint_ok(sc, swept, start_shape, statics, movers, gap)
         if not why:
             if motion.kind == 'patrol':  # the World's route is (x, y) -> waypoints -> ...
                 motion = replace(motion, waypoints=motion.waypoints[1:])
@@ -194,7 +225,8 @@ def _draw_dynamics(sc, rng, statics) -> list[DynamicObstacleSpec]:
             m = {'kind': kind, 'speed': ex.speed, 'heading_deg': rz.dynamic_heading_deg,
                  'turn_rate': ex.turn_rate}
             return x, y, _draw_motion(sc, g, m, 0.0, 0.0)
-        _place_mover(sc, rng, shape, make_extra, statics, movers, f'extra_dynamic_{k}')
+        _place_mover(sc, rng, shape, make_extra, statics, movers, f'extra_dynamic_{k}',
+                     max(ex.gap, _TOUCH))
     return [spec for _, spec in movers]
 
 

@@ -101,12 +101,16 @@ def validate_spec(spec: WorldSpec) -> None:
            f'must be (xmin, ymin, xmax, ymax) with xmin < xmax and ymin < ymax, got {b}')
     for name in ('x', 'y', 'theta'):
         _finite(getattr(spec.start, name), f'start.{name}')
+    _check(b[0] < spec.start.x < b[2] and b[1] < spec.start.y < b[3], 'start',
+           f'must lie inside bounds {tuple(b)}, got ({spec.start.x:g}, {spec.start.y:g})')
     for i, v in enumerate(spec.goal):
         _finite(v, f'goal[{i}]')
     _check(_finite(spec.goal_tolerance, 'goal_tolerance') > 0.0, 'goal_tolerance', 'must be > 0')
     _check(_finite(spec.time_limit, 'time_limit') > 0.0, 'time_limit', 'must be > 0')
     _check(_finite(spec.wall_thickness, 'wall_thickness') > 0.0, 'wall_thickness',
            'must be > 0')
+    _check(isinstance(spec.seed, (int, np.integer)) and not isinstance(spec.seed, bool)
+           and spec.seed >= 0, 'seed', f'must be an integer >= 0, got {spec.seed!r}')
     _check_robot(spec)
     _check_lidar(spec)
     for i, poly in enumerate(spec.static_obstacles):

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon, box
+from shapely.geometry import Polygon
 
 from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
 from sim_world.collision import first_collision
@@ -55,10 +55,12 @@ class World:
         validate_spec(spec)
         self.spec = spec
         self.t = 0.0  # [s]
+        self._clock = (0.0, 0.0)  # [s] running sum of the steps and its rounding error
         self.pose = spec.start
         self.velocity = Twist2D(0.0, 0.0)
         self.collided = False
         self._side = spec.robot.side
+        self._footprint_cache = (None, None)  # (pose, its footprint polygon)
         self._radius = spec.robot.circumradius
         self._build_static(spec)
         self._build_dynamic(spec)
@@ -122,7 +124,11 @@ class World:
     # ---------------------------------------------------------------- sensing
     def footprint(self, pose: Pose2D | None = None) -> Polygon:
         """The robot's square footprint at `pose` (default: now) [m]."""
-        return footprint_polygon(self.pose if pose is None else pose, self._side)
+        if pose is None:
+            if self._footprint_cache[0] is not self.pose:
+                self._footprint_cache = (self.pose, footprint_polygon(self.pose, self._side))
+            return self._footprint_cache[1]
+        return footprint_polygon(pose, self._side)
 
     def scan(self) -> Scan:
         """A lidar scan at the current time, from the sensor at spec.lidar.mount."""
@@ -171,7 +177,7 @@ class World:
         dt = float(dt)
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f'World.step: dt must be finite and > 0, got {dt!r}')
-        t0, t1 = self.t, self.t + dt
+        t0, t1 = self.t, self._advance_clock(dt)
         for m in self._motions:
             m.advance(t0, t1)
         if self.collided:
@@ -191,11 +197,19 @@ class World:
         self._dyn_cache = None
         return self.collided
 
+    def _advance_clock(self, dt: float) -> float:
+        """The time after one more step of dt [s]: a compensated (Neumaier) sum of the steps."""
+        total, err = self._clock
+        new = total + dt
+        err += (total - new) + dt if abs(total) >= abs(dt) else (dt - new) + total
+        self._clock = (new, err)
+        return new + err
+
     def _sweep(self, vel: Twist2D, t0: float, dt: float) -> float | None:
         """Time of first contact [s] after t0 while driving vel for dt, or None."""
         p0 = self.pose
         reach = abs(vel.v) * dt + self._radius  # [m] the robot stays in this disc
-        win = box(p0.x - reach, p0.y - reach, p0.x + reach, p0.y + reach)
+        win = shapely.box(p0.x - reach, p0.y - reach, p0.x + reach, p0.y + reach)
         static = self._static_geoms[self._static_tree.query(win)]
         moving = np.zeros(0, dtype=np.int64)
         if self._motions:

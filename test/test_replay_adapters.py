@@ -18,9 +18,11 @@ rclpy_serialization = pytest.importorskip('rclpy.serialization')
 
 def _to_ros(msg):
     """The same message as an rclpy message, through CDR."""
-    from rosidl_runtime_py.utilities import get_message
+    import importlib
+    pkg, _, name = msg.__msgtype__.split('/')
+    cls = getattr(importlib.import_module(f'{pkg}.msg'), name)
     raw = TYPESTORE.serialize_cdr(msg, msg.__msgtype__)
-    return rclpy_serialization.deserialize_message(raw, get_message(msg.__msgtype__))
+    return rclpy_serialization.deserialize_message(bytes(raw), cls)
 
 
 def test_scan_conversion_equals_the_planner_nodes():

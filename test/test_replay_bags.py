@@ -217,8 +217,8 @@ def test_memory_does_not_grow_with_bag_length(tmp_path):
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
     # 3x the scans (2 -> 6 MB of bag, in 1 MB MCAP chunks; the peak is at a chunk change):
-    # only the compact trajectory and step times grow, about 100 B a step
-    assert peaks[1] - peaks[0] < 2200 * 150, peaks
+    # only the compact trajectory and step times grow (8 B a value, 10 values a step)
+    assert peaks[1] - peaks[0] < 2200 * 100, peaks
 
 
 def test_topic_names_are_configurable(tmp_path):

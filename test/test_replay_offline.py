@@ -14,7 +14,8 @@ from mld_nav.metrics import Trajectory, compute_metrics
 from mld_nav.planner_base import Planner
 from mld_nav.replay.bag_metrics import metrics_from_bag, scan_clearance
 from mld_nav.replay.cli import main as replay_main
-from mld_nav.replay.offline import ReplayConfig, replay_bag
+from mld_nav.planner_base import RobotLimits
+from mld_nav.replay.offline import ReplayConfig, published_command, replay_bag
 from mld_nav.replay.outputs import CSV_COLUMNS, AnnotatedBagSink, CsvSink, PictureSink
 from mld_nav.replay.synth import WireFaithful, room_ranges, write_recorded_steps, \
     write_synthetic_bag
@@ -45,7 +46,8 @@ class ToyAvoider(Planner):
         ox, oy = pose.x + r[i] * math.cos(a), pose.y + r[i] * math.sin(a)
         vx = vy = 0.0
         if self.last is not None and t > self.last[0]:
-            vx, vy = (ox - self.last[1]) / (t - self.last[0]), (oy - self.last[2]) / (t - self.last[0])
+            dt = t - self.last[0]
+            vx, vy = (ox - self.last[1]) / dt, (oy - self.last[2]) / dt
         self.last = (t, ox, oy)
         dist = pose.distance_to(self.goal.x, self.goal.y)
         if dist <= self.goal.tolerance:
@@ -106,7 +108,7 @@ def test_replay_gives_the_recorded_decisions_step_for_step(tmp_path, loop, stora
         assert s.decision.cmd == decision.cmd and s.decision.status is decision.status
         assert s.decision.debug.chosen_heading == decision.debug.chosen_heading
         assert s.decision.debug.tracks == decision.debug.tracks
-        assert s.recorded == decision.cmd
+        assert s.recorded == s.command == published_command(decision, RobotLimits())
     assert result.divergence['agree_fraction'] == 1.0
     assert result.divergence['max_abs_dv'] == 0.0 and result.divergence['max_abs_domega'] == 0.0
     assert result.metrics.reason == 'reached' and result.metrics.success
@@ -127,7 +129,7 @@ def test_replay_is_deterministic_and_writes_csv_bag_and_picture(tmp_path, loop):
     assert rows[0] == rows[1] and len(rows[0]) == len(loop.steps)
     assert list(rows[0][0]) == [c for c in CSV_COLUMNS if c != 'step_time_ms']
     assert rows[0][0]['n_tracks'] == '1' and rows[0][0]['tracks'].startswith('1:')
-    assert float(rows[0][3]['cmd_v']) == loop.steps[3][4].cmd.v
+    assert float(rows[0][3]['planner_v']) == loop.steps[3][4].cmd.v
     with AnyReader([tmp_path / 'out0' / 'annotated']) as r:
         counts = {k: v.msgcount for k, v in r.topics.items()}
         conn = next(c for c in r.connections if c.topic == '/replay/markers')

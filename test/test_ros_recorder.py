@@ -6,14 +6,14 @@ import math
 
 import pytest
 import rclpy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import Float64MultiArray
 
-from msg_adapters import odometry_to_msg, safety_to_msg, twist_to_msg
+from msg_adapters import goal_to_msg, odometry_to_msg, safety_to_msg, twist_to_msg
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.nodes.recorder_node import RecorderNode
@@ -41,8 +41,9 @@ def test_reached_ends_the_run_with_eq17_path_length():
 
 
 def test_collision_wins_over_reaching_and_timeout_counts_from_the_first_sample():
-    rec = RunRecorder(goal=Goal(0.5, 0.0, 0.3))
-    assert straight_run(rec, 100, collide_at=3) == (3, 'collision')
+    rec = RunRecorder(goal=Goal(0.45, 0.0, 0.1))  # reached at x = 0.4, the 5th sample
+    assert straight_run(rec, 100, collide_at=4) == (4, 'collision')
+    assert rec.metrics().collisions == 1
     timed = RunRecorder(goal=Goal(99.0, 0.0), time_limit=1.0)
     assert straight_run(timed, 100) == (10, 'timeout')
     assert not timed.metrics().success
@@ -97,6 +98,7 @@ def test_stopping_the_recorder_mid_run_writes_metrics_and_a_readable_bag(tmp_pat
             gt.publish(odometry_to_msg(Pose2D(0.5 * t, 0.0), Twist2D(0.5, 0.0), t))
             safety.publish(safety_to_msg(t, 0.7, False))
             cmd.publish(twist_to_msg(Twist2D(0.5, 0.0)))
+            assert spin_until(ex, lambda: rec.bag.counts.get('/cmd_vel') == k + 1)
         assert spin_until(ex, lambda: len(rec.run.traj) == 20)
         assert spin_until(ex, lambda: rec.bag.counts.get('/cmd_vel') == 20)
         rec.stop()  # what main() does on Ctrl-C
@@ -108,6 +110,38 @@ def test_stopping_the_recorder_mid_run_writes_metrics_and_a_readable_bag(tmp_pat
         assert counts == {'/sim/ground_truth': ('nav_msgs/msg/Odometry', 20),
                           '/sim/safety': ('std_msgs/msg/Float64MultiArray', 20),
                           '/cmd_vel': ('geometry_msgs/msg/Twist', 20)}
+        rec.destroy_node()
+        probe.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
+
+@pytest.mark.ros
+def test_on_a_real_robot_samples_come_from_odometry_and_the_goal_topic(tmp_path):
+    rclpy.init()
+    try:
+        rec = RecorderNode(parameter_overrides=[
+            Parameter('out_dir', value=str(tmp_path)), Parameter('record_bag', value=False),
+            Parameter('use_ground_truth', value=False),
+            Parameter('xy_goal_tolerance', value=0.3)])
+        probe = Probe()
+        ex = SingleThreadedExecutor()
+        ex.add_node(rec)
+        ex.add_node(probe)
+        goal = probe.publisher(PoseStamped, 'goal_pose')
+        odom = probe.publisher(Odometry, 'odom')
+        assert probe.wait_matched(ex)
+        goal.publish(goal_to_msg(Goal(1.0, 0.0)))
+        assert spin_until(ex, lambda: rec.run.goal is not None)
+        for k in range(20):
+            odom.publish(odometry_to_msg(Pose2D(0.1 * k, 0.0), Twist2D(1.0, 0.0), 0.1 * k))
+            if not spin_until(ex, lambda: len(rec.run.traj) == k + 1 or rec.result,
+                              timeout=5.0) or rec.result:
+                break
+        assert rec.result is not None and rec.result.reason == 'reached'
+        assert rec.result.success and rec.result.path_length == pytest.approx(0.7)
+        assert math.isinf(rec.result.min_clearance)  # unknown without ground truth
+        assert not (tmp_path / 'bag').exists()
         rec.destroy_node()
         probe.destroy_node()
     finally:

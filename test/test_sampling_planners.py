@@ -144,3 +144,13 @@ def test_interface_errors_are_decisions_not_exceptions(name):
 def test_unknown_parameter_is_refused_by_name():
     with pytest.raises(ValueError, match='unknown sampling parameter.*samples_n'):
         make_planner('rbb', LIMITS, samples_n=3)
+
+
+def test_single_tree_rrt_of_lavalle_1998_also_finds_a_free_path():
+    build, start, goal = MAPS['clutter']
+    static_map = build()
+    planner, decision = _plan('rrt', static_map, start, goal, 1, rrt_bidirectional=False)
+    assert decision.status is Status.RUNNING, decision.reason
+    path = planner.plans[-1].path
+    assert path[0] == pytest.approx(start) and path[-1] == pytest.approx(goal)
+    assert_collision_free(path, static_map, LIMITS.radius + planner.config.margin)

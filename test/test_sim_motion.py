@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 import shapely
+from shapely import affinity
 
 from mld_nav.types import Pose2D, Twist2D
 from sim_world.geometry import circle, rectangle
@@ -180,3 +181,26 @@ def test_obstacle_states_list_static_then_moving_obstacles():
     assert states[1].dynamic is True and (states[1].vx, states[1].vy) == (0.5, 0.0)
     assert world.static_map().bounds == (0.0, 0.0, 10.0, 10.0)
     assert world.static_map().obstacles == static
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_bouncers_never_enter_static_obstacles_in_random_worlds(seed):
+    rng = np.random.default_rng(seed)
+    static = [rectangle(*rng.uniform(1.5, 8.5, 2), *rng.uniform(0.3, 1.5, 2), rng.uniform(0, 3))
+              for _ in range(6)] + [circle(*rng.uniform(1.5, 8.5, 2), 0.4) for _ in range(4)]
+    blocked = shapely.union_all(static)
+    dyn = []
+    while len(dyn) < 6:
+        x, y = rng.uniform(0.5, 9.5, 2)
+        shape = rectangle(0.0, 0.0, *rng.uniform(0.1, 0.5, 2), rng.uniform(0, 3))
+        if not affinity.translate(shape, x, y).buffer(0.01).intersects(blocked):
+            kind = 'bounce' if len(dyn) % 2 else 'random_walk'
+            motion = MotionSpec(kind, rng.uniform(0.5, 2.0), rng.uniform(-3, 3), turn_rate=3.0)
+            dyn.append(DynamicObstacleSpec(shape, x, y, motion, f'm{len(dyn)}'))
+    world = World(make_spec(dyn, static=static, seed=seed, start=Pose2D(0.3, 0.3, 0.0)))
+    arena = shapely.box(0.0, 0.0, 10.0, 10.0)
+    for _ in range(150):
+        world.step(Twist2D(0.0, 0.0), 0.1)
+        for s in world.obstacle_states()[len(static):]:
+            assert s.polygon.intersection(blocked).area < 1e-9, s.name
+            assert arena.buffer(1e-9).contains(s.polygon), s.name

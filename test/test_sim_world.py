@@ -4,6 +4,7 @@ import dataclasses
 import math
 import warnings
 
+import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
@@ -137,8 +138,12 @@ def test_same_spec_and_seed_give_bit_identical_runs():
     ('static_obstacles', (Polygon([(0, 0), (2, 2), (2, 0), (0, 2)]),), 'invalid polygon'),
     ('static_obstacles', (NAN_POLYGON,), 'finite'),
     ('start', Pose2D(math.nan, 1.0, 0.0), r'start\.x'),
+    ('start', Pose2D(12.0, 1.0, 0.0), r'start: must lie inside bounds'),
     ('goal', (1.0, math.inf), r'goal\[1\]'),
     ('bounds', (0.0, 0.0, -1.0, 5.0), 'bounds'),
+    ('seed', -1, 'seed: must be an integer >= 0'),
+    ('wall_thickness', 0.0, 'wall_thickness'),
+    ('time_limit', math.nan, 'time_limit'),
     ('robot', RobotSpec(side=0.0), r'robot\.side'),
     ('robot', RobotSpec(max_v=math.nan), r'robot\.max_v'),
     ('lidar', LidarSpec(noise_std=math.nan), r'lidar\.noise_std'),
@@ -179,3 +184,61 @@ def test_scan_sees_moving_obstacles_where_they_are_now():
     assert world.scan().ranges[180] == pytest.approx(3.9)
     world.step(Twist2D(0.0, 0.0), 1.5)
     assert world.scan().ranges[180] == pytest.approx(2.4)
+
+
+@pytest.mark.parametrize('seed', [3, 4, 5])
+def test_random_drives_never_overlap_an_obstacle_before_the_contact(seed):
+    rng = np.random.default_rng(seed)
+    static = [rectangle(*rng.uniform(2.0, 8.0, 2), *rng.uniform(0.02, 1.2, 2), rng.uniform(0, 3))
+              for _ in range(8)]
+    dyn = [DynamicObstacleSpec(circle(0.0, 0.0, 0.3), 8.5, 8.5,
+                               MotionSpec('bounce', 1.5, rng.uniform(-3, 3)), 'mover')]
+    world = World(make_spec(static=static, dynamic=dyn, start=Pose2D(1.0, 1.0, 0.7)))
+    for _ in range(100):
+        cmd = Twist2D(rng.uniform(0.0, 2.0), rng.uniform(-3.0, 3.0))
+        hit = world.step(cmd, rng.choice([0.05, 0.1, 0.3]))
+        fp = world.footprint()
+        overlap = max(fp.intersection(o).area for o in static)
+        if hit:  # (a mover goes on moving after the contact, so only static overlap is bounded)
+            assert world.clearance() == 0.0
+            assert overlap < 0.3 * CONTACT_TOLERANCE  # side x overlap depth
+            break
+        mover = world.obstacle_states()[-1].polygon
+        assert overlap == 0.0 and not fp.intersects(mover) and world.clearance() > 0.0
+
+
+def test_time_is_the_correctly_rounded_sum_of_the_steps():
+    world = World(make_spec())
+    for _ in range(150):
+        world.step(Twist2D(0.0, 0.0), 0.1)
+    assert world.t == 15.0  # a plain running sum would give 14.999999999999963
+    assert world.scan().stamp == 15.0
+
+
+def test_turning_in_place_next_to_a_wall_stops_when_a_corner_touches():
+    # centre 0.16 m from the wall x = 10: the corner reaches it when
+    # 0.15 (cos(theta) + sin(theta)) = 0.16
+    world = World(make_spec(start=Pose2D(9.84, 5.0, 0.0)))
+    while not world.step(Twist2D(0.0, 1.0), 0.1):
+        assert world.t < 1.0
+    theta = math.asin(0.16 / (0.15 * math.sqrt(2.0))) - math.pi / 4.0
+    assert world.pose.theta == pytest.approx(theta, abs=CONTACT_TOLERANCE / 0.2)
+    assert (world.pose.x, world.pose.y) == (9.84, 5.0)
+
+
+def test_head_on_robot_and_mover_meet_halfway():
+    ob = DynamicObstacleSpec(rectangle(0.0, 0.0, 0.3, 0.3), 4.3, 5.0,
+                             MotionSpec('bounce', 1.0, math.pi), 'oncoming')
+    world = World(make_spec(dynamic=[ob]))  # gap 4.3 - 0.15 - 2.15 = 2 m, closing at 2 m/s
+    while not world.step(Twist2D(1.0, 0.0), 0.1):
+        assert world.t < 2.0
+    assert world.pose.x == pytest.approx(3.0, abs=CONTACT_TOLERANCE)
+    assert world.t == pytest.approx(1.0)
+
+
+def test_reversing_into_a_wall_is_a_collision():
+    robot = RobotSpec(min_v=-0.5, acc_v=1e9, acc_omega=1e9)
+    world = World(make_spec(start=Pose2D(0.5, 5.0, 0.0), robot=robot))
+    while not world.step(Twist2D(-1.0, 0.0), 0.1):
+        assert world.t < 2.0
+    assert world.pose.x == pytest.approx(0.15, abs=CONTACT_TOLERANCE)

@@ -1,5 +1,5 @@
 # convex_2: one of the paper's 20 environments (category convex).
-# Paper Table 1 optimal length 12.15; ours (seed 0 / mean of 20 seeds): 12.12 / 12.12 m.
+# Paper Table 1 optimal length 12.15; ours (seed 0 / mean of 20 seeds): 12.31 / 12.16 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: convex_2
 category: convex
@@ -40,7 +40,7 @@ dynamic_obstacles:
     motion: {kind: random_walk}
   - name: orbiter
     shape: {type: circle, radius: 0.3, segments: 12}
-    motion: {kind: keyframes, period: 16, keyframes: [[0, 8.5, 10.5], [4, 10.5, 8], [8, 8.5, 5.5], [12, 6.5, 8]]}
+    motion: {kind: keyframes, period: 12, keyframes: [[0, 9, 13.2], [4, 12.5, 12.2], [8, 11, 10.4]]}
 randomisation:
   static: {xy: 0.4, angle_deg: 20}
   dynamic: {xy: 0.8, speed: [0.3, 1.2], heading_deg: [0, 360]}

@@ -1,5 +1,5 @@
 # maze_2: one of the paper's 20 environments (category maze).
-# Paper Table 1 optimal length 45.67; ours (seed 0 / mean of 20 seeds): 32.02 / 32.02 m.
+# Paper Table 1 optimal length 45.67; ours (seed 0 / mean of 20 seeds): 45.69 / 45.69 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: maze_2
 category: maze
@@ -9,24 +9,22 @@ description: >-
 bounds: [0, 0, 15, 15]
 start: {x: 1.25, y: 1.25, theta_deg: 0}
 goal: {x: 13.75, y: 13.75, tolerance: 0.3}
-time_limit: 150  # [s] about 4 x optimal / (1 m/s) + 20 s
+time_limit: 205  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
-  - {type: wall, from: [2.5, 0], to: [2.5, 5.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [2.5, 7.4], to: [2.5, 10.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [5, 4.9], to: [5, 7.6], thickness: 0.2, fixed: true}
-  - {type: wall, from: [5, 9.9], to: [5, 12.6], thickness: 0.2, fixed: true}
-  - {type: wall, from: [7.5, 7.4], to: [7.5, 10.1], thickness: 0.2, fixed: true}
+  - {type: wall, from: [2.5, 2.4], to: [2.5, 5.1], thickness: 0.2, fixed: true}
+  - {type: wall, from: [2.5, 7.4], to: [2.5, 12.6], thickness: 0.2, fixed: true}
+  - {type: wall, from: [5, 0], to: [5, 2.6], thickness: 0.2, fixed: true}
+  - {type: wall, from: [5, 7.4], to: [5, 10.1], thickness: 0.2, fixed: true}
+  - {type: wall, from: [7.5, 2.4], to: [7.5, 7.6], thickness: 0.2, fixed: true}
   - {type: wall, from: [10, 0], to: [10, 2.6], thickness: 0.2, fixed: true}
-  - {type: wall, from: [12.5, 2.4], to: [12.5, 5.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [12.5, 7.4], to: [12.5, 10.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [4.9, 2.5], to: [10.1, 2.5], thickness: 0.2, fixed: true}
+  - {type: wall, from: [10, 4.9], to: [10, 10.1], thickness: 0.2, fixed: true}
+  - {type: wall, from: [12.5, 7.4], to: [12.5, 12.6], thickness: 0.2, fixed: true}
+  - {type: wall, from: [0, 2.5], to: [2.6, 2.5], thickness: 0.2, fixed: true}
+  - {type: wall, from: [9.9, 2.5], to: [12.6, 2.5], thickness: 0.2, fixed: true}
   - {type: wall, from: [2.4, 5], to: [12.6, 5], thickness: 0.2, fixed: true}
-  - {type: wall, from: [0, 7.5], to: [2.6, 7.5], thickness: 0.2, fixed: true}
-  - {type: wall, from: [7.4, 7.5], to: [12.6, 7.5], thickness: 0.2, fixed: true}
-  - {type: wall, from: [2.4, 10], to: [7.6, 10], thickness: 0.2, fixed: true}
-  - {type: wall, from: [9.9, 10], to: [12.6, 10], thickness: 0.2, fixed: true}
-  - {type: wall, from: [2.4, 12.5], to: [5.1, 12.5], thickness: 0.2, fixed: true}
-  - {type: wall, from: [7.4, 12.5], to: [15, 12.5], thickness: 0.2, fixed: true}
+  - {type: wall, from: [12.4, 7.5], to: [15, 7.5], thickness: 0.2, fixed: true}
+  - {type: wall, from: [4.9, 10], to: [10.1, 10], thickness: 0.2, fixed: true}
+  - {type: wall, from: [2.4, 12.5], to: [12.6, 12.5], thickness: 0.2, fixed: true}
 dynamic_obstacles:
   - name: ball_1
     shape: {type: circle, radius: 0.25, segments: 12}

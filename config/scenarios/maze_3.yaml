@@ -1,5 +1,5 @@
 # maze_3: one of the paper's 20 environments (category maze).
-# Paper Table 1 optimal length 12.33; ours (seed 0 / mean of 20 seeds): 14.01 / 14.01 m.
+# Paper Table 1 optimal length 12.33; ours (seed 0 / mean of 20 seeds): 12.36 / 12.36 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: maze_3
 category: maze
@@ -8,20 +8,20 @@ description: >-
   bouncing obstacles.
 bounds: [0, 0, 10, 10]
 start: {x: 1, y: 1, theta_deg: 0}
-goal: {x: 9, y: 9, tolerance: 0.3}
-time_limit: 80  # [s] about 4 x optimal / (1 m/s) + 20 s
+goal: {x: 7, y: 7, tolerance: 0.3}
+time_limit: 70  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
   - {type: wall, from: [2, 0], to: [2, 2.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [2, 3.9], to: [2, 8.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [4, 1.9], to: [4, 6.1], thickness: 0.2, fixed: true}
+  - {type: wall, from: [2, 7.9], to: [2, 10], thickness: 0.2, fixed: true}
+  - {type: wall, from: [4, 1.9], to: [4, 8.1], thickness: 0.2, fixed: true}
   - {type: wall, from: [6, 3.9], to: [6, 6.1], thickness: 0.2, fixed: true}
+  - {type: wall, from: [8, 0], to: [8, 4.1], thickness: 0.2, fixed: true}
   - {type: wall, from: [8, 5.9], to: [8, 8.1], thickness: 0.2, fixed: true}
-  - {type: wall, from: [1.9, 2], to: [4.1, 2], thickness: 0.2, fixed: true}
-  - {type: wall, from: [5.9, 2], to: [10, 2], thickness: 0.2, fixed: true}
-  - {type: wall, from: [0, 4], to: [2.1, 4], thickness: 0.2, fixed: true}
+  - {type: wall, from: [3.9, 2], to: [6.1, 2], thickness: 0.2, fixed: true}
+  - {type: wall, from: [0, 4], to: [4.1, 4], thickness: 0.2, fixed: true}
   - {type: wall, from: [5.9, 4], to: [8.1, 4], thickness: 0.2, fixed: true}
-  - {type: wall, from: [3.9, 6], to: [6.1, 6], thickness: 0.2, fixed: true}
-  - {type: wall, from: [1.9, 8], to: [8.1, 8], thickness: 0.2, fixed: true}
+  - {type: wall, from: [1.9, 6], to: [4.1, 6], thickness: 0.2, fixed: true}
+  - {type: wall, from: [3.9, 8], to: [8.1, 8], thickness: 0.2, fixed: true}
 dynamic_obstacles:
   - name: ball_1
     shape: {type: circle, radius: 0.2, segments: 12}

@@ -1,5 +1,5 @@
 # mix_1: one of the paper's 20 environments (category mix).
-# Paper Table 1 optimal length 9.59; ours (seed 0 / mean of 20 seeds): 9.97 / 9.95 m.
+# Paper Table 1 optimal length 9.59; ours (seed 0 / mean of 20 seeds): 9.61 / 9.60 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: mix_1
 category: mix
@@ -8,7 +8,7 @@ description: >-
   blocks, an L, a bowl and convex shapes, with bouncing, patrolling and random-walking obstacles.
 bounds: [0, 0, 12, 12]
 start: {x: 1.5, y: 1.5, theta_deg: 45}
-goal: {x: 8.3, y: 8.3, tolerance: 0.3}
+goal: {x: 8.05, y: 8.05, tolerance: 0.3}
 time_limit: 60  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
   - {type: u_trap, center: [3.9, 3.9], width: 1.8, depth: 1.2, thickness: 0.2, angle_deg: 225}

@@ -1,5 +1,5 @@
 # narrow_3: one of the paper's 20 environments (category narrow).
-# Paper Table 1 optimal length 8.75; ours (seed 0 / mean of 20 seeds): 9.10 / 9.04 m.
+# Paper Table 1 optimal length 8.75; ours (seed 0 / mean of 20 seeds): 8.82 / 8.76 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: narrow_3
 category: narrow
@@ -8,7 +8,7 @@ description: >-
   pillar narrows the approach and obstacles move on both sides.
 bounds: [0, 0, 12, 12]
 start: {x: 3, y: 2.5, theta_deg: 90}
-goal: {x: 8.5, y: 9.5, tolerance: 0.3}
+goal: {x: 8.3, y: 9.3, tolerance: 0.3}
 time_limit: 60  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
   - {type: wall, from: [0, 6], to: [5.675, 6], thickness: 0.3, fixed: true}

@@ -1,5 +1,5 @@
 # narrow_4: one of the paper's 20 environments (category narrow).
-# Paper Table 1 optimal length 9.65; ours (seed 0 / mean of 20 seeds): 12.58 / 12.58 m.
+# Paper Table 1 optimal length 9.65; ours (seed 0 / mean of 20 seeds): 9.64 / 9.64 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: narrow_4
 category: narrow
@@ -9,14 +9,14 @@ description: >-
 bounds: [0, 0, 12, 15]
 start: {x: 1.5, y: 7.5, theta_deg: 0}
 goal: {x: 10.5, y: 7.5, tolerance: 0.3}
-time_limit: 75  # [s] about 4 x optimal / (1 m/s) + 20 s
+time_limit: 60  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
-  - {type: wall, from: [4, 0], to: [4, 8.55], thickness: 0.25, fixed: true}
-  - {type: wall, from: [4, 9.25], to: [4, 15], thickness: 0.25, fixed: true}
-  - {type: wall, from: [6, 0], to: [6, 5.75], thickness: 0.25, fixed: true}
-  - {type: wall, from: [6, 6.45], to: [6, 15], thickness: 0.25, fixed: true}
-  - {type: wall, from: [8, 0], to: [8, 8.55], thickness: 0.25, fixed: true}
-  - {type: wall, from: [8, 9.25], to: [8, 15], thickness: 0.25, fixed: true}
+  - {type: wall, from: [4, 0], to: [4, 7.75], thickness: 0.25, fixed: true}
+  - {type: wall, from: [4, 8.45], to: [4, 15], thickness: 0.25, fixed: true}
+  - {type: wall, from: [6, 0], to: [6, 6.55], thickness: 0.25, fixed: true}
+  - {type: wall, from: [6, 7.25], to: [6, 15], thickness: 0.25, fixed: true}
+  - {type: wall, from: [8, 0], to: [8, 7.75], thickness: 0.25, fixed: true}
+  - {type: wall, from: [8, 8.45], to: [8, 15], thickness: 0.25, fixed: true}
   - {type: circle, center: [2.5, 11], radius: 0.5}
   - {type: rectangle, center: [10, 3.5], width: 0.8, height: 1.2}
 dynamic_obstacles:

@@ -16,9 +16,9 @@ Speed (section 5): v = v_max (1 - min(H^p(theta), h_m) / h_m), then reduced for 
 
 Departures: the histogram is built from scan points, not a certainty grid (c = 1 per return,
 weighted by beam spacing / sector so thresholds do not depend on the beam count); returns
-beyond the goal are ignored (they cannot block it); the same braking cap as Bug2 bounds the speed so the
-robot can stop before the nearest return ahead; with no free valley the robot stops and turns
-in place toward the goal (the paper only says it stops).
+beyond the goal are ignored (they cannot block it); the same braking cap as Bug2 bounds the
+speed so the robot can stop before the nearest return ahead; with no free valley the robot
+stops and turns in place toward the goal (the paper only says it stops).
 """
 
 from __future__ import annotations

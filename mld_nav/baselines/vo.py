@@ -12,8 +12,8 @@ collision (the paper's fall-back of maximising time to collision).
 
 Inputs: moving obstacles come from our tracker (`mld_nav.mld.tracking.ObstacleTracker`, the
 same estimator MLD uses, velocities in the odometry frame); static structure comes straight
-from the scan's returns (each a disc of radius 0 and zero velocity), minus the returns that
-belong to a moving track.
+from the scan's returns (each a disc of radius 0 and zero velocity; the nearest return per
+3 deg bearing bin, to bound the cost), minus the returns that belong to a moving track.
 
 Differential drive (departure: Fiorini & Shiller plan for a holonomic point): the chosen world
 velocity u* gives a heading error e; omega = k e, and the forward speed |u*| cos^2 e is then
@@ -50,6 +50,7 @@ class VOConfig:
     steer_gain: float = 2.5  # [1/s] omega = gain * heading error
     point_range: float = 4.0  # [m] scan returns farther than this are ignored
     track_exclusion: float = 0.15  # [m] returns this close to a moving track belong to it
+    static_bins: int = 120  # keep the nearest static return per this many bearing bins
     tracker: dict = field(default_factory=dict)  # MLDConfig fields for the ObstacleTracker
 
 
@@ -62,10 +63,11 @@ def time_to_collision(u: np.ndarray, p: np.ndarray, v_b: np.ndarray,
     obstacle velocities; r: (o,) combined radii. Already overlapping: 0 while approaching
     (p . w > 0), +inf when moving apart.
     """
-    w = u[:, None, :] - v_b[None, :, :]
-    a = np.sum(w * w, axis=-1)
-    b = np.sum(w * p[None, :, :], axis=-1)  # p . w
-    c = np.sum(p * p, axis=-1)[None, :] - r[None, :] ** 2
+    wx = u[:, 0:1] - v_b[None, :, 0]
+    wy = u[:, 1:2] - v_b[None, :, 1]
+    a = wx * wx + wy * wy
+    b = wx * p[None, :, 0] + wy * p[None, :, 1]  # p . w
+    c = (p[:, 0] ** 2 + p[:, 1] ** 2 - r ** 2)[None, :]
     disc = b * b - a * c
     with np.errstate(divide='ignore', invalid='ignore'):
         t = (b - np.sqrt(np.maximum(disc, 0.0))) / a
@@ -128,6 +130,7 @@ class VOPlanner(Planner):
         for tr in moving:
             d = np.hypot(pts[:, 0] - (tr.x - pose.x), pts[:, 1] - (tr.y - pose.y))
             pts = pts[d > tr.radius + cfg.track_exclusion]
+        pts = _nearest_per_bearing(pts, cfg.static_bins)
         p = [pts] + [np.array([[tr.x - pose.x, tr.y - pose.y]]) for tr in moving]
         v = [np.zeros_like(pts)] + [np.array([[tr.vx, tr.vy]]) for tr in moving]
         r = [np.full(len(pts), base)] + [np.array([tr.radius + base]) for tr in moving]
@@ -173,3 +176,15 @@ class VOPlanner(Planner):
         ttc = np.min(time_to_collision(trial[:, None] * heading, p, v_b, r), axis=1)
         safe = ttc >= trial / lim.acc_v + lim.control_period * 2.0
         return Twist2D(float(trial[np.argmax(safe)]) if safe.any() else 0.0, omega)
+
+
+def _nearest_per_bearing(pts: np.ndarray, bins: int) -> np.ndarray:
+    """The nearest point (robot-relative, (n, 2)) in each of `bins` bearing bins."""
+    if len(pts) <= bins:
+        return pts
+    d = np.hypot(pts[:, 0], pts[:, 1])
+    b = ((np.arctan2(pts[:, 1], pts[:, 0]) + math.pi) * (bins / (2.0 * math.pi))).astype(int)
+    order = np.lexsort((d, b))  # by bin, then distance
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = b[order][1:] != b[order][:-1]
+    return pts[order[first]]

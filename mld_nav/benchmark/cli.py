@@ -115,6 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--no-figures', action='store_true', help='tables and report only')
     p.add_argument('--report-only', action='store_true',
                    help='do no runs: rebuild tables, figures and report from runs.jsonl')
+    p.add_argument('--time-limit', type=float, default=None,
+                   help='cap every scenario time limit at this many seconds (quick looks)')
     p.add_argument('--animate', default='', help='environment of the GIF (default: the first)')
     return p
 
@@ -127,6 +129,8 @@ def main(argv: list[str] | None = None) -> int:
         envs = resolve_envs(args.envs)
         if args.runs < 1 or args.workers < 1:
             raise BenchmarkInputError('--runs and --workers must be at least 1')
+        if args.time_limit is not None and not args.time_limit > 0:
+            raise BenchmarkInputError('--time-limit must be positive')
     except BenchmarkInputError as exc:
         print(f'mld_nav benchmark: {exc}', file=sys.stderr)
         return 2
@@ -134,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     modes = ['dynamic', 'static'] if args.obstacles == 'both' else [args.obstacles]
     seeds = list(range(args.seed_start, args.seed_start + args.runs))
-    jobs = make_jobs(envs, planners, seeds, modes)
+    jobs = make_jobs(envs, planners, seeds, modes, args.time_limit)
     summary = {'ran': 0, 'elapsed': 0.0, 'before': 0, 'errors': 0, 'workers': args.workers}
     if not args.report_only:
         summary = run_jobs(jobs, out / RESULTS_FILE, workers=args.workers,
@@ -150,8 +154,9 @@ def write_outputs(out: Path, jobs, envs: dict[str, str], figures: bool = True,
     """Tables, figures and the report for the runs of `jobs` found in <out>/runs.jsonl."""
     from mld_nav.benchmark import report
     from mld_nav.benchmark.table import summaries, write_summary, write_table1
-    wanted = {j.key for j in jobs}
-    records = {k: r for k, r in read_results(out / RESULTS_FILE).items() if k in wanted}
+    wanted = {j.key: j.time_cap for j in jobs}
+    records = {k: r for k, r in read_results(out / RESULTS_FILE).items()
+               if k in wanted and r.time_cap == wanted[k]}
     if not records:
         print('mld_nav benchmark: no finished runs to report', file=sys.stderr)
         return 1

@@ -117,7 +117,11 @@ def _bar_panel(ax, sums, field: str, label: str, pct: bool = False) -> None:
     vals = [getattr(s, field) for s in sums]
     vals = [100.0 * v if pct else v for v in vals]
     colours = [CATEGORY_COLOURS.get(s.category, '#999999') for s in sums]
-    ax.bar(range(len(names)), np.nan_to_num(vals), color=colours)
+    std = {'path_avg': 'path_std', 'runtime_avg': 'runtime_std'}.get(field)
+    err = np.nan_to_num([getattr(s, std) for s in sums]) if std else None
+    ax.bar(range(len(names)), np.nan_to_num(vals), color=colours, yerr=err, capsize=2)
+    if pct:
+        ax.set_ylim(0.0, 105.0)
     if field == 'path_avg':
         ax.plot(range(len(names)), [s.optimal_avg for s in sums], 'k_', ms=12, mew=2,
                 label='optimal')

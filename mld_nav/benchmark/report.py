@@ -115,7 +115,26 @@ def findings(records, sums, planner: str) -> list[str]:
                     f'{planner}\'s path is shorter in {fmt(p["shorter"], 0, True)} of them, '
                     f'path length ratio {p["length_ratio"]:.2f}, arrival time ratio '
                     f'{p["arrival_ratio"]:.2f} (below 1: {planner} better).')
+    out += _moving_obstacle_effect(sums)
     return out
+
+
+def _moving_obstacle_effect(sums) -> list[str]:
+    """Per planner: success with the obstacles frozen and moving, on the same worlds."""
+    modes = {s.mode for s in sums}
+    if modes != {'static', 'dynamic'}:
+        return []
+    parts = []
+    for planner in sorted({s.planner for s in sums}):
+        st, dy = _overall(sums, planner, 'static'), _overall(sums, planner, 'dynamic')
+        if st['runs'] and dy['runs']:
+            parts.append(f'{planner} {fmt(st["success"], 0, True)} -> '
+                         f'{fmt(dy["success"], 0, True)}')
+    ranked = sorted(((_overall(sums, p, 'dynamic')['success'], p)
+                     for p in {s.planner for s in sums}), reverse=True)
+    return [f'- **Moving obstacles** (success frozen -> moving, same worlds and seeds): '
+            f'{"; ".join(parts)}. Ranking with moving obstacles: '
+            f'{", ".join(f"{p} ({fmt(v, 0, True)})" for v, p in ranked)}.']
 
 
 def _versus_paper(sums, planner: str, mode: str) -> list[str]:

@@ -10,9 +10,9 @@ holds and does only the rest. A line that cannot be read is reported and skipped
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
-import math
 import multiprocessing
 import sys
 import time
@@ -51,6 +51,7 @@ class Job:
     key: RunKey
     path: str  # scenario file
     planner_params: tuple[tuple[str, object], ...] = ()
+    time_cap: float | None = None  # [s] cap on the scenario's time limit (quick protocols)
 
 
 @dataclass
@@ -63,12 +64,13 @@ class RunRecord:
     # [s] wall-clock: 'optimal' (visibility graph), 'instantiate', 'episode', 'planner'
     timing: dict = field(default_factory=dict)
     error: str = ''  # the exception, if the run could not be done at all
+    time_cap: float | None = None  # [s] the job's cap on the time limit, if any
 
     def to_json(self) -> str:
         """One JSON line (no trailing newline)."""
         return json.dumps({'key': asdict(self.key), 'path': self.path,
                            'metrics': self.metrics.to_dict(), 'timing': self.timing,
-                           'error': self.error}, sort_keys=True)
+                           'error': self.error, 'time_cap': self.time_cap}, sort_keys=True)
 
     @staticmethod
     def from_json(line: str) -> RunRecord:
@@ -82,13 +84,13 @@ class RunRecord:
         if key.mode not in ('dynamic', 'static') or not isinstance(key.seed, int):
             raise ValueError(f'bad key {data["key"]!r}')
         return RunRecord(key, metrics, data.get('path', ''), data.get('timing') or {},
-                         data.get('error') or '')
+                         data.get('error') or '', data.get('time_cap'))
 
 
 def make_jobs(envs: dict[str, str], planners: list[str], seeds: list[int],
-              modes: list[str]) -> list[Job]:
+              modes: list[str], time_cap: float | None = None) -> list[Job]:
     """All combinations, interleaved so that slow environments spread over the workers."""
-    jobs = [Job(RunKey(env, planner, mode, seed), path)
+    jobs = [Job(RunKey(env, planner, mode, seed), path, time_cap=time_cap)
             for seed in seeds for mode in modes for env, path in envs.items()
             for planner in planners]
     return jobs
@@ -117,6 +119,8 @@ def run_job(job: Job) -> RunRecord:
     try:
         t0 = time.perf_counter()
         spec = _scenario(job.path).instantiate(key.seed, dynamic=key.mode == 'dynamic')
+        if job.time_cap is not None and job.time_cap < spec.time_limit:
+            spec = dataclasses.replace(spec, time_limit=float(job.time_cap))
         timing['instantiate'] = time.perf_counter() - t0
         hits = _optimal.cache_info().hits
         optimal, timing['optimal'] = _optimal(job.path, key.seed)
@@ -129,11 +133,12 @@ def run_job(job: Job) -> RunRecord:
         timing['episode'] = m.runtime_total
         timing['planner'] = m.runtime_planner
         m.scenario = key.scenario
-        return RunRecord(key, m, job.path, timing)
+        return RunRecord(key, m, job.path, timing, time_cap=job.time_cap)
     except Exception as exc:  # noqa: BLE001 - a broken run must not stop the benchmark
         m = RunMetrics(scenario=key.scenario, planner=key.planner, seed=key.seed,
                        dynamic=key.mode == 'dynamic', reason=f'error: {type(exc).__name__}')
-        return RunRecord(key, m, job.path, timing, f'{type(exc).__name__}: {exc}')
+        return RunRecord(key, m, job.path, timing, f'{type(exc).__name__}: {exc}',
+                         job.time_cap)
 
 
 def read_results(path: Path) -> dict[RunKey, RunRecord]:
@@ -181,10 +186,11 @@ def run_jobs(jobs: list[Job], results: Path, workers: int = 1, progress: bool = 
     done before, run now, errors, elapsed [s].
     """
     done = read_results(results)
-    todo = [j for j in jobs if j.key not in done]
+    todo = [j for j in jobs if j.key not in done or done[j.key].time_cap != j.time_cap]
     if limit is not None:
         todo = todo[:limit]
-    held = sum(1 for j in jobs if j.key in done)
+    held = len(jobs) - len([j for j in jobs if j.key not in done
+                            or done[j.key].time_cap != j.time_cap])
     t0 = time.perf_counter()
     errors = 0
     with _open_for_append(results) as f, _progress(held + len(todo), held, progress) as bar:
@@ -203,6 +209,7 @@ def _execute(todo: list[Job], workers: int):
         for job in todo:
             yield run_job(job)
         return
+    _preload(todo)  # forked workers then share the parent's code, imported once
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context('fork' if 'fork' in methods else 'spawn')
     with warnings.catch_warnings():
@@ -214,3 +221,16 @@ def _execute(todo: list[Job], workers: int):
         pool.terminate()
         pool.join()
 
+
+def _preload(todo: list[Job]) -> None:
+    """Import the harness, the simulator and the jobs' planner modules in this process."""
+    import importlib
+
+    from mld_nav.planner_base import PLANNERS
+    importlib.import_module('mld_nav.harness')
+    for name in sorted({j.key.planner for j in todo}):
+        if name in PLANNERS:
+            try:
+                importlib.import_module(PLANNERS[name].split(':')[0])
+            except ImportError:
+                pass  # the run records the error

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ['align_tracks']
+__all__ = ['align_tracks', 'static_consistency']
 
-PRIOR_WEIGHT = 0.1  # [points] weight of the centroid displacement (directions the shape leaves free)
+PRIOR_WEIGHT = 0.3  # [points] weight of the centroid displacement (directions the shape leaves free)
 
 
 def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray, iterations: int,
@@ -57,6 +57,24 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
         b = b + PRIOR_WEIGHT * (anchor - shift)
         shift += _solve(info, b)
     return shift, info, matches
+
+
+def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float):
+    """
+    Per track: do the two scans agree without any displacement? (the paper's "counts unchanged
+    -> static", per obstacle). True when most current points lie within `tolerance` of the
+    previous surface (RMS along the normals) and at least 70 % of them find it within `gate`.
+    """
+    out = np.zeros(m, dtype=bool)
+    if m == 0 or prev[2] is None or cur[2] is None:
+        return out
+    zero = np.zeros((m, 2))
+    _, e, r = _matches(prev, cur, zero, gate, reverse=False)
+    total = np.bincount(cur[1][cur[1] >= 0], minlength=m)
+    found = np.bincount(r, minlength=m)
+    sq = np.bincount(r, weights=e * e, minlength=m)
+    rms = np.sqrt(sq / np.maximum(found, 1))
+    return (found >= 0.7 * np.maximum(total, 1)) & (rms <= tolerance) & (found >= 3)
 
 
 def _matches(target: tuple, source: tuple, shift: np.ndarray, gate: float, reverse: bool):

@@ -45,6 +45,7 @@ class ScanMemory:
         self.dirty = False
         self._graph = _grid_graph(self.shape)
         self._occupied_xy = np.zeros((0, 2))
+        self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
 
     def cells(self, xy: np.ndarray):
         """Row, column and in-grid mask of points [m]."""
@@ -93,16 +94,28 @@ class ScanMemory:
         occ = self.hits >= hits_needed
         dist = ndimage.distance_transform_edt(~occ) * self.cell if occ.any() else np.full(
             self.shape, np.inf)
-        cost = 1.0 + np.where(dist <= inflation, BLOCKED_COST,
-                              np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0)
-        rows, cols, base = self._graph
-        g = csr_matrix((base * 0.5 * (cost.ravel()[rows] + cost.ravel()[cols]), (rows, cols)),
+        cost = 1.0 + self.penalty + np.where(
+            dist <= inflation, BLOCKED_COST, np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0)
+        rows, cols, base, indices, indptr = self._graph
+        flat = cost.ravel()
+        g = csr_matrix((base * 0.5 * (flat[rows] + flat[cols]), indices, indptr),
                        shape=(occ.size, occ.size))
         gi, gj, ok = self.cells(self.goal[None, :])
         src = int(gi[0] * self.shape[1] + gj[0]) if ok[0] else 0
         self.field = dijkstra(g, directed=False, indices=src).reshape(self.shape) * self.cell
         self.field_time = t
         self.dirty = False
+
+    def mark_stall(self, xy: tuple[float, float], radius: float, amount: float) -> None:
+        """Progress memory: make the place where the robot stalled costlier (forces a refresh)."""
+        h, w = self.shape
+        yy, xx = np.mgrid[0:h, 0:w]
+        cx = (xy[0] - self.origin[0]) / self.cell - 0.5
+        cy = (xy[1] - self.origin[1]) / self.cell - 0.5
+        near = (xx - cx) ** 2 + (yy - cy) ** 2 <= (radius / self.cell) ** 2
+        self.penalty[near] += amount
+        self.dirty = True
+        self.field_time = -math.inf
 
     def distance_to_goal(self, xy: np.ndarray) -> np.ndarray:
         """Field value at points [m]; outside the grid: Euclidean distance plus a penalty."""
@@ -132,7 +145,11 @@ def surface_samples(xy: np.ndarray, label: np.ndarray, spacing: float,
 
 
 def _grid_graph(shape: tuple[int, int]):
-    """Edges of the 8-connected grid once: (rows, cols, lengths in cells)."""
+    """
+    The 8-connected grid once, in CSR order: (rows, cols, lengths in cells, indices, indptr).
+
+    Only the edge weights change between wavefronts, so the CSR structure is built here.
+    """
     h, w = shape
     idx = np.arange(h * w).reshape(h, w)
     rows, cols, base = [], [], []
@@ -142,4 +159,8 @@ def _grid_graph(shape: tuple[int, int]):
         rows.append(a.ravel())
         cols.append(b.ravel())
         base.append(np.full(a.size, length))
-    return np.concatenate(rows), np.concatenate(cols), np.concatenate(base)
+    rows, cols, base = np.concatenate(rows), np.concatenate(cols), np.concatenate(base)
+    order = np.lexsort((cols, rows))
+    rows, cols, base = rows[order], cols[order], base[order]
+    indptr = np.searchsorted(rows, np.arange(h * w + 1)).astype(np.int32)
+    return rows, cols, base, cols.astype(np.int32), indptr

@@ -57,6 +57,7 @@ class MLDPlanner(Planner):
         self._start: tuple[float, float] | None = None
         self._blocked_since: float | None = None
         self._goal_hidden_since: float | None = None
+        self._best: tuple[float, float] | None = None  # (distance to goal, when)
 
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal` (the static map is not used)."""
@@ -163,11 +164,23 @@ class MLDPlanner(Planner):
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)))
         else:
             dist = np.hypot(*(np.vstack((centre, cands.end)) - goal).T)
+        self._watch_progress(float(dist[0]), centre, t, blocked_memory)
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
         score = np.where(admissible, score, np.inf)
         if not np.any(np.isfinite(score)):
             return self._evade(cands, clear, score)
         return ('escape' if blocked_memory else 'priority'), int(np.argmin(score)), score
+
+    def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
+        """Progress memory: no gain in distance-to-goal for `stall_time` marks the place."""
+        cfg = self.config
+        if self._best is None or dist < self._best[0] - cfg.stall_progress:
+            self._best = (dist, t)
+            return
+        if t - self._best[1] >= cfg.stall_time and self.memory is not None:
+            self.memory.mark_stall((float(centre[0]), float(centre[1])), cfg.stall_radius,
+                                   cfg.stall_cost)
+            self._best = (dist, t)
 
     def _evade(self, cands, clear, score):
         """No admissible position: if a moving obstacle closes in, take the safest free move."""

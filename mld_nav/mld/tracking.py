@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
-from mld_nav.mld.alignment import align_tracks
+from mld_nav.mld.alignment import align_tracks, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
 from mld_nav.mld.prediction import predict_positions, prediction_times
@@ -53,11 +53,11 @@ class ObstacleTracker:
         self.config = config or MLDConfig()
         self.times = prediction_times(self.config.prediction_horizon, self.config.prediction_dt)
         self.frame: TrackFrame | None = None
+        self._next_id = 0  # ids stay unique across resets
         self.reset()
 
     def reset(self) -> None:
         """Forget every track (used on time jumps, pose jumps and at a new goal)."""
-        self._next_id = 0
         self._ids = np.zeros(0, dtype=np.int64)
         self._centre = np.zeros((0, 2))
         self._vel = np.zeros((0, 2))
@@ -66,6 +66,8 @@ class ObstacleTracker:
         self._age = np.zeros(0, dtype=np.int64)
         self._missed = np.zeros(0, dtype=np.int64)
         self._dynamic = np.zeros(0, dtype=bool)
+        self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
+        self._suspect = np.zeros(0, dtype=bool)  # last measurement was rejected as an outlier
         self._prev: tuple | None = None  # previous scan: points, ids, chord tree, chords, ids
         self._cur_tree = None
         self._t: float | None = None
@@ -120,6 +122,7 @@ class ObstacleTracker:
         small = seg.radius <= 0.5 * cfg.max_dynamic_extent
         self._cur_tree = _chord_tree(seg, small)
         m = self._ids.size
+        self._still = np.zeros(m, dtype=bool)
         if self._prev is None or dt <= 0.0 or m == 0 or len(seg) == 0:
             return
         seg_row = np.where(small, rows, -1)
@@ -139,6 +142,8 @@ class ObstacleTracker:
         anchor[seg_row[matched]] = seg.centroid[matched] - before[seg_row[matched]]
         shift, info, matches = align_tracks(prev, cur, guess, anchor, cfg.icp_iterations,
                                             cfg.icp_gate, 3.0 * cfg.range_noise + 0.02)
+        sigma = cfg.range_noise * 1.5 + 0.005
+        self._still = static_consistency(prev, cur, m, 3.0 * sigma, 1.5 * sigma)
         ok = matches >= 4
         if np.any(ok):
             self._kalman_update(ok, shift[ok] / dt, info[ok], dt)
@@ -152,9 +157,15 @@ class ObstacleTracker:
         innov = z - self._vel[ok]
         s_inv = np.linalg.inv(cov + meas_cov)
         nis = np.einsum('ki,kij,kj->k', innov, s_inv, innov)
-        # a manoeuvre (bounce) the constant-velocity model cannot explain: restart from z
-        cov = np.where((nis > 25.0)[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
+        # a measurement the constant-velocity model cannot explain is a manoeuvre (a bounce)
+        # only when the next one agrees; a single one is an occlusion or a bad match: skipped
+        odd = nis > 25.0
+        suspect = self._suspect[ok]
+        accept = ~odd | suspect
+        cov = np.where((odd & suspect)[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
         gain = cov @ np.linalg.inv(cov + meas_cov)
+        gain = np.where(accept[:, None, None], gain, 0.0)
+        self._suspect[ok] = odd & ~suspect
         self._vel[ok] = self._vel[ok] + np.einsum('kij,kj->ki', gain, innov)
         self._cov[ok] = (np.eye(2)[None] - gain) @ cov
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
@@ -185,6 +196,9 @@ class ObstacleTracker:
         self._age = np.concatenate((self._age[keep], np.ones(new.size, dtype=np.int64)))
         self._missed = np.concatenate((self._missed[keep], np.zeros(new.size, dtype=np.int64)))
         self._dynamic = np.concatenate((self._dynamic[keep], np.zeros(new.size, dtype=bool)))
+        still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
+        self._still = np.concatenate((still[keep], np.zeros(new.size, dtype=bool)))
+        self._suspect = np.concatenate((self._suspect[keep], np.zeros(new.size, dtype=bool)))
 
     def _classify(self) -> None:
         """Moving / static with hysteresis; walls and unconfirmed tracks are static."""
@@ -192,7 +206,8 @@ class ObstacleTracker:
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
         sigma = np.sqrt(np.maximum(self._cov[:, 0, 0], self._cov[:, 1, 1]))
         small = self._radius <= 0.5 * cfg.max_dynamic_extent
-        start = (speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence) & (self._age >= 2)
+        start = ((speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence)
+                 & (speed > 3.0 * sigma) & (self._age >= 3) & ~self._still)
         stay = self._dynamic & (speed >= cfg.static_speed)
         self._dynamic = small & (start | stay)
 

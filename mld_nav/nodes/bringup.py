@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -25,6 +26,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from mld_nav.metrics import RunMetrics
+from mld_nav.nodes.picture import draw_run
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.recorder_node import RecorderNode
 from mld_nav.nodes.runner import CONFIG_ERRORS, interrupt_on_sigterm
@@ -33,7 +35,15 @@ from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file,
 
 __all__ = ['run_scenario', 'main', 'demo_main', 'build_parser']
 
-DEFAULT_PARAMS = Path(__file__).resolve().parents[2] / 'config' / 'planner.yaml'
+
+
+def config_file(*parts: str) -> Path:
+    """A file of config/, from the source tree or else the installed share directory."""
+    path = Path(__file__).resolve().parents[2].joinpath('config', *parts)
+    if path.is_file():
+        return path
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory('mld_nav')).joinpath('config', *parts)
 
 
 def run_scenario(scenario: str, seed: int, out_dir: str | Path, *, mode: str = 'lockstep',
@@ -63,8 +73,8 @@ def run_scenario(scenario: str, seed: int, out_dir: str | Path, *, mode: str = '
         sim = SimWorldNode(spec=spec, parameter_overrides=sim_overrides(spec, mode))
         nodes.append(sim)
         kwargs = {'factory': planner_factory} if planner_factory else {}
-        nodes.append(PlannerNode(parameter_overrides=planner_overrides(
-            spec, planner, params, mode), **kwargs))
+        nodes.append(PlannerNode(parameter_overrides=planner_overrides(spec, planner, params),
+                                 **kwargs))
         recorder = RecorderNode(parameter_overrides=recorder_overrides(
             spec, out_dir, planner, optimal[0], dynamic, record_bag))
         nodes.append(recorder)
@@ -77,7 +87,8 @@ def run_scenario(scenario: str, seed: int, out_dir: str | Path, *, mode: str = '
         if own_context:
             rclpy.try_shutdown()
     if picture:
-        _draw(spec, recorder, optimal[1], Path(out_dir) / 'trajectory.png')
+        draw_run(spec, recorder.run.traj, recorder.result, optimal[1],
+                 Path(out_dir) / 'trajectory.png')
     return recorder.result
 
 
@@ -108,26 +119,6 @@ def _spin_until_done(nodes, recorder: RecorderNode, planner: PlannerNode,
         executor.shutdown()
 
 
-def _draw(spec, recorder: RecorderNode, optimal, path: Path) -> None:
-    """The trajectory over the world at t = 0 (sim_world.render helpers)."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-
-    from sim_world.render import draw_trajectory, draw_world
-
-    traj = recorder.run.traj
-    fig, ax = plt.subplots(figsize=(7, 7))
-    draw_world(ax, spec, optimal=optimal)
-    draw_trajectory(ax, traj.x, traj.y)
-    m = recorder.result
-    ax.set_title(f'{spec.name} seed {spec.seed}: {m.reason}, {m.path_length:.2f} m, '
-                 f'{m.sim_time:.1f} s')
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110, bbox_inches='tight')
-    plt.close(fig)
-
-
 def build_parser(prog: str, scenario: str | None, out: str | None) -> argparse.ArgumentParser:
     """The options of `bringup` and `mld_nav demo`."""
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.split('\n\n')[0])
@@ -137,19 +128,29 @@ def build_parser(prog: str, scenario: str | None, out: str | None) -> argparse.A
     ap.add_argument('--out', default=out, required=out is None, help='results folder')
     ap.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep')
     ap.add_argument('--planner', default='mld')
-    ap.add_argument('--params-file', default=str(DEFAULT_PARAMS),
-                    help='planner parameters, ROS 2 form (default: %(default)s)')
+    ap.add_argument('--params-file', default=None,
+                    help='planner parameters, ROS 2 form (default: config/planner.yaml)')
     ap.add_argument('--static', action='store_true', help='freeze the moving obstacles')
     ap.add_argument('--timeout', type=float, default=300.0, help='[s] wall-clock limit')
     ap.add_argument('--no-bag', action='store_true')
     return ap
 
 
+def confine_dds() -> None:
+    """Unless told otherwise: shared-memory-only Fast DDS and a domain of this process's own."""
+    os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE',
+                          str(config_file('dds', 'fastdds_shm_only.xml')))
+    os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
+    os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+
 def _main(argv, prog: str, scenario: str | None, out: str | None) -> int:
     args = build_parser(prog, scenario, out).parse_args(argv)
+    confine_dds()
     interrupt_on_sigterm()
-    params_file = args.params_file if Path(args.params_file).is_file() else None
     try:
+        params_file = args.params_file or str(config_file('planner.yaml'))
         m = run_scenario(args.scenario, args.seed, args.out, mode=args.mode,
                          dynamic=not args.static, planner=args.planner,
                          params_file=params_file, timeout=args.timeout,

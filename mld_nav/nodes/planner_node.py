@@ -159,19 +159,19 @@ class PlannerNode(Node):
                                     'answering with a zero Twist', throttle_duration_sec=1.0)
             decision = Decision(ZERO, Status.RUNNING, f'core error: {exc}')
         elapsed = time.perf_counter() - t0
+        running = decision.status is Status.RUNNING
+        self.publish_cmd(decision.cmd if running else ZERO, scan.stamp)  # latency first
         self._publish_status(decision.status, decision.reason, scan.stamp,
                              decision.debug.mode, elapsed)
         if self.cfg.publish_markers:
             self.marker_pub.publish(debug_to_markers(decision.debug, pose, scan.stamp,
                                                      self.cfg.odom_frame))
-        if decision.status is Status.RUNNING:
-            self.publish_cmd(decision.cmd, scan.stamp)
-            return
-        self.publish_cmd(ZERO, scan.stamp)
-        log = self.get_logger().info if decision.status is Status.REACHED \
-            else self.get_logger().error
-        log(f'goal {decision.status.value}{": " + decision.reason if decision.reason else ""}')
-        self._goal = None
+        if not running:
+            log = self.get_logger().info if decision.status is Status.REACHED \
+                else self.get_logger().error
+            log(f'goal {decision.status.value}'
+                f'{": " + decision.reason if decision.reason else ""}')
+            self._goal = None
 
     def _watchdog(self) -> None:
         if self._goal is None or self._last_scan_rx is None or self._last_odom_rx is None:

@@ -42,6 +42,10 @@ def run_node(factory: Callable[..., object], args: list[str] | None = None) -> i
         print(f'bad parameter: {exc}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    except ImportError as exc:
+        print(f'cannot load a part of mld_nav: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
     except KeyboardInterrupt:
         rclpy.try_shutdown()
         return 0

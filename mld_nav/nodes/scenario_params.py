@@ -35,7 +35,7 @@ def _params(values: dict) -> list[Parameter]:
     return [Parameter(k, value=v) for k, v in values.items()]
 
 
-def planner_overrides(spec, planner: str, params: dict, mode: str) -> list[Parameter]:
+def planner_overrides(spec, planner: str, params: dict) -> list[Parameter]:
     """The planner node's parameters for `spec`: the file's, then the scenario's."""
     r, li = spec.robot, spec.lidar
     values = dict(params)
@@ -47,7 +47,7 @@ def planner_overrides(spec, planner: str, params: dict, mode: str) -> list[Param
                   acc_lim_theta=float(r.acc_omega), controller_frequency=float(li.rate),
                   xy_goal_tolerance=float(spec.goal_tolerance),
                   scan_mount=[float(li.mount.x), float(li.mount.y), float(li.mount.theta)],
-                  sync_odom=mode == 'lockstep', use_sim_time=True)
+                  sync_odom=True, use_sim_time=True)  # sim odometry has the scan's stamps
     return _params(values)
 
 

@@ -23,7 +23,8 @@ import numpy as np
 from mld_nav.metrics import RunMetrics
 from mld_nav.types import Goal, Pose2D, Scan, Twist2D
 
-__all__ = ['scan_clearance', 'RunTrace', 'metrics_from_bag', 'first_goal']
+__all__ = ['scan_clearance', 'RunTrace', 'metrics_from_bag', 'first_goal', 'feed_trace',
+           'message_stamp']
 
 ODOM_FIELDS = ('t', 'x', 'y', 'theta', 'v', 'omega')
 
@@ -85,8 +86,8 @@ class RunTrace:
         self.scan.add(stamp_ns * 1e-9, scan_clearance(scan, self.footprint_side))
 
     def add_safety(self, t: float, clearance: float, collision: bool) -> None:
-        """One ground-truth sample of the simulator."""
-        self.safety.add(t, clearance, 1.0 if collision else 0.0)
+        """One ground-truth sample of the simulator (its t [s] rounded to the ns, as stamps)."""
+        self.safety.add(round(t * 1e9) * 1e-9, clearance, 1.0 if collision else 0.0)
 
     def __len__(self) -> int:
         return len(self.odom.t)
@@ -101,12 +102,10 @@ class RunTrace:
         return clear, clear <= 0.0
 
     def metrics(self, goal: Goal | None, *, time_limit: float = math.inf,
-                step_times: dict | None = None, **labels) -> RunMetrics:
-        """The run's metrics by the recorder's rules; `step_times` maps stamp [ns] -> [s]."""
+                step_stamps=(), step_times=(), **labels) -> RunMetrics:
+        """The run's metrics by the recorder's rules; step stamps [ns] and times [s] pair up."""
         from mld_nav.recording import RunRecorder
         rec = RunRecorder(time_limit=time_limit, goal=goal, labels=labels)
-        for ns, seconds in (step_times or {}).items():
-            rec.add_step_time(int(ns), seconds)  # before the samples: it ignores late ones
         clear, contact = self.safety_at_odom()
         cols = [self.odom.np(k) for k in ODOM_FIELDS]
         for i in range(len(self)):
@@ -115,6 +114,10 @@ class RunTrace:
                               bool(contact[i])) is not None:
                 break
         rec.stop('bag_end' if goal is not None else 'no_goal')
+        # the steps of the run only (the recorder keeps those too): bounded by the run
+        t_end = rec.traj.t[-1] if rec.traj.t else -math.inf
+        rec.step_times = {int(ns): float(s) for ns, s in zip(step_stamps, step_times)
+                          if ns * 1e-9 <= t_end + 1e-6}
         return rec.metrics()
 
 
@@ -132,14 +135,20 @@ def first_goal(reader, tolerance: float = 0.2) -> Goal | None:
     return None
 
 
-def feed_trace(trace: RunTrace, m) -> None:
+def message_stamp(m, use_log_time: bool = False) -> int:
+    """The time [ns] of a stamped message: its header stamp, or its log time if asked."""
+    from msg_adapters.rosbags_adapters import stamp_to_ns
+    return m.log_ns if use_log_time else stamp_to_ns(m.msg.header.stamp)
+
+
+def feed_trace(trace: RunTrace, m, use_log_time: bool = False) -> None:
     """Put one decoded bag message into `trace` (AdapterError for an invalid one)."""
     from msg_adapters.rosbags_adapters import odometry_from_rosbags, safety_from_rosbags, \
-        scan_from_rosbags, stamp_to_ns
+        scan_from_rosbags
     if m.role == 'safety':
         trace.add_safety(*safety_from_rosbags(m.msg))
         return
-    stamp = stamp_to_ns(m.msg.header.stamp) or m.log_ns
+    stamp = message_stamp(m, use_log_time)
     if m.role == 'odom':
         trace.add_odom(stamp, *odometry_from_rosbags(m.msg))
     elif m.role == 'scan':
@@ -149,12 +158,13 @@ def feed_trace(trace: RunTrace, m) -> None:
 def metrics_from_bag(path, *, topics=None, goal: Goal | None = None,
                      goal_tolerance: float = 0.2, footprint_side: float = 0.3,
                      time_limit: float = math.inf, use_scan: bool = True,
-                     **labels) -> RunMetrics:
+                     use_log_time: bool = False, **labels) -> RunMetrics:
     """
     The recorder's metrics from a bag's /odom (clearance from /sim/safety or /scan).
 
     `goal` defaults to the first message on the goal topic; invalid messages are skipped
-    (as the replay skips them).
+    (as the replay skips them). `use_log_time` times messages by the bag's log time instead
+    of their header stamps (for drivers that leave stamps at zero).
     """
     from mld_nav.replay.reader import BagReader
     from msg_adapters.errors import AdapterError
@@ -164,7 +174,7 @@ def metrics_from_bag(path, *, topics=None, goal: Goal | None = None,
         roles = ('odom', 'safety', 'scan') if use_scan else ('odom', 'safety')
         for m in reader.messages(roles=roles):
             try:
-                feed_trace(trace, m)
+                feed_trace(trace, m, use_log_time)
             except AdapterError:
                 continue
     return trace.metrics(goal, time_limit=time_limit, **labels)

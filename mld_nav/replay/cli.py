@@ -25,13 +25,14 @@ SUBCOMMANDS = ('run', 'metrics', 'publish')
 
 def _topic_args(p: argparse.ArgumentParser) -> None:
     d = TopicNames()
-    for role in ('scan', 'odom', 'cmd_vel', 'clock', 'goal'):
+    for role in ('scan', 'odom', 'cmd_vel', 'clock', 'goal', 'safety'):
         p.add_argument(f'--{role.replace("_", "-")}-topic', dest=f'{role}_topic',
                        default=getattr(d, role), help=f'topic of the {role} (default %(default)s)')
 
 
 def _topics(a) -> TopicNames:
-    return TopicNames(a.scan_topic, a.odom_topic, a.cmd_vel_topic, a.clock_topic, a.goal_topic)
+    return TopicNames(scan=a.scan_topic, odom=a.odom_topic, cmd_vel=a.cmd_vel_topic,
+                      clock=a.clock_topic, goal=a.goal_topic, safety=a.safety_topic)
 
 
 def _goal_args(p: argparse.ArgumentParser) -> None:
@@ -39,6 +40,8 @@ def _goal_args(p: argparse.ArgumentParser) -> None:
                    help='goal in the odometry frame [m] (default: first message on the goal '
                         'topic)')
     p.add_argument('--goal-tolerance', type=float, default=0.2, help='[m] (default 0.2)')
+    p.add_argument('--use-log-time', action='store_true',
+                   help='time messages by the bag log time, not header stamps')
 
 
 def _goal(a) -> Goal | None:
@@ -102,7 +105,7 @@ def run_main(argv: list[str]) -> int:
     config = ReplayConfig(planner=a.planner, planner_params=_params(a.param), seed=a.seed,
                           limits=_limits(a), goal=_goal(a), goal_tolerance=a.goal_tolerance,
                           topics=_topics(a), scan_mount=Pose2D(*a.scan_mount),
-                          copy_all=not a.no_bag)
+                          copy_all=not a.no_bag, use_log_time=a.use_log_time)
     annotated = out / 'annotated'
     if not a.no_bag and annotated.exists():
         raise ReplayError(f'output bag {annotated} exists already; remove it or use --out')
@@ -111,7 +114,12 @@ def run_main(argv: list[str]) -> int:
         sinks.append(AnnotatedBagSink(annotated, storage=a.bag_storage))
     if not a.no_picture:
         sinks.append(PictureSink(out / 'replay.png'))
-    result = replay_bag(a.bag, config, sinks)
+    try:
+        result = replay_bag(a.bag, config, sinks)
+    except BaseException:
+        for sink in sinks:
+            getattr(sink, 'abort', lambda: None)()
+        raise
     write_json(out / 'summary.json', result.summary())
     _print_result(result, out)
     return 0
@@ -149,7 +157,8 @@ def metrics_main(argv: list[str]) -> int:
     a = p.parse_args(argv)
     m = metrics_from_bag(a.bag, topics=_topics(a), goal=_goal(a),
                          goal_tolerance=a.goal_tolerance, footprint_side=a.footprint_side,
-                         use_scan=not a.no_scan, planner=a.planner, scenario=Path(a.bag).name)
+                         use_scan=not a.no_scan, use_log_time=a.use_log_time,
+                         planner=a.planner, scenario=Path(a.bag).name)
     text = json.dumps(m.to_dict(), indent=2, sort_keys=True)
     print(text)
     if a.json:

@@ -21,18 +21,18 @@ import numpy as np
 
 from mld_nav.metrics import RunMetrics
 from mld_nav.planner_base import Planner, RobotLimits, make_planner
-from mld_nav.replay.bag_metrics import RunTrace, feed_trace, first_goal
+from mld_nav.replay.bag_metrics import RunTrace, feed_trace, first_goal, message_stamp
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.pairing import LOOKAHEAD_NS, CommandWindows, OdomSample, PairedScan, \
     ScanOdomPairer
 from mld_nav.replay.reader import BagMessage, BagReader, TopicNames
-from mld_nav.types import Decision, Goal, Pose2D, Twist2D
+from mld_nav.types import Decision, Goal, Pose2D, Status, Twist2D
 from msg_adapters.errors import AdapterError
 from msg_adapters.rosbags_adapters import odometry_from_rosbags, scan_from_rosbags, \
-    stamp_to_ns, twist_from_rosbags
+    twist_from_rosbags
 
 __all__ = ['ReplayConfig', 'StepRecord', 'ReplayResult', 'replay_bag', 'build_planner',
-           'AGREE_V', 'AGREE_OMEGA']
+           'published_command', 'AGREE_V', 'AGREE_OMEGA']
 
 AGREE_V = 0.01  # [m/s] a replayed command agrees with the recorded one within this ...
 AGREE_OMEGA = 0.01  # [rad/s] ... and this
@@ -53,6 +53,7 @@ class ReplayConfig:
     scan_mount: Pose2D = field(default_factory=Pose2D)  # sensor pose in the base frame
     lookahead_ns: int = LOOKAHEAD_NS  # [ns] see pairing
     copy_all: bool = False  # stream every topic to the sinks (for the annotated bag)
+    use_log_time: bool = False  # time scans and odometry by log time, not header stamps
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,7 @@ class StepRecord:
     decision: Decision
     step_time: float  # [s] wall-clock time of planner.step
     recorded: Twist2D | None  # the recorded /cmd_vel for this scan, when there is one
+    command: Twist2D = Twist2D()  # what the planner node would publish (published_command)
 
 
 @dataclass
@@ -127,6 +129,22 @@ class ReplayResult:
                 'metrics': self.metrics.to_dict()}
 
 
+def published_command(decision: Decision, limits: RobotLimits) -> Twist2D:
+    """
+    The command the planner node publishes for a decision (docs/ros.md, "Safe behaviours").
+
+    Zero unless the status is 'running'; clamped to [min_v, max_v] and |omega| <= max_omega;
+    zero when not finite. This is what the replay compares with the recorded /cmd_vel.
+    """
+    if decision.status is not Status.RUNNING:
+        return Twist2D(0.0, 0.0)
+    v = min(max(decision.cmd.v, limits.min_v), limits.max_v)
+    w = min(max(decision.cmd.omega, -limits.max_omega), limits.max_omega)
+    if not (math.isfinite(v) and math.isfinite(w)):
+        return Twist2D(0.0, 0.0)
+    return Twist2D(v, w)
+
+
 def _percentiles(times: array) -> dict:
     if not times:
         return {}
@@ -157,21 +175,24 @@ class _Replay:
         try:
             ready = self._take(m)
         except AdapterError:
-            # a message the planner node would reject too (REP-117 rules, NaN pose, ...)
+            # a message the planner node would reject too (REP-117 rules, NaN pose, ...);
+            # the node answers a rejected scan with a zero Twist, so it still bounds a window
             self.pairer.dropped[f'{m.role}_invalid'] += 1
+            if m.role == 'scan':
+                self._windows_closed(self.windows.add_scan(m.log_ns))
             ready = self.pairer.tick(m.log_ns)
         self._step_all(ready)
 
     def _take(self, m: BagMessage) -> list[PairedScan]:
         if m.role == 'scan':
-            stamp = stamp_to_ns(m.msg.header.stamp) or m.log_ns
+            stamp = message_stamp(m, self.config.use_log_time)
             scan = scan_from_rosbags(m.msg, stamp, self.config.scan_mount)
             self.trace.add_scan(stamp, scan)
             if self.pairer.accepts_scan(stamp):
                 self._windows_closed(self.windows.add_scan(m.log_ns))
             return self.pairer.add_scan(scan, stamp, m.log_ns)
         if m.role == 'odom':
-            stamp = stamp_to_ns(m.msg.header.stamp) or m.log_ns
+            stamp = message_stamp(m, self.config.use_log_time)
             pose, vel = odometry_from_rosbags(m.msg)
             self.trace.add_odom(stamp, pose, vel)
             return self.pairer.add_odom(OdomSample(stamp, pose, vel), m.log_ns)
@@ -208,13 +229,14 @@ class _Replay:
             rec = self.recorded.pop(p.log_ns, None)
             for stale in [k for k in self.recorded if k < p.log_ns]:
                 del self.recorded[stale]  # windows of scans the pairing dropped
+            command = published_command(decision, self.config.limits)
             if rec is not None:
-                self.divergence.add(decision.cmd, rec)
+                self.divergence.add(command, rec)
             key = decision.status.value
             self.statuses[key] = self.statuses.get(key, 0) + 1
             record = StepRecord(self.index, p.scan_ns * 1e-9, p.scan_ns, p.log_ns,
                                 p.odom.stamp_ns * 1e-9, p.odom.pose, p.odom.velocity,
-                                decision, dt, rec)
+                                decision, dt, rec, command)
             self.index += 1
             for sink in self.sinks:
                 sink.on_step(record)
@@ -265,7 +287,7 @@ def replay_bag(path, config: ReplayConfig | None = None, sinks=(),
         statuses=run.statuses, step_time=_percentiles(run.step_times),
         divergence=run.divergence.summary(), dropped=dict(run.pairer.dropped),
         metrics=run.trace.metrics(goal, time_limit=config.time_limit,
-                                  step_times=dict(zip(run.step_stamps, run.step_times)),
+                                  step_stamps=run.step_stamps, step_times=run.step_times,
                                   planner=getattr(planner, 'name', config.planner)))
     for sink in sinks:
         sink.close(result)

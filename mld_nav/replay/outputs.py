@@ -20,9 +20,9 @@ from msg_adapters.rosbags_adapters import TYPESTORE, markers_from_decision, stat
 __all__ = ['CsvSink', 'AnnotatedBagSink', 'PictureSink', 'CSV_COLUMNS', 'write_json']
 
 CSV_COLUMNS = ('step', 't', 'log_time_ns', 'odom_t', 'x', 'y', 'theta', 'v_meas',
-               'omega_meas', 'status', 'reason', 'mode', 'cmd_v', 'cmd_omega',
-               'chosen_heading', 'recorded_v', 'recorded_omega', 'step_time_ms', 'n_tracks',
-               'n_dynamic', 'tracks')
+               'omega_meas', 'status', 'reason', 'mode', 'cmd_v', 'cmd_omega', 'planner_v',
+               'planner_omega', 'chosen_heading', 'recorded_v', 'recorded_omega',
+               'step_time_ms', 'n_tracks', 'n_dynamic', 'tracks')
 
 
 def _tracks_cell(tracks) -> str:
@@ -54,13 +54,18 @@ class CsvSink:
         self._csv.writerow([
             s.index, _num(s.t), s.log_ns, _num(s.odom_t), _num(s.pose.x), _num(s.pose.y),
             _num(s.pose.theta), _num(s.velocity.v), _num(s.velocity.omega), d.status.value,
-            d.reason, d.debug.mode, _num(d.cmd.v), _num(d.cmd.omega),
+            d.reason, d.debug.mode, _num(s.command.v), _num(s.command.omega), _num(d.cmd.v),
+            _num(d.cmd.omega),
             _num(d.debug.chosen_heading), _num(rec.v if rec else None),
             _num(rec.omega if rec else None), f'{s.step_time * 1e3:.4f}', len(tracks),
             sum(1 for o in tracks if o.dynamic), _tracks_cell(tracks)])
 
     def close(self, result) -> None:
         """Flush and close the file."""
+        self._file.close()
+
+    def abort(self) -> None:
+        """The replay failed: close the file (the rows so far stay, for diagnosis)."""
         self._file.close()
 
 
@@ -117,7 +122,7 @@ class AnnotatedBagSink:
     def on_step(self, s) -> None:
         """Write the planner's command, markers and status of one step."""
         d = s.decision
-        msgs = {'cmd_vel': twist_to_rosbags(d.cmd),
+        msgs = {'cmd_vel': twist_to_rosbags(s.command),
                 'markers': markers_from_decision(d, s.pose, s.scan_ns, self.frame_id),
                 'status': status_to_rosbags(d)}
         for name, msg in msgs.items():
@@ -127,6 +132,12 @@ class AnnotatedBagSink:
     def close(self, result) -> None:
         """Write the index and metadata.yaml."""
         self._writer.close()
+
+    def abort(self) -> None:
+        """The replay failed: remove the partial bag."""
+        import shutil
+        self._writer.abort()
+        shutil.rmtree(self.path, ignore_errors=True)
 
 
 class PictureSink:

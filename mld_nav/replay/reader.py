@@ -166,13 +166,13 @@ class BagReader:
         assert self._reader is not None, 'BagReader is not open'
         return self._reader.typestore
 
-    def messages(self, roles: tuple[str, ...] | None = None,
-                 everything: bool = False) -> Iterator[BagMessage]:
+    def messages(self, roles: tuple[str, ...] | None = None, everything: bool = False,
+                 decode: bool = True) -> Iterator[BagMessage]:
         """
         Stream messages in log-time order.
 
-        Messages on the topics of `roles` (all present roles when None) are decoded; with
-        `everything`, the other topics are streamed too, raw only (for copying).
+        Messages on the topics of `roles` (all present roles when None) are decoded (unless
+        not `decode`); with `everything`, the other topics are streamed too, raw only.
         """
         assert self._reader is not None, 'BagReader is not open'
         wanted = {self.roles[r]: r for r in (roles or self.roles) if r in self.roles}
@@ -183,7 +183,7 @@ class BagReader:
                 count += 1
                 where = f'at message {count} ({conn.topic}, log time {log_ns} ns)'
                 role = wanted.get(conn.topic)
-                msg = self._reader.deserialize(raw, conn.msgtype) if role else None
+                msg = self._reader.deserialize(raw, conn.msgtype) if role and decode else None
                 yield BagMessage(conn.topic, conn.msgtype, log_ns, bytes(raw), conn, role, msg)
         except ReplayError:
             raise

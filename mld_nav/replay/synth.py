@@ -18,11 +18,11 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from mld_nav.replay.reader import TopicNames
-from mld_nav.planner_base import Planner
+from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import Decision, Goal, Pose2D, Scan, StaticMap, Twist2D
 from msg_adapters.rosbags_adapters import TYPESTORE, clock_to_rosbags, goal_to_rosbags, \
-    odometry_from_rosbags, odometry_to_rosbags, scan_from_rosbags, scan_to_rosbags, \
-    twist_to_rosbags
+    odometry_from_rosbags, odometry_to_rosbags, safety_to_rosbags, scan_from_rosbags, \
+    scan_to_rosbags, twist_to_rosbags
 
 __all__ = ['BagWriter', 'room_ranges', 'synthetic_run', 'write_synthetic_bag', 'WireFaithful',
            'write_recorded_steps', 'ROOM_HALF']
@@ -189,8 +189,18 @@ class WireFaithful(Planner):
 
 
 def write_recorded_steps(path: str | Path, run: WireFaithful, storage: str = 'mcap',
-                         answer_ns: int = 1000) -> Path:
-    """Write a closed loop's steps as a lock-step recording; /cmd_vel `answer_ns` after."""
+                         answer_ns: int = 1000, limits: RobotLimits | None = None,
+                         trajectory=None) -> Path:
+    """
+    Write a closed loop's steps as a lock-step recording.
+
+    Per step /clock, /odom, /scan, and `answer_ns` later the command the planner node would
+    publish (`offline.published_command`). With the run's `trajectory` (a
+    `mld_nav.metrics.Trajectory`), also /sim/safety per sample and /odom for the samples
+    after the last step (the final observation), as the simulator node publishes them.
+    """
+    from mld_nav.replay.offline import published_command
+    limits = limits or RobotLimits()
     with BagWriter(path, storage) as bag:
         if run.goal is not None:
             bag.goal(run.goal, 0)
@@ -198,5 +208,17 @@ def write_recorded_steps(path: str | Path, run: WireFaithful, storage: str = 'mc
             bag.clock(ns)
             bag.odom(pose, velocity, ns)
             bag.scan(scan, ns)
-            bag.cmd_vel(decision.cmd, ns + answer_ns)
+            bag.cmd_vel(published_command(decision, limits), ns + answer_ns)
+        if trajectory is not None:
+            _write_truth(bag, trajectory, run.steps[-1][0] if run.steps else -1)
     return Path(path)
+
+
+def _write_truth(bag: BagWriter, traj, last_step_ns: int) -> None:
+    for i in range(len(traj)):
+        ns = int(round(traj.t[i] * 1e9))
+        bag.write_msg('/sim/safety', safety_to_rosbags(traj.t[i], traj.clearance[i],
+                                                       traj.collision[i]), ns)
+        if ns > last_step_ns:
+            bag.odom(Pose2D(traj.x[i], traj.y[i], traj.theta[i]),
+                     Twist2D(traj.v[i], traj.omega[i]), ns)

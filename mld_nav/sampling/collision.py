@@ -58,6 +58,7 @@ class InflatedMap:
             if geoms else np.array([], dtype=object)
         self.grown = shapely.union_all(grown) if len(grown) else shapely.Polygon()
         shapely.prepare(self.grown)
+        self._segment_buffer = np.zeros((2, 2))  # reused by segment_free
 
     def with_extra(self, extra: tuple[BaseGeometry, ...]) -> InflatedMap:
         """Return the same map with `extra` geometries added as obstacles."""
@@ -108,8 +109,10 @@ class InflatedMap:
                 and max(ay, by) <= y1):
             return False  # also False for NaN ends
         if ax == bx and ay == by:
-            return not self.grown.intersects(shapely.Point(ax, ay))
-        return not self.grown.intersects(shapely.LineString([(ax, ay), (bx, by)]))
+            return not bool(shapely.intersects_xy(self.grown, ax, ay))
+        seg = self._segment_buffer
+        seg[0, 0], seg[0, 1], seg[1, 0], seg[1, 1] = ax, ay, bx, by
+        return not bool(shapely.intersects(self.grown, shapely.linestrings(seg)))
 
     def path_free(self, path: np.ndarray) -> bool:
         """True when every segment of the polyline `path` (m, 2) is collision-free."""

@@ -26,10 +26,11 @@ class SamplingConfig:
     bridge_sigma: float = 0.3  # [m] std dev of the bridge's second end
     gaussian_sigma: float = 0.3  # [m] std dev of the Gaussian pair's second sample
     uniform_fraction: float = 0.25  # share of plain uniform nodes in RBB/GS (hybrid sampling)
-    # RRT (LaValle 1998)
+    # RRT (LaValle 1998; RRT-Connect, LaValle & Kuffner 2000)
+    rrt_bidirectional: bool = True  # RRT-Connect; False: one goal-biased tree (LaValle 1998)
     rrt_step: float = 0.6  # [m] EXTEND step (epsilon)
-    rrt_goal_bias: float = 0.05  # probability of sampling the goal
-    rrt_max_iterations: int = 20000  # bound on EXTEND calls
+    rrt_goal_bias: float = 0.05  # probability of sampling the goal (single tree)
+    rrt_max_iterations: int = 20000  # bound on iterations and on each tree's vertices
     # every planner
     time_budget: float = 2.0  # [s] wall-clock cap on one plan (a safety net, see docs)
     shortcut: bool = True  # greedy visibility shortcutting of the found path

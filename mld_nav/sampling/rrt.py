@@ -1,6 +1,10 @@
 """
-Rapidly-exploring random trees (LaValle 1998, "Rapidly-exploring random trees: a new tool for
-path planning"), single tree grown from the start with a goal bias.
+Rapidly-exploring random trees.
+
+RRT-Connect (LaValle & Kuffner 2000, the reference the paper cites for RRT): one tree from the
+start and one from the goal; each iteration EXTENDs one tree towards a random state, then
+CONNECTs the other tree greedily towards the new vertex; the trees swap roles. With
+`rrt_bidirectional=False`, LaValle 1998's single tree from the start with a goal bias.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from mld_nav.sampling.collision import InflatedMap
 from mld_nav.sampling.prm import uniform_configurations
 from mld_nav.sampling.roadmap import shortcut_path
 
-__all__ = ['RRTPlanner', 'RandomTree']
+__all__ = ['RRTPlanner', 'RandomTree', 'extend', 'connect', 'new_state']
 
 _BATCH = 512  # random states drawn at a time (same stream as one at a time, only faster)
 _TIME_CHECK = 256  # iterations between two looks at the clock
@@ -31,8 +35,9 @@ class RandomTree:
     """
 
     def __init__(self, root: np.ndarray, capacity: int) -> None:
-        self.xy = np.zeros((capacity + 2, 2))
-        self.parent = np.full(capacity + 2, -1, dtype=np.int64)
+        capacity = max(int(capacity), 1)
+        self.xy = np.zeros((capacity, 2))
+        self.parent = np.full(capacity, -1, dtype=np.int64)
         self.xy[0] = root
         self.x, self.y = self.xy[:, 0].copy(), self.xy[:, 1].copy()
         self.size = 1
@@ -57,6 +62,11 @@ class RandomTree:
                 best = int(i)
         return best
 
+    @property
+    def full(self) -> bool:
+        """True when no vertex can be added any more."""
+        return self.size >= len(self.xy)
+
     def add_vertex(self, q: np.ndarray, parent: int) -> int:
         """Add q as a child of `parent`; return its index."""
         self.xy[self.size] = q
@@ -80,53 +90,87 @@ def new_state(q_near: np.ndarray, q_rand: np.ndarray, step: float) -> np.ndarray
     return q_rand.copy() if dist <= step else q_near + d * (step / dist)
 
 
+TRAPPED, ADVANCED, REACHED = 'trapped', 'advanced', 'reached'
+
+
+def extend(tree: RandomTree, q: np.ndarray, step: float, cmap: InflatedMap) -> tuple[str, int]:
+    """
+    EXTEND(T, q): one step from the nearest vertex towards q if the segment is free.
+
+    Returns (REACHED | ADVANCED | TRAPPED, index of the new vertex or -1).
+    """
+    i_near = tree.nearest_neighbor(q)
+    q_new = new_state(tree.xy[i_near], q, step)
+    if tree.full or not cmap.segment_free(tree.xy[i_near], q_new):
+        return TRAPPED, -1
+    i_new = tree.add_vertex(q_new, i_near)
+    return (REACHED if q_new[0] == q[0] and q_new[1] == q[1] else ADVANCED), i_new
+
+
+def connect(tree: RandomTree, q: np.ndarray, step: float, cmap: InflatedMap) -> tuple[str, int]:
+    """CONNECT(T, q): EXTEND towards q until it is reached or the way is blocked."""
+    while True:
+        status, i = extend(tree, q, step, cmap)
+        if status != ADVANCED:
+            return status, i
+
+
 class RRTPlanner(SamplingPlanner):
-    """RRT: EXTEND towards random states (goal with probability rrt_goal_bias), then shortcut."""
+    """RRT-Connect (or the single goal-biased tree), then shortcutting."""
 
     name = 'rrt'
     map_based = True
 
     def plan(self, start: np.ndarray, goal: np.ndarray, cmap: InflatedMap,
              temporary=None) -> PlanResult:
-        """Grow a tree from start until a vertex sees the goal, or the bounds are spent."""
+        """Grow the tree(s) until start and goal are joined, or the bounds are spent."""
         t0 = time.perf_counter()
         cfg = self.config
         if cmap.segment_free(start, goal):
             return PlanResult(np.array([start, goal]), '', 1, time.perf_counter() - t0)
-        tree = RandomTree(start, cfg.rrt_max_iterations)
+        grow = self._connect_iteration if cfg.rrt_bidirectional else self._single_iteration
+        trees = [RandomTree(start, cfg.rrt_max_iterations),
+                 RandomTree(goal, cfg.rrt_max_iterations if cfg.rrt_bidirectional else 1)]
         for it in range(cfg.rrt_max_iterations):
             if it % _BATCH == 0:
                 states = uniform_configurations(self.rng, cmap, _BATCH)
-                biased = self.rng.random(_BATCH) < cfg.rrt_goal_bias
-                states[biased] = goal
+                states[self.rng.random(_BATCH) < cfg.rrt_goal_bias] = goal
+            size = trees[0].size + trees[1].size
             if it % _TIME_CHECK == 0 and time.perf_counter() - t0 > cfg.time_budget:
-                return PlanResult(None, f'no path: the tree did not reach the goal within the '
-                                  f'time budget of {cfg.time_budget:g} s ({tree.size} vertices)',
-                                  tree.size)
-            reached = self.extend(tree, states[it % _BATCH], goal, cmap)
-            if reached is not None:
-                path = tree.path_to(reached)
-                path = np.vstack([path, goal]) if np.any(path[-1] != goal) else path
+                return PlanResult(None, f'no path: the trees did not meet within the time '
+                                  f'budget of {cfg.time_budget:g} s ({size} vertices)', size)
+            path = grow(trees, states[it % _BATCH], goal, cmap, it)
+            if path is not None:
                 if cfg.shortcut:
                     path = shortcut_path(path, cmap)
-                return PlanResult(path, '', tree.size, time.perf_counter() - t0)
-        return PlanResult(None, f'no path: the tree did not reach the goal in '
-                          f'{cfg.rrt_max_iterations} iterations ({tree.size} vertices)',
-                          tree.size)
+                return PlanResult(path, '', trees[0].size + trees[1].size,
+                                  time.perf_counter() - t0)
+        size = trees[0].size + trees[1].size
+        return PlanResult(None, f'no path: the trees did not meet in {cfg.rrt_max_iterations} '
+                          f'iterations ({size} vertices)', size)
 
-    def extend(self, tree: RandomTree, q_rand: np.ndarray, goal: np.ndarray,
-               cmap: InflatedMap) -> int | None:
-        """
-        EXTEND(T, x): step from the nearest vertex towards q_rand if the segment is free.
-
-        Returns the new vertex's index when it can see the goal within one step, else None.
-        """
-        i_near = tree.nearest_neighbor(q_rand)
-        q_new = new_state(tree.xy[i_near], q_rand, self.config.rrt_step)
-        if not cmap.segment_free(tree.xy[i_near], q_new):
+    def _connect_iteration(self, trees, q_rand, goal, cmap, it) -> np.ndarray | None:
+        """RRT-Connect: EXTEND tree a, CONNECT tree b to the new vertex; a and b alternate."""
+        step = self.config.rrt_step
+        a, b = (trees[0], trees[1]) if it % 2 == 0 else (trees[1], trees[0])
+        status, i = extend(a, q_rand, step, cmap)
+        if status == TRAPPED:
             return None
-        i_new = tree.add_vertex(q_new, i_near)
-        if (np.hypot(*(goal - q_new)) <= self.config.rrt_step
-                and cmap.segment_free(q_new, goal)):
-            return i_new
+        status, j = connect(b, a.xy[i], step, cmap)
+        if status != REACHED:
+            return None
+        half_a, half_b = a.path_to(i), b.path_to(j)[::-1][1:]
+        path = np.vstack([half_a, half_b])
+        return path if a is trees[0] else path[::-1]
+
+    def _single_iteration(self, trees, q_rand, goal, cmap, it) -> np.ndarray | None:
+        """LaValle 1998: EXTEND the start tree; done when a new vertex sees the goal."""
+        step = self.config.rrt_step
+        status, i = extend(trees[0], q_rand, step, cmap)
+        if status == TRAPPED:
+            return None
+        q_new = trees[0].xy[i]
+        if np.hypot(*(goal - q_new)) <= step and cmap.segment_free(q_new, goal):
+            path = trees[0].path_to(i)
+            return path if np.array_equal(path[-1], goal) else np.vstack([path, goal])
         return None

@@ -1,0 +1,1 @@
+"""The MLD (multilayer decision) planner of Kamil et al. 2017."""

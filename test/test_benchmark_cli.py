@@ -1,0 +1,86 @@
+"""`mld_nav benchmark`: bad input names the valid choices; a small run writes every output."""
+
+import csv
+
+import pytest
+
+from mld_nav.benchmark.cli import main
+from mld_nav.cli import main as mld_nav_main
+
+
+def test_unknown_planner_names_the_valid_ones(tmp_path, capsys):
+    assert main(['--planners', 'mld,nope', '--envs', 'convex_1', '--out', str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown planner 'nope'" in err and 'valid: ' in err and 'bug2' in err
+
+
+def test_unknown_environment_names_the_valid_ones(tmp_path, capsys):
+    assert main(['--envs', 'convex_1,convex_99', '--out', str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown environment 'convex_99'" in err and 'convex_1' in err
+
+
+def test_a_broken_scenario_file_is_named(tmp_path, capsys):
+    bad = tmp_path / 'broken.yaml'
+    bad.write_text('name: broken\ncategory: custom\n')
+    assert main(['--envs', str(bad), '--out', str(tmp_path / 'out')]) == 2
+    assert 'broken.yaml' in capsys.readouterr().err
+
+
+def test_bad_numbers_are_refused(tmp_path, capsys):
+    assert main(['--envs', 'convex_1', '--runs', '0', '--out', str(tmp_path)]) == 2
+    assert main(['--envs', 'convex_1', '--time-limit', '-1', '--out', str(tmp_path)]) == 2
+
+
+@pytest.fixture(scope='module')
+def small_benchmark(tmp_path_factory):
+    out = tmp_path_factory.mktemp('bench')
+    argv = ['benchmark', '--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '2',
+            '--obstacles', 'both', '--workers', '2', '--time-limit', '12', '--no-progress',
+            '--out', str(out)]
+    assert mld_nav_main(argv) == 0  # through the `mld_nav` dispatcher
+    return out
+
+
+def test_table1_puts_the_papers_values_beside_ours(small_benchmark):
+    rows = list(csv.DictReader((small_benchmark / 'table1.csv').open()))
+    assert [r['env'] for r in rows] == ['convex_1', 'concave_1']
+    assert float(rows[0]['paper_optimal']) == 13.12
+    assert float(rows[1]['paper_actual_avg']) == 13.64
+    assert float(rows[0]['optimal']) > 10.0  # our visibility-graph optimum
+    assert 0.0 <= float(rows[0]['failure']) <= 1.0
+    md = (small_benchmark / 'table1.md').read_text()
+    assert '| convex_1 | 2 |' in md and '13.12' in md and 'wall-clock planner time' in md
+
+
+def test_summary_has_every_planner_environment_and_mode(small_benchmark):
+    rows = list(csv.DictReader((small_benchmark / 'summary.csv').open()))
+    groups = {(r['scenario'], r['planner'], r['mode']) for r in rows}
+    assert len(groups) == len(rows) == 2 * 2 * 2
+    assert all(int(r['runs']) == 2 for r in rows)
+
+
+def test_report_embeds_existing_pictures_and_the_elapsed_time(small_benchmark):
+    report = (small_benchmark / 'REPORT.md').read_text()
+    assert '## Elapsed time' in report and 'runs in' in report
+    links = [line[line.index('(') + 1:-1] for line in report.splitlines()
+             if line.startswith('![')]
+    kinds = {link.split('/')[-1].split('_')[0] for link in links}
+    assert {'trajectories', 'summary', 'compare', 'animation'} <= kinds
+    for link in links:
+        assert (small_benchmark / link).stat().st_size > 1000, link
+
+
+def test_the_animation_has_frames(small_benchmark):
+    from PIL import Image
+    gif = next((small_benchmark / 'figures').glob('animation_*.gif'))
+    with Image.open(gif) as im:
+        assert im.n_frames > 5
+
+
+def test_a_rerun_resumes_and_does_no_new_runs(small_benchmark, capsys):
+    argv = ['--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '2',
+            '--obstacles', 'both', '--workers', '1', '--time-limit', '12', '--no-progress',
+            '--no-figures', '--out', str(small_benchmark)]
+    assert main(argv) == 0
+    assert '0 runs in' in capsys.readouterr().out

@@ -1,0 +1,78 @@
+"""The runner: JSON lines appended at once, resume without redoing, corrupted lines skipped."""
+
+import json
+import warnings
+
+import pytest
+
+from mld_nav.benchmark.runner import (RunKey, RunRecord, make_jobs, read_results, run_job,
+                                      run_jobs)
+from mld_nav.metrics import RunMetrics
+from sim_world.scenario import scenario_path
+
+ENVS = {'convex_1': str(scenario_path('convex_1'))}
+CAP = 6.0  # [s] short runs: these tests are about the bookkeeping, not the planners
+
+
+def jobs(seeds=(0, 1, 2), planners=('vfh',)):
+    return make_jobs(ENVS, list(planners), list(seeds), ['dynamic'], time_cap=CAP)
+
+
+def test_record_round_trips_through_json():
+    m = RunMetrics(scenario='x', planner='vfh', seed=3, success=True, reason='reached',
+                   path_length=1.5)
+    rec = RunRecord(RunKey('x', 'vfh', 'static', 3), m, 'x.yaml', {'optimal': 0.1})
+    back = RunRecord.from_json(rec.to_json())
+    assert back.key == rec.key and back.metrics == m and back.timing == {'optimal': 0.1}
+
+
+def test_a_run_is_capped_and_records_its_optimal_length():
+    rec = run_job(jobs(seeds=(0,))[0])
+    assert rec.error == ''
+    assert rec.metrics.sim_time <= CAP + 1e-6
+    assert rec.metrics.optimal_length > rec.metrics.straight_line - 1e-9
+
+
+def test_resume_keeps_earlier_lines_and_does_not_redo_them(tmp_path):
+    out = tmp_path / 'runs.jsonl'
+    first = run_jobs(jobs(), out, workers=1, progress=False, limit=2)  # "interrupted"
+    assert first['ran'] == 2
+    before = out.read_bytes()
+    second = run_jobs(jobs(), out, workers=1, progress=False)
+    assert second['before'] == 2 and second['ran'] == 1
+    after = out.read_bytes()
+    assert after.startswith(before)  # earlier lines untouched
+    keys = [json.loads(line)['key']['seed'] for line in after.decode().splitlines()]
+    assert sorted(keys) == [0, 1, 2]  # each run exactly once
+    assert run_jobs(jobs(), out, workers=1, progress=False)['ran'] == 0
+
+
+def test_corrupted_lines_are_reported_and_skipped(tmp_path):
+    out = tmp_path / 'runs.jsonl'
+    run_jobs(jobs(seeds=(0, 1)), out, workers=1, progress=False)
+    lines = out.read_text().splitlines()
+    # a garbage line, and the last line cut in half by an interruption
+    out.write_text(lines[0] + '\n{"key": oops\n' + lines[1][:40])
+    with pytest.warns(UserWarning, match=r'runs.jsonl:2: skipping a corrupted results line'):
+        held = read_results(out)
+    assert [k.seed for k in held] == [0]
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore')
+        summary = run_jobs(jobs(seeds=(0, 1)), out, workers=1, progress=False)
+        assert summary['ran'] == 1  # only the lost run is redone
+        assert sorted(k.seed for k in read_results(out)) == [0, 1]
+
+
+def test_a_run_that_raises_becomes_an_error_record():
+    job = jobs(seeds=(0,))[0]
+    bad = type(job)(job.key, '/no/such/scenario.yaml', time_cap=CAP)
+    rec = run_job(bad)
+    assert 'no/such/scenario.yaml' in rec.error
+    assert rec.metrics.reason.startswith('error') and not rec.metrics.success
+
+
+def test_a_different_time_cap_is_not_taken_for_a_finished_run(tmp_path):
+    out = tmp_path / 'runs.jsonl'
+    run_jobs(jobs(seeds=(0,)), out, workers=1, progress=False)
+    longer = make_jobs(ENVS, ['vfh'], [0], ['dynamic'], time_cap=CAP + 1.0)
+    assert run_jobs(longer, out, workers=1, progress=False)['ran'] == 1

@@ -1,0 +1,91 @@
+"""Perception on hand-built scans: points, bad beams, sensing circles (eqs. 11-13), segments."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mld_nav.mld.perception import scan_problem, scan_to_points
+from mld_nav.mld.segmentation import segment_scan
+from mld_nav.mld.sensing_circles import circle_counts, compare_counts
+from mld_nav.types import Pose2D, Scan
+
+
+def full_scan(ranges, **kw):
+    n = len(ranges)
+    return Scan(np.asarray(ranges, float), -math.pi, 2 * math.pi / n, 0.05, 6.0, **kw)
+
+
+def test_points_use_pose_and_mount():
+    ranges = np.full(360, np.inf)
+    ranges[180] = 2.0  # beam at angle 0 in the sensor frame
+    scan = full_scan(ranges, mount=Pose2D(0.1, 0.0, math.pi / 2))
+    pts = scan_to_points(scan, Pose2D(1.0, 2.0, math.pi / 2), 0.0)
+    # sensor at (1, 2.1) facing -x (pi/2 + pi/2); the point is 2 m further along -x
+    assert pts.xy == pytest.approx(np.array([[-1.0, 2.1]]), abs=1e-9)
+    assert pts.origin == pytest.approx((1.0, 2.1))
+
+
+def test_bad_beams_are_ignored():
+    ranges = np.full(8, 1.0)
+    ranges[[0, 1, 2, 3, 4]] = [np.nan, -1.0, 0.0, np.inf, 7.0]  # 7 > range_max
+    pts = scan_to_points(full_scan(ranges), Pose2D(), 0.0)
+    assert list(pts.beam) == [5, 6, 7]
+    assert np.all(np.isfinite(pts.xy))
+
+
+@pytest.mark.parametrize('scan, why', [
+    (Scan(np.zeros(0), 0.0, 0.1, 0.0, 5.0), 'empty scan'),
+    (Scan(np.ones(10), 0.0, 0.0, 0.0, 5.0), 'bad angle metadata'),
+    (Scan(np.ones(10), 0.0, float('nan'), 0.0, 5.0), 'bad angle metadata'),
+    (Scan(np.ones(360), -math.pi, 0.1, 0.0, 5.0), 'does not match 360 ranges'),
+    (Scan(np.ones(10), 0.0, 0.1, 0.0, float('inf')), 'bad range_max'),
+    (Scan(np.ones(10), 0.0, 0.1, 6.0, 5.0), 'bad range_min'),
+])
+def test_scan_problems_are_named(scan, why):
+    assert why in scan_problem(scan)
+
+
+def test_a_good_scan_has_no_problem():
+    assert scan_problem(full_scan(np.ones(360))) == ''
+
+
+def test_circle_counts_for_a_wall_ahead():
+    # a wall x = 1.0 in front of the robot at the origin, facing +x
+    angles = -math.pi + 2 * math.pi / 720 * np.arange(720)
+    with np.errstate(divide='ignore'):
+        r = np.where(np.cos(angles) > 1e-6, 1.0 / np.cos(angles), np.inf)
+    pts = scan_to_points(full_scan(np.where(r < 6.0, r, np.inf)), Pose2D(), 0.0)
+    counts = circle_counts(pts.xy, (0.0, 0.0), (0.5, 1.0, 1.5, 2.0), 72)
+    # R1 = 0.5 and R2 = 1.0 (up to noise at the touching point) see nothing or little
+    assert counts[0].sum() == 0
+    # R3 = 1.5: the wall is inside the circle for |bearing| <= acos(1/1.5) = 48.2 deg,
+    # i.e. 9 or 10 samples of 5 deg in each of areas 1 and 4, none in areas 2, 3
+    assert counts[2, 1] == counts[2, 2] == 0
+    assert 9 <= counts[2, 0] <= 10 and 9 <= counts[2, 3] <= 10
+    # R4 = 2.0: acos(1/2) = 60 deg -> 12 samples per area
+    assert counts[3, 0] == pytest.approx(12, abs=1) and counts[3, 3] == pytest.approx(12, abs=1)
+
+
+def test_counts_growing_mean_approaching_and_unchanged_mean_static():
+    before = np.zeros((4, 4), int)
+    before[3, 0] = 4
+    now = before.copy()
+    now[3, 0], now[2, 0] = 8, 3
+    reading = compare_counts(before, now, tolerance=1)
+    assert reading.verdict == 'approaching' and reading.changed_areas == (1,)
+    assert compare_counts(now, before, tolerance=1).verdict == 'receding'
+    assert compare_counts(now, now, tolerance=1).verdict == 'static'
+    assert compare_counts(before * 0, now * 0, tolerance=1).verdict == 'free'
+
+
+def test_segments_split_at_gaps_and_join_across_the_wrap():
+    ranges = np.full(360, np.inf)
+    ranges[0:5] = 2.0  # around -180 deg
+    ranges[355:360] = 2.0  # continues across the wrap-around
+    ranges[100:110] = 3.0
+    ranges[110:120] = 1.0  # a nearer object right next to it in bearing
+    seg = segment_scan(scan_to_points(full_scan(ranges), Pose2D(), 0.0), 0.12, 3.0, 2)
+    assert sorted(seg.count.tolist()) == [10, 10, 10]
+    centroids = {tuple(np.round(c, 1)) for c in seg.centroid}
+    assert (-2.0, 0.0) in centroids

@@ -1,0 +1,157 @@
+"""ObstacleTracker: velocities from hand-built scans and from the simulated world."""
+
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import Point, box
+
+from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.tracking import ObstacleTracker
+from mld_nav.types import Pose2D, Scan, Twist2D
+from sim_world.spec import (DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec,
+                            WorldSpec)
+from sim_world.world import World
+
+N_BEAMS = 360
+VIEW = 4.0  # [m] obstacles scored within this range of the robot (the planner's concern)
+
+
+def circle_scan(pose: Pose2D, circles, noise=0.0, rng=None) -> Scan:
+    """Ray-cast circles (cx, cy, r) from `pose` (360 beams, range 6 m)."""
+    ang = -math.pi + 2 * math.pi / N_BEAMS * np.arange(N_BEAMS) + pose.theta
+    d = np.stack((np.cos(ang), np.sin(ang)), axis=1)
+    ranges = np.full(N_BEAMS, np.inf)
+    for cx, cy, r in circles:
+        rel = np.array([cx - pose.x, cy - pose.y])
+        b = d @ rel
+        disc = b * b - (rel @ rel - r * r)
+        t = np.where(disc > 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
+        ranges = np.minimum(ranges, np.where(t > 0, t, np.inf))
+    if noise:
+        ranges = ranges + rng.normal(0.0, noise, N_BEAMS)
+    ranges[ranges > 6.0] = np.inf
+    return Scan(ranges, -math.pi, 2 * math.pi / N_BEAMS, 0.05, 6.0)
+
+
+def test_constant_velocity_circle_seen_from_a_turning_robot():
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(1)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    for k in range(4):
+        t = 0.1 * k
+        tracks = tracker.update(circle_scan(pose, [(3.0 - 1.2 * t, 1.0 + 0.5 * t, 0.3)],
+                                            0.01, rng), pose, t)
+        pose = Pose2D(pose.x + 0.1, pose.y + 0.02 * k, pose.theta + 0.15)
+    (track,) = tracks
+    assert (track.vx, track.vy) == pytest.approx((-1.2, 0.5), abs=0.08)
+    assert track.dynamic
+    assert len(track.predicted) == round(2.0 / 0.1)
+    t_last, x_last, y_last = track.predicted[-1]
+    assert x_last == pytest.approx(track.x + track.vx * t_last)
+
+
+def test_a_static_circle_stays_static_while_the_robot_drives_and_turns():
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(2)
+    flagged = 0
+    for k in range(40):
+        pose = Pose2D(0.1 * k, 0.3 * math.sin(0.2 * k), 0.4 * math.sin(0.1 * k))
+        tracks = tracker.update(circle_scan(pose, [(5.0, 0.5, 0.4)], 0.01, rng), pose, 0.1 * k)
+        flagged += any(t.dynamic for t in tracks)
+        assert all(math.hypot(t.vx, t.vy) < 0.2 for t in tracks)
+    assert flagged == 0
+
+
+def test_time_going_backwards_resets_the_tracks():
+    tracker = ObstacleTracker(MLDConfig())
+    pose = Pose2D()
+    first = tracker.update(circle_scan(pose, [(2.0, 0.0, 0.3)]), pose, 1.0)
+    again = tracker.update(circle_scan(pose, [(2.0, 0.0, 0.3)]), pose, 0.5)
+    assert first[0].id != again[0].id
+
+
+def test_an_empty_or_broken_scan_gives_no_tracks():
+    tracker = ObstacleTracker(MLDConfig())
+    assert tracker.update(Scan(np.zeros(0), 0.0, 0.1, 0.0, 5.0), Pose2D(), 0.0) == ()
+    nan_scan = Scan(np.full(360, np.nan), -math.pi, 2 * math.pi / 360, 0.05, 6.0)
+    assert tracker.update(nan_scan, Pose2D(), 0.1) == ()
+
+
+# -- the acceptance figures, on the simulated world (1 cm range noise) --
+
+def _world(seed: int) -> WorldSpec:
+    """Six movers (circles and boxes, up to the robot's 2 m/s) and three static obstacles."""
+    rng = np.random.default_rng(seed)
+    movers = []
+    for i in range(6):
+        shape = (Point(0, 0).buffer(rng.uniform(0.15, 0.4), 16) if i % 2 == 0
+                 else box(-0.3, -0.2, 0.3, 0.2))
+        movers.append(DynamicObstacleSpec(
+            shape, rng.uniform(2, 13), rng.uniform(2, 13),
+            MotionSpec('bounce', speed=rng.uniform(0.2, 2.0), heading=rng.uniform(-3, 3)),
+            name=f'mover_{i}'))
+    static = (box(7, 7, 8, 8), Point(12.6, 7.5).buffer(0.4), box(2, 2, 3, 2.5))
+    return WorldSpec('tracking', 'custom', (0, 0, 15, 15), Pose2D(7.5, 4.5, 0.0), (14, 14), 0.2, 60,
+                     RobotSpec(), LidarSpec(), static, tuple(movers), seed=seed)
+
+
+def _clean(state, states, bounds=15.0, gap=0.4) -> bool:
+    """True when an obstacle touches neither a wall nor another obstacle (no merged segment)."""
+    x0, y0, x1, y1 = state.polygon.bounds
+    if min(x0, y0, bounds - x1, bounds - y1) <= gap:
+        return False
+    return all(o.polygon.distance(state.polygon) > gap for o in states if o.name != state.name)
+
+
+def _run_tracking(seeds=range(10), steps=100):
+    errors, static_frames, static_ok = [], 0, 0
+    for seed in seeds:
+        world = World(_world(seed))
+        tracker = ObstacleTracker(MLDConfig())
+        first, history = {}, {}
+        for k in range(steps):
+            tracks = tracker.update(world.scan(), world.pose, world.t)
+            states = world.obstacle_states()
+            for s in states:
+                history.setdefault(s.name, []).append((s.vx, s.vy))
+            for trk in tracks:
+                if trk.radius > 1.2 or math.hypot(trk.x - world.pose.x,
+                                                  trk.y - world.pose.y) > VIEW:
+                    continue
+                d = [s.polygon.distance(Point(trk.x, trk.y)) for s in states]
+                j = int(np.argmin(d))
+                state = states[j]
+                if d[j] > 0.2 or not _clean(state, states):
+                    continue
+                age = k - first.setdefault((seed, trk.id), k) + 1
+                if state.dynamic:
+                    recent = history[state.name][-4:]
+                    steady = len(recent) == 4 and len(set(recent)) == 1  # no bounce lately
+                    if age >= 3 and steady:
+                        errors.append((trk.vx - state.vx, trk.vy - state.vy))
+                else:
+                    static_frames += 1
+                    static_ok += not trk.dynamic
+            # a loop of radius ~3 m around the centre, weaving +-0.25 rad/s
+            if world.step(Twist2D(1.0, 1.0 / 3.0 + 0.25 * math.sin(0.3 * k)), 0.1):
+                break
+    return np.array(errors), static_frames, static_ok
+
+
+@pytest.fixture(scope='module')
+def tracking_run():
+    return _run_tracking()
+
+
+def test_velocity_rms_after_three_scans_while_the_robot_drives(tracking_run):
+    errors, _, _ = tracking_run
+    assert errors.shape[0] > 100
+    rms = math.sqrt(np.mean(np.sum(errors ** 2, axis=1)))
+    assert rms <= 0.05, rms
+
+
+def test_static_obstacles_are_static_in_99_percent_of_frames(tracking_run):
+    _, frames, ok = tracking_run
+    assert frames > 100
+    assert ok / frames >= 0.99, (ok, frames)

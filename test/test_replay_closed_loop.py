@@ -1,0 +1,100 @@
+"""
+The MLD planner replayed over recorded closed-loop runs gives the recorded decisions.
+
+Two recordings: a headless `run_episode` written to a bag by this test (both storages), and
+the recorder node's own bag of a lock-step run through DDS (`bringup.run_scenario`).
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from mld_nav.replay.bag_metrics import metrics_from_bag
+from mld_nav.replay.offline import ReplayConfig, replay_bag
+from mld_nav.types import Goal
+
+sim_scenario = pytest.importorskip('sim_world.scenario')
+harness = pytest.importorskip('mld_nav.harness')
+pytest.importorskip('mld_nav.mld.planner')
+
+SCENARIO = 'convex_1'
+
+
+class Collect:
+    """A sink that keeps the step records."""
+
+    def __init__(self) -> None:
+        self.steps = []
+
+    def on_message(self, m) -> None:
+        pass
+
+    def on_step(self, s) -> None:
+        self.steps.append(s)
+
+    def close(self, result) -> None:
+        pass
+
+
+def _config(spec) -> ReplayConfig:
+    return ReplayConfig(planner='mld', seed=spec.seed, limits=harness.limits_for(spec),
+                        goal=Goal(spec.goal[0], spec.goal[1], spec.goal_tolerance))
+
+
+@pytest.fixture(scope='module')
+def episode():
+    from mld_nav.planner_base import make_planner
+    from mld_nav.replay.synth import WireFaithful
+    spec = sim_scenario.load_scenario(SCENARIO).instantiate(0)
+    run = WireFaithful(make_planner('mld', harness.limits_for(spec), seed=spec.seed))
+    ep = harness.run_episode(spec, run, keep_decisions=True)
+    return spec, run, ep
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_headless_episode_replays_step_for_step(tmp_path, episode, storage):
+    from mld_nav.replay.synth import write_recorded_steps
+    spec, run, ep = episode
+    bag = write_recorded_steps(tmp_path / 'run', run, storage, limits=harness.limits_for(spec),
+                               trajectory=ep.trajectory)
+    sink = Collect()
+    result = replay_bag(bag, _config(spec), [sink])
+    assert ep.metrics.reason == 'reached' and len(sink.steps) == len(ep.decisions) > 30
+    for s, d in zip(sink.steps, ep.decisions):
+        assert s.decision.cmd == d.cmd and s.decision.status is d.status
+        assert s.decision.debug.chosen_heading == d.debug.chosen_heading
+        assert s.decision.debug.tracks == d.debug.tracks
+    assert result.divergence['agree_fraction'] == 1.0
+    assert result.divergence['max_abs_dv'] == result.divergence['max_abs_domega'] == 0.0
+    # the run's metrics from the bag (odometry + ground truth) are the harness's metrics
+    m, ref = result.metrics, ep.metrics
+    assert (m.reason, m.success, m.collisions) == (ref.reason, ref.success, ref.collisions)
+    for name in ('path_length', 'arrival_time', 'min_clearance', 'time_near', 'sim_time'):
+        assert getattr(m, name) == pytest.approx(getattr(ref, name), abs=1e-9), name
+
+
+@pytest.mark.ros
+def test_recorder_bag_replays_step_for_step(tmp_path):
+    from rosbags.highlevel import AnyReader
+
+    from mld_nav.nodes.bringup import run_scenario
+    spec = sim_scenario.load_scenario(SCENARIO).instantiate(0)
+    recorded = run_scenario(SCENARIO, 0, tmp_path, picture=False, timeout=120.0)
+    assert recorded.reason == 'reached'
+    bag = tmp_path / 'bag'
+    with AnyReader([bag]) as r:
+        n_scans = r.topics['/scan'].msgcount
+    sink = Collect()
+    result = replay_bag(bag, _config(spec), [sink])
+    assert result.steps == n_scans and result.dropped == {}
+    assert all(s.odom_t == s.t for s in sink.steps)  # each scan with its step's odometry
+    assert result.divergence['steps_compared'] == n_scans
+    assert result.divergence['max_abs_dv'] == result.divergence['max_abs_domega'] == 0.0
+    written = json.loads((tmp_path / 'metrics.json').read_text())
+    m = metrics_from_bag(bag, goal_tolerance=spec.goal_tolerance,
+                         footprint_side=spec.robot.side)
+    assert m.reason == written['reason'] and m.success == written['success']
+    for name in ('path_length', 'arrival_time', 'min_clearance', 'time_near', 'collisions'):
+        assert getattr(m, name) == pytest.approx(written[name], abs=1e-9), name

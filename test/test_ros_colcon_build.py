@@ -1,0 +1,117 @@
+"""colcon build in a temporary workspace, the installed layout `ros2 run` uses, and a start."""
+
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile
+
+from msg_adapters import status_from_msg
+from mld_nav.nodes.probe import Probe, spin_until
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+BIN = pathlib.Path(sys.executable).parent
+EXECUTABLES = ('planner', 'sim_world', 'recorder', 'bringup', 'mld_nav')
+
+
+@pytest.fixture(scope='module')
+def install(tmp_path_factory):
+    ws = tmp_path_factory.mktemp('ws')
+    env = dict(os.environ, PATH=f'{BIN}{os.pathsep}{os.environ.get("PATH", "")}')
+    out = subprocess.run(['colcon', 'build', '--base-paths', str(ROOT), '--build-base',
+                          str(ws / 'build'), '--install-base', str(ws / 'install')],
+                         cwd=ws, env=env, capture_output=True, text=True, timeout=180)
+    assert out.returncode == 0, out.stdout + out.stderr
+    return ws / 'install' / 'mld_nav'
+
+
+def installed_env(prefix):
+    site = next((prefix / 'lib').glob('python3*/site-packages'))
+    return dict(os.environ, AMENT_PREFIX_PATH=str(prefix), PYTHONPATH=str(site))
+
+
+def resolve(prefix, exe):
+    """What `ros2 run mld_nav <exe>` does: the package prefix from the ament index."""
+    code = ('from ament_index_python.packages import get_package_prefix; '
+            'print(get_package_prefix("mld_nav"))')
+    out = subprocess.run([sys.executable, '-c', code], env=installed_env(prefix),
+                         capture_output=True, text=True, timeout=30, cwd='/')
+    assert out.returncode == 0, out.stderr
+    return pathlib.Path(out.stdout.strip()) / 'lib' / 'mld_nav' / exe
+
+
+def test_installed_layout_is_what_ros2_run_resolves(install):
+    assert (install / 'share/ament_index/resource_index/packages/mld_nav').is_file()
+    assert (install / 'share/mld_nav/package.xml').is_file()
+    assert (install / 'share/mld_nav/config/planner.yaml').is_file()
+    for exe in EXECUTABLES:
+        path = resolve(install, exe)
+        assert path == install / 'lib' / 'mld_nav' / exe
+        assert os.access(path, os.X_OK), path
+
+
+def test_installed_planner_refuses_a_bad_parameter_file_clearly(install, tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('planner:\n  ros__parameters:\n    max_vel_x: -1.0\n')
+    out = subprocess.run([str(resolve(install, 'planner')), '--ros-args', '--params-file',
+                          str(bad)], env=installed_env(install), capture_output=True,
+                         text=True, timeout=60, cwd=tmp_path)
+    assert out.returncode == 2
+    assert 'max_vel_x' in out.stderr and 'Traceback' not in out.stderr
+    out = subprocess.run([str(resolve(install, 'sim_world')), '--ros-args', '-p',
+                          'scenario:=no_such_world'], env=installed_env(install),
+                         capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert out.returncode == 2 and 'no_such_world' in out.stderr
+    assert 'Traceback' not in out.stderr
+
+
+def test_installed_planner_comes_up_and_says_a_last_zero_twist_on_ctrl_c(install, tmp_path):
+    proc = subprocess.Popen([str(resolve(install, 'planner')), '--ros-args', '--params-file',
+                             str(install / 'share/mld_nav/config/planner.yaml')],
+                            env=installed_env(install), cwd=tmp_path, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    rclpy.init()
+    try:
+        probe = Probe('colcon_probe')
+        ex = SingleThreadedExecutor()
+        ex.add_node(probe)
+        probe.collect(DiagnosticArray, 'planner_status',
+                      QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL))
+        cmds = probe.collect(Twist, 'cmd_vel')
+        assert spin_until(ex, lambda: probe.got['planner_status'], timeout=60), \
+            proc.stderr.read() if proc.poll() is not None else 'no status'
+        assert status_from_msg(probe.got['planner_status'][0]).status is None  # idle
+        assert probe.wait_matched(ex) and cmds == []
+        proc.send_signal(signal.SIGINT)
+        assert spin_until(ex, lambda: cmds, timeout=20)
+        assert (cmds[-1].linear.x, cmds[-1].angular.z) == (0.0, 0.0)
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 0 and 'Traceback' not in err
+        probe.destroy_node()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        rclpy.try_shutdown()
+
+
+def test_installed_bringup_runs_a_scenario_and_its_status_says_success(install, tmp_path):
+    exe = str(resolve(install, 'bringup'))
+    out = subprocess.run([exe, '--scenario', 'convex_1', '--out', str(tmp_path / 'run'),
+                          '--no-bag'], env=installed_env(install), capture_output=True,
+                         text=True, timeout=120, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert 'success: True' in out.stdout and (tmp_path / 'run' / 'metrics.json').is_file()
+    assert (tmp_path / 'run' / 'trajectory.png').is_file()
+    bad = subprocess.run([exe, '--scenario', 'no_such_world', '--out', str(tmp_path / 'x')],
+                         env=installed_env(install), capture_output=True, text=True,
+                         timeout=60, cwd=tmp_path)
+    assert bad.returncode == 2 and 'no_such_world' in bad.stderr
+    assert 'Traceback' not in bad.stderr
