@@ -34,6 +34,7 @@ from sim_world.world import World
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
 PLAN_BUDGET = 1.0  # [s] per plan ("well under a second")
+CROWD_RADIUS = 1.0  # [m] "crowded": obstacles this near the robot's centre
 EMPTY_SCAN = Scan(np.full(360, np.inf), -math.pi, 2 * math.pi / 360, 0.05, 6.0)
 
 
@@ -127,6 +128,18 @@ def planning_table(envs, seeds: int) -> None:
         print(f'| {name} (map-based) | ' + ' | '.join(cells) + f' | {found[name]}/{tried[name]} |')
 
 
+def crowding(episode) -> float:
+    """Mean number of obstacles (static and moving, not walls) within CROWD_RADIUS of the robot."""
+    traj = episode.trajectory
+    counts = []
+    for k, (_, states) in enumerate(episode.snapshots[:len(traj)]):
+        polygons = np.array([s.polygon for s in states], dtype=object)
+        if len(polygons):
+            near = shapely.dwithin(polygons, shapely.Point(traj.x[k], traj.y[k]), CROWD_RADIUS)
+            counts.append(int(near.sum()))
+    return float(np.mean(counts)) if counts else 0.0
+
+
 def closed_loop_table(envs, seeds: int, planners) -> None:
     """Whole runs, static and dynamic: success, length vs optimum, clearance, replans."""
     rows = collections.defaultdict(list)
@@ -137,7 +150,7 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
                 opt = optimal_path(spec)[0]
                 for name in planners:
                     ep = run_episode(spec, name, optimal_length=opt, keep_decisions=True,
-                                     dynamic=dynamic)
+                                     dynamic=dynamic, snapshot_every=1)
                     m = ep.metrics
                     if not m.success:
                         print(f'# {name} {env} seed {seed} '
@@ -148,11 +161,13 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
                         ok=m.success, opt=m.optimality, near=m.time_near / max(m.sim_time, 1e-9),
                         mean_clear=float(np.median(clear[np.isfinite(clear)])),
                         runtime=m.runtime_planner, plans=extra.get('plans', math.nan),
+                        crowd=crowding(ep),
                         reason=m.reason.split(':')[0]))
     print(f'\n## closed loop over {len(envs)} envs x {seeds} seeds')
     print('| planner | world | success | optimality (ok runs) | median clearance [m] | '
-          'time within 0.2 m | planner runtime [s] med | plans/run | failures |')
-    print('|---|---|---|---|---|---|---|---|---|')
+          f'time within 0.2 m | obstacles within {CROWD_RADIUS:g} m (mean) | '
+          'planner runtime [s] med | plans/run | failures |')
+    print('|---|---|---|---|---|---|---|---|---|---|')
     for (name, dynamic), rs in sorted(rows.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         ok = [r for r in rs if r['ok']]
         fails = collections.Counter(r['reason'] for r in rs if not r['ok'])
@@ -160,8 +175,33 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
         print(f'| {name} | {"dynamic" if dynamic else "static"} | {len(ok)}/{len(rs)} | '
               f'{opt:.3f} | {statistics.median(r["mean_clear"] for r in rs):.2f} | '
               f'{statistics.mean(r["near"] for r in rs) * 100:.1f}% | '
+              f'{statistics.mean(r["crowd"] for r in rs):.2f} | '
               f'{statistics.median(r["runtime"] for r in rs):.3f} | '
               f'{plans_per_run(rs)} | {dict(fails)} |')
+
+
+def trajectory_figure(path: str, env: str, seed: int, dynamic: bool) -> None:
+    """The runs of every sampling planner (and MLD, if present) in one world, like Fig. 24."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from sim_world.render import draw_trajectory, draw_world
+    spec = load_scenario(scenario_path(env)).instantiate(seed, dynamic=dynamic)
+    fig, ax = plt.subplots(figsize=(7, 7))
+    draw_world(ax, spec, optimal=optimal_path(spec)[1], dynamic=dynamic)
+    colours = {'prm': '#d62728', 'rrt': '#9467bd', 'rbb': '#2ca02c', 'gs': '#ff7f0e',
+               'mld': '#1f77b4'}
+    for name in PLANNERS + (('mld',) if 'mld' in planner_names() else ()):
+        m = (ep := run_episode(spec, name, dynamic=dynamic)).metrics
+        label = f'{name}{" (map-based)" if name != "mld" else ""}: ' \
+            f'{m.path_length:.1f} m, {"ok" if m.success else m.reason.split(":")[0]}'
+        draw_trajectory(ax, ep.trajectory.x, ep.trajectory.y, color=colours[name], label=label)
+    ax.legend(loc='upper left', fontsize=8)
+    ax.set_title(f'{env} seed {seed} ({"dynamic" if dynamic else "static"})')
+    fig.savefig(path, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+    print(f'# wrote {path}')
 
 
 def plans_per_run(rows) -> str:
@@ -177,7 +217,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--closed-loop', action='store_true')
     ap.add_argument('--mld', action='store_true', help='also run MLD in the closed loop')
     ap.add_argument('--large-only', action='store_true', help='only the 40 x 40 m world')
+    ap.add_argument('--figure', help='write a trajectory figure (PNG) of --figure-env and stop')
+    ap.add_argument('--figure-env', default='mix_2')
+    ap.add_argument('--figure-seed', type=int, default=0)
+    ap.add_argument('--figure-dynamic', action='store_true')
     args = ap.parse_args(argv)
+    if args.figure:
+        trajectory_figure(args.figure, args.figure_env, args.figure_seed, args.figure_dynamic)
+        return 0
     if args.large_only:
         large_table(max(args.seeds, 5))
         return 0

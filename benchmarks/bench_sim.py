@@ -146,7 +146,8 @@ def draw_figure(path: str) -> None:
     ok = np.isfinite(scan.ranges)
     ang = scan.angles[ok] + world.spec.start.theta
     x0, y0 = world.spec.start.x, world.spec.start.y
-    ends = np.column_stack([x0 + scan.ranges[ok] * np.cos(ang), y0 + scan.ranges[ok] * np.sin(ang)])
+    r = scan.ranges[ok]
+    ends = np.column_stack([x0 + r * np.cos(ang), y0 + r * np.sin(ang)])
     for ex, ey in ends[::3]:
         ax.plot([x0, ex], [y0, ey], color='tab:red', lw=0.3)
     ax.plot(*ends.T, '.', color='tab:red', ms=1.5)

@@ -25,8 +25,6 @@ __all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _T = TYPESTORE.types
-MARKER_NS = 'mld_replay'
-MARKER_LIFETIME = 0.5  # [s] markers vanish if the replay stops publishing
 MAX_BEAMS = 100_000  # as msg_adapters.laser: more beams than any planar lidar makes
 MAX_SPEED = 100.0  # [m/s], [rad/s] as msg_adapters.motion: beyond this a twist is corrupt
 
@@ -216,31 +214,39 @@ def clock_to_rosbags(ns: int):
     return _T['rosgraph_msgs/msg/Clock'](clock=ns_to_stamp(ns))
 
 
-def _color(r: float, g: float, b: float, a: float = 1.0):
-    return _T['std_msgs/msg/ColorRGBA'](r=r, g=g, b=b, a=a)
+def _color(rgba: tuple[float, float, float, float]):
+    return _T['std_msgs/msg/ColorRGBA'](r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
 
 
 def _point(x: float, y: float, z: float = 0.0):
     return _T['geometry_msgs/msg/Point'](x=float(x), y=float(y), z=float(z))
 
 
-def _marker(header, mid: int, kind: int, *, x=0.0, y=0.0, scale=(0.05, 0.05, 0.05),
-            color=(1.0, 1.0, 1.0, 1.0), points=(), text='', action=0):
-    """One visualization_msgs/Marker with every field filled (CDR needs them all)."""
+# the mapping of msg_adapters.markers.debug_to_markers (colours RGBA, scales [m])
+STATIC_COLOUR = (0.5, 0.5, 0.5, 0.8)
+DYNAMIC_COLOUR = (0.9, 0.2, 0.1, 0.8)
+PATH_COLOUR = (0.1, 0.4, 0.9, 0.9)
+HEADING_COLOUR = (0.1, 0.8, 0.2, 1.0)
+ARROW_SCALE = (0.03, 0.08, 0.1)  # shaft, head diameter, head length
+
+
+def _marker(header, ns: str, mid: int, kind: int, colour, *, x=0.0, y=0.0,
+            scale=(0.0, 0.0, 0.0), points=(), action: int = 0):
+    """One visualization_msgs/Marker, every other field at its ROS default."""
     pose = _T['geometry_msgs/msg/Pose'](
         position=_point(x, y), orientation=_T['geometry_msgs/msg/Quaternion'](
             x=0.0, y=0.0, z=0.0, w=1.0))
-    sec, nanosec = divmod(int(MARKER_LIFETIME * 1e9), 1_000_000_000)
+    empty = _T['std_msgs/msg/Header'](stamp=ns_to_stamp(0), frame_id='')
     return _T['visualization_msgs/msg/Marker'](
-        header=header, ns=MARKER_NS, id=mid, type=kind, action=action, pose=pose,
+        header=header, ns=ns, id=mid, type=kind, action=action, pose=pose,
         scale=_T['geometry_msgs/msg/Vector3'](x=scale[0], y=scale[1], z=scale[2]),
-        color=_color(*color),
-        lifetime=_T['builtin_interfaces/msg/Duration'](sec=sec, nanosec=nanosec),
+        color=_color(colour),
+        lifetime=_T['builtin_interfaces/msg/Duration'](sec=0, nanosec=0),
         frame_locked=False, points=[_point(*p) for p in points], colors=[],
         texture_resource='',
         texture=_T['sensor_msgs/msg/CompressedImage'](
-            header=header, format='', data=np.zeros(0, dtype=np.uint8)),
-        uv_coordinates=[], text=text, mesh_resource='',
+            header=empty, format='', data=np.zeros(0, dtype=np.uint8)),
+        uv_coordinates=[], text='', mesh_resource='',
         mesh_file=_T['visualization_msgs/msg/MeshFile'](
             filename='', data=np.zeros(0, dtype=np.uint8)),
         mesh_use_embedded_materials=False)
@@ -249,36 +255,35 @@ def _marker(header, mid: int, kind: int, *, x=0.0, y=0.0, scale=(0.05, 0.05, 0.0
 def markers_from_decision(decision: Decision, pose: Pose2D, stamp_ns: int,
                           frame_id: str = 'odom'):
     """
-    A visualization_msgs/MarkerArray of what the planner thinks at one step.
+    A visualization_msgs/MarkerArray of the planner's view, as `debug_to_markers` draws it.
 
-    A DELETEALL first, then per tracked obstacle a cylinder (red: moving, grey: static), an
-    arrow of its estimated velocity over 1 s and a line strip of its predicted centroids, and
-    the chosen heading as a green arrow from the robot.
+    A DELETEALL first; per tracked obstacle (index k) a cylinder in 'tracks' (red: moving,
+    grey: static), for moving ones an arrow of 1 s of velocity in 'velocities', its predicted
+    centroids as a line strip in 'predictions'; the planned path in 'path'; the chosen
+    heading as a 1 m arrow in 'heading'. Same message, built without rclpy.
     """
     M = _T['visualization_msgs/msg/Marker']
+    debug = decision.debug
     header = _T['std_msgs/msg/Header'](stamp=ns_to_stamp(stamp_ns), frame_id=frame_id)
-    markers = [_marker(header, 0, M.CUBE, action=M.DELETEALL)]
-    mid = 1
-    for track in decision.debug.tracks:
-        color = (0.9, 0.1, 0.1, 0.6) if track.dynamic else (0.5, 0.5, 0.5, 0.6)
-        d = max(2.0 * track.radius, 0.02)
-        markers.append(_marker(header, mid, M.CYLINDER, x=track.x, y=track.y,
-                               scale=(d, d, 0.1), color=color))
-        mid += 1
-        if track.dynamic:
-            tip = (track.x + track.vx, track.y + track.vy)
-            markers.append(_marker(header, mid, M.ARROW, scale=(0.04, 0.08, 0.1),
-                                   color=(1.0, 0.5, 0.0, 1.0),
-                                   points=[(track.x, track.y), tip]))
-            mid += 1
-        if len(track.predicted) >= 2:
-            markers.append(_marker(header, mid, M.LINE_STRIP, scale=(0.02, 0.0, 0.0),
-                                   color=(1.0, 0.5, 0.0, 0.8),
-                                   points=[(px, py) for _, px, py in track.predicted]))
-            mid += 1
-    heading = decision.debug.chosen_heading
-    if heading is not None:
-        tip = (pose.x + math.cos(heading), pose.y + math.sin(heading))
-        markers.append(_marker(header, mid, M.ARROW, scale=(0.05, 0.1, 0.1),
-                               color=(0.1, 0.8, 0.1, 1.0), points=[(pose.x, pose.y), tip]))
-    return _T['visualization_msgs/msg/MarkerArray'](markers=markers)
+    out = [_marker(header, '', 0, M.ARROW, (0.0, 0.0, 0.0, 0.0), action=M.DELETEALL)]
+    for k, tr in enumerate(debug.tracks):
+        colour = DYNAMIC_COLOUR if tr.dynamic else STATIC_COLOUR
+        d = max(2.0 * float(tr.radius), 0.01)
+        out.append(_marker(header, 'tracks', k, M.CYLINDER, colour, x=tr.x, y=tr.y,
+                           scale=(d, d, 0.1)))
+        if tr.dynamic:
+            out.append(_marker(header, 'velocities', k, M.ARROW, colour, scale=ARROW_SCALE,
+                               points=[(tr.x, tr.y), (tr.x + tr.vx, tr.y + tr.vy)]))
+        if tr.predicted:
+            pts = [(tr.x, tr.y)] + [(px, py) for _, px, py in tr.predicted]
+            out.append(_marker(header, 'predictions', k, M.LINE_STRIP, colour,
+                               scale=(0.02, 0.0, 0.0), points=pts))
+    if debug.path:
+        out.append(_marker(header, 'path', 0, M.LINE_STRIP, PATH_COLOUR,
+                           scale=(0.03, 0.0, 0.0), points=list(debug.path)))
+    h = debug.chosen_heading
+    if h is not None and math.isfinite(h):
+        tip = (pose.x + math.cos(h), pose.y + math.sin(h))
+        out.append(_marker(header, 'heading', 0, M.ARROW, HEADING_COLOUR, scale=ARROW_SCALE,
+                           points=[(pose.x, pose.y), tip]))
+    return _T['visualization_msgs/msg/MarkerArray'](markers=out)

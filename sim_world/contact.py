@@ -11,60 +11,79 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.ndimage import distance_transform_cdt
 
 __all__ = ['Environment', 'first_contact', 'reflect', 'swept_box']
 
 _EPS_S = 1e-12  # tolerance on the segment parameter of a hit
-GRID_CELL = 0.25  # [m] cell of the coarse grid that says where fixed segments can be
+GRID_CELL = 0.1  # [m] cell of the grid that says where fixed segments are
+MAX_GRID = 2000  # cells along the longer side at most (larger worlds get larger cells)
 
 
 class Environment:
-    """Fixed oriented segments (m, 4) (interior on the left) with their bounding boxes."""
+    """
+    Fixed oriented segments (m, 4) (interior on the left), with two broad phases.
+
+    A grid of GRID_CELL cells marks every cell a segment passes through (and its neighbours);
+    its integral image answers "is this box free of segments?" in a few scalar look-ups. Boxes
+    that are not free go to an STRtree of the segments' bounding boxes.
+    """
 
     def __init__(self, segs: np.ndarray) -> None:
         self.segs = np.ascontiguousarray(segs, dtype=np.float64).reshape(-1, 4)
         x, y = self.segs[:, 0::2], self.segs[:, 1::2]
         lox, loy, hix, hiy = x.min(axis=1), y.min(axis=1), x.max(axis=1), y.max(axis=1)
         self._tree = shapely.STRtree(shapely.box(lox, loy, hix, hiy))
-        self._origin = (float(lox.min()), float(loy.min())) if len(lox) else (0.0, 0.0)
-        shape = (1, 1) if not len(lox) else (
-            int((hix.max() - self._origin[0]) / GRID_CELL) + 1,
-            int((hiy.max() - self._origin[1]) / GRID_CELL) + 1)
-        self._grid = np.zeros(shape, dtype=bool)  # True: some segment's box reaches the cell
-        for box in zip(lox, loy, hix, hiy):
-            i0, j0, i1, j1 = self._cells(*box)
-            self._grid[i0:i1, j0:j1] = True
-        # chessboard distance [cells] from each cell to the nearest marked one (a list of lists:
-        # scalar look-ups in plain Python are what the per-obstacle broad phase needs)
-        self._free = distance_transform_cdt(~self._grid, metric='chessboard').tolist()
+        if not len(lox):
+            self._origin, self._cell, self._sat = (0.0, 0.0), 1.0, [[0, 0], [0, 0]]
+            self._sat_array = np.zeros((2, 2), dtype=np.int64)
+            return
+        extent = max(hix.max() - lox.min(), hiy.max() - loy.min())
+        self._cell = max(GRID_CELL, extent / MAX_GRID)  # [m]
+        self._origin = (float(lox.min()) - self._cell, float(loy.min()) - self._cell)
+        grid = self._rasterise()
+        sat = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int64)
+        sat[1:, 1:] = grid.cumsum(axis=0).cumsum(axis=1)
+        self._sat_array = sat
+        self._sat = sat.tolist()  # plain lists: scalar look-ups are what the broad phase needs
 
-    def _cells(self, x0: float, y0: float, x1: float, y1: float) -> tuple[int, int, int, int]:
-        """Grid index ranges [i0, i1) x [j0, j1) covering the box, clipped to the grid."""
-        ox, oy = self._origin
-        nx, ny = self._grid.shape
-        return (min(max(int((x0 - ox) // GRID_CELL), 0), nx),
-                min(max(int((y0 - oy) // GRID_CELL), 0), ny),
-                min(max(int((x1 - ox) // GRID_CELL) + 1, 0), nx),
-                min(max(int((y1 - oy) // GRID_CELL) + 1, 0), ny))
+    def _rasterise(self) -> np.ndarray:
+        """Cells within one cell of a point sampled every half cell along each segment."""
+        cell, (ox, oy) = self._cell, self._origin
+        x0, y0, x1, y1 = self.segs.T
+        n = np.ceil(np.hypot(x1 - x0, y1 - y0) / (0.5 * cell)).astype(np.int64) + 1
+        owner = np.repeat(np.arange(n.size), n)
+        f = (np.arange(owner.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
+        i = ((x0[owner] + f * (x1 - x0)[owner] - ox) // cell).astype(np.int64)
+        j = ((y0[owner] + f * (y1 - y0)[owner] - oy) // cell).astype(np.int64)
+        grid = np.zeros((int(i.max()) + 3, int(j.max()) + 3), dtype=bool)
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                grid[i + di, j + dj] = True
+        return grid
 
-    def box_is_free(self, cx: float, cy: float, hx: float, hy: float) -> bool:
-        """True when no fixed segment can reach the box of centre (cx, cy), half sizes hx, hy."""
-        i = int((cx - self._origin[0]) // GRID_CELL)
-        j = int((cy - self._origin[1]) // GRID_CELL)
-        free = self._free
-        if not (0 <= i < len(free) and 0 <= j < len(free[0])):
-            return False
-        return free[i][j] > max(hx, hy) / GRID_CELL + 1.0
+    def box_is_free(self, lo, hi) -> bool:
+        """True when no segment reaches the box [lo, hi] (corners (x, y)) [m]."""
+        cell, (ox, oy), sat = self._cell, self._origin, self._sat
+        nx, ny = len(sat) - 1, len(sat[0]) - 1
+        i0 = min(max(int((lo[0] - ox) // cell), 0), nx)
+        j0 = min(max(int((lo[1] - oy) // cell), 0), ny)
+        i1 = min(max(int((hi[0] - ox) // cell) + 1, 0), nx)
+        j1 = min(max(int((hi[1] - oy) // cell) + 1, 0), ny)
+        return sat[i1][j1] - sat[i0][j1] - sat[i1][j0] + sat[i0][j0] == 0
+
+    def boxes_are_free(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Vectorised `box_is_free` for boxes with corners lo (k, 2), hi (k, 2) [m]."""
+        sat = self._sat_array
+        top = np.array(sat.shape) - 1
+        origin = np.array(self._origin)
+        i0, j0 = np.clip((lo - origin) // self._cell, 0, top).astype(np.int64).T
+        i1, j1 = np.clip((hi - origin) // self._cell + 1, 0, top).astype(np.int64).T
+        return sat[i1, j1] - sat[i0, j1] - sat[i1, j0] + sat[i0, j0] == 0
 
     def near(self, lo, hi) -> np.ndarray:
         """Segments whose bounding boxes overlap the box [lo, hi] (corners (x, y)) [m]."""
-        i0, j0, i1, j1 = self._cells(lo[0], lo[1], hi[0], hi[1])
-        if i0 >= i1 or j0 >= j1 or not self.segs.shape[0]:
+        if self.box_is_free(lo, hi):
             return self.segs[:0]
-        ic, jc = (i0 + i1 - 1) // 2, (j0 + j1 - 1) // 2
-        if self._free[ic][jc] > max(ic - i0, i1 - 1 - ic, jc - j0, j1 - 1 - jc):
-            return self.segs[:0]  # every cell of the box is unmarked
         idx = self._tree.query(shapely.box(lo[0], lo[1], hi[0], hi[1]))
         return self.segs[np.sort(idx)]
 
@@ -106,18 +125,18 @@ def swept_box(box: tuple[float, float, float, float], x: float, y: float, dx: fl
 
 
 def first_contact(verts: np.ndarray, segs: np.ndarray, fixed: np.ndarray, dx: float,
-                  dy: float, lo, hi):
+                  dy: float):
     """
     First contact of polygon (verts (k, 2), oriented segs (k, 4)) moved by (dx, dy) [m].
 
-    `fixed` are the oriented fixed segments near the swept box [lo, hi]. Returns (fraction of
-    the displacement in [0, 1], unit contact normal) or (None, None) when the move is free.
+    `fixed` are the oriented fixed segments whose boxes meet the box swept by the polygon.
+    Returns (fraction of the displacement in [0, 1], unit contact normal) or (None, None)
+    when the move is free.
     """
     r1, j1 = _min_hit(verts, dx, dy, fixed)
-    pts = np.vstack([fixed[:, :2], fixed[:, 2:]])
-    inside = ((pts[:, 0] >= lo[0]) & (pts[:, 0] <= hi[0]) & (pts[:, 1] >= lo[1])
-              & (pts[:, 1] <= hi[1]))
-    r2, j2 = _min_hit(pts[inside], -dx, -dy, segs)
+    # every fixed vertex in the swept box starts a segment whose box meets it, so the starts
+    # of `fixed` are all the fixed vertices that can be met (farther ones simply never hit)
+    r2, j2 = _min_hit(fixed[:, :2], -dx, -dy, segs)
     if not (r1 <= 1.0 or r2 <= 1.0):
         return None, None
     if r1 <= r2:

@@ -26,7 +26,8 @@ from scipy.interpolate import CubicSpline
 from sim_world.contact import Environment, first_contact, reflect, swept_box
 from sim_world.spec import DynamicObstacleSpec
 
-__all__ = ['Motion', 'make_motion', 'RANDOM_WALK_TICK', 'MAX_BOUNCES']
+__all__ = ['Motion', 'StaticMotion', 'BounceMotion', 'RandomWalkMotion', 'PatrolMotion',
+           'KeyframeMotion', 'make_motion', 'RANDOM_WALK_TICK', 'MAX_BOUNCES']
 
 RANDOM_WALK_TICK = 0.1  # [s] period of the random walk's heading changes
 MAX_BOUNCES = 16  # per advance; an obstacle wedged in a corner waits for the rest of it
@@ -37,13 +38,15 @@ class Motion:
 
     speed_bound = 0.0  # [m/s] no point of the obstacle moves faster than this
 
-    def advance(self, t0: float, t1: float) -> None:
-        """Move the state from time t0 to t1 [s] (t1 >= t0)."""
+    def advance(self, t0: float, t1: float, free: bool = False) -> None:
+        """Move the state from time t0 to t1 [s]; `free`: nothing can be met, skip contacts."""
 
     def position(self, t: float) -> tuple[float, float]:
+        """Position [m] of the obstacle's origin at time t [s]."""
         raise NotImplementedError
 
     def velocity(self, t: float) -> tuple[float, float]:
+        """Velocity [m/s] of the obstacle at time t [s]."""
         return 0.0, 0.0
 
 
@@ -69,29 +72,24 @@ class BounceMotion(Motion):
         self._verts, self._segs, self._env = local_verts, local_segs, env
         lo, hi = local_verts.min(axis=0), local_verts.max(axis=0)
         self._box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))  # local bbox [m]
-        self._box_mid = (float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0)
-        self._box_half = (float(hi[0] - lo[0]) / 2.0, float(hi[1] - lo[1]) / 2.0)
         self._knots = [(0.0, self.x, self.y)]
 
-    def _move(self, t: float, h: float, knots: list) -> None:
+    def _move(self, t: float, h: float, knots: list, free: bool) -> None:
         """Move for h [s] from time t, bouncing; append (t, x, y) at every contact."""
+        if free:
+            self.x, self.y = self.x + self.vx * h, self.y + self.vy * h
+            return
         for _ in range(MAX_BOUNCES):
             dx, dy = self.vx * h, self.vy * h
             if h <= 1e-12 or (dx == 0.0 and dy == 0.0):
                 break
-            if self._env.box_is_free(self.x + self._box_mid[0] + 0.5 * dx,
-                                     self.y + self._box_mid[1] + 0.5 * dy,
-                                     self._box_half[0] + 0.5 * abs(dx),
-                                     self._box_half[1] + 0.5 * abs(dy)):
-                self.x, self.y = self.x + dx, self.y + dy  # broad phase: nothing in reach
-                return
             lo, hi = swept_box(self._box, self.x, self.y, dx, dy)
             fixed = self._env.near(lo, hi)
             frac = None
             if fixed.shape[0]:
                 off = np.array([self.x, self.y, self.x, self.y])
                 frac, normal = first_contact(self._verts + off[:2], self._segs + off, fixed,
-                                             dx, dy, lo, hi)
+                                             dx, dy)
             if frac is None:
                 self.x, self.y = self.x + dx, self.y + dy
                 return
@@ -100,9 +98,9 @@ class BounceMotion(Motion):
             knots.append((t, self.x, self.y))
             self.vx, self.vy = reflect(self.vx, self.vy, normal)
 
-    def advance(self, t0: float, t1: float) -> None:
+    def advance(self, t0: float, t1: float, free: bool = False) -> None:
         knots = [(t0, self.x, self.y)]
-        self._move(t0, t1 - t0, knots)
+        self._move(t0, t1 - t0, knots, free)
         knots.append((t1, self.x, self.y))
         self._knots = knots
 
@@ -136,17 +134,17 @@ class RandomWalkMotion(BounceMotion):
         heading = math.atan2(self.vy, self.vx) + self._rng.uniform(-1.0, 1.0) * self._max_turn
         self.vx, self.vy = self._speed * math.cos(heading), self._speed * math.sin(heading)
 
-    def advance(self, t0: float, t1: float) -> None:
+    def advance(self, t0: float, t1: float, free: bool = False) -> None:
         knots = [(t0, self.x, self.y)]
         t = t0
         while (self._ticks + 1) * RANDOM_WALK_TICK <= t1 + 1e-12:
             tick = (self._ticks + 1) * RANDOM_WALK_TICK
-            self._move(t, tick - t, knots)
+            self._move(t, tick - t, knots, free)
             knots.append((tick, self.x, self.y))
             self._turn()
             self._ticks += 1
             t = tick
-        self._move(t, t1 - t, knots)
+        self._move(t, t1 - t, knots, free)
         knots.append((t1, self.x, self.y))
         self._knots = knots
 

@@ -7,8 +7,9 @@ that encloses the square robot is the free space
     F = box(bounds shrunk by r) - union(obstacle.buffer(r)).
 Shortest paths in F are polylines that bend only at reflex vertices of F (the convex corners of
 the inflated obstacles), along edges that are tangent to the obstacle at both ends. We build the
-graph on those vertices (tangent pruning in numpy, visibility by an STRtree query for proper
-crossings and a midpoint-in-F test).
+graph on those vertices (tangent pruning, and visibility as "no proper crossing with an edge of
+F and the midpoint in F", both vectorised in numpy; the rare segments that pass exactly through
+a vertex of F, common along the collinear walls of mazes, go to shapely's exact `covers`).
 
 Approximation (documented departure from the exact round buffer): the obstacles are buffered
 by g = (r + SIMPLIFY_TOL) / cos(pi / (4 QUAD_SEGS)) with `QUAD_SEGS` chords per quarter circle
@@ -39,6 +40,7 @@ __all__ = ['optimal_path', 'shortest_path', 'free_space', 'reachable', 'main']
 QUAD_SEGS = 2  # segments per quarter circle of the inflation arcs
 SIMPLIFY_TOL = 0.02  # [m]
 _EPS = 1e-9
+_EPS2 = 1e-18  # [m^4] products of cross products below -this are strict sign changes
 _ON_BOUNDARY = 1e-7  # [m] a midpoint this close to F counts as in F (rounding)
 
 
@@ -60,6 +62,12 @@ def free_space(bounds, obstacles, radius: float):
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """z of the 2D cross product a x b, row-wise."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """Rows scaled to unit length (zero rows stay zero)."""
+    n = np.hypot(v[..., 0], v[..., 1])[..., None]
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
 
 
 def _parts(free) -> list[Polygon]:
@@ -100,25 +108,56 @@ def _tangent(origin, direction, prev, nxt) -> np.ndarray:
 
 
 class _Visibility:
-    """Segment-in-free-space tests against one part of F (an STRtree of its boundary edges)."""
+    """Segment-in-free-space tests against one part of F (all its boundary edges, numpy)."""
 
     def __init__(self, part: Polygon):
         coords = [np.asarray(r.coords) for r in [part.exterior, *part.interiors]]
         edges = np.concatenate([np.stack([c[:-1], c[1:]], axis=1) for c in coords])
+        self.e0, self.e1 = edges[:, 0], edges[:, 1]
         self.part = part
-        self.tree = shapely.STRtree(shapely.linestrings(edges))
         shapely.prepare(part)
 
     def visible(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where segment a -> b[k] stays in F: no proper crossing, midpoint in F."""
+        """True where segment a -> b[k] stays in F (no proper crossing, midpoint in F)."""
         if not len(b):
             return np.zeros(0, dtype=bool)
-        segs = shapely.linestrings(np.stack([np.broadcast_to(a, b.shape), b], axis=1))
-        ok = np.ones(len(b), dtype=bool)
-        ok[self.tree.query(segs, predicate='crosses')[0]] = False
+        d = b - a  # all candidate segments against all edges, broadcast (k, E)
+        e0, f = self.e0, self.e1 - self.e0
+        c0 = _cross(d[:, None], e0 - a)  # |c0| / |d|: distance of edge start e0 from line ab
+        side_e = c0 * _cross(d[:, None], self.e1 - a)
+        side_s = _cross(f, a - e0) * _cross(f, b[:, None] - e0)
+        # proper crossings only: edge ends strictly on both sides of ab and a, b of the edge
+        ok = ~((side_e < -_EPS2) & (side_s < -_EPS2)).any(axis=1)
+        # a segment through a vertex of F (collinear walls of mazes) may enter an obstacle
+        # without any proper crossing: the exact (slow) shapely test decides those few
+        dd = np.einsum('ki,ki->k', d, d)[:, None]
+        t = ((e0 - a) @ d.T).T / dd
+        on_line = np.abs(c0) < _ON_BOUNDARY * np.sqrt(dd)
+        grazing = ok & (on_line & (t > _EPS) & (t < 1.0 - _EPS)).any(axis=1)
+        if grazing.any():
+            segs = shapely.linestrings(np.stack([np.broadcast_to(a, b[grazing].shape),
+                                                 b[grazing]], axis=1))
+            ok[grazing] = shapely.covers(self.part, segs)
         mid = shapely.points(0.5 * (a + b[ok]))  # on F's boundary for edges along it
         ok[np.flatnonzero(ok)[~shapely.dwithin(self.part, mid, _ON_BOUNDARY)]] = False
         return ok
+
+
+def _candidates(u: int, nodes, prev, nxt, inward, g, h, parent, closed):
+    """Nodes worth a visibility test from u, and their distances (see _lazy_astar)."""
+    v = np.flatnonzero(~closed)
+    d = nodes[v] - nodes[u]
+    step = np.hypot(d[:, 0], d[:, 1])
+    # only improvements, and only ones that can still beat the goal's tentative length
+    ok = (g[u] + step < g[v] - _EPS) & (g[u] + step + h[v] < g[1] - _EPS)
+    if u >= 2:  # u is a reflex vertex, not the start
+        ok &= _tangent(nodes[u], d, prev[u - 2], nxt[u - 2])
+        # taut: the path turns towards the obstacle it bends around, never away from it
+        d_in = nodes[u] - nodes[parent[u]]
+        ok &= _cross(d_in, d) * _cross(d_in, inward[u - 2]) >= 0.0
+    rv = (v >= 2) & ok
+    ok[rv] = _tangent(nodes[v[rv]], -d[rv], prev[v[rv] - 2], nxt[v[rv] - 2])
+    return v[ok], step[ok]
 
 
 def _lazy_astar(nodes, prev, nxt, vis: _Visibility) -> tuple[float, list[int]]:
@@ -126,8 +165,10 @@ def _lazy_astar(nodes, prev, nxt, vis: _Visibility) -> tuple[float, list[int]]:
     A* from node 0 to node 1 over the visibility graph, built lazily.
 
     Nodes >= 2 are reflex vertices of F; an edge u-v is a candidate only if it is tangent at each
-    reflex end (a shortest path never leaves a corner into the obstacle's side). Visibility is
-    tested for the candidate edges of the node being expanded only, in one vectorised batch.
+    reflex end (a shortest path never leaves a corner into the obstacle's side), keeps the path
+    taut at u (it turns around the corner it touches) and can still beat the goal's tentative
+    length. Visibility is tested for the candidate edges of the expanded node only, in one
+    vectorised batch.
     """
     n = len(nodes)
     goal = nodes[1]
@@ -136,7 +177,7 @@ def _lazy_astar(nodes, prev, nxt, vis: _Visibility) -> tuple[float, list[int]]:
     g[0] = 0.0
     parent = np.full(n, -1)
     closed = np.zeros(n, dtype=bool)
-    reflex = np.arange(n) >= 2
+    inward = _unit(prev - nodes[2:]) + _unit(nxt - nodes[2:])  # into the obstacle's corner
     heap = [(h[0], 0)]
     while heap:
         _, u = heapq.heappop(heap)
@@ -145,15 +186,7 @@ def _lazy_astar(nodes, prev, nxt, vis: _Visibility) -> tuple[float, list[int]]:
         closed[u] = True
         if u == 1:
             break
-        v = np.flatnonzero(~closed)
-        d = nodes[v] - nodes[u]
-        step = np.hypot(d[:, 0], d[:, 1])
-        ok = g[u] + step < g[v] - _EPS
-        if reflex[u]:
-            ok &= _tangent(nodes[u], d, prev[u - 2], nxt[u - 2])
-        rv = reflex[v] & ok
-        ok[rv] = _tangent(nodes[v[rv]], -d[rv], prev[v[rv] - 2], nxt[v[rv] - 2])
-        v, step = v[ok], step[ok]
+        v, step = _candidates(u, nodes, prev, nxt, inward, g, h, parent, closed)
         seen = vis.visible(nodes[u], nodes[v])
         for k, w in zip(v[seen], step[seen]):
             g[k], parent[k] = g[u] + w, u

@@ -191,14 +191,28 @@ def _sheet_names(folder: str | None) -> list[list[str]]:
     return [files[i:i + 4] for i in range(0, len(files), 4)]
 
 
+def _sheet_panel(ax, name: str | None, seed: int) -> None:
+    """One panel of the contact sheet: a world with its optimal path, or nothing."""
+    from sim_world.optimal import optimal_path
+    from sim_world.scenario import load_scenario
+    if name is None:
+        ax.axis('off')
+        return
+    spec = load_scenario(name).instantiate(seed)
+    length, waypoints = optimal_path(spec)
+    draw_world(ax, spec, optimal=waypoints)
+    ax.set_title(f'{spec.name}: optimal {length:.1f} m, {len(spec.static_obstacles)} static, '
+                 f'{len(spec.dynamic_obstacles)} moving', fontsize=9)
+    ax.tick_params(labelsize=6)
+
+
 def contact_sheet_main(argv: list[str] | None = None) -> int:
     """`mld_nav contact-sheet --out dir/`: all 20 environments, 5 rows by category x 4."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    from sim_world.optimal import optimal_path
-    from sim_world.scenario import ScenarioError, load_scenario
+    from sim_world.scenario import ScenarioError
     ap = argparse.ArgumentParser(prog='mld_nav contact-sheet',
                                  description='draw all scenarios on one PNG')
     ap.add_argument('--out', default='.', help='output folder (writes contact_sheet.png)')
@@ -214,17 +228,7 @@ def contact_sheet_main(argv: list[str] | None = None) -> int:
     try:
         for r, names in enumerate(rows):
             for c in range(4):
-                ax = axes[r][c]
-                if c >= len(names):
-                    ax.axis('off')
-                    continue
-                spec = load_scenario(names[c]).instantiate(args.seed)
-                length, waypoints = optimal_path(spec)
-                draw_world(ax, spec, optimal=waypoints)
-                ax.set_title(f'{spec.name}: optimal {length:.1f} m, '
-                             f'{len(spec.static_obstacles)} static, '
-                             f'{len(spec.dynamic_obstacles)} moving', fontsize=9)
-                ax.tick_params(labelsize=6)
+                _sheet_panel(axes[r][c], names[c] if c < len(names) else None, args.seed)
         out = Path(args.out) / 'contact_sheet.png'
         out.parent.mkdir(parents=True, exist_ok=True)
         fig.tight_layout()

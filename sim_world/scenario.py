@@ -25,8 +25,9 @@ from sim_world.scenario_schema import Field, ScenarioError, Where, check_mapping
 from sim_world.scenario_shapes import make_shape, read_shape
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
 
-__all__ = ['Scenario', 'ScenarioError', 'StaticItem', 'DynamicItem', 'load_scenario', 'parse_scenario', 'scenario_path',
-           'PAPER_ENVIRONMENTS', 'PAPER_OPTIMAL_LENGTH', 'CATEGORIES', 'SCENARIO_DIR']
+__all__ = ['Scenario', 'ScenarioError', 'StaticItem', 'DynamicItem', 'load_scenario',
+           'parse_scenario', 'scenario_path', 'PAPER_ENVIRONMENTS', 'PAPER_OPTIMAL_LENGTH',
+           'CATEGORIES', 'SCENARIO_DIR']
 
 CATEGORIES = ('convex', 'concave', 'maze', 'narrow', 'mix', 'custom')
 # the paper's 20 environments, in Table 1 order

@@ -212,17 +212,21 @@ def main(args: list[str] | None = None) -> int:
     """`ros2 run mld_nav sim_world` (STYLE.md's main, Ctrl-C without a traceback)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even if inherited ignored
+    node = None
+    status = 0
     try:
         node = SimWorldNode()
-    except (ValueError, rclpy.exceptions.ParameterException) as exc:  # ScenarioError too
-        print(f'sim_world: bad parameter: {exc}', file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except (ValueError, rclpy.exceptions.ParameterException) as exc:  # ScenarioError too
+        if node is not None:
+            raise
+        print(f'sim_world: bad parameter: {exc}', file=sys.stderr)
+        status = 2
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return status

@@ -23,7 +23,7 @@ from sim_world.collision import first_collision
 from sim_world.contact import Environment
 from sim_world.geometry import polygon_segments, wall_polygons
 from sim_world.lidar import Lidar
-from sim_world.motion import make_motion
+from sim_world.motion import BounceMotion, make_motion
 from sim_world.robot import footprint_polygon, integrate_arc, limit_command
 from sim_world.spec import WorldSpec
 from sim_world.validate import validate_spec
@@ -93,6 +93,11 @@ class World:
             self._motions.append(make_motion(o, segs[:, :2].copy(), segs, self._env,
                                              _rng(spec.seed, _STREAM_WALK, i)))
         self._speed_bounds = np.array([m.speed_bound for m in self._motions])
+        # bouncing and random-walking obstacles: local bounding boxes for the broad phase
+        self._bouncers = [i for i, m in enumerate(self._motions) if isinstance(m, BounceMotion)]
+        boxes = shapely.bounds(self._dyn_shapes[self._bouncers]) if self._bouncers else (
+            np.zeros((0, 4)))
+        self._bouncer_lo, self._bouncer_hi = boxes[:, :2], boxes[:, 2:]
         self._dyn_pos = self._positions_at(0.0)
         self._dyn_cache = None  # current polygons, built on demand
 
@@ -178,8 +183,7 @@ class World:
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f'World.step: dt must be finite and > 0, got {dt!r}')
         t0, t1 = self.t, self._advance_clock(dt)
-        for m in self._motions:
-            m.advance(t0, t1)
+        self._advance_obstacles(t0, t1)
         if self.collided:
             self.velocity = Twist2D(0.0, 0.0)
         else:
@@ -196,6 +200,17 @@ class World:
         self._dyn_pos = self._positions_at(t1)
         self._dyn_cache = None
         return self.collided
+
+    def _advance_obstacles(self, t0: float, t1: float) -> None:
+        """Move every obstacle to t1; bouncers nowhere near a fixed segment fly straight."""
+        free = np.zeros(len(self._motions), dtype=bool)
+        if self._bouncers:
+            pos = self._dyn_pos[self._bouncers]
+            reach = (self._speed_bounds[self._bouncers] * (t1 - t0))[:, None]  # any heading
+            free[self._bouncers] = self._env.boxes_are_free(pos + self._bouncer_lo - reach,
+                                                            pos + self._bouncer_hi + reach)
+        for m, f in zip(self._motions, free.tolist()):
+            m.advance(t0, t1, f)
 
     def _advance_clock(self, dt: float) -> float:
         """The time after one more step of dt [s]: a compensated (Neumaier) sum of the steps."""

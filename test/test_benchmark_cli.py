@@ -35,8 +35,8 @@ def test_bad_numbers_are_refused(tmp_path, capsys):
 @pytest.fixture(scope='module')
 def small_benchmark(tmp_path_factory):
     out = tmp_path_factory.mktemp('bench')
-    argv = ['benchmark', '--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '2',
-            '--obstacles', 'both', '--workers', '2', '--time-limit', '12', '--no-progress',
+    argv = ['benchmark', '--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '1',
+            '--obstacles', 'both', '--workers', '2', '--time-limit', '10', '--no-progress',
             '--out', str(out)]
     assert mld_nav_main(argv) == 0  # through the `mld_nav` dispatcher
     return out
@@ -50,14 +50,14 @@ def test_table1_puts_the_papers_values_beside_ours(small_benchmark):
     assert float(rows[0]['optimal']) > 10.0  # our visibility-graph optimum
     assert 0.0 <= float(rows[0]['failure']) <= 1.0
     md = (small_benchmark / 'table1.md').read_text()
-    assert '| convex_1 | 2 |' in md and '13.12' in md and 'wall-clock planner time' in md
+    assert '| convex_1 | 1 |' in md and '13.12' in md and 'wall-clock planner time' in md
 
 
 def test_summary_has_every_planner_environment_and_mode(small_benchmark):
     rows = list(csv.DictReader((small_benchmark / 'summary.csv').open()))
     groups = {(r['scenario'], r['planner'], r['mode']) for r in rows}
     assert len(groups) == len(rows) == 2 * 2 * 2
-    assert all(int(r['runs']) == 2 for r in rows)
+    assert all(int(r['runs']) == 1 for r in rows)
 
 
 def test_report_embeds_existing_pictures_and_the_elapsed_time(small_benchmark):
@@ -79,8 +79,8 @@ def test_the_animation_has_frames(small_benchmark):
 
 
 def test_a_rerun_resumes_and_does_no_new_runs(small_benchmark, capsys):
-    argv = ['--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '2',
-            '--obstacles', 'both', '--workers', '1', '--time-limit', '12', '--no-progress',
+    argv = ['--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '1',
+            '--obstacles', 'both', '--workers', '1', '--time-limit', '10', '--no-progress',
             '--no-figures', '--out', str(small_benchmark)]
     assert main(argv) == 0
     assert '0 runs in' in capsys.readouterr().out

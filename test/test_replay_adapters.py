@@ -74,18 +74,22 @@ def test_bad_messages_raise_adapter_errors():
         safety_from_rosbags(bad)
 
 
-def test_markers_serialize_and_show_tracks_velocities_and_heading():
-    track = TrackedObstacle(4, 1.0, 2.0, 0.3, 0.5, -0.5, True, ((0.5, 1.2, 1.8), (1.0, 1.5, 1.5)))
-    d = Decision(Twist2D(1.0, 0.0), debug=DebugInfo(tracks=(track,), chosen_heading=0.5))
-    msg = markers_from_decision(d, Pose2D(0.0, 0.0, 0.0), 2_000_000_000)
-    raw = TYPESTORE.serialize_cdr(msg, 'visualization_msgs/msg/MarkerArray')
-    back = TYPESTORE.deserialize_cdr(raw, 'visualization_msgs/msg/MarkerArray').markers
-    assert [m.type for m in back] == [1, 3, 0, 4, 0]  # DELETEALL, cylinder, arrow, strip, arrow
-    assert back[0].action == 3
-    assert back[1].scale.x == pytest.approx(0.6) and back[1].pose.position.y == 2.0
-    assert (back[2].points[1].x, back[2].points[1].y) == (1.5, 1.5)  # 1 s of velocity
-    assert back[4].points[1].x == pytest.approx(math.cos(0.5))
-    assert back[1].header.stamp.sec == 2
+def test_markers_are_the_planner_nodes_markers():
+    from msg_adapters.markers import debug_to_markers
+    moving = TrackedObstacle(4, 1.0, 2.0, 0.3, 0.5, -0.5, True, ((0.5, 1.2, 1.8), (1.0, 1.5, 1.5)))
+    still = TrackedObstacle(7, -1.0, 0.5, 0.2)
+    debug = DebugInfo(tracks=(moving, still), chosen_heading=0.5, path=((0.0, 0.0), (1.0, 1.0)))
+    pose = Pose2D(0.2, -0.1, 0.3)
+    msg = markers_from_decision(Decision(Twist2D(1.0, 0.0), debug=debug), pose, 2_500_000_000)
+    kind = 'visualization_msgs/msg/MarkerArray'
+    back = TYPESTORE.deserialize_cdr(TYPESTORE.serialize_cdr(msg, kind), kind).markers
+    theirs = TYPESTORE.deserialize_cdr(
+        rclpy_serialization.serialize_message(debug_to_markers(debug, pose, 2.5)), kind).markers
+    assert repr(back) == repr(theirs)  # every field (CDR padding bytes may differ)
+    assert [(m.ns, m.type) for m in back] == [('', 0), ('tracks', 3), ('velocities', 0),
+                                              ('predictions', 4), ('tracks', 3), ('path', 4),
+                                              ('heading', 0)]
+    assert back[0].action == 3 and (back[2].points[1].x, back[2].points[1].y) == (1.5, 1.5)
 
 
 def test_goal_and_twist_round_trip():

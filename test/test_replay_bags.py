@@ -89,6 +89,24 @@ def test_truncated_mcap_gives_a_clear_error(tmp_path):
         collect(bag)
 
 
+def test_truncated_mcap_is_read_up_to_its_last_record_with_recover(tmp_path):
+    bag = write_synthetic_bag(tmp_path / 'bag', 1500, beams=360)  # 3.5 MB: 1 MB chunks
+    _, full = collect(bag)
+    killed = tmp_path / 'killed'  # a recording killed mid-run: no metadata.yaml, no footer
+    killed.mkdir()
+    data = next(bag.glob('*.mcap')).read_bytes()
+    (killed / 'killed.mcap').write_bytes(data[:int(len(data) * 0.6)])
+    with pytest.raises(ReplayError, match=r'cannot open: .*truncated.*--recover'):
+        collect(killed)
+    _, steps = collect(killed, recover=True)
+    assert 300 < len(steps) < len(full)  # the complete chunks
+    # every recovered step is the step of the complete bag (the last may lack its answer)
+    assert [s.decision.cmd for s in steps] == [s.decision.cmd for s in full[:len(steps)]]
+    assert [s.recorded for s in steps[:-1]] == [s.recorded for s in full[:len(steps) - 1]]
+    m = metrics_from_bag(killed, goal=GOAL, recover=True)
+    assert m.reason == 'reached' and m.path_length > 9.0
+
+
 def test_corrupted_sqlite_gives_a_clear_error(tmp_path):
     bag = write_synthetic_bag(tmp_path / 'bag', 40, storage='sqlite3', beams=72)
     db = next(bag.glob('*.db3'))
@@ -124,8 +142,11 @@ def test_missing_topic_and_wrong_type(tmp_path):
     with pytest.raises(ReplayError, match=r"topic '/scan' has type std_msgs/msg/String, "
                                           r"expected sensor_msgs/msg/LaserScan"):
         collect(tmp_path / 'wrong')
-    # configurable names: the same bag read with --odom-topic pointing at a real odometry
-    assert replay_main([str(tmp_path / 'no_scan'), '--scan-topic', '/odom']) == 2
+    # through the command: exit status 2, and no partial output bag
+    out = tmp_path / 'out'
+    assert replay_main([str(tmp_path / 'no_scan'), '--scan-topic', '/odom', '--out', str(out)]) \
+        == 2
+    assert not (out / 'annotated').exists()  # the partial output bag is removed
 
 
 def test_no_goal_is_an_error_naming_the_option(tmp_path):

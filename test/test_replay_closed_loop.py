@@ -75,6 +75,35 @@ def test_headless_episode_replays_step_for_step(tmp_path, episode, storage):
         assert getattr(m, name) == pytest.approx(getattr(ref, name), abs=1e-9), name
 
 
+def test_cli_with_the_scenario_agrees_with_every_recorded_command(tmp_path, episode):
+    from mld_nav.replay.cli import main as replay_main
+    from mld_nav.replay.synth import write_recorded_steps
+    spec, run, ep = episode
+    bag = write_recorded_steps(tmp_path / 'run', run, limits=harness.limits_for(spec),
+                               trajectory=ep.trajectory)
+    out = tmp_path / 'out'
+    assert replay_main([str(bag), '--scenario', SCENARIO, '--out', str(out), '--no-picture',
+                        '--no-bag']) == 0
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['cmd_divergence']['agree_fraction'] == 1.0
+    assert summary['metrics']['reason'] == 'reached'
+    assert summary['metrics']['path_length'] == pytest.approx(ep.metrics.path_length, abs=1e-9)
+
+
+def test_mld_replay_is_deterministic(tmp_path, episode):
+    from mld_nav.replay.synth import write_recorded_steps
+    spec, run, ep = episode
+    bag = write_recorded_steps(tmp_path / 'run', run, limits=harness.limits_for(spec))
+    runs = []
+    for _ in range(2):
+        sink = Collect()
+        replay_bag(bag, _config(spec), [sink])
+        runs.append([(s.decision.cmd, s.decision.status, s.decision.debug.tracks,
+                      s.decision.debug.chosen_heading, s.decision.debug.mode)
+                     for s in sink.steps])
+    assert runs[0] == runs[1] and len(runs[0]) == len(ep.decisions)
+
+
 @pytest.mark.ros
 def test_recorder_bag_replays_step_for_step(tmp_path):
     from rosbags.highlevel import AnyReader

@@ -15,6 +15,7 @@ from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec
 from sim_world.world import World
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
+CHORD = 5e-4  # [m] the buffered obstacles' polygonal arcs cut up to 0.3 mm into the circle
 SEEDS = (0, 1, 2)
 
 
@@ -43,11 +44,11 @@ def test_every_planner_plans_a_free_path_in_every_static_environment(env):
             line = shapely.LineString(path)
             # the start may sit inside the planning margin: the first segment keeps the radius
             clearance = min(line.distance(o) for o in spec.static_obstacles)
-            assert clearance >= limits.radius - 1e-6, f'{name} {env} seed {seed}'
+            assert clearance >= limits.radius - CHORD, f'{name} {env} seed {seed}'
             inner = shapely.LineString(path[1:-1]) if len(path) > 3 else None
             if inner is not None:
                 assert min(inner.distance(o) for o in spec.static_obstacles) >= \
-                    limits.radius + planner.config.margin - 1e-6
+                    limits.radius + planner.config.margin - CHORD
 
 
 @pytest.mark.parametrize('name', PLANNERS)

@@ -13,6 +13,7 @@ from mld_nav.planner_base import RobotLimits, make_planner
 from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Status, Twist2D
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
+CHORD = 5e-4  # [m] the buffered obstacles' polygonal arcs cut up to 0.3 mm into the circle
 LIMITS = RobotLimits()  # paper profile: 0.3 m square, circumradius 0.212 m
 EMPTY_SCAN = Scan(np.full(360, np.inf), -math.pi, 2 * math.pi / 360, 0.05, 6.0)
 
@@ -55,7 +56,7 @@ def assert_collision_free(path: np.ndarray, static_map: StaticMap, radius: float
     """Every segment keeps `radius` from every obstacle and from the walls."""
     line = shapely.LineString(path)
     for obstacle in static_map.obstacles:
-        assert line.distance(obstacle) >= radius - 1e-6, f'path within {radius} of {obstacle}'
+        assert line.distance(obstacle) >= radius - CHORD, f'path within {radius} of {obstacle}'
     xmin, ymin, xmax, ymax = static_map.bounds
     assert (path[:, 0] >= xmin + radius).all() and (path[:, 0] <= xmax - radius).all()
     assert (path[:, 1] >= ymin + radius).all() and (path[:, 1] <= ymax - radius).all()
@@ -136,6 +137,9 @@ def test_interface_errors_are_decisions_not_exceptions(name):
     planner.reset(Goal(5.0, 5.0), StaticMap((0.0, 0.0, 10.0, 10.0), ()))
     decision = planner.step(EMPTY_SCAN, Pose2D(math.nan, 1.0, 0.0), Twist2D(), 0.0)
     assert decision.status is Status.RUNNING and decision.cmd == Twist2D(0.0, 0.0)
+    planner.reset(Goal(math.nan, 5.0), StaticMap((0.0, 0.0, 10.0, 10.0), ()))
+    decision = planner.step(EMPTY_SCAN, Pose2D(1.0, 1.0, 0.0), Twist2D(), 0.0)
+    assert decision.status is Status.FAILED and 'not finite' in decision.reason
     planner.reset(Goal(5.0, 5.0), StaticMap((0.0, 0.0, 0.3, 10.0), ()))
     decision = planner.step(EMPTY_SCAN, Pose2D(0.15, 1.0, 0.0), Twist2D(), 0.0)
     assert decision.status is Status.FAILED and 'no room' in decision.reason
@@ -154,3 +158,15 @@ def test_single_tree_rrt_of_lavalle_1998_also_finds_a_free_path():
     path = planner.plans[-1].path
     assert path[0] == pytest.approx(start) and path[-1] == pytest.approx(goal)
     assert_collision_free(path, static_map, LIMITS.radius + planner.config.margin)
+
+
+def test_planning_happens_in_the_first_step_not_in_reset():
+    build, start, goal = MAPS['clutter']
+    planner = make_planner('prm', LIMITS, seed=0)
+    planner.reset(Goal(goal[0], goal[1], 0.2), build())
+    assert planner.plans == []  # reset only stores the goal and the map
+    decision = planner.step(EMPTY_SCAN, Pose2D(start[0], start[1], 0.0), Twist2D(), 0.0)
+    assert len(planner.plans) == 1 and planner.plans[0].seconds > 0.0
+    assert decision.debug.path[0] == pytest.approx(start)
+    planner.step(EMPTY_SCAN, Pose2D(start[0], start[1], 0.0), decision.cmd, 0.1)
+    assert len(planner.plans) == 1  # no replan on a clear scan

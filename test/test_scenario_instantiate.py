@@ -125,3 +125,20 @@ def test_scenario_path_by_name_and_by_file():
     assert scenario_path('mix_1') == SCENARIO_DIR / 'mix_1.yaml'
     assert scenario_path(str(EXAMPLE)) == EXAMPLE
     assert load_scenario('mix_1').name == 'mix_1'
+
+
+def test_scenario_path_finds_the_installed_share_dir(tmp_path, monkeypatch):
+    import sys
+    import types
+
+    import sim_world.scenario as scenario
+    share = tmp_path / 'share' / 'mld_nav'
+    (share / 'config' / 'scenarios').mkdir(parents=True)
+    (share / 'config' / 'scenarios' / 'only_installed.yaml').write_text(EXAMPLE.read_text())
+    fake = types.ModuleType('ament_index_python.packages')
+    fake.get_package_share_directory = lambda pkg: str(share) if pkg == 'mld_nav' else None
+    monkeypatch.setitem(sys.modules, 'ament_index_python.packages', fake)
+    monkeypatch.setattr(scenario, 'SCENARIO_DIR', tmp_path / 'empty_source_tree')
+    path = scenario.scenario_path('only_installed')
+    assert path == share / 'config' / 'scenarios' / 'only_installed.yaml'
+    assert scenario.load_scenario('only_installed').name == 'example_annotated'

@@ -80,7 +80,7 @@ def test_optimal_path_is_a_collision_free_witness(scenarios, name):
         assert spec.time_limit >= 3.0 * length / 1.0 + 10.0, (name, spec.time_limit, length)
 
 
-@pytest.mark.parametrize('name', [n for n in PAPER_ENVIRONMENTS if n != 'mix_4'])
+@pytest.mark.parametrize('name', PAPER_ENVIRONMENTS)
 def test_optimal_length_near_the_papers_table_1(scenarios, name):
     length, _ = optimal_path(scenarios[name].instantiate(0))
     assert length == pytest.approx(PAPER_OPTIMAL_LENGTH[name], rel=0.05)

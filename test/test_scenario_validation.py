@@ -111,7 +111,8 @@ def test_wrong_types_and_values(path, value, match):
     ('static_obstacles[1].width', 0, r'static_obstacles\[1\]\.width: must be > 0, got 0'),
     ('dynamic_obstacles[0].shape.radius', -1, r'dynamic_obstacles\[0\]\.shape\.radius: must be'),
     ('robot.side', -0.3, r'robot\.side: must be > 0'),
-    ('dynamic_obstacles[0].motion.speed', 3.0, r'motion\.speed: must be <= robot\.max_v \(2 m/s\)'),
+    ('dynamic_obstacles[0].motion.speed', 3.0,
+     r'motion\.speed: must be <= robot\.max_v \(2 m/s\)'),
     ('time_limit', -5, r'time_limit: must be > 0, got -5'),
     ('goal', {'x': 9, 'y': 9, 'tolerance': 0}, r'goal\.tolerance: must be > 0'),
 ])
@@ -164,7 +165,8 @@ def test_goal_no_path_can_reach():
     ({'kind': 'keyframes', 'keyframes': [[0, 2, 2], [2, 3, 3], [4, 2, 3]], 'period': 3},
      r'motion\.period: must be > the last keyframe time 4'),
     ({'kind': 'keyframes', 'keyframes': [[0, 2, 2], [2, 3]]}, r'must be a list of at least 3'),
-    ({'kind': 'patrol', 'waypoints': [[2, 2]]}, r'motion\.waypoints: must be a list of at least 2'),
+    ({'kind': 'patrol', 'waypoints': [[2, 2]]},
+     r'motion\.waypoints: must be a list of at least 2'),
 ])
 def test_bad_motions(motion, match):
     d = changed('dynamic_obstacles[0].motion', motion)

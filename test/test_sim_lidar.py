@@ -172,3 +172,26 @@ def test_scan_stamp_and_geometry_follow_the_spec():
     assert scan.stamp == pytest.approx(0.25)
     assert scan.angle_increment == pytest.approx(2.0 * math.pi / 90)
     assert scan.range_max == 20.0 and scan.range_min == 0.05
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2, 3])
+def test_random_worlds_and_sensors_match_the_oracle(seed):
+    rng = np.random.default_rng(100 + seed)
+    boxes = [rectangle(*rng.uniform(1.0, 9.0, 2), *rng.uniform(0.05, 1.5, 2), rng.uniform(0, 3))
+             for _ in range(6)]
+    ngons = [regular_polygon(int(rng.integers(3, 9)), rng.uniform(0.1, 0.6),
+                             *rng.uniform(1.0, 9.0, 2), rng.uniform(0, 3)) for _ in range(6)]
+    static = boxes + ngons
+    blocked = shapely.union_all(static)
+    while True:
+        x, y, th = *rng.uniform(0.5, 9.5, 2), rng.uniform(-3.0, 3.0)
+        if blocked.distance(shapely.Point(x, y)) > 0.3:
+            break
+    fov = float(rng.choice([2.0 * math.pi, math.radians(270.0), math.radians(90.0)]))
+    beams = int(rng.choice([90, 360, 541]))
+    spec = make_spec(static=static, start=Pose2D(x, y, th), beams=beams, fov=fov,
+                     angle_min=float(rng.uniform(-math.pi, 0.0)),
+                     range_max=float(rng.uniform(2.0, 8.0)),
+                     mount=Pose2D(*rng.uniform(-0.1, 0.1, 2), rng.uniform(-1, 1)))
+    world = World(spec)
+    assert world.scan().ranges == pytest.approx(oracle_ranges(world), abs=1e-9)

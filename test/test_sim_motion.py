@@ -204,3 +204,23 @@ def test_bouncers_never_enter_static_obstacles_in_random_worlds(seed):
         for s in world.obstacle_states()[len(static):]:
             assert s.polygon.intersection(blocked).area < 1e-9, s.name
             assert arena.buffer(1e-9).contains(s.polygon), s.name
+
+
+def test_patrol_whose_route_is_a_single_point_stands_still():
+    for loop in (True, False):
+        m = MotionSpec('patrol', 1.0, waypoints=((5.0, 5.0),), loop=loop)
+        world = World(make_spec([square_obstacle(5.0, 5.0, m)]))
+        run(world, 1.0)
+        s = state(world)
+        assert origin(world) == pytest.approx((5.0, 5.0))
+        assert (s.vx, s.vy) == (0.0, 0.0)
+
+
+def test_two_keyframes_with_a_longer_period_loop_through_both():
+    kf = ((0.0, 3.0, 3.0), (2.0, 6.0, 3.0))
+    m = MotionSpec('keyframes', keyframes=kf, period=5.0)
+    world = World(make_spec([square_obstacle(3.0, 3.0, m)], start=Pose2D(9.0, 9.0, 0.0)))
+    run(world, 2.0)
+    assert origin(world) == pytest.approx((6.0, 3.0), abs=1e-9)
+    run(world, 3.0)
+    assert origin(world) == pytest.approx((3.0, 3.0), abs=1e-9)

@@ -1,5 +1,5 @@
 # concave_1: one of the paper's 20 environments (category concave).
-# Paper Table 1 optimal length 12.90; ours (seed 0 / mean of 20 seeds): 12.88 / 12.94 m.
+# Paper Table 1 optimal length 12.90; ours (seed 0 / mean of seeds 0..99): 12.88 / 12.93 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: concave_1
 category: concave

@@ -1,5 +1,5 @@
 # concave_2: one of the paper's 20 environments (category concave).
-# Paper Table 1 optimal length 13.38; ours (seed 0 / mean of 20 seeds): 13.56 / 13.37 m.
+# Paper Table 1 optimal length 13.38; ours (seed 0 / mean of seeds 0..99): 13.56 / 13.39 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: concave_2
 category: concave

@@ -1,5 +1,5 @@
 # concave_3: one of the paper's 20 environments (category concave).
-# Paper Table 1 optimal length 11.44; ours (seed 0 / mean of 20 seeds): 11.47 / 11.48 m.
+# Paper Table 1 optimal length 11.44; ours (seed 0 / mean of seeds 0..99): 11.47 / 11.46 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: concave_3
 category: concave

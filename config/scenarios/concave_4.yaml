@@ -1,5 +1,5 @@
 # concave_4: one of the paper's 20 environments (category concave).
-# Paper Table 1 optimal length 7.56; ours (seed 0 / mean of 20 seeds): 7.62 / 7.57 m.
+# Paper Table 1 optimal length 7.56; ours (seed 0 / mean of seeds 0..99): 7.63 / 7.59 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: concave_4
 category: concave

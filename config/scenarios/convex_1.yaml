@@ -1,5 +1,5 @@
 # convex_1: one of the paper's 20 environments (category convex).
-# Paper Table 1 optimal length 13.12; ours (seed 0 / mean of 20 seeds): 13.11 / 13.12 m.
+# Paper Table 1 optimal length 13.12; ours (seed 0 / mean of seeds 0..99): 13.11 / 13.12 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: convex_1
 category: convex

@@ -1,5 +1,5 @@
 # convex_2: one of the paper's 20 environments (category convex).
-# Paper Table 1 optimal length 12.15; ours (seed 0 / mean of 20 seeds): 12.31 / 12.16 m.
+# Paper Table 1 optimal length 12.15; ours (seed 0 / mean of seeds 0..99): 12.31 / 12.15 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: convex_2
 category: convex

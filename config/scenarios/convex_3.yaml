@@ -1,5 +1,5 @@
 # convex_3: one of the paper's 20 environments (category convex).
-# Paper Table 1 optimal length 13.16; ours (seed 0 / mean of 20 seeds): 13.23 / 13.19 m.
+# Paper Table 1 optimal length 13.16; ours (seed 0 / mean of seeds 0..99): 13.24 / 13.18 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: convex_3
 category: convex

@@ -1,5 +1,5 @@
 # maze_1: one of the paper's 20 environments (category maze).
-# Paper Table 1 optimal length 15.89; ours (seed 0 / mean of 20 seeds): 15.89 / 15.90 m.
+# Paper Table 1 optimal length 15.89; ours (seed 0 / mean of seeds 0..99): 15.90 / 15.90 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: maze_1
 category: maze

@@ -1,5 +1,5 @@
 # maze_2: one of the paper's 20 environments (category maze).
-# Paper Table 1 optimal length 45.67; ours (seed 0 / mean of 20 seeds): 45.69 / 45.69 m.
+# Paper Table 1 optimal length 45.67; ours (seed 0 / mean of seeds 0..99): 45.70 / 45.71 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: maze_2
 category: maze

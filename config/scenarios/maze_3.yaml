@@ -1,5 +1,5 @@
 # maze_3: one of the paper's 20 environments (category maze).
-# Paper Table 1 optimal length 12.33; ours (seed 0 / mean of 20 seeds): 12.36 / 12.36 m.
+# Paper Table 1 optimal length 12.33; ours (seed 0 / mean of seeds 0..99): 12.37 / 12.37 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: maze_3
 category: maze

@@ -1,5 +1,5 @@
 # maze_4: one of the paper's 20 environments (category maze).
-# Paper Table 1 optimal length 8.88; ours (seed 0 / mean of 20 seeds): 8.88 / 8.88 m.
+# Paper Table 1 optimal length 8.88; ours (seed 0 / mean of seeds 0..99): 8.88 / 8.88 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: maze_4
 category: maze

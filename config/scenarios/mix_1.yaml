@@ -1,5 +1,5 @@
 # mix_1: one of the paper's 20 environments (category mix).
-# Paper Table 1 optimal length 9.59; ours (seed 0 / mean of 20 seeds): 9.61 / 9.60 m.
+# Paper Table 1 optimal length 9.59; ours (seed 0 / mean of seeds 0..99): 9.61 / 9.61 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: mix_1
 category: mix

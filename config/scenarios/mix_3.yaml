@@ -1,5 +1,5 @@
 # mix_3: one of the paper's 20 environments (category mix).
-# Paper Table 1 optimal length 12.40; ours (seed 0 / mean of 20 seeds): 12.15 / 12.23 m.
+# Paper Table 1 optimal length 12.40; ours (seed 0 / mean of seeds 0..99): 12.29 / 12.39 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: mix_3
 category: mix
@@ -8,7 +8,7 @@ description: >-
   random convex obstacles per run; eight movers.
 bounds: [0, 0, 15, 15]
 start: {x: 1.5, y: 1.5, theta_deg: 60}
-goal: {x: 9.3, y: 10.6, tolerance: 0.3}
+goal: {x: 9.35, y: 10.75, tolerance: 0.3}
 time_limit: 70  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
   - {type: wall, from: [0, 5.5], to: [4.1, 5.5], thickness: 0.3, fixed: true}

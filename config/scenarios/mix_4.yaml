@@ -1,5 +1,5 @@
 # mix_4: one of the paper's 20 environments (category mix).
-# Paper Table 1 optimal length 23.20; ours (seed 0 / mean of 20 seeds): 22.03 / 22.31 m.
+# Paper Table 1 optimal length 23.20; ours (seed 0 / mean of seeds 0..99): 23.54 / 22.80 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: mix_4
 category: mix
@@ -10,13 +10,13 @@ description: >-
 bounds: [-1, -1, 16, 16]
 start: {x: 0, y: 0, theta_deg: 45}
 goal: {x: 15, y: 15, tolerance: 0.3}
-time_limit: 110  # [s] about 4 x optimal / (1 m/s) + 20 s
+time_limit: 115  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:
   - {type: u_trap, center: [4, 4.5], width: 2, depth: 1.4, thickness: 0.2, angle_deg: 225}
   - {type: bowl, center: [10, 10.5], radius: 0.9, thickness: 0.22, span_deg: 180, angle_deg: 225}
   - {type: l_shape, corner: [7, 3], length_a: 2, length_b: 1.5, thickness: 0.25, angle_deg: 90}
   - {type: l_shape, corner: [3, 9], length_a: 1.5, length_b: 2, thickness: 0.25}
-  - {type: rectangle, center: [7.5, 7.5], width: 6, height: 0.4, angle_deg: -45}
+  - {type: rectangle, center: [7.5, 7.5], width: 7.5, height: 0.4, angle_deg: -45}
   - {type: ngon, center: [12.5, 6], radius: 0.8, sides: 5}
   - {type: circle, center: [6, 12.5], radius: 0.6}
   - {type: ngon, center: [13, 13], radius: 0.5, sides: 3}

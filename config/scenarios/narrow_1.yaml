@@ -1,5 +1,5 @@
 # narrow_1: one of the paper's 20 environments (category narrow).
-# Paper Table 1 optimal length 20.61; ours (seed 0 / mean of 20 seeds): 20.49 / 20.52 m.
+# Paper Table 1 optimal length 20.61; ours (seed 0 / mean of seeds 0..99): 20.50 / 20.56 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: narrow_1
 category: narrow

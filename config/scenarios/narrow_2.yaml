@@ -1,5 +1,5 @@
 # narrow_2: one of the paper's 20 environments (category narrow).
-# Paper Table 1 optimal length 14.94; ours (seed 0 / mean of 20 seeds): 14.82 / 14.82 m.
+# Paper Table 1 optimal length 14.94; ours (seed 0 / mean of seeds 0..99): 14.95 / 14.95 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: narrow_2
 category: narrow
@@ -7,7 +7,7 @@ description: >-
   Two rooms joined by a single 5 m long corridor 0.75 m wide; the robot must find the corridor
   mouth and drive its length while obstacles bounce in both rooms.
 bounds: [0, 0, 15, 15]
-start: {x: 1.5, y: 4, theta_deg: 0}
+start: {x: 1.5, y: 3.82, theta_deg: 0}
 goal: {x: 13.5, y: 11, tolerance: 0.3}
 time_limit: 80  # [s] about 4 x optimal / (1 m/s) + 20 s
 static_obstacles:

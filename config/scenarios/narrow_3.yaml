@@ -1,5 +1,5 @@
 # narrow_3: one of the paper's 20 environments (category narrow).
-# Paper Table 1 optimal length 8.75; ours (seed 0 / mean of 20 seeds): 8.82 / 8.76 m.
+# Paper Table 1 optimal length 8.75; ours (seed 0 / mean of seeds 0..99): 8.82 / 8.76 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: narrow_3
 category: narrow

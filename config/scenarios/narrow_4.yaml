@@ -1,5 +1,5 @@
 # narrow_4: one of the paper's 20 environments (category narrow).
-# Paper Table 1 optimal length 9.65; ours (seed 0 / mean of 20 seeds): 9.64 / 9.64 m.
+# Paper Table 1 optimal length 9.65; ours (seed 0 / mean of seeds 0..99): 9.65 / 9.65 m.
 # Format: docs/scenarios.md and config/scenarios/example_annotated.yaml.
 name: narrow_4
 category: narrow

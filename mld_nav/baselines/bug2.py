@@ -39,7 +39,7 @@ class Bug2Config:
     wall_gain: float = 1.5  # [rad/m] tangent correction per metre of distance error
     wall_range: float = 1.5  # [m] returns farther than this are not "the boundary"
     turn_direction: str = 'left'  # local direction: 'left' keeps the obstacle on the right
-    follow_speed: float = 0.6  # fraction of max_v while following the boundary
+    follow_speed: float = 0.4  # fraction of max_v while following the boundary
     leave_margin: float = 0.1  # [m] a leave point must be this much closer to the goal than H
     mline_tolerance: float = 0.1  # [m] how close to the m-line counts as "on it"
     return_radius: float = 0.3  # [m] back this close to H after a loop: goal unreachable

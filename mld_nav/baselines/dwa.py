@@ -45,7 +45,7 @@ class DWAConfig:
 
     alpha: float = 0.8  # heading weight (Fox et al.: 2.0)
     beta: float = 1.0  # clearance weight (Fox et al.: 0.2)
-    gamma: float = 0.2  # velocity weight (Fox et al.: 0.2)
+    gamma: float = 0.5  # velocity weight (Fox et al.: 0.2)
     v_samples: int = 7  # velocities sampled across the window
     omega_samples: int = 15  # yaw rates sampled across the window
     horizon: float = 2.0  # [s] how far each arc is simulated

@@ -42,7 +42,7 @@ class VFHConfig:
     """VFH+ parameters (the paper's mu weights; tuning: docs/baselines.md)."""
 
     sector: float = math.radians(5.0)  # [rad] alpha, angular resolution
-    window: float = 2.0  # [m] radius of the active window
+    window: float = 3.0  # [m] radius of the active window
     safety_distance: float = 0.1  # [m] d_s added to the circumradius
     tau_low: float = 10.0  # [m^2] below: free (hysteresis)
     tau_high: float = 20.0  # [m^2] above: blocked

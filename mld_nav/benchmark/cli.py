@@ -118,6 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--time-limit', type=float, default=None,
                    help='cap every scenario time limit at this many seconds (quick looks)')
     p.add_argument('--animate', default='', help='environment of the GIF (default: the first)')
+    p.add_argument('--trajectories', default='',
+                   help="also draw trajectory sheets for these planners (comma list or 'all')")
     return p
 
 
@@ -141,16 +143,24 @@ def main(argv: list[str] | None = None) -> int:
     jobs = make_jobs(envs, planners, seeds, modes, args.time_limit)
     summary = {'ran': 0, 'elapsed': 0.0, 'before': 0, 'errors': 0, 'workers': args.workers}
     if not args.report_only:
-        summary = run_jobs(jobs, out / RESULTS_FILE, workers=args.workers,
-                           progress=not args.no_progress)
+        try:
+            summary = run_jobs(jobs, out / RESULTS_FILE, workers=args.workers,
+                               progress=not args.no_progress)
+        except KeyboardInterrupt:
+            print(f'\ninterrupted: the finished runs are kept in {out / RESULTS_FILE}; '
+                  'rerun the same command to resume', file=sys.stderr)
+            return 130
         _log_invocation(out, argv, summary, len(jobs))
         print(f'{summary["ran"]} runs in {summary["elapsed"]:.1f} s on {args.workers} '
               f'workers ({summary["before"]} already done, {summary["errors"]} errors)')
-    return write_outputs(out, jobs, envs, figures=not args.no_figures, animate=args.animate)
+    extra = planners if args.trajectories == 'all' else \
+        [p for p in args.trajectories.split(',') if p in planners]
+    return write_outputs(out, jobs, envs, figures=not args.no_figures, animate=args.animate,
+                         trajectory_planners=tuple(extra))
 
 
 def write_outputs(out: Path, jobs, envs: dict[str, str], figures: bool = True,
-                  animate: str = '') -> int:
+                  animate: str = '', trajectory_planners: tuple[str, ...] = ()) -> int:
     """Tables, figures and the report for the runs of `jobs` found in <out>/runs.jsonl."""
     from mld_nav.benchmark import report
     from mld_nav.benchmark.table import summaries, write_summary, write_table1
@@ -170,7 +180,7 @@ def write_outputs(out: Path, jobs, envs: dict[str, str], figures: bool = True,
     if figures:
         from mld_nav.benchmark import figures as figs
         pictures = figs.make_all(out, records, sums, envs, table_planner, mode,
-                                 animate or next(iter(envs)))
+                                 animate or next(iter(envs)), trajectory_planners)
     path = report.write_report(out, records, sums, pictures, table_planner, mode,
                                _invocations(out))
     print(f'wrote {out / "table1.md"}, {out / "summary.md"} and {path}')

@@ -206,13 +206,15 @@ def comparison_figures(out: Path, sums, envs: dict[str, str]) -> list[Path]:
 
 
 def make_all(out: Path, records: dict[RunKey, RunRecord], sums, envs: dict[str, str],
-             planner: str, mode: str, animate_env: str) -> dict[str, list[Path]]:
+             planner: str, mode: str, animate_env: str,
+             trajectory_planners: tuple[str, ...] = ()) -> dict[str, list[Path]]:
     """Every picture into <out>/figures; returns {'kind': [paths]} for the report."""
     fig_dir = out / 'figures'
     fig_dir.mkdir(parents=True, exist_ok=True)
     pics: dict[str, list[Path]] = {}
-    p = trajectories_figure(fig_dir, records, envs, planner, mode)
-    pics['trajectories'] = [p] if p else []
+    drawn = [planner] + [p for p in trajectory_planners if p != planner]
+    pics['trajectories'] = [q for q in (trajectories_figure(fig_dir, records, envs, p, mode)
+                                        for p in drawn) if q]
     pics['summary'] = [q for q in (summary_figure(fig_dir, sums, planner, m)
                                    for m in ('dynamic', 'static')) if q]
     pics['compare'] = comparison_figures(fig_dir, sums, envs)

@@ -156,9 +156,17 @@ def _versus_paper(sums, planner: str, mode: str) -> list[str]:
         'optimality rather than lengths.',
         f'- Runtime: our planner spends {fmt(o["runtime"], 3)} s of wall-clock per run '
         f'(simulated arrival {fmt(o["arrival"], 1)} s); the paper reports '
-        f'{PAPER_ABSTRACT["runtime_avg"]} s of MATLAB run time, which is closer to our '
-        'arrival time than to our computing time.',
+        f'{PAPER_ABSTRACT["runtime_avg"]} s of MATLAB run time, '
+        f'{_closer(PAPER_ABSTRACT["runtime_avg"], o["arrival"], o["runtime"])}.',
     ]
+
+
+def _closer(paper: float, arrival: float, runtime: float) -> str:
+    if not (math.isfinite(arrival) and math.isfinite(runtime)):
+        return 'not comparable here'
+    if abs(paper - arrival) < abs(paper - runtime):
+        return 'closer to our simulated arrival time than to our computing time'
+    return 'closer to our computing time than to our simulated arrival time'
 
 
 def _comparison_table(sums) -> list[str]:

@@ -27,7 +27,9 @@ TUNING_ENVS = ('convex_2', 'convex_4', 'concave_2', 'concave_3', 'maze_1', 'maze
                'narrow_2', 'narrow_4', 'mix_1', 'mix_3')
 TUNING_SEEDS = (1000, 1001)
 
-# six settings per planner; the first is the default that was reached before this sweep
+# six settings per planner, as changes to the defaults; the sweep reported in docs/baselines.md
+# ran before its winners became the defaults (pre-sweep: bug2 follow_speed 0.6, dwa gamma 0.2,
+# vfh window 2.0, vo turn_weight 0.4)
 GRIDS: dict[str, list[dict]] = {
     'bug2': [{}, {'wall_distance': 0.35}, {'wall_distance': 0.6}, {'turn_direction': 'right'},
              {'follow_speed': 0.4}, {'hit_distance': 0.9}],

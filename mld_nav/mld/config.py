@@ -74,6 +74,7 @@ class MLDConfig:
     safety_margin: float = _f(0.12, 0.0, 2.0, '[m] clearance kept to static points')
     min_margin: float = _f(0.03, 0.0, 1.0, '[m] reduced clearance allowed in narrow passages')
     dynamic_margin: float = _f(0.15, 0.0, 2.0, '[m] clearance kept to predicted obstacles')
+    prediction_growth: float = _f(0.3, 0.0, 2.0, 'predicted radius grows by this * speed * t')
     obstacle_inflation: float = _f(1.2, 1.0, 3.0, 'factor on a track radius (unseen back side)')
     w_trajectory: float = _f(0.6, 0.0, 100.0, 'priority 2 weight: off predicted trajectories')
     trajectory_sigma: float = _f(0.5, 0.01, 10.0, '[m] length scale of the priority-2 penalty')
@@ -82,7 +83,7 @@ class MLDConfig:
     w_narrow: float = _f(0.3, 0.0, 100.0, 'penalty for using the reduced margin')
     # -- local minima escape (our addition: scan memory + wavefront) --
     memory_cell: float = _f(0.15, 0.02, 1.0, '[m] cell of the local occupancy memory')
-    memory_padding: float = _f(3.0, 0.0, 100.0, '[m] memory extent beyond start-goal box')
+    memory_padding: float = _f(6.0, 0.0, 100.0, '[m] memory square beyond the start-goal box')
     memory_max_cells: int = _f(40000, 1000, 4000000, 'cap on memory cells (cell grows)')
     memory_hits: int = _f(2, 1, 20, 'hits before a cell counts as occupied')
     memory_inflation: float = _f(0.15, 0.0, 2.0, '[m] wall inflation in the wavefront')

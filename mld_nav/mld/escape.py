@@ -31,8 +31,9 @@ class ScanMemory:
 
     def __init__(self, start: tuple[float, float], goal: tuple[float, float], cell: float,
                  padding: float, max_cells: int):
-        lo = np.minimum(start, goal) - padding
-        hi = np.maximum(start, goal) + padding
+        centre = 0.5 * (np.asarray(start, float) + np.asarray(goal, float))
+        half = 0.5 * float(np.max(np.abs(np.subtract(goal, start)))) + padding  # a square
+        lo, hi = centre - half, centre + half
         size = hi - lo
         cell = max(cell, math.sqrt(size[0] * size[1] / max_cells))
         self.cell = cell

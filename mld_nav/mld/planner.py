@@ -121,10 +121,12 @@ class MLDPlanner(Planner):
         self._remember(frame)
         goal_heading = math.atan2(goal[1] - centre[1], goal[0] - centre[0])  # eq. 9
         cands = build_candidates(cfg, centre, pose.theta, goal_heading, static_xy, lim.radius,
-                                 lim.max_v)
-        radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
-        clear = dynamic_clearance(cands, centre, pose.theta, lim.max_omega, frame.dyn_future,
-                                  radius, frame.times)
+                                 lim.max_v, goal_distance - 0.8 * self.goal.tolerance)
+        speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
+        radius = (frame.dyn_radius * cfg.obstacle_inflation + lim.radius)[:, None] + (
+            cfg.prediction_growth * speed[:, None] * frame.times[None, :])  # (m, K)
+        clear = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim,
+                                  cfg.turn_in_place, frame.dyn_future, radius, frame.times)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
@@ -133,7 +135,7 @@ class MLDPlanner(Planner):
         mode, best, score = self._choose(cands, admissible, clear, frame, centre, goal,
                                          goal_heading, static_xy, t)
         debug = self._debug(mode, frame, cands, admissible, score, best, reading)
-        if best is None:
+        if best is None or (mode != 'evade' and not admissible[:-1].any()):  # Fig. 6 'no'
             return self._no_admissible(ref, t, debug)
         self._blocked_since = None
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
@@ -154,22 +156,34 @@ class MLDPlanner(Planner):
         d_goal = float(np.hypot(*(goal - centre)))
         sweep = free_distance(static_xy, centre, np.array([goal_heading]),
                               lim.radius + cfg.safety_margin, d_goal)[0]
-        if admissible[goal_idx] and sweep >= d_goal - 1e-6 and not blocked_memory and (
-                trajectory_penalty(cands.end[goal_idx:goal_idx + 1], frame.dyn_future,
-                                   frame.dyn_radius, lim.radius, cfg.trajectory_sigma)[0] < 0.5):
+        if (admissible[goal_idx] and sweep >= d_goal - 1e-6 and not blocked_memory
+                and not self._crosses_predictions(centre, goal, frame)):
             return 'goal_seeking', goal_idx, None
         if blocked_memory:
             self.memory.refresh(t, cfg.replan_period, cfg.memory_hits, cfg.memory_inflation,
                                 cfg.memory_soft)
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)))
-        else:
-            dist = np.hypot(*(np.vstack((centre, cands.end)) - goal).T)
+        else:  # eq. 15 on the closest point of each step (a step may pass the goal)
+            dist = np.append(np.hypot(*(centre - goal)), _segment_distance(centre, cands.end, goal))
         self._watch_progress(float(dist[0]), centre, t, blocked_memory)
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
         score = np.where(admissible, score, np.inf)
         if not np.any(np.isfinite(score)):
             return self._evade(cands, clear, score)
         return ('escape' if blocked_memory else 'priority'), int(np.argmin(score)), score
+
+    def _crosses_predictions(self, centre: np.ndarray, goal: np.ndarray, frame) -> bool:
+        """Fig. 6 'intersects the path?': the predicted trajectories cut the way to the goal."""
+        if frame.dyn_future.shape[0] == 0:
+            return False
+        cfg, lim = self.config, self.limits
+        d_goal = float(np.hypot(*(goal - centre)))
+        reach = min(d_goal, lim.max_v * cfg.prediction_horizon)
+        end = centre + (goal - centre) * (reach / max(d_goal, 1e-9))
+        pts = frame.dyn_future.reshape(-1, 2)
+        radius = np.repeat(frame.dyn_radius * cfg.obstacle_inflation, frame.times.size)
+        gap = _points_to_segment(pts, centre, end)
+        return bool(np.any(gap < radius + lim.radius + cfg.dynamic_margin))
 
     def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
         """Progress memory: no gain in distance-to-goal for `stall_time` marks the place."""
@@ -196,7 +210,7 @@ class MLDPlanner(Planner):
     def _score(self, cands, progress, frame, centre, goal) -> np.ndarray:
         """Priorities 1-3 and commitment as one score (lower is better)."""
         cfg = self.config
-        traj = trajectory_penalty(cands.end, frame.dyn_future, frame.dyn_radius,
+        traj = trajectory_penalty(centre, cands.end, frame.dyn_future, frame.dyn_radius,
                                   self.limits.radius, cfg.trajectory_sigma)
         start = np.asarray(self._start)
         path = goal - start
@@ -206,7 +220,8 @@ class MLDPlanner(Planner):
         if self._prev_heading is not None:
             turn = np.abs(wrap_angle_array(cands.heading - self._prev_heading))
         return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral * 0.1
-                + cfg.w_turn * turn * 0.2 + cfg.w_narrow * cands.narrow)
+                + cfg.w_turn * turn * 0.2
+                + cfg.w_narrow * cands.narrow * cands.length / max(cands.length.max(), 1e-9))
 
     def _no_admissible(self, ref: Twist2D, t: float, debug: DebugInfo) -> Decision:
         """Fig. 6 'new position found? no': stop; report failure when it lasts."""
@@ -239,7 +254,9 @@ class MLDPlanner(Planner):
             self.memory = ScanMemory(self._start, (self.goal.x, self.goal.y), cfg.memory_cell,
                                      cfg.memory_padding, cfg.memory_max_cells)
         pts = frame.points
-        self.memory.update(walls, pts.origin, pts.free_angles[::2], pts.free_ranges[::2],
+        every = max(1, len(pts.free_angles) // 120)  # clear along ~120 beams
+        self.memory.update(walls, pts.origin, pts.free_angles[::every],
+                           pts.free_ranges[::every],
                            cfg.memory_hits)
 
     def _memory_blocks(self, centre: np.ndarray, goal: np.ndarray) -> bool:
@@ -279,6 +296,20 @@ class MLDPlanner(Planner):
 def wrap_angle_array(a: np.ndarray) -> np.ndarray:
     """Wrap angles [rad] to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _segment_distance(a: np.ndarray, ends: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Distance [m] from point p to each segment a -> ends[i]."""
+    ab = ends - a
+    t = np.clip(((p - a) @ ab.T) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0.0, 1.0)
+    return np.hypot(*(a + t[:, None] * ab - p).T)
+
+
+def _points_to_segment(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance [m] from each point to the segment a -> b."""
+    ab = b - a
+    t = np.clip(((pts - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.hypot(*(a + t[:, None] * ab[None, :] - pts).T)
 
 
 def _clearance(points: np.ndarray, centre: np.ndarray) -> float:

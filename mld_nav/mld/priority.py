@@ -46,7 +46,7 @@ def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                   radius: float, reach: float) -> np.ndarray:
     """
     Distance [m] a disc of `radius` can travel from `origin` along each heading before it
-    touches a point (capped at `reach`); 0 when it already touches one.
+    touches a point (capped at `reach`); 0 toward a point already inside the disc.
     """
     out = np.full(headings.shape, reach, dtype=float)
     if points.shape[0] == 0:
@@ -59,14 +59,24 @@ def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
     c, s = np.cos(headings)[:, None], np.sin(headings)[:, None]
     along = rel[None, :, 0] * c + rel[None, :, 1] * s  # (h, n)
     lateral2 = (rel[None, :, 0] * s - rel[None, :, 1] * c) ** 2
-    hit = np.sqrt(np.maximum(radius * radius - lateral2, 0.0))
-    stop = np.where((lateral2 < radius * radius) & (along + hit > 0.0), along - hit, np.inf)
+    r2 = radius * radius
+    inside = (rel[:, 0] ** 2 + rel[:, 1] ** 2 < r2)[None, :]
+    hit = np.sqrt(np.maximum(r2 - lateral2, 0.0))
+    # a point already inside the disc blocks only the headings that close in on it
+    stop = np.where(inside, np.where(along > 0.0, 0.0, np.inf),
+                    np.where((lateral2 < r2) & (along > 0.0), along - hit, np.inf))
     return np.clip(np.min(stop, axis=1, initial=reach), 0.0, reach)
 
 
 def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_heading: float,
-                     static_xy: np.ndarray, robot_radius: float, max_v: float) -> CandidateSet:
-    """Eq. 14 candidates with their static admissibility (full margin, else reduced margin)."""
+                     static_xy: np.ndarray, robot_radius: float, max_v: float,
+                     goal_gap: float = np.inf) -> CandidateSet:
+    """
+    Eq. 14 candidates with their static admissibility (full margin, else reduced margin).
+
+    A step must be at least a quarter of its nominal length, or `goal_gap` [m] (what is left
+    to the goal), so that a goal right next to an obstacle can still be reached.
+    """
     base = theta + np.linspace(-math.pi, math.pi, cfg.n_headings, endpoint=False)
     headings = np.append(base, goal_heading)
     levels = max_v * np.arange(cfg.speed_levels, 0, -1) / cfg.speed_levels
@@ -78,7 +88,7 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
     want = speed * cfg.step_time
     free_w = np.concatenate((np.repeat(wide, levels.size), [reach]))
     free_t = np.concatenate((np.repeat(tight, levels.size), [reach]))
-    min_step = 0.25 * want
+    min_step = np.minimum(0.25 * want, max(goal_gap, 0.02))
     narrow = (free_w < min_step) & (free_t >= min_step)
     usable = np.where(narrow, free_t, free_w)
     length = np.minimum(want, usable)
@@ -87,33 +97,56 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
     return CandidateSet(heading, speed, length, end, narrow, static_ok)
 
 
-def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, max_omega: float,
-                      future: np.ndarray, radius: np.ndarray, times: np.ndarray) -> np.ndarray:
+def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0: float,
+                      limits, turn_in_place: float, future: np.ndarray, radius: np.ndarray,
+                      times: np.ndarray) -> np.ndarray:
     """
     Min over predicted times of (distance robot <-> obstacle centre - obstacle radius) [m].
 
-    The robot turns in place first (|dphi| / max_omega), then drives at the candidate's speed
-    until the end of its step, where it stays.
+    The robot's own motion along a candidate: a heading within `turn_in_place` of the current
+    one is driven at once; a larger turn first brakes from the current speed `v0` along the
+    current heading while turning in place (|dphi| / max_omega), then drives at the candidate's
+    speed until the end of its step, where it stays. `radius` is (m, K): each obstacle's
+    radius at each predicted time (it grows with the uncertainty of the prediction).
     """
     if future.shape[0] == 0:
         return np.full(cands.heading.shape, np.inf)
-    turn = np.abs((cands.heading - theta + math.pi) % (2 * math.pi) - math.pi) / max_omega
+    dphi = np.abs((cands.heading - theta + math.pi) % (2 * math.pi) - math.pi)
+    turns = (dphi >= turn_in_place) | (cands.speed == 0.0)
+    turn = np.where(turns, dphi / limits.max_omega, 0.0)
+    a = max(limits.acc_v, 1e-6)
+    stop = v0 * v0 / (2.0 * a)
+    brake = np.minimum(v0 * times - 0.5 * a * times ** 2, stop)
+    brake = np.where(times < v0 / a, brake, stop)  # (K,) distance while stopping
     s = np.clip(cands.speed[:, None] * (times[None, :] - turn[:, None]), 0.0,
                 cands.length[:, None])  # (c, K)
     u = np.stack((np.cos(cands.heading), np.sin(cands.heading)), axis=1)
-    pos = centre[None, None, :] + s[:, :, None] * u[:, None, :]  # (c, K, 2)
+    u0 = np.array([math.cos(theta), math.sin(theta)])
+    pos = (centre[None, None, :] + s[:, :, None] * u[:, None, :]
+           + (turns[:, None] * brake[None, :])[:, :, None] * u0[None, None, :])  # (c, K, 2)
     d = pos[:, :, None, :] - future.transpose(1, 0, 2)[None, :, :, :]  # (c, K, m, 2)
-    gap = np.hypot(d[..., 0], d[..., 1]) - radius[None, None, :]
+    gap = np.hypot(d[..., 0], d[..., 1]) - radius.T[None, :, :]
     return gap.min(axis=(1, 2))
 
 
-def trajectory_penalty(ends: np.ndarray, future: np.ndarray, radius: np.ndarray,
-                       robot_radius: float, sigma: float) -> np.ndarray:
-    """Priority 2 (eq. 16): closeness of each N_i to any predicted obstacle position."""
+def trajectory_penalty(centre: np.ndarray, ends: np.ndarray, future: np.ndarray,
+                       radius: np.ndarray, robot_radius: float, sigma: float) -> np.ndarray:
+    """
+    Priority 2 (eq. 16): how close each candidate's way lies to predicted obstacle positions.
+
+    Measured on the stretch from N_i on along the same heading to twice the step, so that
+    following an obstacle that moves away along the same line (paper Fig. 2) counts as being
+    on its trajectory. Every other predicted position is used.
+    """
     if future.shape[0] == 0:
         return np.zeros(ends.shape[0])
-    pts = future.reshape(-1, 2)
-    rad = np.repeat(radius, future.shape[1])
-    d = np.hypot(ends[:, None, 0] - pts[None, :, 0], ends[:, None, 1] - pts[None, :, 1])
-    gap = np.maximum(d - rad[None, :] - robot_radius, 0.0).min(axis=1)
+    pts = future[:, 1::2].reshape(-1, 2)
+    rad = np.repeat(radius, future[:, 1::2].shape[1])
+    step = ends - centre  # (c, 2): the stretch N_i -> N_i + step
+    rel = pts[None, :, :] - ends[:, None, :]  # (c, p, 2)
+    t = np.clip(np.einsum('cpk,ck->cp', rel, step) / np.maximum(
+        np.sum(step * step, axis=1), 1e-12)[:, None], 0.0, 1.0)
+    d = rel - t[:, :, None] * step[:, None, :]
+    gap = np.maximum(np.sqrt(np.einsum('cpk,cpk->cp', d, d)) - rad[None, :] - robot_radius,
+                     0.0).min(axis=1)
     return np.exp(-(gap / sigma) ** 2)

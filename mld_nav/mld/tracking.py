@@ -39,7 +39,7 @@ class TrackFrame:
     point_dynamic: np.ndarray  # (n,) bool over segments.xy: point belongs to a moving track
     point_settled: np.ndarray  # (n,) bool: point of a static track seen >= 3 scans
     tracks: tuple[TrackedObstacle, ...]
-    dyn_centre: np.ndarray  # [m] (d, 2) moving tracks only
+    dyn_centre: np.ndarray  # [m] (d, 2) tracks whose motion is predicted (moving or slow)
     dyn_velocity: np.ndarray  # [m/s] (d, 2)
     dyn_radius: np.ndarray  # [m] (d,)
     dyn_future: np.ndarray  # [m] (d, K, 2) predicted centres at `times`
@@ -52,6 +52,7 @@ class ObstacleTracker:
     def __init__(self, config: MLDConfig | None = None):
         self.config = config or MLDConfig()
         self.times = prediction_times(self.config.prediction_horizon, self.config.prediction_dt)
+        self._times_list = self.times.tolist()
         self.frame: TrackFrame | None = None
         self._next_id = 0  # ids stay unique across resets
         self.reset()
@@ -66,6 +67,7 @@ class ObstacleTracker:
         self._age = np.zeros(0, dtype=np.int64)
         self._missed = np.zeros(0, dtype=np.int64)
         self._dynamic = np.zeros(0, dtype=bool)
+        self._predicted = np.zeros(0, dtype=bool)  # moving, or slow but clearly not still
         self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
         self._suspect = np.zeros(0, dtype=bool)  # last measurement was rejected as an outlier
         self._prev: tuple | None = None  # previous scan: points, ids, chord tree, chords, ids
@@ -206,10 +208,12 @@ class ObstacleTracker:
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
         sigma = np.sqrt(np.maximum(self._cov[:, 0, 0], self._cov[:, 1, 1]))
         small = self._radius <= 0.5 * cfg.max_dynamic_extent
-        start = ((speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence)
-                 & (speed > 3.0 * sigma) & (self._age >= 3) & ~self._still)
+        moving = ((speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence)
+                  & (speed > 3.0 * sigma) & (self._age >= 3))
         stay = self._dynamic & (speed >= cfg.static_speed)
-        self._dynamic = small & (start | stay)
+        self._dynamic = small & ((moving & ~self._still) | stay)
+        # slow movers whose scans still overlap are static obstacles, but predicted too
+        self._predicted = self._dynamic | (small & moving)
 
     # -- outputs --
     def _point_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
@@ -231,7 +235,7 @@ class ObstacleTracker:
         point_settled = (row >= 0) & ~self._dynamic[np.maximum(row, 0)] & (
             self._age[np.maximum(row, 0)] >= 3)
         visible = (self._missed == 0) | self._dynamic
-        dyn = np.flatnonzero(self._dynamic)
+        dyn = np.flatnonzero(self._predicted)
         future = predict_positions(self._centre[dyn], self._vel[dyn], self.times)
         tracks = tuple(self._record(k, future, dyn) for k in np.flatnonzero(visible))
         return TrackFrame(points, seg, point_dynamic, point_settled, tracks, self._centre[dyn],
@@ -240,10 +244,9 @@ class ObstacleTracker:
     def _record(self, k: int, future: np.ndarray, dyn: np.ndarray) -> TrackedObstacle:
         """One TrackedObstacle, with its predicted centres when it moves."""
         predicted = ()
-        if self._dynamic[k]:
+        if self._predicted[k]:
             f = future[int(np.searchsorted(dyn, k))]
-            predicted = tuple((float(t), float(x), float(y))
-                              for t, (x, y) in zip(self.times, f))
+            predicted = tuple(zip(self._times_list, f[:, 0].tolist(), f[:, 1].tolist()))
         return TrackedObstacle(int(self._ids[k]), float(self._centre[k, 0]),
                                float(self._centre[k, 1]), float(self._radius[k]),
                                float(self._vel[k, 0]), float(self._vel[k, 1]),

@@ -78,11 +78,11 @@ class PlannerNode(Node):
         self.bad_messages = 0
         self._wire()
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        if self.cfg.goal is not None:
+        self.get_logger().info(f'planner {self.cfg.planner!r} ready, {self.cfg.limits}')
+        if self.cfg.goal is not None:  # the status is the last thing __init__ does
             self._set_goal(Goal(*self.cfg.goal, self._tolerance))
         else:
             self._publish_status(None, 'waiting for a goal', 0.0)
-        self.get_logger().info(f'planner {self.cfg.planner!r} ready, {self.cfg.limits}')
 
     def _wire(self) -> None:
         cmd_type = TwistStamped if self.cfg.cmd_vel_stamped else Twist

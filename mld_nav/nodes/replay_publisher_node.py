@@ -40,8 +40,9 @@ class ReplayPublisherNode(Node):
     """Publish a bag's scans, odometry and clock at a multiple of the recorded rate."""
 
     def __init__(self, bag: str, *, rate: float = 1.0, topics: TopicNames | None = None,
-                 publish_goal: bool = True) -> None:
+                 publish_goal: bool = True, recover: bool = False) -> None:
         super().__init__('replay_publisher')
+        self.recover = recover
         if not rate > 0.0:
             raise ReplayError(f'--rate must be > 0, got {rate}')
         self.bag, self.rate = bag, rate
@@ -67,7 +68,8 @@ class ReplayPublisherNode(Node):
 
     def play(self) -> dict:
         """Publish the whole bag; returns the number of messages published per role."""
-        with BagReader(self.bag, self.topics, required=('scan', 'odom')) as reader:
+        with BagReader(self.bag, self.topics, required=('scan', 'odom'),
+                       recover=self.recover) as reader:
             has_clock = 'clock' in reader.roles
             if self.publish_goal and 'goal' in reader.roles:
                 for m in reader.messages(roles=('goal',), decode=False):
@@ -113,6 +115,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--wait-subscribers', type=int, default=1, metavar='N',
                    help='wait (up to 10 s) for N subscribers of each topic (0: no wait)')
     p.add_argument('--no-goal', action='store_true', help="do not publish the bag's goal")
+    p.add_argument('--recover', action='store_true',
+                   help='read a truncated MCAP up to its last complete record')
     for role in ('scan', 'odom', 'clock', 'goal'):
         p.add_argument(f'--{role}-topic', dest=f'{role}_topic', default=getattr(d, role),
                        help=f'topic of the {role} in the bag (default %(default)s)')
@@ -131,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     node = None
     try:
         node = ReplayPublisherNode(a.bag, rate=a.rate, topics=topics,
-                                   publish_goal=not a.no_goal)
+                                   publish_goal=not a.no_goal, recover=a.recover)
         if a.wait_subscribers and not node.wait_for_subscribers(a.wait_subscribers):
             node.get_logger().warning('no subscribers yet; publishing anyway')
         counts = node.play()

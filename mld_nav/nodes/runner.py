@@ -26,38 +26,45 @@ CONFIG_ERRORS = (ParameterError, ParameterException, ValueError)
 
 
 def interrupt_on_sigterm() -> None:
-    """Turn SIGTERM into KeyboardInterrupt, so `finally` blocks run."""
+    """
+    Turn SIGTERM (and SIGINT) into KeyboardInterrupt, so `finally` blocks run.
+
+    SIGINT is set explicitly: a process started in the background inherits it ignored.
+    """
     def handler(signum, frame):
         raise KeyboardInterrupt
     signal.signal(signal.SIGTERM, handler)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def run_node(factory: Callable[..., object], args: list[str] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C, say last words, shut down; return the status."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     interrupt_on_sigterm()
+    node = None
+    status = 0
     try:
         node = factory()
-    except CONFIG_ERRORS as exc:
-        print(f'bad parameter: {exc}', file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    except ImportError as exc:
-        print(f'cannot load a part of mld_nav: {exc}', file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    except KeyboardInterrupt:
-        rclpy.try_shutdown()
-        return 0
-    try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except (*CONFIG_ERRORS, ImportError) as exc:
+        if node is not None:
+            raise
+        kind = 'cannot load a part of mld_nav' if isinstance(exc, ImportError) \
+            else 'bad parameter'
+        print(f'{kind}: {exc}', file=sys.stderr)
+        status = 2
     finally:
-        try:
-            node.stop()
-        except Exception as exc:  # noqa: BLE001 - last words must not turn into a traceback
-            print(f'could not send the last command: {exc}', file=sys.stderr)
-        node.destroy_node()
+        if node is not None:
+            _last_words(node)
         rclpy.try_shutdown()
-    return 0
+    return status
+
+
+def _last_words(node) -> None:
+    try:
+        node.stop()
+    except Exception as exc:  # noqa: BLE001 - last words must not turn into a traceback
+        print(f'could not send the last command: {exc}', file=sys.stderr)
+    node.destroy_node()

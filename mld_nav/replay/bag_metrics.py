@@ -158,18 +158,20 @@ def feed_trace(trace: RunTrace, m, use_log_time: bool = False) -> None:
 def metrics_from_bag(path, *, topics=None, goal: Goal | None = None,
                      goal_tolerance: float = 0.2, footprint_side: float = 0.3,
                      time_limit: float = math.inf, use_scan: bool = True,
-                     use_log_time: bool = False, **labels) -> RunMetrics:
+                     use_log_time: bool = False, recover: bool = False,
+                     **labels) -> RunMetrics:
     """
     The recorder's metrics from a bag's /odom (clearance from /sim/safety or /scan).
 
     `goal` defaults to the first message on the goal topic; invalid messages are skipped
     (as the replay skips them). `use_log_time` times messages by the bag's log time instead
-    of their header stamps (for drivers that leave stamps at zero).
+    of their header stamps (for drivers that leave stamps at zero); `recover` reads a
+    truncated MCAP file up to its last complete record.
     """
     from mld_nav.replay.reader import BagReader
     from msg_adapters.errors import AdapterError
     trace = RunTrace(footprint_side)
-    with BagReader(path, topics, required=('odom',)) as reader:
+    with BagReader(path, topics, required=('odom',), recover=recover) as reader:
         goal = goal or first_goal(reader, goal_tolerance)
         roles = ('odom', 'safety', 'scan') if use_scan else ('odom', 'safety')
         for m in reader.messages(roles=roles):

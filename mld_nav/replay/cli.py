@@ -15,7 +15,7 @@ from pathlib import Path
 
 from mld_nav.planner_base import RobotLimits
 from mld_nav.replay.errors import ReplayError
-from mld_nav.replay.reader import TopicNames
+from mld_nav.replay.reader import TopicNames, resolve_bag_path
 from mld_nav.types import Goal, Pose2D
 
 __all__ = ['main', 'run_main', 'metrics_main', 'publish_main']
@@ -42,6 +42,8 @@ def _goal_args(p: argparse.ArgumentParser) -> None:
     p.add_argument('--goal-tolerance', type=float, default=0.2, help='[m] (default 0.2)')
     p.add_argument('--use-log-time', action='store_true',
                    help='time messages by the bag log time, not header stamps')
+    p.add_argument('--recover', action='store_true',
+                   help='read a truncated MCAP (killed recording) up to its last whole record')
 
 
 def _goal(a) -> Goal | None:
@@ -89,23 +91,44 @@ def _run_parser() -> argparse.ArgumentParser:
     p.add_argument('--no-picture', action='store_true', help='skip the PNG')
     p.add_argument('--scan-mount', nargs=3, type=float, default=(0.0, 0.0, 0.0),
                    metavar=('X', 'Y', 'YAW'), help='sensor pose in the base frame [m, m, rad]')
+    p.add_argument('--scenario', help='a simulated run: take the robot limits, scan mount, '
+                   'goal, tolerance and seed from this scenario (name or file) ...')
+    p.add_argument('--scenario-seed', type=int, default=0, help='... drawn with this seed')
     _goal_args(p)
     _robot_args(p)
     _topic_args(p)
     return p
 
 
+def _config(a):
+    """The ReplayConfig of the arguments; --scenario replaces robot, mount, goal and seed."""
+    from mld_nav.replay.offline import ReplayConfig
+    kwargs = dict(limits=_limits(a), goal=_goal(a), seed=a.seed,
+                  scan_mount=Pose2D(*a.scan_mount))
+    if a.scenario:
+        from mld_nav.harness import limits_for
+        from sim_world.scenario import ScenarioError, load_scenario
+        try:
+            spec = load_scenario(a.scenario).instantiate(a.scenario_seed)
+        except (ScenarioError, OSError) as exc:
+            raise ReplayError(f'--scenario {a.scenario}: {exc}') from exc
+        kwargs.update(limits=limits_for(spec), seed=spec.seed, scan_mount=spec.lidar.mount,
+                      goal=_goal(a) or Goal(spec.goal[0], spec.goal[1], spec.goal_tolerance))
+    return ReplayConfig(planner=a.planner, planner_params=_params(a.param),
+                        goal_tolerance=a.goal_tolerance, topics=_topics(a),
+                        copy_all=not a.no_bag, use_log_time=a.use_log_time,
+                        recover=a.recover, **kwargs)
+
+
 def run_main(argv: list[str]) -> int:
     """Offline evaluation; writes steps.csv, summary.json, annotated/ and replay.png."""
-    from mld_nav.replay.offline import ReplayConfig, replay_bag
+    from mld_nav.replay.offline import replay_bag
     from mld_nav.replay.outputs import AnnotatedBagSink, CsvSink, PictureSink, write_json
     a = _run_parser().parse_args(argv)
+    resolve_bag_path(a.bag)  # a missing bag is reported before any output is made
+    config = _config(a)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    config = ReplayConfig(planner=a.planner, planner_params=_params(a.param), seed=a.seed,
-                          limits=_limits(a), goal=_goal(a), goal_tolerance=a.goal_tolerance,
-                          topics=_topics(a), scan_mount=Pose2D(*a.scan_mount),
-                          copy_all=not a.no_bag, use_log_time=a.use_log_time)
     annotated = out / 'annotated'
     if not a.no_bag and annotated.exists():
         raise ReplayError(f'output bag {annotated} exists already; remove it or use --out')
@@ -158,6 +181,7 @@ def metrics_main(argv: list[str]) -> int:
     m = metrics_from_bag(a.bag, topics=_topics(a), goal=_goal(a),
                          goal_tolerance=a.goal_tolerance, footprint_side=a.footprint_side,
                          use_scan=not a.no_scan, use_log_time=a.use_log_time,
+                         recover=a.recover,
                          planner=a.planner, scenario=Path(a.bag).name)
     text = json.dumps(m.to_dict(), indent=2, sort_keys=True)
     print(text)

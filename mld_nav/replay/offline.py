@@ -26,7 +26,7 @@ from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.pairing import LOOKAHEAD_NS, CommandWindows, OdomSample, PairedScan, \
     ScanOdomPairer
 from mld_nav.replay.reader import BagMessage, BagReader, TopicNames
-from mld_nav.types import Decision, Goal, Pose2D, Status, Twist2D
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
 from msg_adapters.errors import AdapterError
 from msg_adapters.rosbags_adapters import odometry_from_rosbags, scan_from_rosbags, \
     twist_from_rosbags
@@ -54,6 +54,7 @@ class ReplayConfig:
     lookahead_ns: int = LOOKAHEAD_NS  # [ns] see pairing
     copy_all: bool = False  # stream every topic to the sinks (for the annotated bag)
     use_log_time: bool = False  # time scans and odometry by log time, not header stamps
+    recover: bool = False  # read a truncated MCAP up to its last complete record
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,7 @@ class StepRecord:
     step_time: float  # [s] wall-clock time of planner.step
     recorded: Twist2D | None  # the recorded /cmd_vel for this scan, when there is one
     command: Twist2D = Twist2D()  # what the planner node would publish (published_command)
+    scan: Scan | None = None  # the scan stepped on
 
 
 @dataclass
@@ -236,7 +238,7 @@ class _Replay:
             self.statuses[key] = self.statuses.get(key, 0) + 1
             record = StepRecord(self.index, p.scan_ns * 1e-9, p.scan_ns, p.log_ns,
                                 p.odom.stamp_ns * 1e-9, p.odom.pose, p.odom.velocity,
-                                decision, dt, rec, command)
+                                decision, dt, rec, command, p.scan)
             self.index += 1
             for sink in self.sinks:
                 sink.on_step(record)
@@ -268,7 +270,8 @@ def replay_bag(path, config: ReplayConfig | None = None, sinks=(),
     """
     config = config or ReplayConfig()
     planner = planner or build_planner(config)
-    with BagReader(path, config.topics, required=('scan', 'odom')) as reader:
+    with BagReader(path, config.topics, required=('scan', 'odom'),
+                   recover=config.recover) as reader:
         goal = config.goal or first_goal(reader, config.goal_tolerance)
         if goal is None:
             raise ReplayError(f'bag {path}: no goal: the bag has no {config.topics.goal!r} '

@@ -143,13 +143,16 @@ class AnnotatedBagSink:
 class PictureSink:
     """The recorded path and the moving obstacles the planner detected, as a PNG."""
 
-    def __init__(self, path: str | Path, max_samples: int = 4000) -> None:
+    def __init__(self, path: str | Path, max_samples: int = 4000,
+                 scan_every: int = 10) -> None:
         self.path = Path(path)
         self.max_samples = max_samples
+        self.scan_every = scan_every  # kept samples between two scans drawn as context
         self._stride = 1
         self._n = 0
         self._path: list[tuple[float, float]] = []
         self._tracks: list[tuple[float, float, float, float, float]] = []  # t, x, y, vx, vy
+        self._points: list = []  # world-frame scan points of some steps, for context
 
     def on_message(self, m) -> None:
         """Raw messages are not drawn."""
@@ -162,15 +165,29 @@ class PictureSink:
         self._path.append((s.pose.x, s.pose.y))
         self._tracks.extend((s.t, o.x, o.y, o.vx, o.vy) for o in s.decision.debug.tracks
                             if o.dynamic)
+        if s.scan is not None and len(self._path) % self.scan_every == 1:
+            self._points.append(_world_points(s.scan, s.pose))
         if len(self._path) >= self.max_samples:
             self._path = self._path[::2]
             self._tracks = self._tracks[::2]
+            self._points = self._points[::2]
             self._stride *= 2
 
     def close(self, result) -> None:
         """Draw and save the picture."""
         from mld_nav.replay.picture import draw_replay
-        draw_replay(self.path, self._path, self._tracks, result)
+        draw_replay(self.path, self._path, self._tracks, result, self._points)
+
+
+def _world_points(scan, pose):
+    """The valid returns of a scan in the odometry frame, as float32 (x, y) rows."""
+    import numpy as np
+    r = scan.ranges
+    ok = np.isfinite(r)
+    sensor = pose.compose(scan.mount)
+    a = sensor.theta + scan.angles[ok]
+    return np.stack([sensor.x + r[ok] * np.cos(a), sensor.y + r[ok] * np.sin(a)],
+                    axis=1).astype(np.float32)
 
 
 def write_json(path: str | Path, data: dict) -> None:

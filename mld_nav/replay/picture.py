@@ -10,14 +10,15 @@ __all__ = ['draw_replay', 'MAX_ARROWS']
 MAX_ARROWS = 300  # velocity arrows drawn at most, evenly thinned
 
 
-def draw_replay(path: str | Path, robot_xy, tracks, result) -> None:
+def draw_replay(path: str | Path, robot_xy, tracks, result, scan_points=()) -> None:
     """
     Save a PNG of the run.
 
     robot_xy : [(x, y)] [m] the recorded path (thinned);
     tracks : [(t, x, y, vx, vy)] detected moving obstacles, coloured by time, with their
         estimated velocities as arrows (1 s of motion, like the paper's Fig. 7);
-    result : the ReplayResult, for the goal and the title.
+    result : the ReplayResult, for the goal and the title;
+    scan_points : arrays of (x, y) [m] scan returns in the odometry frame (grey context).
     """
     import matplotlib
     matplotlib.use('Agg')
@@ -25,14 +26,12 @@ def draw_replay(path: str | Path, robot_xy, tracks, result) -> None:
     import numpy as np
 
     fig, ax = plt.subplots(figsize=(7, 7), dpi=110)
+    if len(scan_points):
+        pts = np.concatenate(list(scan_points))
+        ax.scatter(pts[:, 0], pts[:, 1], s=0.5, color='0.45', alpha=0.5, linewidths=0,
+                   label='scan returns (some steps)')
     if tracks:
-        tr = np.asarray(tracks, dtype=float)
-        sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=6, cmap='autumn', alpha=0.6,
-                        label='moving obstacles (detected)')
-        fig.colorbar(sc, ax=ax, shrink=0.7, label='t [s]')
-        sel = tr[::max(1, len(tr) // MAX_ARROWS)]
-        ax.quiver(sel[:, 1], sel[:, 2], sel[:, 3], sel[:, 4], angles='xy', scale_units='xy',
-                  scale=1.0, width=0.003, color='darkred', alpha=0.7)
+        _draw_tracks(fig, ax, np.asarray(tracks, dtype=float))
     if robot_xy:
         xy = np.asarray(robot_xy, dtype=float)
         ax.plot(xy[:, 0], xy[:, 1], '-', color='tab:blue', lw=1.5, label='recorded path')
@@ -53,3 +52,13 @@ def draw_replay(path: str | Path, robot_xy, tracks, result) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def _draw_tracks(fig, ax, tr) -> None:
+    """Detected moving obstacles (t, x, y, vx, vy rows), coloured by t, with velocity arrows."""
+    sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=6, cmap='autumn', alpha=0.6,
+                    label='moving obstacles (detected)')
+    fig.colorbar(sc, ax=ax, shrink=0.7, label='t [s]')
+    sel = tr[::max(1, len(tr) // MAX_ARROWS)]
+    ax.quiver(sel[:, 1], sel[:, 2], sel[:, 3], sel[:, 4], angles='xy', scale_units='xy',
+              scale=1.0, width=0.003, color='darkred', alpha=0.7)

@@ -86,9 +86,18 @@ def resolve_bag_path(path: str | Path) -> Path:
 def _explain(exc: Exception) -> str:
     text = str(exc) or type(exc).__name__
     if 'magic' in text or 'Truncated' in text or 'footer' in text.lower():
-        text += ' (the file is truncated or corrupted; a killed recording can be repaired ' \
-                'with `mcap recover`)'
+        text += ' (the file is truncated or corrupted; a recording that was killed can be ' \
+                'read up to its last complete record with --recover)'
     return text
+
+
+def _recovered(target: Path):
+    from mld_nav.replay.mcap_recover import RecoveredMcap
+    files = [target] if target.is_file() else sorted(target.glob('*.mcap'))
+    if len(files) != 1 or files[0].suffix != '.mcap':
+        raise ReplayError(f'bag {target}: --recover reads one MCAP file; found '
+                          f'{[f.name for f in files] or "none"}')
+    return RecoveredMcap(files[0])
 
 
 class BagReader:
@@ -100,8 +109,9 @@ class BagReader:
     """
 
     def __init__(self, path: str | Path, topics: TopicNames | None = None,
-                 required: tuple[str, ...] = ('scan', 'odom')) -> None:
+                 required: tuple[str, ...] = ('scan', 'odom'), recover: bool = False) -> None:
         self.path = Path(path)
+        self.recover = recover  # read a truncated MCAP file record by record
         self.topics = topics or TopicNames()
         self.required = required
         self._reader: AnyReader | None = None
@@ -120,8 +130,14 @@ class BagReader:
         from rosbags.typesys import Stores, get_typestore
         target = resolve_bag_path(self.path)
         try:
-            reader = AnyReader([target], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-            reader.open()
+            if self.recover:
+                reader = _recovered(target)
+            else:
+                reader = AnyReader([target],
+                                   default_typestore=get_typestore(Stores.ROS2_JAZZY))
+                reader.open()
+        except ReplayError:
+            raise
         except Exception as exc:  # noqa: BLE001 - every library failure becomes one error
             raise ReplayError(f'bag {self.path}: cannot open: {_explain(exc)}') from exc
         self._reader = reader
@@ -146,7 +162,8 @@ class BagReader:
                     listing = ', '.join(f'{t} ({i.msgtype})' for t, i in sorted(present.items()))
                     raise ReplayError(
                         f'bag {self.path}: missing topic {topic!r} ({accepted[0]}) for the '
-                        f'{role}; topics in the bag: {listing or "none"}; set --{role}-topic')
+                        f'{role}; topics in the bag: {listing or "none"}; set '
+                        f'--{role.replace("_", "-")}-topic')
                 continue
             msgtype = present[topic].msgtype
             if msgtype not in accepted:
@@ -169,7 +186,7 @@ class BagReader:
     def messages(self, roles: tuple[str, ...] | None = None, everything: bool = False,
                  decode: bool = True) -> Iterator[BagMessage]:
         """
-        Stream messages in log-time order.
+        Stream messages in log-time order (file order with `recover`).
 
         Messages on the topics of `roles` (all present roles when None) are decoded (unless
         not `decode`); with `everything`, the other topics are streamed too, raw only.
@@ -177,6 +194,8 @@ class BagReader:
         assert self._reader is not None, 'BagReader is not open'
         wanted = {self.roles[r]: r for r in (roles or self.roles) if r in self.roles}
         conns = self.connections(None if everything else set(wanted))
+        if not conns:
+            return  # (an empty selection would mean 'every topic' to rosbags)
         count, where = 0, 'at the start'
         try:
             for conn, log_ns, raw in self._reader.messages(connections=conns):

@@ -101,9 +101,12 @@ class SamplingPlanner(Planner):
         if self._map is None:
             return Decision.stop(Status.FAILED, f'{self.name}: a map-based planner needs the '
                                  'static map at reset()')
+        goal = self._goal
+        if not all(math.isfinite(v) for v in (goal.x, goal.y, goal.tolerance)):
+            return Decision.stop(Status.FAILED, f'{self.name}: goal ({goal.x}, {goal.y}) '
+                                 f'tolerance {goal.tolerance} is not finite')
         if not all(math.isfinite(v) for v in (pose.x, pose.y, pose.theta)):
             return Decision.stop(Status.RUNNING, 'invalid pose: holding still')
-        goal = self._goal
         if math.hypot(goal.x - pose.x, goal.y - pose.y) <= goal.tolerance:
             return Decision.stop(Status.REACHED, 'goal reached', self._debug('reached'))
         if self._path is None:

@@ -43,6 +43,7 @@ class SamplingConfig:
     wait_time: float = 1.0  # [s] wait for a blocking obstacle to pass before replanning
     danger_distance: float = 0.5  # [m] a blocking point this near (beyond radius): replan now
     replan_interval: float = 0.5  # [s] least time between two replans
+    replan_samples: int = 2000  # bound on roadmap growth / RRT iterations of one replan
     temporary_radius: float = 6.0  # [m] scan points within this become temporary obstacles
 
     def __post_init__(self) -> None:
@@ -53,7 +54,8 @@ class SamplingConfig:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise ValueError(f'sampling parameter {f.name}={value!r}: must be a finite '
                                  f'number >= 0')
-        for name in ('n_samples', 'max_samples', 'k_neighbours', 'rrt_max_iterations'):
+        for name in ('n_samples', 'max_samples', 'k_neighbours', 'rrt_max_iterations',
+                     'replan_samples'):
             if getattr(self, name) < 1:
                 raise ValueError(f'sampling parameter {name}: must be >= 1')
         for name in ('expansion_fraction', 'uniform_fraction', 'rrt_goal_bias'):

@@ -44,8 +44,9 @@ class RoadmapPlanner(SamplingPlanner):
     Learning phase on the static map at the first plan, then queries on the same roadmap.
 
     While a query fails the roadmap grows by `batch_samples` nodes per round, a share
-    `expansion_fraction` of them from Kavraki's expansion step, up to `max_samples` nodes or
-    `time_budget` seconds; then the query fails with its reason.
+    `expansion_fraction` of them from Kavraki's expansion step, up to `max_samples` nodes
+    (a replan: `replan_samples` more nodes) or `time_budget` seconds; then the query fails
+    with its reason.
     """
 
     def on_reset(self) -> None:
@@ -87,19 +88,23 @@ class RoadmapPlanner(SamplingPlanner):
             self._roadmap = Roadmap(static, cfg.k_neighbours, cfg.max_edge)
             self._roadmap.add_nodes(self.sample(min(cfg.n_samples, cfg.max_samples), static))
         roadmap = self._roadmap
+        # a replan around scan obstacles grows the roadmap by at most replan_samples nodes
+        limit = cfg.max_samples if temporary is None else \
+            min(cfg.max_samples, len(roadmap) + cfg.replan_samples)
         while True:
             path, reason = roadmap.query(start, goal, cmap, temporary)
             if path is not None:
                 if cfg.shortcut:
                     path = shortcut_path(path, cmap)
                 return PlanResult(path, '', len(roadmap), time.perf_counter() - t0)
-            if len(roadmap) >= cfg.max_samples:
+            if len(roadmap) >= limit:
                 return PlanResult(None, f'no path: {reason} after {len(roadmap)} samples '
-                                  f'(max_samples)', len(roadmap))
+                                  f'({"max_samples" if temporary is None else "replan_samples"})',
+                                  len(roadmap))
             if time.perf_counter() - t0 > cfg.time_budget:
                 return PlanResult(None, f'no path: {reason} within the time budget of '
                                   f'{cfg.time_budget:g} s ({len(roadmap)} samples)', len(roadmap))
-            batch = min(cfg.batch_samples, cfg.max_samples - len(roadmap))
+            batch = min(cfg.batch_samples, limit - len(roadmap))
             n_exp = int(round(cfg.expansion_fraction * batch))
             before = len(roadmap)
             roadmap.add_nodes(np.vstack([self.sample(batch - n_exp, static),

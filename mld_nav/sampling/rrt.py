@@ -129,9 +129,12 @@ class RRTPlanner(SamplingPlanner):
         if cmap.segment_free(start, goal):
             return PlanResult(np.array([start, goal]), '', 1, time.perf_counter() - t0)
         grow = self._connect_iteration if cfg.rrt_bidirectional else self._single_iteration
-        trees = [RandomTree(start, cfg.rrt_max_iterations),
-                 RandomTree(goal, cfg.rrt_max_iterations if cfg.rrt_bidirectional else 1)]
-        for it in range(cfg.rrt_max_iterations):
+        # a replan around scan obstacles is bounded by replan_samples iterations
+        iterations = cfg.rrt_max_iterations if temporary is None else \
+            min(cfg.rrt_max_iterations, cfg.replan_samples)
+        trees = [RandomTree(start, iterations),
+                 RandomTree(goal, iterations if cfg.rrt_bidirectional else 1)]
+        for it in range(iterations):
             if it % _BATCH == 0:
                 states = uniform_configurations(self.rng, cmap, _BATCH)
                 states[self.rng.random(_BATCH) < cfg.rrt_goal_bias] = goal
@@ -146,7 +149,7 @@ class RRTPlanner(SamplingPlanner):
                 return PlanResult(path, '', trees[0].size + trees[1].size,
                                   time.perf_counter() - t0)
         size = trees[0].size + trees[1].size
-        return PlanResult(None, f'no path: the trees did not meet in {cfg.rrt_max_iterations} '
+        return PlanResult(None, f'no path: the trees did not meet in {iterations} '
                           f'iterations ({size} vertices)', size)
 
     def _connect_iteration(self, trees, q_rand, goal, cmap, it) -> np.ndarray | None:

@@ -1,0 +1,90 @@
+"""
+MLD step time: p50 / p99 for 360 and 1081 beams with 20 moving obstacles in view.
+
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_mld_step.py [--steps 300]
+
+A 16 x 16 m walled world with 20 moving obstacles (circles and boxes, 0.3-1.5 m/s) around the
+robot, a few static ones, the robot driving through it with MLD in closed loop. Only
+planner.step is timed. Budgets (DESIGN.md): p99 <= 2 ms at 360 beams, <= 5 ms at 1081.
+Wall-clock and thread CPU time are both printed: on a shared machine the wall clock includes
+time the process waited for a core, the CPU time does not (the budget verdict uses CPU time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+import numpy as np
+from shapely.geometry import Point, box
+
+from mld_nav.harness import limits_for
+from mld_nav.mld.planner import MLDPlanner
+from mld_nav.types import Goal, Pose2D
+from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
+from sim_world.world import World
+
+BUDGET_MS = {360: 2.0, 1081: 5.0}
+
+
+def crowd(beams: int, seed: int = 0) -> WorldSpec:
+    """20 movers within the lidar's range of the robot's route, a few static obstacles."""
+    rng = np.random.default_rng(seed)
+    movers = []
+    for i in range(20):
+        shape = (Point(0, 0).buffer(rng.uniform(0.15, 0.3), 16) if i % 2 else
+                 box(-0.2, -0.15, 0.2, 0.15))
+        movers.append(DynamicObstacleSpec(
+            shape, rng.uniform(3.0, 13.0), rng.uniform(3.0, 13.0),
+            MotionSpec('bounce', speed=rng.uniform(0.3, 1.5), heading=rng.uniform(-3, 3)),
+            name=f'mover_{i}'))
+    static = (box(4, 11, 5, 12), Point(12, 4).buffer(0.5), box(11, 11, 11.5, 13))
+    fov = 2 * math.pi if beams == 360 else math.radians(270)
+    lidar = LidarSpec(beams=beams, fov=fov, angle_min=-fov / 2 if beams != 360 else -math.pi)
+    return WorldSpec('crowd', 'custom', (0, 0, 16, 16), Pose2D(1.0, 1.0, math.pi / 4),
+                     (15.0, 15.0), 0.3, 60.0, RobotSpec(), lidar, static, tuple(movers),
+                     seed=seed)
+
+
+def measure(beams: int, steps: int, seed: int, clock=time.perf_counter) -> list[float]:
+    """Step times [s] of one run (restarted at the start when it ends early)."""
+    times: list[float] = []
+    while len(times) < steps:
+        spec = crowd(beams, seed)
+        world = World(spec)
+        planner = MLDPlanner(limits_for(spec))
+        planner.reset(Goal(*spec.goal, spec.goal_tolerance))
+        for _ in range(steps - len(times)):
+            scan = world.scan()
+            t0 = clock()
+            d = planner.step(scan, world.pose, world.velocity, world.t)
+            times.append(clock() - t0)
+            if world.step(d.cmd, 0.1) or d.status.value != 'running':
+                break
+        seed += 1
+    return times
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    ap.add_argument('--steps', type=int, default=300)
+    ap.add_argument('--seed', type=int, default=0)
+    args = ap.parse_args(argv)
+    ok = True
+    for beams in (360, 1081):
+        measure(beams, 20, args.seed)  # warm-up (imports, caches)
+        for label, clock in (('wall', time.perf_counter), ('cpu ', time.thread_time)):
+            t = np.array(measure(beams, args.steps, args.seed, clock)) * 1e3
+            p50, p99 = np.percentile(t, 50), np.percentile(t, 99)
+            budget = BUDGET_MS[beams]
+            ok &= p99 <= budget or label == 'wall'
+            print(f'{beams:5d} beams, 20 movers, {label} time: step p50 {p50:5.2f} ms  '
+                  f'p99 {p99:5.2f} ms  max {t.max():6.2f} ms  (budget p99 <= {budget} ms: '
+                  f'{"ok" if p99 <= budget else "OVER"})')
+    return 0 if ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
