@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, FileNotFoundError) as exc:
         print(f'mld_nav run: {exc}', file=sys.stderr)
         return 2
-    optimal, opt_path = optimal_path(spec)
+    optimal, opt_path = optimal_path(spec, to_tolerance=True)
     episode = run_episode(spec, args.planner, optimal_length=optimal,
                           snapshot_every=10 if args.out else 0,
                           dynamic=args.obstacles == 'dynamic')

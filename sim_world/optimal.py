@@ -212,10 +212,40 @@ def shortest_path(bounds, obstacles, radius: float, start, goal):
     return length, [(float(nodes[k, 0]), float(nodes[k, 1])) for k in path]
 
 
-def optimal_path(spec) -> tuple[float, list[tuple[float, float]]]:
-    """The optimal path of a WorldSpec: (length [m], waypoints); (inf, []) when unreachable."""
-    return shortest_path(spec.bounds, spec.static_obstacles, spec.robot.circumradius,
-                         (spec.start.x, spec.start.y), spec.goal)
+def optimal_path(spec, *, to_tolerance: bool = False) -> tuple[float, list[tuple[float, float]]]:
+    """
+    The optimal path of a WorldSpec: (length [m], waypoints); (inf, []) when unreachable.
+
+    The path ends at the goal point (DESIGN.md's optimal length). With `to_tolerance` it ends
+    where it first enters the goal's tolerance disc, as a run does when it is judged arrived
+    (then the length is shorter by up to `goal_tolerance`).
+    """
+    length, path = shortest_path(spec.bounds, spec.static_obstacles, spec.robot.circumradius,
+                                 (spec.start.x, spec.start.y), spec.goal)
+    if to_tolerance and path:
+        return _until_within(path, spec.goal, spec.goal_tolerance)
+    return length, path
+
+
+def _until_within(path, goal, tol: float) -> tuple[float, list[tuple[float, float]]]:
+    """The prefix of a polyline up to its first point within `tol` of `goal`, and its length."""
+    g = np.asarray(goal, dtype=float)
+    done, out = 0.0, [path[0]]
+    if math.dist(path[0], goal) <= tol:
+        return 0.0, out
+    for a, b in zip(path[:-1], path[1:]):
+        a, b = np.asarray(a), np.asarray(b)
+        d, f = b - a, a - g
+        qa, qb, qc = d @ d, 2.0 * (f @ d), f @ f - tol * tol
+        disc = qb * qb - 4.0 * qa * qc
+        s = (-qb - math.sqrt(disc)) / (2.0 * qa) if disc >= 0.0 and qa > 0.0 else math.inf
+        if 0.0 <= s <= 1.0:
+            p = a + s * d
+            out.append((float(p[0]), float(p[1])))
+            return done + s * math.sqrt(qa), out
+        done += math.sqrt(qa)
+        out.append((float(b[0]), float(b[1])))
+    return done, out
 
 
 def _row(name: str, seeds: int) -> tuple:

@@ -15,13 +15,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import shapely
-import yaml
 
 from mld_nav.types import Pose2D
 from sim_world.optimal import reachable
 from sim_world.scenario_read import (DynamicItem, Randomisation, StaticItem, read_bounds,
                                      read_dynamic, read_lidar, read_randomisation, read_robot)
-from sim_world.scenario_schema import Field, ScenarioError, Where, check_mapping
+from sim_world.scenario_schema import Field, ScenarioError, Where, check_mapping, load_yaml
 from sim_world.scenario_shapes import make_shape, read_shape
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
 
@@ -116,13 +115,7 @@ def load_scenario(path: str | Path) -> Scenario:
 
 def parse_scenario(text: str, source: str = '<string>') -> Scenario:
     """Validate the YAML text of a scenario; errors name `source`, the field and the reason."""
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        at = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
-        raise ScenarioError(f'{source}: malformed YAML: {at}{getattr(exc, "problem", exc)}') \
-            from None
+    data = load_yaml(text, source)
     top = Where(source)
     d = check_mapping(data, top, _TOP)
     bounds = read_bounds(d['bounds'], top.key('bounds'))

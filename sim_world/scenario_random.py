@@ -16,7 +16,6 @@ from dataclasses import replace
 
 import numpy as np
 import shapely
-from shapely import affinity
 from shapely.geometry import LineString, Polygon
 
 from sim_world.optimal import reachable
@@ -44,14 +43,27 @@ def _draw(rng: np.random.Generator, v, integer: bool = False):
     return int(rng.integers(lo, hi + 1)) if integer else float(rng.uniform(lo, hi))
 
 
-def _draw_template(rng: np.random.Generator, shapes: tuple[dict, ...]) -> Polygon:
+def _moved(poly: Polygon, angle_deg: float, origin, dx: float, dy: float) -> Polygon:
+    """`poly` turned by angle_deg about `origin`, then shifted by (dx, dy): one transform."""
+    c, s = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    ox, oy = origin
+    rot = np.array([[c, s], [-s, c]])
+    shift = np.array([ox + dx, oy + dy])
+    return shapely.transform(poly, lambda xy: (xy - (ox, oy)) @ rot + shift)
+
+
+def _draw_template(rng: np.random.Generator, shapes: tuple[dict, ...], where: Where) -> Polygon:
     """One shape of a template list, its ranged numbers drawn, turned by a random angle."""
-    t = shapes[int(rng.integers(len(shapes)))]
+    i = int(rng.integers(len(shapes)))
+    t = shapes[i]
     table = SHAPE_TYPES[t['type']]
     p = {k: _draw(rng, v, table[k].kind == 'int')
          if k in table and table[k].kind in ('number', 'int') else v for k, v in t.items()}
-    poly = make_shape(p, Where('<template>'))
-    return affinity.rotate(poly, float(rng.uniform(0.0, 360.0)), origin=(0.0, 0.0))
+    try:
+        poly = make_shape(p, where.index(i))
+    except ScenarioError as exc:  # e.g. a U whose drawn arms are thicker than its opening
+        raise ScenarioError(f'{exc} (drawn from the ranges of this template)') from None
+    return _moved(poly, float(rng.uniform(0.0, 360.0)), (0.0, 0.0), 0.0, 0.0)
 
 
 def _jittered_statics(sc, rng: np.random.Generator) -> list[Polygon]:
@@ -63,8 +75,8 @@ def _jittered_statics(sc, rng: np.random.Generator) -> list[Polygon]:
         if item.fixed or (rz.static_xy == 0.0 and rz.static_angle_deg == 0.0):
             out.append(item.polygon)
             continue
-        poly = affinity.rotate(item.polygon, angle, origin='centroid')
-        out.append(affinity.translate(poly, float(dx), float(dy)))
+        c = item.polygon.centroid
+        out.append(_moved(item.polygon, angle, (c.x, c.y), float(dx), float(dy)))
     return out
 
 
@@ -104,9 +116,10 @@ def _place_extra_statics(sc, rng, statics: list[Polygon]) -> None:
     lanes = _mover_lanes(sc)
     for k in range(_draw(rng, ex.count, integer=True)):
         for _ in range(PLACE_TRIES):
-            shape = _draw_template(rng, ex.shapes)
+            shape = _draw_template(rng, ex.shapes, Where(sc.source, 'randomisation.extra_static'
+                                                         '.shapes'))
             x, y = rng.uniform(ex.region[:2], ex.region[2:])
-            poly = affinity.translate(shape, float(x), float(y))
+            poly = _moved(shape, 0.0, (0.0, 0.0), float(x), float(y))
             if not box.contains(poly) or shapely.distance(poly, ends).min() < keep:
                 continue
             if lanes is not None and poly.intersects(lanes):
@@ -192,7 +205,7 @@ def _place_mover(sc, rng, shape: Polygon, make, statics, movers, label: str,
     why = ''
     for _ in range(PLACE_TRIES):
         x, y, motion = make(rng)
-        start_shape = affinity.translate(shape, x, y)
+        start_shape = _moved(shape, 0.0, (0.0, 0.0), x, y)
         path = _path_of(motion)
         swept = start_shape if not path else LineString(path).buffer(reach, quad_segs=4)
         why = _footprint_ok(sc, swept, start_shape, statics, movers, gap)
@@ -217,7 +230,8 @@ def _draw_dynamics(sc, rng, statics) -> list[DynamicObstacleSpec]:
         _place_mover(sc, rng, item.shape, make, statics, movers, item.name)
     ex: ExtraObstacles | None = rz.extra_dynamic
     for k in range(_draw(rng, ex.count, integer=True) if ex else 0):
-        shape = _draw_template(rng, ex.shapes)
+        shape = _draw_template(rng, ex.shapes,
+                               Where(sc.source, 'randomisation.extra_dynamic.shapes'))
 
         def make_extra(g):
             x, y = (float(c) for c in g.uniform(ex.region[:2], ex.region[2:]))

@@ -12,11 +12,38 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value']
+import yaml
+
+__all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value', 'load_yaml']
 
 
 class ScenarioError(ValueError):
     """A scenario file is malformed; the message reads `file: field: reason`."""
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, but a key given twice in one mapping is an error, not the last."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f'duplicate key {key!r}', key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def load_yaml(text: str, source: str) -> Any:
+    """Parse YAML text; a syntax error or duplicate key is a ScenarioError with line/column."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        at = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
+        raise ScenarioError(f'{source}: malformed YAML: {at}{getattr(exc, "problem", exc)}') \
+            from None
 
 
 @dataclass(frozen=True)

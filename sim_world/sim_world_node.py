@@ -93,7 +93,7 @@ class SimWorldNode(Node):
 
     def _wire(self) -> None:
         self.pub = {
-            'clock': self.create_publisher(Clock, 'clock', 10),
+            'clock': self.create_publisher(Clock, '/clock', 10),  # global, as ROS expects
             'sim/ground_truth': self.create_publisher(Odometry, 'sim/ground_truth', 10),
             'sim/safety': self.create_publisher(Float64MultiArray, 'sim/safety', 10),
             'sim/obstacles': self.create_publisher(MarkerArray, 'sim/obstacles', 10),

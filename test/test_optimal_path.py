@@ -151,3 +151,32 @@ def test_main_prints_the_table(capsys):
 def test_main_reports_a_bad_scenario(capsys):
     assert main(['no_such_world', '--seeds', '1']) == 1
     assert 'no_such_world: no such scenario' in capsys.readouterr().err
+
+
+# the lead's report: MLD drove 13.02 m in convex_1 seed 0 where optimal said 13.11 m. The run
+# stops on entering the 0.3 m goal disc, the optimum goes to the goal point. Its trajectory
+# (simplified to 1 cm):
+MLD_CONVEX_1 = [
+    (1.5, 1.5), (1.626, 1.629), (1.781, 1.849), (2.048, 2.364), (2.379, 3.072), (2.675, 3.587),
+    (3.052, 4.341), (3.24, 4.639), (3.38, 4.801), (4.993, 6.228), (5.291, 6.459),
+    (5.696, 6.742), (5.861, 6.884), (6.141, 7.242), (6.54, 7.707), (7.167, 8.587),
+    (7.373, 8.83), (7.554, 9.015), (7.838, 9.219), (8.241, 9.448), (10.407, 10.532)]
+
+
+def test_optimal_is_no_longer_than_a_known_feasible_path():
+    spec = load_scenario('convex_1').instantiate(0)
+    feasible = LineString(MLD_CONVEX_1)
+    assert clearance(spec, MLD_CONVEX_1) > 0.39  # far more than the 0.251 m inflation
+    end = MLD_CONVEX_1[-1]
+    assert math.dist(end, spec.goal) <= spec.goal_tolerance
+    to_end, _ = shortest_path(spec.bounds, spec.static_obstacles, R, MLD_CONVEX_1[0], end)
+    assert to_end <= feasible.length
+    to_disc, path = optimal_path(spec, to_tolerance=True)
+    assert to_disc <= feasible.length < optimal_path(spec)[0]
+    assert math.dist(path[-1], spec.goal) == pytest.approx(spec.goal_tolerance)
+    assert to_disc == pytest.approx(optimal_path(spec)[0] - spec.goal_tolerance)
+
+
+def test_to_tolerance_when_the_start_is_already_close():
+    spec = world([], start=(8.8, 5.0), goal=(9.0, 5.0))
+    assert optimal_path(spec, to_tolerance=True) == (0.0, [(8.8, 5.0)])

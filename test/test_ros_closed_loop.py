@@ -13,8 +13,8 @@ from sim_world.scenario import load_scenario
 pytestmark = pytest.mark.ros
 
 SCENARIOS = ['convex_1', 'concave_1']
-LOCKSTEP_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
-                   '/scan', '/cmd_vel', '/planner_markers')
+STAMPED_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
+                  '/scan', '/planner_markers')
 
 
 @pytest.mark.parametrize('scenario', SCENARIOS)
@@ -37,12 +37,30 @@ def test_mld_through_ros_reaches_the_goal_like_the_headless_harness(tmp_path, sc
     check_bag(tmp_path / 'bag', samples=m.steps + 1)
 
 
+def stamp_of(topic, msg):
+    """The sim time [ns] a recorded message belongs to."""
+    if topic == '/clock':
+        stamp = msg.clock
+    elif topic == '/sim/safety':
+        return round(msg.data[0] * 1e9)
+    elif topic in ('/sim/obstacles', '/planner_markers'):
+        stamp = msg.markers[0].header.stamp
+    else:
+        stamp = msg.header.stamp
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def check_bag(path, samples):
     """Topics, types and counts of a lock-step run's bag, read without ROS."""
+    stamps = {}
     with AnyReader([path]) as reader:
         topics = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
-        first_scan = next(reader.deserialize(raw, c.msgtype) for c, _, raw in
-                          reader.messages([c for c in reader.connections if c.topic == '/scan']))
+        for c, _, raw in reader.messages():
+            msg = reader.deserialize(raw, c.msgtype)
+            if c.topic == '/scan' and c.topic not in stamps:
+                first_scan = msg
+            if c.topic in STAMPED_TOPICS:
+                stamps.setdefault(c.topic, set()).add(stamp_of(c.topic, msg))
     assert topics['/scan'][0] == 'sensor_msgs/msg/LaserScan'
     assert topics['/odom'][0] == topics['/sim/ground_truth'][0] == 'nav_msgs/msg/Odometry'
     assert topics['/cmd_vel'][0] == 'geometry_msgs/msg/Twist'
@@ -50,8 +68,11 @@ def check_bag(path, samples):
     assert topics['/planner_status'][0] == 'diagnostic_msgs/msg/DiagnosticArray'
     assert topics['/sim/safety'][0] == 'std_msgs/msg/Float64MultiArray'
     assert topics['/sim/obstacles'][0] == 'visualization_msgs/msg/MarkerArray'
-    for topic in LOCKSTEP_TOPICS:
-        assert topics[topic][1] == samples, topic
+    # one message per observation (a re-sent observation repeats a stamp, never adds one)
+    for topic in STAMPED_TOPICS:
+        assert len(stamps[topic]) == samples, topic
+    assert stamps['/scan'] == stamps['/sim/ground_truth'] == stamps['/planner_markers']
+    assert topics['/cmd_vel'][1] == samples  # the planner answers each observation once
     assert first_scan.header.frame_id == 'base_scan' and len(first_scan.ranges) == 360
     meta = (path / 'metadata.yaml').read_text()
     assert 'storage_identifier: mcap' in meta and 'offered_qos_profiles' in meta

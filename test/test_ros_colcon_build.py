@@ -8,6 +8,7 @@ import sys
 
 import pytest
 import rclpy
+import rclpy.duration
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rclpy.executors import SingleThreadedExecutor
@@ -19,6 +20,7 @@ from mld_nav.nodes.probe import Probe, spin_until
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BIN = pathlib.Path(sys.executable).parent
+NS = f'/h4c{os.getpid()}'  # our own topics, even if another session shares the domain
 EXECUTABLES = ('planner', 'sim_world', 'recorder', 'bringup', 'mld_nav')
 
 
@@ -75,12 +77,13 @@ def test_installed_planner_refuses_a_bad_parameter_file_clearly(install, tmp_pat
 
 def test_installed_planner_comes_up_and_says_a_last_zero_twist_on_ctrl_c(install, tmp_path):
     proc = subprocess.Popen([str(resolve(install, 'planner')), '--ros-args', '--params-file',
-                             str(install / 'share/mld_nav/config/planner.yaml')],
+                             str(install / 'share/mld_nav/config/planner.yaml'),
+                             '-r', f'__ns:={NS}'],
                             env=installed_env(install), cwd=tmp_path, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     rclpy.init()
     try:
-        probe = Probe('colcon_probe')
+        probe = Probe('colcon_probe', namespace=NS)
         ex = SingleThreadedExecutor()
         ex.add_node(probe)
         probe.collect(DiagnosticArray, 'planner_status',
@@ -115,3 +118,37 @@ def test_installed_bringup_runs_a_scenario_and_its_status_says_success(install, 
                          timeout=60, cwd=tmp_path)
     assert bad.returncode == 2 and 'no_such_world' in bad.stderr
     assert 'Traceback' not in bad.stderr
+
+
+def test_installed_recorder_on_ctrl_c_keeps_what_it_recorded(install, tmp_path):
+    out_dir = tmp_path / 'rec'
+    proc = subprocess.Popen([str(resolve(install, 'recorder')), '--ros-args', '-p',
+                             f'out_dir:={out_dir}', '-p', 'scenario:=ctrl_c', '-r',
+                             f'__ns:={NS}'],
+                            env=installed_env(install), cwd=tmp_path, text=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    rclpy.init()
+    try:
+        probe = Probe('colcon_probe_rec', namespace=NS)
+        ex = SingleThreadedExecutor()
+        ex.add_node(probe)
+        pub = probe.publisher(Twist, 'cmd_vel')
+        assert probe.wait_matched(ex, timeout=60)
+        for line in proc.stderr:  # the recorder's last words in __init__
+            if 'recording to' in line:
+                break
+        for _ in range(5):
+            pub.publish(Twist())
+        assert pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 0 and 'Traceback' not in err
+        metrics = (out_dir / 'metrics.json').read_text()
+        assert '"reason": "interrupted"' in metrics and '"scenario": "ctrl_c"' in metrics
+        meta = (out_dir / 'bag' / 'metadata.yaml').read_text()
+        assert f'name: {NS}/cmd_vel' in meta and 'message_count: 5' in meta
+        probe.destroy_node()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        rclpy.try_shutdown()

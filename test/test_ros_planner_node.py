@@ -1,6 +1,7 @@
 """The planner node through DDS, with a stand-in planner: commands, bad input, watchdog."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -23,6 +24,7 @@ from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
 
 pytestmark = pytest.mark.ros
+NS = f'/h4p{os.getpid()}'  # our own topics, even if another session shares the domain
 STATUS_QOS = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -57,10 +59,11 @@ def ros():
 
 def make(ros, overrides=(), stamped=False):
     params = [Parameter('planner', value='stand_in'), Parameter('cmd_vel_stamped', value=stamped),
-              Parameter('sync_odom', value=True),
               *overrides]
-    node = PlannerNode(factory=StandIn, parameter_overrides=params)
-    probe = Probe()
+    if not any(p.name == 'sync_odom' for p in params):
+        params.append(Parameter('sync_odom', value=True))
+    node = PlannerNode(factory=StandIn, parameter_overrides=params, namespace=NS)
+    probe = Probe(namespace=NS)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
     ex.add_node(probe)
@@ -141,37 +144,53 @@ def test_malformed_input_gets_a_zero_twist_and_the_node_keeps_running(ros, bad):
     teardown(node, probe, ex)
 
 
-def test_watchdog_zero_twist_within_timeout_plus_one_cycle_of_sim_time(ros):
-    node, probe, ex = make(ros, [Parameter('use_sim_time', value=True)], stamped=True)
-    clock = probe.publisher(Clock, 'clock')
+@pytest.mark.parametrize('stopped', ['scan_and_odom', 'odom_only'])
+def test_watchdog_zero_twist_within_timeout_plus_one_cycle_of_sim_time(ros, stopped):
+    node, probe, ex = make(ros, [Parameter('use_sim_time', value=True),
+                                 Parameter('sync_odom', value=False)], stamped=True)
+    clock = probe.publisher(Clock, '/clock')
     assert probe.wait_matched(ex)
     probe.pubs['goal_pose'].publish(goal_to_msg(Goal(5.0, 0.0)))
     assert spin_until(ex, lambda: node.planner.goal is not None)
-    t, last_data = 0.0, None
-    for k in range(40):  # 0.01 s of sim time per tick; data at 20 Hz for 0.4 s, then nothing
-        t = round(0.01 * (k + 1), 6)
-        clock.publish(clock_to_msg(t))
-        if k % 5 == 0:
-            feed(probe, t)
-            last_data = t
-        ex.spin_once(timeout_sec=0.005)
-    spin_until(ex, lambda: node._now() >= t - 1e-9)
-    n_before = len(probe.got['cmd_vel'])
-    assert n_before > 0 and last_cmd(probe) == (0.5, 0.1)
-    zero_at = None
-    while zero_at is None and t < last_data + 2.0:
-        t = round(t + 0.01, 6)
+    t = 0.0
+
+    def tick(k, odom=True, scan=True):
+        """0.01 s of sim time; data at 20 Hz."""
+        nonlocal t
+        t = round(0.01 * k, 6)
         clock.publish(clock_to_msg(t))
         spin_until(ex, lambda: node._now() >= t - 1e-9, timeout=2.0)
+        if k % 5 == 0:
+            if odom:
+                probe.pubs['odom'].publish(odometry_to_msg(Pose2D(), Twist2D(0.2, 0.0), t))
+            if scan:
+                probe.pubs['scan'].publish(scan_msg(t))
         for _ in range(3):
             ex.spin_once(timeout_sec=0.002)
-        for msg in probe.got['cmd_vel'][n_before:]:
-            if msg.twist.linear.x == 0.0 and msg.twist.angular.z == 0.0:
-                zero_at = stamp_to_sec(msg.header.stamp)
-                break
-    assert zero_at is not None
-    delay = zero_at - last_data
+    for k in range(1, 41):
+        tick(k)
+    last_odom = t
+    n_before = len(probe.got['cmd_vel'])
+    assert n_before > 0 and last_cmd(probe) == (0.5, 0.1)
+    k = 41
+    while not any(m.twist.linear.x == 0.0 for m in probe.got['cmd_vel'][n_before:]):
+        tick(k, odom=False, scan=stopped == 'odom_only')
+        k += 1
+        assert t < last_odom + 2.0
+    after = probe.got['cmd_vel'][n_before:]
+    first_zero = next(m for m in after if m.twist.linear.x == 0.0)
+    delay = stamp_to_sec(first_zero.header.stamp) - last_odom
     assert 0.3 < delay <= 0.3 + 0.1 + 1e-6  # timeout + one cycle of 10 Hz, in sim time
+    for _ in range(20):  # still without odometry: only zeros
+        tick(k, odom=False, scan=stopped == 'odom_only')
+        k += 1
+    assert all(m.twist.linear.x == 0.0 for m in after[after.index(first_zero):])
+    n_zero = len(probe.got['cmd_vel'])
+    for _ in range(10):  # data returns: so do the planner's commands
+        tick(k)
+        k += 1
+    assert (0.5, 0.1) in [(m.twist.linear.x, m.twist.angular.z)
+                          for m in probe.got['cmd_vel'][n_zero:]]
     teardown(node, probe, ex)
 
 

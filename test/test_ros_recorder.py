@@ -3,6 +3,7 @@
 import csv
 import json
 import math
+import os
 
 import pytest
 import rclpy
@@ -19,6 +20,9 @@ from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.nodes.recorder_node import RecorderNode
 from mld_nav.recording import RunRecorder, write_metrics
 from mld_nav.types import Goal, Pose2D, Twist2D
+
+
+NS = f'/h4r{os.getpid()}'  # our own topics, even if another session shares the domain
 
 
 def straight_run(rec, n, speed=1.0, dt=0.1, collide_at=None):
@@ -84,8 +88,9 @@ def test_stopping_the_recorder_mid_run_writes_metrics_and_a_readable_bag(tmp_pat
         rec = RecorderNode(parameter_overrides=[Parameter('out_dir', value=str(tmp_path)),
                                                 Parameter('goal_x', value=50.0),
                                                 Parameter('goal_y', value=0.0),
-                                                Parameter('scenario', value='unit')])
-        probe = Probe()
+                                                Parameter('scenario', value='unit')],
+                           namespace=NS)
+        probe = Probe(namespace=NS)
         ex = SingleThreadedExecutor()
         ex.add_node(rec)
         ex.add_node(probe)
@@ -98,18 +103,18 @@ def test_stopping_the_recorder_mid_run_writes_metrics_and_a_readable_bag(tmp_pat
             gt.publish(odometry_to_msg(Pose2D(0.5 * t, 0.0), Twist2D(0.5, 0.0), t))
             safety.publish(safety_to_msg(t, 0.7, False))
             cmd.publish(twist_to_msg(Twist2D(0.5, 0.0)))
-            assert spin_until(ex, lambda: rec.bag.counts.get('/cmd_vel') == k + 1)
+            assert spin_until(ex, lambda: rec.bag.counts.get(f'{NS}/cmd_vel') == k + 1)
         assert spin_until(ex, lambda: len(rec.run.traj) == 20)
-        assert spin_until(ex, lambda: rec.bag.counts.get('/cmd_vel') == 20)
+        assert spin_until(ex, lambda: rec.bag.counts.get(f'{NS}/cmd_vel') == 20)
         rec.stop()  # what main() does on Ctrl-C
         m = json.loads((tmp_path / 'metrics.json').read_text())
         assert m['reason'] == 'interrupted' and not m['success'] and m['scenario'] == 'unit'
         assert m['path_length'] == pytest.approx(0.95) and m['min_clearance'] == 0.7
         with AnyReader([tmp_path / 'bag']) as reader:
             counts = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
-        assert counts == {'/sim/ground_truth': ('nav_msgs/msg/Odometry', 20),
-                          '/sim/safety': ('std_msgs/msg/Float64MultiArray', 20),
-                          '/cmd_vel': ('geometry_msgs/msg/Twist', 20)}
+        assert counts == {f'{NS}/sim/ground_truth': ('nav_msgs/msg/Odometry', 20),
+                          f'{NS}/sim/safety': ('std_msgs/msg/Float64MultiArray', 20),
+                          f'{NS}/cmd_vel': ('geometry_msgs/msg/Twist', 20)}
         rec.destroy_node()
         probe.destroy_node()
     finally:
@@ -123,8 +128,8 @@ def test_on_a_real_robot_samples_come_from_odometry_and_the_goal_topic(tmp_path)
         rec = RecorderNode(parameter_overrides=[
             Parameter('out_dir', value=str(tmp_path)), Parameter('record_bag', value=False),
             Parameter('use_ground_truth', value=False),
-            Parameter('xy_goal_tolerance', value=0.3)])
-        probe = Probe()
+            Parameter('xy_goal_tolerance', value=0.3)], namespace=NS)
+        probe = Probe(namespace=NS)
         ex = SingleThreadedExecutor()
         ex.add_node(rec)
         ex.add_node(probe)

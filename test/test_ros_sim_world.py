@@ -1,6 +1,7 @@
 """The simulated-world node: lock-step stepping, real-time command timeout, bad parameters."""
 
 import math
+import os
 
 import pytest
 import rclpy
@@ -20,6 +21,7 @@ from sim_world.sim_world_node import SimWorldNode
 from sim_world.world import World
 
 pytestmark = pytest.mark.ros
+NS = f'/h4s{os.getpid()}'  # our own topics, even if another session shares the domain
 LATCHED = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -32,8 +34,9 @@ def ros():
 
 def bring(mode):
     spec = load_scenario('convex_1').instantiate(0)
-    sim = SimWorldNode(spec=spec, parameter_overrides=[Parameter('mode', value=mode)])
-    probe = Probe()
+    sim = SimWorldNode(spec=spec, parameter_overrides=[Parameter('mode', value=mode)],
+                       namespace=NS)
+    probe = Probe(namespace=NS)
     ex = SingleThreadedExecutor()
     for node in (sim, probe):
         ex.add_node(node)

@@ -94,11 +94,14 @@ def test_a_replanning_planner_is_deterministic_after_reset():
     assert np.array_equal(first, planner.plans[-1].path)
 
 
+@pytest.mark.parametrize('enclosed', ('goal', 'start'))
 @pytest.mark.parametrize('name', PLANNERS)
-def test_an_enclosed_goal_fails_with_a_reason_after_bounded_work(name):
+def test_an_enclosed_goal_or_start_fails_with_a_reason_after_bounded_work(name, enclosed):
     room = (box(8, 8, 12, 8.2), box(8, 11.8, 12, 12), box(8, 8, 8.2, 12), box(11.8, 8, 12, 12))
     static_map = StaticMap((0.0, 0.0, 20.0, 20.0), room)
-    planner, decision = _plan(name, static_map, (2.0, 2.0), (10.0, 10.0), 0,
+    inside, outside = (10.0, 10.0), (2.0, 2.0)
+    start, goal = (outside, inside) if enclosed == 'goal' else (inside, outside)
+    planner, decision = _plan(name, static_map, start, goal, 0,
                               max_samples=2000, rrt_max_iterations=3000)
     assert decision.status is Status.FAILED
     assert decision.cmd == Twist2D(0.0, 0.0)
@@ -145,9 +148,11 @@ def test_interface_errors_are_decisions_not_exceptions(name):
     assert decision.status is Status.FAILED and 'no room' in decision.reason
 
 
-def test_unknown_parameter_is_refused_by_name():
+def test_unknown_parameter_or_bad_seed_is_refused_by_name():
     with pytest.raises(ValueError, match='unknown sampling parameter.*samples_n'):
         make_planner('rbb', LIMITS, samples_n=3)
+    with pytest.raises(ValueError, match='seed must be an integer >= 0'):
+        make_planner('prm', LIMITS, seed=-1)
 
 
 def test_single_tree_rrt_of_lavalle_1998_also_finds_a_free_path():

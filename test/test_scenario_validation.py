@@ -66,6 +66,13 @@ def test_malformed_yaml():
         parse_scenario('name: x\nbounds: [0, 0, 1\n', 'bad.yaml')
 
 
+def test_duplicate_keys_are_errors_not_silently_the_last():
+    text = 'name: a\ncategory: custom\nname: b\n'
+    with pytest.raises(ScenarioError, match=r"dup\.yaml: malformed YAML: line 3, column 1: "
+                       r"duplicate key 'name'"):
+        parse_scenario(text, 'dup.yaml')
+
+
 def test_top_level_must_be_mapping():
     with pytest.raises(ScenarioError, match=r'x\.yaml: <top level>: must be a mapping'):
         parse_scenario('- 1\n- 2\n', 'x.yaml')
@@ -203,6 +210,14 @@ def test_randomisation_ranges_checked():
             'count': 1, 'motions': ['patrol'], 'shapes': [{'type': 'circle', 'radius': 0.2}]}}))
     with pytest.raises(ScenarioError, match=r'randomisation\.dynamic\.speed: must be <= robot'):
         parse(changed('randomisation', {'dynamic': {'speed': [0.2, 2.5]}}))
+
+
+def test_a_template_that_draws_an_impossible_shape():
+    u = {'type': 'u_trap', 'width': [0.5, 0.6], 'depth': 1.0, 'thickness': 0.4}
+    sc = parse(changed('randomisation', {'extra_static': {'count': 1, 'shapes': [u]}}))
+    with pytest.raises(ScenarioError, match=r'convex_1\.yaml: randomisation\.extra_static\.shapes'
+                       r'\[0\]\.thickness: must be < width/2 .*drawn from the ranges'):
+        sc.instantiate(0)
 
 
 def test_exhausted_rejection_sampling_is_a_clear_error():

@@ -16,6 +16,7 @@ need not carry trajectories.
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -80,6 +81,17 @@ def _obstacle_traces(episode) -> dict[str, tuple[list[float], list[float]]]:
     return traces
 
 
+def _differs(now, recorded) -> bool:
+    """True (and a warning) when a re-run does not reproduce its record: the code changed."""
+    same = now.reason == recorded.reason and abs(now.path_length - recorded.path_length) < 1e-6
+    if not same:
+        warnings.warn(f'{now.scenario} {now.planner} seed {now.seed}: the re-run for the figure '
+                      f'gave {now.reason} / {now.path_length:.2f} m, the record '
+                      f'{recorded.reason} / {recorded.path_length:.2f} m (planner code changed '
+                      'since the run?); marked (*)', stacklevel=2)
+    return not same
+
+
 def trajectories_figure(out: Path, records, envs: dict[str, str], planner: str,
                         mode: str) -> Path | None:
     """Paper Fig. 7: one run (the first seed) per environment on one sheet."""
@@ -98,7 +110,9 @@ def trajectories_figure(out: Path, records, envs: dict[str, str], planner: str,
             spec, ep, waypoints = rerun(envs[env], key, snapshot_every=5)
             _draw_run(ax, spec, ep, waypoints)
             m = ep.metrics
-            ax.set_title(f'{env} seed {key.seed}: {m.reason}\nL={m.path_length:.1f} m '
+            stale = _differs(m, records[key].metrics)
+            ax.set_title(f'{env} seed {key.seed}: {m.reason}{" (*)" if stale else ""}'
+                         f'\nL={m.path_length:.1f} m '
                          f'(opt {m.optimal_length:.1f}), t={m.sim_time:.1f} s', fontsize=7)
             ax.tick_params(labelsize=6)
         fig.suptitle(f'{planner}, moving obstacles {"on" if mode == "dynamic" else "frozen"}: '

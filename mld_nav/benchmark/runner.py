@@ -173,6 +173,7 @@ def _open_for_append(path: Path):
 
 def _progress(total: int, initial: int, enabled: bool):
     from tqdm import tqdm
+    tqdm.monitor_interval = 0  # no monitor thread: the pool forks from this process
     return tqdm(total=total, initial=initial, unit='run', dynamic_ncols=True,
                 disable=not enabled, file=sys.stderr, smoothing=0.05)
 
@@ -214,7 +215,7 @@ def _execute(todo: list[Job], workers: int):
     ctx = multiprocessing.get_context('fork' if 'fork' in methods else 'spawn')
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', DeprecationWarning)  # fork with threads (3.12)
-        pool = ctx.Pool(processes=workers, maxtasksperchild=200)
+        pool = ctx.Pool(processes=workers)  # all forks happen here, before any thread
     try:
         yield from pool.imap_unordered(run_job, todo, chunksize=1)
     finally:

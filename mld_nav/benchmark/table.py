@@ -183,7 +183,10 @@ def write_table1(sums: list[Summary], out: Path, planner: str = 'mld',
             '"runtime" is our wall-clock planner time per run (sum of `step` calls, successful '
             'runs); the paper\'s is MATLAB run time. "sim arrival" is simulated seconds to the '
             'goal. Lengths and optimality over successful runs; optimality = mean optimal / '
-            'mean actual (the way the paper\'s rows check); failure over all runs.\n\n')
+            'mean actual (the way the paper\'s rows check); failure over all runs. The optimum is '
+            'the shortest path of the circumscribed disc to the goal centre, while a run ends '
+            'within the goal tolerance and the square robot can pass closer than its '
+            'circumradius, so optimality can slightly exceed 100 %.\n\n')
     (out / 'table1.md').write_text('# Table 1\n\n' + note + markdown(rows, TABLE1_COLUMNS),
                                    encoding='utf-8')
     _write_csv(out / 'table1.csv', rows, [c for c, _ in TABLE1_COLUMNS])

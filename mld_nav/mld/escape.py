@@ -23,7 +23,7 @@ from scipy.sparse.csgraph import dijkstra
 
 __all__ = ['ScanMemory', 'surface_samples']
 
-BLOCKED_COST = 50.0  # multiplier on cells inside the inflated walls (finite: never trapped)
+BLOCKED_COST = 1000.0  # multiplier on cells inside the (inflated) walls (finite: never trapped)
 
 
 class ScanMemory:
@@ -97,10 +97,12 @@ class ScanMemory:
             self.shape, np.inf)
         cost = 1.0 + self.penalty + np.where(
             dist <= inflation, BLOCKED_COST, np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0)
-        rows, cols, base, indices, indptr = self._graph
+        rows, cols, base, indices, indptr, side_a, side_b = self._graph
         flat = cost.ravel()
-        g = csr_matrix((base * 0.5 * (flat[rows] + flat[cols]), indices, indptr),
-                       shape=(occ.size, occ.size))
+        blocked = (dist <= inflation).ravel()
+        weight = base * 0.5 * (flat[rows] + flat[cols])
+        weight = np.where(blocked[side_a] & blocked[side_b], weight * BLOCKED_COST, weight)
+        g = csr_matrix((weight, indices, indptr), shape=(occ.size, occ.size))
         gi, gj, ok = self.cells(self.goal[None, :])
         src = int(gi[0] * self.shape[1] + gj[0]) if ok[0] else 0
         self.field = dijkstra(g, directed=False, indices=src).reshape(self.shape) * self.cell
@@ -147,21 +149,25 @@ def surface_samples(xy: np.ndarray, label: np.ndarray, spacing: float,
 
 def _grid_graph(shape: tuple[int, int]):
     """
-    The 8-connected grid once, in CSR order: (rows, cols, lengths in cells, indices, indptr).
+    The 8-connected grid once, in CSR order: (rows, cols, lengths in cells, indices, indptr,
+    side_a, side_b). `side_a`, `side_b` are the two cells a diagonal edge squeezes between (the
+    edge's own ends for straight edges), so a diagonal step between two wall cells is blocked.
 
     Only the edge weights change between wavefronts, so the CSR structure is built here.
     """
     h, w = shape
     idx = np.arange(h * w).reshape(h, w)
-    rows, cols, base = [], [], []
+    parts = []
     for di, dj, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2)), (1, -1, math.sqrt(2))):
-        a = idx[0:h - di, max(0, -dj):w - max(0, dj)]
-        b = idx[di:h, max(0, dj):w - max(0, -dj) if dj < 0 else w][:, :a.shape[1]]
-        rows.append(a.ravel())
-        cols.append(b.ravel())
-        base.append(np.full(a.size, length))
-    rows, cols, base = np.concatenate(rows), np.concatenate(cols), np.concatenate(base)
+        j0, j1 = max(0, -dj), w - max(0, dj)
+        a = idx[0:h - di, j0:j1]
+        b = idx[di:h, j0 + dj:j1 + dj]
+        sa = idx[0:h - di, j0 + dj:j1 + dj] if di and dj else a
+        sb = idx[di:h, j0:j1] if di and dj else b
+        parts.append((a.ravel(), b.ravel(), np.full(a.size, length), sa.ravel(), sb.ravel()))
+    rows, cols, base, side_a, side_b = (np.concatenate(x) for x in zip(*parts))
     order = np.lexsort((cols, rows))
     rows, cols, base = rows[order], cols[order], base[order]
+    side_a, side_b = side_a[order], side_b[order]
     indptr = np.searchsorted(rows, np.arange(h * w + 1)).astype(np.int32)
-    return rows, cols, base, cols.astype(np.int32), indptr
+    return rows, cols, base, cols.astype(np.int32), indptr, side_a, side_b

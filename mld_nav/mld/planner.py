@@ -125,24 +125,31 @@ class MLDPlanner(Planner):
         speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
         radius = (frame.dyn_radius * cfg.obstacle_inflation + lim.radius)[:, None] + (
             cfg.prediction_growth * speed[:, None] * frame.times[None, :])  # (m, K)
-        clear = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim,
-                                  cfg.turn_in_place, frame.dyn_future, radius, frame.times)
+        gaps = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim,
+                                 cfg.turn_in_place, frame.dyn_future, radius, frame.times)
+        clear = gaps.min(axis=1)
+        # time of the first predicted contact (inf: none), for evading
+        hit = gaps < cfg.dynamic_margin
+        contact = np.where(hit.any(axis=1), frame.times[np.argmax(hit, axis=1)], np.inf)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
             return self._stop(ref, failed, Status.FAILED, self._debug('failed', frame, cands,
                                                                       admissible, None, None))
-        mode, best, score = self._choose(cands, admissible, clear, frame, centre, goal,
-                                         goal_heading, static_xy, t)
+        mode, best, score = self._choose(cands, admissible, (clear, contact), frame, centre,
+                                         goal, goal_heading, static_xy, t)
         debug = self._debug(mode, frame, cands, admissible, score, best, reading)
         if best is None or (mode != 'evade' and not admissible[:-1].any()):  # Fig. 6 'no'
             return self._no_admissible(ref, t, debug)
         self._blocked_since = None
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
         self._prev_heading = heading if speed > 0.0 else self._prev_heading
-        ahead = free_distance(static_xy, centre, np.array([pose.theta]), lim.radius,
-                              lim.max_v * 2.0)[0]
-        clearance = _clearance(static_xy, centre) - lim.radius
+        # braking room along the current heading, the chosen one and halfway (the robot turns
+        # while it drives, so its path lies between them)
+        between = pose.theta + 0.5 * wrap_angle(heading - pose.theta)
+        ahead = float(free_distance(static_xy, centre, np.array([pose.theta, between, heading]),
+                                    lim.radius + cfg.min_margin, lim.max_v * 2.0).min())
+        clearance = _clearance(seg.xy, centre) - lim.radius  # moving obstacles too
         cmd = velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, clearance,
                                goal_distance - 0.5 * self.goal.tolerance)
         return Decision(cmd, Status.RUNNING, '', debug)
@@ -197,13 +204,19 @@ class MLDPlanner(Planner):
             self._best = (dist, t)
 
     def _evade(self, cands, clear, score):
-        """No admissible position: if a moving obstacle closes in, take the safest free move."""
+        """
+        No admissible position: if a moving obstacle would hit the robot where it stands, take
+        the statically free move whose first predicted contact comes latest (then the one with
+        the largest clearance).
+        """
+        clear, contact = clear
         wait = cands.heading.size - 1
-        if clear[wait] >= self.config.dynamic_margin or not np.isfinite(clear[wait]):
+        if not np.isfinite(contact[wait]):
             return 'failure', None, score
-        options = np.where(cands.static_ok, clear, -np.inf)
-        best = int(np.argmax(options))
-        if options[best] <= clear[wait]:
+        key = np.where(cands.static_ok, contact * 1e3 + np.clip(clear, -1e2, 1e2), -np.inf)
+        key = np.where(np.isinf(contact) & cands.static_ok, 1e9 + clear, key)
+        best = int(np.argmax(key))
+        if key[best] <= key[wait]:
             return 'failure', None, score
         return 'evade', best, score
 

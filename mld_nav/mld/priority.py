@@ -101,7 +101,8 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
                       limits, turn_in_place: float, future: np.ndarray, radius: np.ndarray,
                       times: np.ndarray) -> np.ndarray:
     """
-    Min over predicted times of (distance robot <-> obstacle centre - obstacle radius) [m].
+    Per candidate and predicted time, min over obstacles of (distance robot <-> obstacle centre
+    - obstacle radius) [m], shape (c, K).
 
     The robot's own motion along a candidate: a heading within `turn_in_place` of the current
     one is driven at once; a larger turn first brakes from the current speed `v0` along the
@@ -110,7 +111,7 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
     radius at each predicted time (it grows with the uncertainty of the prediction).
     """
     if future.shape[0] == 0:
-        return np.full(cands.heading.shape, np.inf)
+        return np.full((cands.heading.size, times.size), np.inf)
     dphi = np.abs((cands.heading - theta + math.pi) % (2 * math.pi) - math.pi)
     turns = (dphi >= turn_in_place) | (cands.speed == 0.0)
     turn = np.where(turns, dphi / limits.max_omega, 0.0)
@@ -126,7 +127,7 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
            + (turns[:, None] * brake[None, :])[:, :, None] * u0[None, None, :])  # (c, K, 2)
     d = pos[:, :, None, :] - future.transpose(1, 0, 2)[None, :, :, :]  # (c, K, m, 2)
     gap = np.hypot(d[..., 0], d[..., 1]) - radius.T[None, :, :]
-    return gap.min(axis=(1, 2))
+    return gap.min(axis=2)
 
 
 def trajectory_penalty(centre: np.ndarray, ends: np.ndarray, future: np.ndarray,

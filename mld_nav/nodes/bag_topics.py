@@ -26,18 +26,23 @@ BEST_EFFORT_10 = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.BEST_EFFO
 
 
 def recorded_topics(stamped_cmd: bool) -> dict[str, tuple[type, QoSProfile]]:
-    """Topic -> (message class, subscription QoS) of everything the recorder records."""
+    """
+    Topic -> (message class, subscription QoS) of everything the recorder records.
+
+    Names are relative (they follow the node's namespace) except /clock, which is global in
+    ROS; the bag holds the resolved names (/scan, ... in the root namespace).
+    """
     return {
-        '/scan': (LaserScan, qos_profile_sensor_data),
-        '/odom': (Odometry, BEST_EFFORT_10),
-        '/cmd_vel': (TwistStamped if stamped_cmd else Twist, QoSProfile(depth=10)),
-        '/goal_pose': (PoseStamped, QoSProfile(depth=10)),
+        'scan': (LaserScan, qos_profile_sensor_data),
+        'odom': (Odometry, BEST_EFFORT_10),
+        'cmd_vel': (TwistStamped if stamped_cmd else Twist, QoSProfile(depth=10)),
+        'goal_pose': (PoseStamped, QoSProfile(depth=10)),
         '/clock': (Clock, QoSProfile(depth=10)),
-        '/planner_status': (DiagnosticArray, LATCHED),
-        '/planner_markers': (MarkerArray, QoSProfile(depth=10)),
-        '/sim/ground_truth': (Odometry, QoSProfile(depth=100)),
-        '/sim/safety': (Float64MultiArray, QoSProfile(depth=100)),
-        '/sim/obstacles': (MarkerArray, QoSProfile(depth=10)),
+        'planner_status': (DiagnosticArray, LATCHED),
+        'planner_markers': (MarkerArray, QoSProfile(depth=10)),
+        'sim/ground_truth': (Odometry, QoSProfile(depth=100)),
+        'sim/safety': (Float64MultiArray, QoSProfile(depth=100)),
+        'sim/obstacles': (MarkerArray, QoSProfile(depth=10)),
     }
 
 

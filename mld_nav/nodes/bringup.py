@@ -50,12 +50,13 @@ def run_scenario(scenario: str, seed: int, out_dir: str | Path, *, mode: str = '
                  dynamic: bool = True, planner: str = 'mld', params_file: str | None = None,
                  planner_params: dict | None = None, timeout: float = 300.0,
                  record_bag: bool = True, picture: bool = True,
-                 planner_factory=None) -> RunMetrics:
+                 planner_factory=None, namespace: str = '') -> RunMetrics:
     """
     Run one scenario through DDS and return the recorder's metrics.
 
     `timeout` [s] of wall time ends a run that never finishes (reason 'wall_timeout').
-    `planner_factory` replaces the registry (tests use stand-ins).
+    `planner_factory` replaces the registry (tests use stand-ins); `namespace` puts the
+    three nodes' topics under it (all but /clock).
     """
     from sim_world.optimal import optimal_path
     from sim_world.scenario import load_scenario
@@ -70,13 +71,14 @@ def run_scenario(scenario: str, seed: int, out_dir: str | Path, *, mode: str = '
         rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     nodes = []
     try:
-        sim = SimWorldNode(spec=spec, parameter_overrides=sim_overrides(spec, mode))
+        ns = {'namespace': namespace} if namespace else {}
+        sim = SimWorldNode(spec=spec, parameter_overrides=sim_overrides(spec, mode), **ns)
         nodes.append(sim)
         kwargs = {'factory': planner_factory} if planner_factory else {}
         nodes.append(PlannerNode(parameter_overrides=planner_overrides(spec, planner, params),
-                                 **kwargs))
+                                 **kwargs, **ns))
         recorder = RecorderNode(parameter_overrides=recorder_overrides(
-            spec, out_dir, planner, optimal[0], dynamic, record_bag))
+            spec, out_dir, planner, optimal[0], dynamic, record_bag), **ns)
         nodes.append(recorder)
         sim.gate = recorder.all_matched  # nothing of the run is lost by the recorder
         _spin_until_done(nodes, recorder, nodes[1], timeout)

@@ -130,7 +130,12 @@ class PlannerNode(Node):
         self.publish_cmd(ZERO)
 
     def _set_goal(self, goal: Goal) -> None:
-        self.planner.reset(goal)
+        try:
+            self.planner.reset(goal)
+        except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+            self.get_logger().error(f'planner core refused the goal: {exc}')
+            self.publish_cmd(ZERO)
+            return
         self._goal = goal
         self._last_stamp = -math.inf
         self.get_logger().info(f'new goal ({goal.x:.2f}, {goal.y:.2f}) +- {goal.tolerance} m')
@@ -144,6 +149,8 @@ class PlannerNode(Node):
         pose, velocity, odom_t = self._odom
         if self.cfg.sync_odom and odom_t < scan.stamp - 1e-6:
             return  # the odometry of this scan's step is still on its way
+        if self._data_age() > self.cfg.watchdog_timeout:
+            return  # a stream is stale: the watchdog's zero Twist stands, the scan waits
         self._pending = None
         if scan.stamp <= self._last_stamp:
             return  # a re-sent or out-of-order scan: answered already
@@ -173,10 +180,16 @@ class PlannerNode(Node):
                 f'{": " + decision.reason if decision.reason else ""}')
             self._goal = None
 
+    def _data_age(self) -> float:
+        """Age [s] of the older of the last scan and odometry (node clock), inf if none."""
+        if self._last_scan_rx is None or self._last_odom_rx is None:
+            return math.inf
+        return self._now() - min(self._last_scan_rx, self._last_odom_rx)
+
     def _watchdog(self) -> None:
         if self._goal is None or self._last_scan_rx is None or self._last_odom_rx is None:
             return
-        age = self._now() - min(self._last_scan_rx, self._last_odom_rx)
+        age = self._data_age()
         if age > self.cfg.watchdog_timeout:
             if not self._stale:
                 self.get_logger().warning(f'no fresh scan or odometry for {age:.2f} s: '

@@ -76,11 +76,14 @@ class RecorderNode(Node):
         self._joins: dict[int, dict] = {}  # stamp [ns] -> partial ground-truth sample
         self._wall_start: float | None = None
         self._topics = recorded_topics(bool(p['cmd_vel_stamped']))
-        self._handlers = {'/goal_pose': self._on_goal, '/planner_status': self._on_status,
-                          '/sim/ground_truth': self._on_truth, '/sim/safety': self._on_safety,
-                          '/odom': self._on_odom}
+        self._handlers = {'goal_pose': self._on_goal, 'planner_status': self._on_status,
+                          'sim/ground_truth': self._on_truth, 'sim/safety': self._on_safety,
+                          'odom': self._on_odom}
+        self._resolved: dict[str, str] = {}  # topic -> its full name, as the bag holds it
         for topic, (cls, qos) in self._topics.items():
-            self.create_subscription(cls, topic, lambda m, t=topic: self._on_message(t, m), qos)
+            sub = self.create_subscription(cls, topic,
+                                           lambda m, t=topic: self._on_message(t, m), qos)
+            self._resolved[topic] = sub.topic_name
         self.get_logger().info(f'recording to {self.out_dir}')
 
     def all_matched(self) -> bool:
@@ -91,9 +94,10 @@ class RecorderNode(Node):
     def _on_message(self, topic: str, msg) -> None:
         self.received += 1
         if self.bag is not None and self.bag.is_open:  # until the node stops: last answers too
-            if topic not in self.bag.counts:
-                self.bag.add_topic(topic, msgtype_name(type(msg)), self._offered_qos(topic))
-            self.bag.write(topic, time.time_ns(), serialize_message(msg))
+            name = self._resolved[topic]
+            if name not in self.bag.counts:
+                self.bag.add_topic(name, msgtype_name(type(msg)), self._offered_qos(name, topic))
+            self.bag.write(name, time.time_ns(), serialize_message(msg))
         handler = self._handlers.get(topic)
         if handler is None or self.result is not None:
             return
@@ -103,8 +107,8 @@ class RecorderNode(Node):
             self.get_logger().warning(f'ignored a malformed {topic} message: {exc}',
                                       throttle_duration_sec=1.0)
 
-    def _offered_qos(self, topic: str):
-        infos = self.get_publishers_info_by_topic(topic)
+    def _offered_qos(self, name: str, topic: str):
+        infos = self.get_publishers_info_by_topic(name)
         return to_bag_qos(infos[0].qos_profile if infos else self._topics[topic][1])
 
     def _on_goal(self, msg) -> None:

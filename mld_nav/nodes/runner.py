@@ -15,12 +15,12 @@ from collections.abc import Callable
 
 import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from mld_nav.nodes.params import ParameterError
 
-__all__ = ['run_node', 'interrupt_on_sigterm', 'CONFIG_ERRORS']
+__all__ = ['run_node', 'spin_interruptibly', 'interrupt_on_sigterm', 'CONFIG_ERRORS']
 
 CONFIG_ERRORS = (ParameterError, ParameterException, ValueError)
 
@@ -37,6 +37,17 @@ def interrupt_on_sigterm() -> None:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+def spin_interruptibly(node) -> None:
+    """Spin with a bounded wait, so a signal is seen even by a node without timers."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.shutdown(timeout_sec=0.5)
+
+
 def run_node(factory: Callable[..., object], args: list[str] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C, say last words, shut down; return the status."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -45,7 +56,7 @@ def run_node(factory: Callable[..., object], args: list[str] | None = None) -> i
     status = 0
     try:
         node = factory()
-        rclpy.spin(node)
+        spin_interruptibly(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (*CONFIG_ERRORS, ImportError) as exc:

@@ -57,6 +57,8 @@ class SamplingPlanner(Planner):
     map_based = True
 
     def __init__(self, limits: RobotLimits, seed: int = 0, **params) -> None:
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f'{self.name}: seed must be an integer >= 0, got {seed!r}')
         self.limits = limits
         self.seed = int(seed)
         self.config = config_from_params(params)
