@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 
 import pytest
 from rosbags.highlevel import AnyReader
@@ -12,6 +13,7 @@ from sim_world.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
 
+NS = f'/h4l{os.getpid()}'  # our own topics, even if another session shares the domain
 SCENARIOS = ['convex_1', 'concave_1']
 STAMPED_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
                   '/scan', '/planner_markers')
@@ -19,7 +21,7 @@ STAMPED_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles'
 
 @pytest.mark.parametrize('scenario', SCENARIOS)
 def test_mld_through_ros_reaches_the_goal_like_the_headless_harness(tmp_path, scenario):
-    m = run_scenario(scenario, 0, tmp_path, picture=scenario == SCENARIOS[0])
+    m = run_scenario(scenario, 0, tmp_path, picture=scenario == SCENARIOS[0], namespace=NS)
     assert (m.success, m.reason, m.collisions) == (True, 'reached', 0)
     assert m.min_clearance > 0.0
     ref = run_episode(load_scenario(scenario).instantiate(0), 'mld').metrics
@@ -54,13 +56,14 @@ def check_bag(path, samples):
     """Topics, types and counts of a lock-step run's bag, read without ROS."""
     stamps = {}
     with AnyReader([path]) as reader:
-        topics = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
+        topics = {c.topic.removeprefix(NS): (c.msgtype, c.msgcount) for c in reader.connections}
         for c, _, raw in reader.messages():
             msg = reader.deserialize(raw, c.msgtype)
-            if c.topic == '/scan' and c.topic not in stamps:
+            topic = c.topic.removeprefix(NS)
+            if topic == '/scan' and topic not in stamps:
                 first_scan = msg
-            if c.topic in STAMPED_TOPICS:
-                stamps.setdefault(c.topic, set()).add(stamp_of(c.topic, msg))
+            if topic in STAMPED_TOPICS:
+                stamps.setdefault(topic, set()).add(stamp_of(topic, msg))
     assert topics['/scan'][0] == 'sensor_msgs/msg/LaserScan'
     assert topics['/odom'][0] == topics['/sim/ground_truth'][0] == 'nav_msgs/msg/Odometry'
     assert topics['/cmd_vel'][0] == 'geometry_msgs/msg/Twist'
@@ -80,7 +83,8 @@ def check_bag(path, samples):
 
 
 def test_a_frozen_world_run_is_labelled_static(tmp_path):
-    m = run_scenario('convex_1', 3, tmp_path, dynamic=False, record_bag=False, picture=False)
+    m = run_scenario('convex_1', 3, tmp_path, dynamic=False, record_bag=False, picture=False,
+                     namespace=NS)
     assert m.dynamic is False and m.seed == 3
     ref = run_episode(load_scenario('convex_1').instantiate(3, dynamic=False), 'mld').metrics
     assert m.reason == ref.reason
