@@ -139,11 +139,12 @@ def watchdog_delay(probe, ex, inputs, rate: float) -> float:
     last = time.perf_counter()
     n = len(cmds)
 
-    def zero_seen() -> bool:
-        return any(m.twist.linear.x == 0.0 and m.twist.angular.z == 0.0 for m in cmds[n:])
-    spin_until(ex, zero_seen, timeout=5.0)
+    def watchdog_zero(m) -> bool:  # not the answer to the scan (stamped t), a later zero
+        return m.twist.linear.x == 0.0 and m.twist.angular.z == 0.0 and \
+            stamp_to_ns(m.header.stamp) != round(t * 1e9)
+    spin_until(ex, lambda: any(watchdog_zero(m) for m in cmds[n:]), timeout=5.0)
     for m, rx in zip(cmds[n:], probe.rx_time['cmd_vel'][n:]):
-        if m.twist.linear.x == 0.0 and m.twist.angular.z == 0.0:
+        if watchdog_zero(m):
             return rx - last
     return math.nan
 

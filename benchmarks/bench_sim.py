@@ -5,6 +5,7 @@ Budget: a 360-beam scan in a world of 50 obstacles <= 1 ms median. Also printed:
 scan, clearance(), world steps per second, and a ~20 m drive like a planner's run.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_sim.py [--repeats N] [--figure PNG]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_sim.py --closed-loop [ENV ...] --repeats 5
 """
 
 from __future__ import annotations
@@ -160,11 +161,62 @@ def draw_figure(path: str) -> None:
     plt.close(fig)
 
 
+def closed_loop(names: list[str], seed: int, repeats: int) -> None:
+    """
+    The simulator's CPU time per closed-loop step, per environment.
+
+    One `run_episode(spec, 'mld')` records the planner's commands; then the world alone
+    replays them `repeats` times, calling clearance(), scan() and step() as the harness does
+    (the planner is left out: its time is not the simulator's, and it is another's budget).
+    """
+    import hashlib
+
+    from mld_nav.harness import run_episode
+    from sim_world.scenario import load_scenario
+
+    print(f'closed loop, seed {seed}: simulator CPU per step (median of {repeats} replays of '
+          "the commands of one run_episode(spec, 'mld'))")
+    print(f'  {"env":10s} {"steps":>5s} {"movers":>6s} {"clear":>7s} {"scan":>7s} {"step":>7s} '
+          f'{"total":>7s} ms/step {"per run":>8s}  digest')
+    for name in names:
+        spec = load_scenario(name).instantiate(seed)
+        cmds = [d.cmd for d in run_episode(spec, 'mld', keep_decisions=True).decisions]
+        runs = []
+        for _ in range(repeats):
+            world, parts, digest = World(spec), [0.0, 0.0, 0.0], hashlib.sha256()
+            for cmd in cmds:
+                t0 = time.process_time()
+                clear = world.clearance()
+                t1 = time.process_time()
+                scan = world.scan()
+                t2 = time.process_time()
+                world.step(cmd, 1.0 / spec.lidar.rate)
+                t3 = time.process_time()
+                parts = [parts[0] + t1 - t0, parts[1] + t2 - t1, parts[2] + t3 - t2]
+                digest.update(scan.ranges.tobytes() + np.array(
+                    [clear, world.pose.x, world.pose.y, world.pose.theta]).tobytes())
+            runs.append(parts)
+        med = [statistics.median(r[i] for r in runs) / max(len(cmds), 1) for i in range(3)]
+        print(f'  {name:10s} {len(cmds):5d} {len(spec.dynamic_obstacles):6d} '
+              + ' '.join(f'{m * 1e3:7.3f}' for m in med)
+              + f' {sum(med) * 1e3:7.3f}         {sum(med) * len(cmds) * 1e3:6.1f} ms'
+              f'  {digest.hexdigest()[:12]}')
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--repeats', type=int, default=300)
     parser.add_argument('--figure', default='', help='also draw the benchmark world to this PNG')
+    parser.add_argument('--closed-loop', nargs='*', metavar='ENV', default=None,
+                        help='only the per-step simulator cost in these scenarios (none: all '
+                             '20 paper environments), replaying MLD runs')
+    parser.add_argument('--seed', type=int, default=0, help='scenario seed for --closed-loop')
     args = parser.parse_args(argv)
+    if args.closed_loop is not None:
+        from sim_world.scenario import PAPER_ENVIRONMENTS
+        closed_loop(args.closed_loop or list(PAPER_ENVIRONMENTS), args.seed,
+                    max(1, min(args.repeats, 20)))
+        return 0
     if args.figure:
         draw_figure(args.figure)
     n = args.repeats

@@ -35,12 +35,13 @@ planner:
     max_pose_jump: 0.3  # [m] pose jump beyond max_v*dt that resets
     prediction_horizon: 3.0  # [s] how far ahead obstacles are predicted
     prediction_dt: 0.2  # [s] time step of the predicted positions
-    n_headings: 48  # candidate headings phi_i around the robot
+    n_headings: 36  # candidate headings phi_i around the robot
     step_time: 1.5  # [s] step = speed * step_time (eq. 14)
-    speed_levels: 3  # speeds per heading: max_v * k / levels, k = 1..levels
+    speed_levels: 2  # speeds per heading: max_v * k / levels, k = 1..levels
     safety_margin: 0.06  # [m] clearance kept to static points
     min_margin: 0.02  # [m] reduced clearance allowed in narrow passages
     dynamic_margin: 0.1  # [m] clearance kept to predicted obstacles
+    prediction_growth: 0.3  # predicted radius grows by this * speed * t
     obstacle_inflation: 1.2  # factor on a track radius (unseen back side)
     w_trajectory: 0.6  # priority 2 weight: off predicted trajectories
     trajectory_sigma: 0.3  # [m] length scale of the priority-2 penalty
@@ -48,11 +49,15 @@ planner:
     w_turn: 0.15  # [1/rad] weight on heading change (commitment)
     w_narrow: 0.3  # penalty for using the reduced margin
     memory_cell: 0.1  # [m] cell of the local occupancy memory
-    memory_padding: 3.0  # [m] memory extent beyond start-goal box
+    memory_padding: 6.0  # [m] memory square beyond the start-goal box
     memory_max_cells: 40000  # cap on memory cells (cell grows)
     memory_hits: 2  # hits before a cell counts as occupied
     memory_inflation: 0.09  # [m] wall inflation in the wavefront
     memory_soft: 0.2  # [m] distance over which walls add cost
+    stall_time: 4.0  # [s] no progress this long marks the place
+    stall_progress: 0.3  # [m] distance-to-goal gain that is progress
+    stall_radius: 0.8  # [m] radius of the marked place
+    stall_cost: 3.0  # extra cost per cell of a marked place
     replan_period: 1.0  # [s] min time between wavefront updates
     heading_gain: 3.0  # [1/s] omega = gain * heading error
     turn_in_place: 0.9  # [rad] heading error above which v = 0

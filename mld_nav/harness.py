@@ -113,5 +113,9 @@ def _stuck(traj: Trajectory) -> bool:
         return False
     # the last sample at least STUCK_WINDOW old (times are strictly increasing)
     i = max(bisect.bisect_right(traj.t, traj.t[-1] - STUCK_WINDOW) - 1, 0)
+    # the sample at the window's start alone often proves it moved (the margin keeps this
+    # shortcut from deciding a borderline case the exact maximum below would decide)
+    if math.hypot(traj.x[i] - traj.x[-1], traj.y[i] - traj.y[-1]) > STUCK_DISTANCE * 1.000001:
+        return False
     xs, ys = np.asarray(traj.x[i:]), np.asarray(traj.y[i:])
     return float(np.max(np.hypot(xs - xs[-1], ys - ys[-1]))) < STUCK_DISTANCE

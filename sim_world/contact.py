@@ -36,6 +36,8 @@ class Environment:
         if not len(lox):
             self._origin, self._cell, self._sat = (0.0, 0.0), 1.0, [[0, 0], [0, 0]]
             self._sat_array = np.zeros((2, 2), dtype=np.int64)
+            self._top, self._origin_array = np.array([1, 1]), np.zeros(2)
+            self._sat_flat = self._sat_array.ravel()
             return
         extent = max(hix.max() - lox.min(), hiy.max() - loy.min())
         self._cell = max(GRID_CELL, extent / MAX_GRID)  # [m]
@@ -44,6 +46,8 @@ class Environment:
         sat = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int64)
         sat[1:, 1:] = grid.cumsum(axis=0).cumsum(axis=1)
         self._sat_array = sat
+        self._top, self._origin_array = np.array(sat.shape) - 1, np.array(self._origin)
+        self._sat_flat = sat.ravel()
         self._sat = sat.tolist()  # plain lists: scalar look-ups are what the broad phase needs
 
     def _rasterise(self) -> np.ndarray:
@@ -73,12 +77,12 @@ class Environment:
 
     def boxes_are_free(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """Vectorised `box_is_free` for boxes with corners lo (k, 2), hi (k, 2) [m]."""
-        sat = self._sat_array
-        top = np.array(sat.shape) - 1
-        origin = np.array(self._origin)
-        i0, j0 = np.clip((lo - origin) // self._cell, 0, top).astype(np.int64).T
-        i1, j1 = np.clip((hi - origin) // self._cell + 1, 0, top).astype(np.int64).T
-        return sat[i1, j1] - sat[i0, j1] - sat[i1, j0] + sat[i0, j0] == 0
+        top, origin, cell = self._top, self._origin_array, self._cell
+        a = np.minimum(np.maximum((lo - origin) // cell, 0.0), top).astype(np.int64)
+        b = np.minimum(np.maximum((hi - origin) // cell + 1.0, 0.0), top).astype(np.int64)
+        sat, n = self._sat_flat, self._sat_array.shape[1]  # flat indices i * n + j
+        i0, j0, i1, j1 = a[:, 0] * n, a[:, 1], b[:, 0] * n, b[:, 1]
+        return sat[i1 + j1] - sat[i0 + j1] - sat[i1 + j0] + sat[i0 + j0] == 0
 
     def near(self, lo, hi) -> np.ndarray:
         """Segments whose bounding boxes overlap the box [lo, hi] (corners (x, y)) [m]."""

@@ -29,18 +29,17 @@ _EPS_PARAM = 1e-9  # tolerance on the segment parameter of a hit
 def _beam_ranges(lo: np.ndarray, hi: np.ndarray, n: int):
     """Flatten index intervals [lo, hi] (clipped to 0..n-1) into (owner, beam index) pairs."""
     lo = np.maximum(lo, 0)
-    hi = np.minimum(hi, n - 1)
-    counts = np.maximum(hi - lo + 1, 0)
-    total = int(counts.sum())
+    counts = np.minimum(hi, n - 1) - lo + 1
+    np.maximum(counts, 0, out=counts)
     owner = np.repeat(np.arange(lo.size), counts)
-    starts = np.cumsum(counts) - counts
-    k = np.arange(total) - np.repeat(starts - lo, counts)
+    # beam index = its interval's lo + its rank inside the interval
+    k = np.arange(owner.size) + np.repeat(lo - (np.cumsum(counts) - counts), counts)
     return owner, k
 
 
 def _cull(ax, ay, ex, ey, range_max: float):
     """Mask of segments (relative start a, direction e) within range_max of the origin."""
-    t = np.clip(-(ax * ex + ay * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+    t = np.minimum(np.maximum(-(ax * ex + ay * ey) / (ex * ex + ey * ey), 0.0), 1.0)
     cx, cy = ax + t * ex, ay + t * ey
     return cx * cx + cy * cy <= range_max * range_max
 
@@ -55,10 +54,12 @@ def _subtended_beams(ax, ay, ex, ey, base: float, increment: float, beams: int,
     u0 = np.mod(start, two_pi) / increment  # [beam index units]
     u1 = u0 + np.abs(span) / increment
     period = float(beams) if full_circle else two_pi / increment  # beams per turn
-    lo = np.ceil(np.concatenate([u0, u0 - period]) - _EPS_INDEX).astype(np.int64)
-    hi = np.floor(np.concatenate([u1, u1 - period]) + _EPS_INDEX).astype(np.int64)
+    # every interval once as is and once a turn earlier (for the ones wrapping past 2 pi)
+    u = np.concatenate([u0, u0 - period, u1, u1 - period]).reshape(2, -1)
+    lo = np.ceil(u[0] - _EPS_INDEX).astype(np.int64)
+    hi = np.floor(u[1] + _EPS_INDEX).astype(np.int64)
     owner, k = _beam_ranges(lo, hi, beams)
-    return np.where(owner >= ax.size, owner - ax.size, owner), k
+    return owner % ax.size, k
 
 
 def cast_rays(ox: float, oy: float, heading: float, segs: np.ndarray, beams: int,
@@ -112,12 +113,11 @@ class Lidar:
     def corrupt(self, true: np.ndarray) -> np.ndarray:
         """True ranges -> reported ranges: noise, clipping, +inf beyond range and dropouts."""
         sp = self.spec
-        out = np.where(true <= sp.range_max, true, np.inf)
-        if sp.noise_std > 0.0:
-            noise = self._noise_rng.normal(0.0, sp.noise_std, out.size)
-            out = np.where(np.isfinite(out), out + noise, out)
-        finite = np.isfinite(out)
-        out[finite] = np.clip(out[finite], sp.range_min, sp.range_max)
+        far = ~(true <= sp.range_max)  # no return within range (also +inf)
+        out = true + self._noise_rng.normal(0.0, sp.noise_std, true.size) if (
+            sp.noise_std > 0.0) else true.copy()
+        np.minimum(np.maximum(out, sp.range_min, out=out), sp.range_max, out=out)
+        out[far] = np.inf
         if sp.dropout > 0.0:
             out[self._dropout_rng.random(out.size) < sp.dropout] = np.inf
         return out

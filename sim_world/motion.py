@@ -31,6 +31,7 @@ __all__ = ['Motion', 'StaticMotion', 'BounceMotion', 'RandomWalkMotion', 'Patrol
 
 RANDOM_WALK_TICK = 0.1  # [s] period of the random walk's heading changes
 MAX_BOUNCES = 16  # per advance; an obstacle wedged in a corner waits for the rest of it
+TURN_DRAWS = 64  # random-walk turn draws fetched from the generator at once (speed only)
 
 
 class Motion:
@@ -38,8 +39,13 @@ class Motion:
 
     speed_bound = 0.0  # [m/s] no point of the obstacle moves faster than this
 
-    def advance(self, t0: float, t1: float, free: bool = False) -> None:
-        """Move the state from time t0 to t1 [s]; `free`: nothing can be met, skip contacts."""
+    def advance(self, t0: float, t1: float, free: bool = False, safe: bool = False) -> None:
+        """
+        Move the state from time t0 to t1 [s].
+
+        `free`: nothing can be met, skip contacts; `safe`: nothing *will* be met (the world's
+        contact horizon), skip the tests but keep the non-free rules (no move below 1e-12 s).
+        """
 
     def position(self, t: float) -> tuple[float, float]:
         """Position [m] of the obstacle's origin at time t [s]."""
@@ -74,10 +80,15 @@ class BounceMotion(Motion):
         self._box = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))  # local bbox [m]
         self._knots = [(0.0, self.x, self.y)]
 
-    def _move(self, t: float, h: float, knots: list, free: bool) -> None:
+    def _move(self, t: float, h: float, knots: list, free: bool, safe: bool = False) -> None:
         """Move for h [s] from time t, bouncing; append (t, x, y) at every contact."""
         if free:
             self.x, self.y = self.x + self.vx * h, self.y + self.vy * h
+            return
+        if safe:  # no contact possible: the move the tests below would allow, without them
+            dx, dy = self.vx * h, self.vy * h
+            if not (h <= 1e-12 or (dx == 0.0 and dy == 0.0)):
+                self.x, self.y = self.x + dx, self.y + dy
             return
         for _ in range(MAX_BOUNCES):
             dx, dy = self.vx * h, self.vy * h
@@ -98,9 +109,9 @@ class BounceMotion(Motion):
             knots.append((t, self.x, self.y))
             self.vx, self.vy = reflect(self.vx, self.vy, normal)
 
-    def advance(self, t0: float, t1: float, free: bool = False) -> None:
+    def advance(self, t0: float, t1: float, free: bool = False, safe: bool = False) -> None:
         knots = [(t0, self.x, self.y)]
-        self._move(t0, t1 - t0, knots, free)
+        self._move(t0, t1 - t0, knots, free, safe)
         knots.append((t1, self.x, self.y))
         self._knots = knots
 
@@ -128,23 +139,26 @@ class RandomWalkMotion(BounceMotion):
         self._speed = abs(spec.motion.speed)
         self._max_turn = abs(spec.motion.turn_rate) * RANDOM_WALK_TICK  # [rad] per tick
         self._rng = rng
+        self._draws: list[float] = []  # U(-1, 1) draws fetched but not used yet, last first
         self._ticks = 0  # heading changes made so far
 
     def _turn(self) -> None:
-        heading = math.atan2(self.vy, self.vx) + self._rng.uniform(-1.0, 1.0) * self._max_turn
+        if not self._draws:  # a block of draws is the same numbers as one draw at a time
+            self._draws = self._rng.uniform(-1.0, 1.0, TURN_DRAWS)[::-1].tolist()
+        heading = math.atan2(self.vy, self.vx) + self._draws.pop() * self._max_turn
         self.vx, self.vy = self._speed * math.cos(heading), self._speed * math.sin(heading)
 
-    def advance(self, t0: float, t1: float, free: bool = False) -> None:
+    def advance(self, t0: float, t1: float, free: bool = False, safe: bool = False) -> None:
         knots = [(t0, self.x, self.y)]
         t = t0
         while (self._ticks + 1) * RANDOM_WALK_TICK <= t1 + 1e-12:
             tick = (self._ticks + 1) * RANDOM_WALK_TICK
-            self._move(t, tick - t, knots, free)
+            self._move(t, tick - t, knots, free, safe)
             knots.append((tick, self.x, self.y))
             self._turn()
             self._ticks += 1
             t = tick
-        self._move(t, t1 - t, knots, free)
+        self._move(t, t1 - t, knots, free, safe)
         knots.append((t1, self.x, self.y))
         self._knots = knots
 

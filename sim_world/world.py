@@ -24,6 +24,7 @@ from sim_world.contact import Environment
 from sim_world.geometry import polygon_segments, wall_polygons
 from sim_world.lidar import Lidar
 from sim_world.motion import BounceMotion, make_motion
+from sim_world.movers import HORIZON_MIN, Horizon
 from sim_world.robot import footprint_polygon, integrate_arc, limit_command
 from sim_world.spec import WorldSpec
 from sim_world.validate import validate_spec
@@ -85,6 +86,7 @@ class World:
         self._dyn_seg_counts = np.array([len(s) for s in self._dyn_local_segs], dtype=np.int64)
         self._dyn_segs_cat = (np.vstack(self._dyn_local_segs) if obs else np.zeros((0, 4)))
         self._dyn_coord_counts = shapely.get_num_coordinates(self._dyn_shapes)
+        self._scan_segs = np.vstack([self._static_segs, self._dyn_segs_cat])  # scan() buffer
         self._dyn_reach = np.array(  # [m] radius of the circle around the origin holding it
             [np.hypot(*shapely.get_coordinates(s).T).max() for s in self._dyn_shapes])
         self._motions = []
@@ -95,6 +97,10 @@ class World:
         self._speed_bounds = np.array([m.speed_bound for m in self._motions])
         # bouncing and random-walking obstacles: local bounding boxes for the broad phase
         self._bouncers = [i for i, m in enumerate(self._motions) if isinstance(m, BounceMotion)]
+        self._scripted = [i for i in range(len(obs)) if i not in set(self._bouncers)]
+        self._bouncing = [self._motions[i] for i in self._bouncers]
+        self._horizon = Horizon(self._static_tree, self._dyn_reach[self._bouncers],
+                                self._speed_bounds[self._bouncers])
         boxes = shapely.bounds(self._dyn_shapes[self._bouncers]) if self._bouncers else (
             np.zeros((0, 4)))
         self._bouncer_lo, self._bouncer_hi = boxes[:, :2], boxes[:, 2:]
@@ -103,9 +109,12 @@ class World:
 
     # ---------------------------------------------------------------- obstacles
     def _positions_at(self, t: float) -> np.ndarray:
-        if not self._motions:
-            return np.zeros((0, 2))
-        return np.array([m.position(t) for m in self._motions], dtype=np.float64)
+        pos = np.zeros((len(self._motions), 2))
+        if self._bouncers:  # at the end of their advance: the last knot, i.e. (x, y)
+            pos[self._bouncers] = [(m.x, m.y) for m in self._bouncing]
+        if self._scripted:
+            pos[self._scripted] = [self._motions[i].position(t) for i in self._scripted]
+        return pos
 
     def _moving_polygons(self, pos: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
         """Polygons of the moving obstacles `idx` (all when None) with origins at pos (k, 2)."""
@@ -122,10 +131,6 @@ class World:
             self._dyn_cache = self._moving_polygons(self._dyn_pos)
         return self._dyn_cache
 
-    def _moving_segments(self) -> np.ndarray:
-        off = np.repeat(self._dyn_pos, self._dyn_seg_counts, axis=0)
-        return self._dyn_segs_cat + np.hstack([off, off])
-
     # ---------------------------------------------------------------- sensing
     def footprint(self, pose: Pose2D | None = None) -> Polygon:
         """The robot's square footprint at `pose` (default: now) [m]."""
@@ -140,8 +145,11 @@ class World:
         li = self.spec.lidar
         sensor = self.pose.compose(li.mount)
         segs = self._static_segs
-        if self._motions:
-            segs = np.vstack([segs, self._moving_segments()])
+        if self._motions:  # the moving segments, translated into their rows of a buffer
+            segs, n = self._scan_segs, len(self._static_segs)
+            off = np.repeat(self._dyn_pos, self._dyn_seg_counts, axis=0)
+            np.add(self._dyn_segs_cat[:, :2], off, out=segs[n:, :2])
+            np.add(self._dyn_segs_cat[:, 2:], off, out=segs[n:, 2:])
         ranges = self._lidar.measure(sensor.x, sensor.y, sensor.theta, segs)
         return Scan(ranges, li.angle_min, self._lidar.increment, li.range_min, li.range_max,
                     stamp=self.t, mount=li.mount)
@@ -203,14 +211,18 @@ class World:
 
     def _advance_obstacles(self, t0: float, t1: float) -> None:
         """Move every obstacle to t1; bouncers nowhere near a fixed segment fly straight."""
-        free = np.zeros(len(self._motions), dtype=bool)
-        if self._bouncers:
+        if self._bouncers:  # the scripted motions need no advancing
             pos = self._dyn_pos[self._bouncers]
             reach = (self._speed_bounds[self._bouncers] * (t1 - t0))[:, None]  # any heading
-            free[self._bouncers] = self._env.boxes_are_free(pos + self._bouncer_lo - reach,
-                                                            pos + self._bouncer_hi + reach)
-        for m, f in zip(self._motions, free.tolist()):
-            m.advance(t0, t1, f)
+            free = self._env.boxes_are_free(pos + self._bouncer_lo - reach,
+                                            pos + self._bouncer_hi + reach)
+            check = ~free
+            if int(check.sum()) >= HORIZON_MIN:  # fewer: their tests are cheaper than a query
+                safe = self._horizon.safe(pos, check, t0, t1)
+            else:
+                safe = np.zeros_like(check)
+            for m, f, s in zip(self._bouncing, free.tolist(), safe.tolist()):
+                m.advance(t0, t1, f, s)
 
     def _advance_clock(self, dt: float) -> float:
         """The time after one more step of dt [s]: a compensated (Neumaier) sum of the steps."""
@@ -241,7 +253,7 @@ class World:
             fp = self.footprint(integrate_arc(p0, vel.v, vel.omega, tau))
             d = float(shapely.distance(fp, static).min()) if static.size else math.inf
             if moving.size:
-                pos = np.array([self._motions[i].position(t0 + tau) for i in moving])
+                pos = np.array([self._motions[i].position(t0 + tau) for i in moving.tolist()])
                 polys = self._moving_polygons(pos, moving)
                 d = min(d, float(shapely.distance(fp, polys).min()))
             return d

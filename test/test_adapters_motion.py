@@ -4,7 +4,6 @@ import math
 
 import pytest
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
 
 from msg_adapters import (AdapterError, goal_from_msg, goal_to_msg, odometry_from_msg,
                           odometry_to_msg, sec_to_stamp, stamp_to_sec, twist_from_msg,

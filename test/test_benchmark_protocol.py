@@ -63,7 +63,7 @@ def test_every_baseline_run_ends_in_an_end_state(protocol):
 def test_results_are_the_same_on_one_and_two_workers(protocol, tmp_path):
     _, jobs, records, _ = protocol
     step = max(1, len(jobs) // 18)
-    subset = jobs[::step]  # every planner and environment appears
+    subset = jobs[::step]  # every planner, most environments
     out = tmp_path / 'one_worker.jsonl'
     run_jobs(subset, out, workers=1, progress=False)
     again = read_results(out)

@@ -30,7 +30,11 @@ def test_a_run_is_capped_and_records_its_optimal_length():
     rec = run_job(jobs(seeds=(0,))[0])
     assert rec.error == ''
     assert rec.metrics.sim_time <= CAP + 1e-6
-    assert rec.metrics.optimal_length > rec.metrics.straight_line - 1e-9
+    m = rec.metrics
+    # to the goal point: no shorter than the straight line; to the goal disc: tolerance less
+    assert rec.optimal_point >= m.straight_line - 1e-9
+    assert m.optimal_length < rec.optimal_point
+    assert m.optimal_length >= m.straight_line - 0.3 - 1e-9  # convex_1's tolerance is 0.3 m
 
 
 def test_resume_keeps_earlier_lines_and_does_not_redo_them(tmp_path):
@@ -76,3 +80,20 @@ def test_a_different_time_cap_is_not_taken_for_a_finished_run(tmp_path):
     run_jobs(jobs(seeds=(0,)), out, workers=1, progress=False)
     longer = make_jobs(ENVS, ['vfh'], [0], ['dynamic'], time_cap=CAP + 1.0)
     assert run_jobs(longer, out, workers=1, progress=False)['ran'] == 1
+
+
+def test_a_hung_run_is_abandoned_with_an_error_record(monkeypatch):
+    import time
+
+    import mld_nav.harness
+    from mld_nav.benchmark import runner
+
+    def hang(*args, **kwargs):
+        time.sleep(30)
+
+    monkeypatch.setattr(mld_nav.harness, 'run_episode', hang)
+    monkeypatch.setattr(runner, 'RUN_WALL_LIMIT', 1)
+    t0 = time.monotonic()
+    rec = run_job(jobs(seeds=(0,))[0])
+    assert time.monotonic() - t0 < 10
+    assert 'RunTimeout' in rec.error and 'exceeded 1 s' in rec.error

@@ -52,8 +52,37 @@ def test_named_case_reaches_the_goal_safely(name):
     assert m.min_clearance >= MIN_CLEARANCE, m.min_clearance
 
 
-def test_fig2_robot_leaves_the_obstacles_trajectory():
-    """The robot does not trail in the obstacle's wake: it moves off its line (priority 2)."""
-    ep = run_episode(CASES['fig2_same_speed_ahead'], 'mld')
+def test_fig2_obstacle_velocity_is_predicted_and_the_path_left_to_priority():
+    """Paper Fig. 2: the obstacle's velocity vector is estimated and, while its predicted
+    trajectory lies on the way to the goal, the robot is in the priority behaviour, not
+    driving straight at the goal (Fig. 6 'intersects the path?')."""
+    ep = run_episode(CASES['fig2_same_speed_ahead'], 'mld', keep_decisions=True)
     assert ep.metrics.success
-    assert max(abs(y - 5.0) for y in ep.trajectory.y) > 0.3
+    movers = [[t for t in d.debug.tracks if t.dynamic] for d in ep.decisions[5:40]]
+    assert all(len(m) == 1 for m in movers)
+    assert all(abs(m[0].vx - 2.0) < 0.1 and abs(m[0].vy) < 0.1 for m in movers)
+    assert all(d.debug.mode == 'priority' for d in ep.decisions[5:40])
+
+
+def test_turtlebot3_profile_leaves_a_u_trap_past_a_slow_walker():
+    """The TurtleBot3 profile (0.18 m, 0.22 m/s, 3.5 m LDS) in a small world scaled to it."""
+    import pathlib
+
+    from mld_nav.harness import limits_for
+    from mld_nav.mld.config import MLDConfig
+    from mld_nav.mld.planner import MLDPlanner
+    from shapely.geometry import box
+
+    robot = RobotSpec(side=0.18, max_v=0.22, max_omega=2.84, acc_v=2.5, acc_omega=3.2,
+                      wheel_separation=0.16)
+    lidar = LidarSpec(beams=360, range_max=3.5, range_min=0.12, noise_std=0.01)
+    static = (wall((2.5, 1.2), (2.5, 2.8), 0.1), wall((1.6, 1.2), (2.55, 1.2), 0.1),
+              wall((1.6, 2.8), (2.55, 2.8), 0.1), box(4.0, 0.3, 4.3, 0.8))
+    walker = ball(4.5, 3.0, -math.pi / 2, 0.15, r=0.1, kind='patrol', waypoints=((4.5, 0.5),))
+    spec = WorldSpec('tb3', 'custom', (0, 0, 6, 4), Pose2D(0.5, 2.0, 0.0), (5.5, 2.0), 0.1,
+                     120.0, robot, lidar, static, (walker,), seed=1)
+    root = pathlib.Path(__file__).resolve().parents[1]
+    cfg = MLDConfig.from_yaml(root / 'config' / 'mld_turtlebot3.yaml')
+    m = run_episode(spec, MLDPlanner(limits_for(spec), config=cfg)).metrics
+    assert m.success, m.reason
+    assert m.min_clearance >= 0.03

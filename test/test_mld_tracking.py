@@ -92,8 +92,8 @@ def _world(seed: int) -> WorldSpec:
             MotionSpec('bounce', speed=rng.uniform(0.2, 2.0), heading=rng.uniform(-3, 3)),
             name=f'mover_{i}'))
     static = (box(7, 7, 8, 8), Point(12.6, 7.5).buffer(0.4), box(2, 2, 3, 2.5))
-    return WorldSpec('tracking', 'custom', (0, 0, 15, 15), Pose2D(7.5, 4.5, 0.0), (14, 14), 0.2, 60,
-                     RobotSpec(), LidarSpec(), static, tuple(movers), seed=seed)
+    return WorldSpec('tracking', 'custom', (0, 0, 15, 15), Pose2D(7.5, 4.5, 0.0), (14, 14), 0.2,
+                     60, RobotSpec(), LidarSpec(), static, tuple(movers), seed=seed)
 
 
 def _clean(state, states, bounds=15.0, gap=0.4) -> bool:
@@ -155,3 +155,20 @@ def test_static_obstacles_are_static_in_99_percent_of_frames(tracking_run):
     _, frames, ok = tracking_run
     assert frames > 100
     assert ok / frames >= 0.99, (ok, frames)
+
+
+def test_prediction_reflects_off_a_wall_it_moves_into():
+    from scipy.spatial import cKDTree
+
+    from mld_nav.mld.prediction import predict_with_bounces, prediction_times
+
+    # a wall x = 2 sampled every 5 cm, normal facing -x; a ball at x = 1 moving +x at 1 m/s
+    wall = np.stack((np.full(81, 2.0), np.linspace(-2, 2, 81)), axis=1)
+    normal = np.tile([-1.0, 0.0], (81, 1))
+    times = prediction_times(2.0, 0.1)
+    future = predict_with_bounces(np.array([[1.0, 0.0]]), np.array([[1.0, 0.5]]),
+                                  np.array([0.2]), times, cKDTree(wall), wall, normal)
+    x = future[0, :, 0]
+    assert x.max() <= 2.0 - 0.2 + 0.1 + 1e-9  # never through the wall
+    assert x[-1] == pytest.approx(1.0 + 0.8 - 1.2, abs=0.11)  # back out after the bounce
+    assert future[0, -1, 1] == pytest.approx(1.0)  # the parallel component is kept

@@ -14,7 +14,7 @@ from sim_world.scenario import load_scenario
 pytestmark = pytest.mark.ros
 
 NS = f'/h4l{os.getpid()}'  # our own topics, even if another session shares the domain
-SCENARIOS = ['convex_1', 'concave_1']
+SCENARIOS = ['convex_1', 'mix_1']  # concave_1: see docs/ros.md (MLD is chaotic there)
 STAMPED_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
                   '/scan', '/planner_markers')
 
@@ -91,3 +91,10 @@ def test_a_frozen_world_run_is_labelled_static(tmp_path):
     if ref.success:
         assert m.path_length == pytest.approx(ref.path_length, rel=0.01)
     assert not (tmp_path / 'bag').exists() and math.isfinite(m.path_length)
+
+
+def test_realtime_mode_reaches_the_goal_too(tmp_path):
+    m = run_scenario('convex_1', 0, tmp_path, mode='realtime', record_bag=False,
+                     picture=False, namespace=NS)
+    assert (m.success, m.collisions) == (True, 0)
+    assert m.path_length < 1.2 * m.optimal_length

@@ -218,3 +218,20 @@ def test_speed_caps_change_at_run_time_but_never_above_the_built_limits(ros):
     assert spin_until(ex, lambda: probe.got['cmd_vel'])
     assert last_cmd(probe) == (0.3, 0.1)
     teardown(node, probe, ex)
+
+
+def test_goal_from_parameters_and_nav2_footprints(ros):
+    node = PlannerNode(factory=StandIn, namespace=NS, parameter_overrides=[
+        Parameter('planner', value='stand_in'), Parameter('goal_x', value=3.0),
+        Parameter('goal_y', value=-1.0), Parameter('xy_goal_tolerance', value=0.4),
+        Parameter('footprint', value='[[0.2, 0.1], [0.2, -0.1], [-0.2, -0.1], [-0.2, 0.1]]')])
+    assert node.planner.goal == Goal(3.0, -1.0, 0.4) and node.active
+    assert node.cfg.limits.footprint_side == pytest.approx(0.4)  # the larger side
+    node.destroy_node()
+    round_robot = PlannerNode(factory=StandIn, namespace=NS, parameter_overrides=[
+        Parameter('planner', value='stand_in'), Parameter('robot_radius', value=0.2)])
+    assert round_robot.cfg.limits.footprint_side == pytest.approx(0.4)  # contains the circle
+    round_robot.destroy_node()
+    with pytest.raises(ParameterError, match='goal_x, goal_y: give both'):
+        PlannerNode(factory=StandIn, namespace=NS, parameter_overrides=[
+            Parameter('planner', value='stand_in'), Parameter('goal_x', value=1.0)])

@@ -32,10 +32,10 @@ def ros():
     rclpy.try_shutdown()
 
 
-def bring(mode):
+def bring(mode, *overrides):
     spec = load_scenario('convex_1').instantiate(0)
-    sim = SimWorldNode(spec=spec, parameter_overrides=[Parameter('mode', value=mode)],
-                       namespace=NS)
+    sim = SimWorldNode(spec=spec, parameter_overrides=[Parameter('mode', value=mode),
+                                                       *overrides], namespace=NS)
     probe = Probe(namespace=NS)
     ex = SingleThreadedExecutor()
     for node in (sim, probe):
@@ -75,6 +75,13 @@ def test_lockstep_takes_one_step_per_command_like_the_world(ros):
     assert len(probe.got['scan']) == len(cmds) + 1 and sim.steps == len(cmds)
     t, clearance, collision = safety_from_msg(probe.got['sim/safety'][-1])
     assert clearance == pytest.approx(reference.clearance()) and not collision
+
+
+def test_lockstep_resends_an_unanswered_observation_with_the_same_stamp(ros):
+    spec, sim, probe, ex = bring('lockstep', Parameter('resend_period', value=0.3))
+    assert spin_until(ex, lambda: len(probe.got['scan']) >= 2)  # nobody answered the first
+    stamps = {(m.header.stamp.sec, m.header.stamp.nanosec) for m in probe.got['scan']}
+    assert stamps == {(0, 0)} and sim.steps == 0 and sim.world.t == 0.0
 
 
 def test_realtime_stops_the_robot_when_commands_stop(ros):

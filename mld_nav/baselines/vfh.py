@@ -44,8 +44,8 @@ class VFHConfig:
     sector: float = math.radians(5.0)  # [rad] alpha, angular resolution
     window: float = 3.0  # [m] radius of the active window
     safety_distance: float = 0.1  # [m] d_s added to the circumradius
-    tau_low: float = 10.0  # [m^2] below: free (hysteresis)
-    tau_high: float = 20.0  # [m^2] above: blocked
+    tau_low: float = 15.0  # [m^2] below: free (hysteresis)
+    tau_high: float = 30.0  # [m^2] above: blocked
     s_max: int = 16  # sectors: a valley wider than this is wide
     mu1: float = 5.0  # target direction weight
     mu2: float = 2.0  # current direction weight

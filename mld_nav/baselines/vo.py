@@ -45,7 +45,7 @@ class VOConfig:
     headings: int = 48  # candidate directions over the full circle
     speeds: int = 5  # candidate speeds in (0, max_v], plus standing still
     margin: float = 0.05  # [m] added to every combined radius
-    turn_weight: float = 0.1  # [m/s per rad] cost of a direction away from the current heading
+    turn_weight: float = 0.4  # [m/s per rad] cost of a direction away from the current heading
     collision_weight: float = 2.0  # [m] fall-back cost weight of 1 / time to collision
     steer_gain: float = 2.5  # [1/s] omega = gain * heading error
     point_range: float = 4.0  # [m] scan returns farther than this are ignored

@@ -100,7 +100,7 @@ def _exists(name: str) -> bool:
 
 def build_parser() -> argparse.ArgumentParser:
     """The command line."""
-    p = argparse.ArgumentParser(prog='mld_nav benchmark', description=__doc__.split('\n')[1],
+    p = argparse.ArgumentParser(prog='mld_nav benchmark', description=__doc__.strip(),
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--planners', default='mld', help="comma list, or 'all' (default: mld)")
     p.add_argument('--envs', default='all',
@@ -109,7 +109,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--seed-start', type=int, default=0, help='first seed (seeds: start..+runs)')
     p.add_argument('--obstacles', choices=('dynamic', 'static', 'both'), default='dynamic',
                    help='moving obstacles on, frozen, or both (default: dynamic)')
-    p.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
+    p.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1),
+                   help='worker processes (default: 2, or 1 on a 1-core machine)')
     p.add_argument('--out', default='results', help='output folder (runs.jsonl, tables, ...)')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
     p.add_argument('--no-figures', action='store_true', help='tables and report only')

@@ -47,7 +47,8 @@ def rerun(path: str, key: RunKey, **kw):
     from sim_world.scenario import load_scenario
     scenario = load_scenario(path)
     spec = scenario.instantiate(key.seed, dynamic=key.mode == 'dynamic')
-    length, waypoints = optimal_path(scenario.instantiate(key.seed, dynamic=True))
+    length, waypoints = optimal_path(scenario.instantiate(key.seed, dynamic=True),
+                                     to_tolerance=True)
     episode = run_episode(spec, key.planner, optimal_length=length,
                           dynamic=key.mode == 'dynamic', **kw)
     return spec, episode, waypoints
@@ -138,7 +139,7 @@ def _bar_panel(ax, sums, field: str, label: str, pct: bool = False) -> None:
         ax.set_ylim(0.0, 105.0)
     if field == 'path_avg':
         ax.plot(range(len(names)), [s.optimal_avg for s in sums], 'k_', ms=12, mew=2,
-                label='optimal')
+                label='optimal (to the goal disc)')
         ax.legend(fontsize=7)
     ax.set_xticks(range(len(names)), names, rotation=60, fontsize=7, ha='right')
     ax.set_ylabel(label, fontsize=8)
@@ -225,15 +226,23 @@ def make_all(out: Path, records: dict[RunKey, RunRecord], sums, envs: dict[str, 
     """Every picture into <out>/figures; returns {'kind': [paths]} for the report."""
     fig_dir = out / 'figures'
     fig_dir.mkdir(parents=True, exist_ok=True)
-    pics: dict[str, list[Path]] = {}
     drawn = [planner] + [p for p in trajectory_planners if p != planner]
-    pics['trajectories'] = [q for q in (trajectories_figure(fig_dir, records, envs, p, mode)
-                                        for p in drawn) if q]
-    pics['summary'] = [q for q in (summary_figure(fig_dir, sums, planner, m)
-                                   for m in ('dynamic', 'static')) if q]
-    pics['compare'] = comparison_figures(fig_dir, sums, envs)
     key = _first_key(records, animate_env, planner, mode) if animate_env in envs else None
-    pics['animation'] = [animation(fig_dir, envs[animate_env], key)] if key else []
+    makers = {
+        'trajectories': lambda: [trajectories_figure(fig_dir, records, envs, p, mode)
+                                 for p in drawn],
+        'summary': lambda: [summary_figure(fig_dir, sums, planner, m)
+                            for m in ('dynamic', 'static')],
+        'compare': lambda: comparison_figures(fig_dir, sums, envs),
+        'animation': lambda: [animation(fig_dir, envs[animate_env], key)] if key else [],
+    }
+    pics: dict[str, list[Path]] = {}
+    for kind, make in makers.items():
+        try:
+            pics[kind] = [p for p in make() if p]
+        except Exception as exc:  # noqa: BLE001 - a picture must not lose the tables
+            warnings.warn(f'figure {kind!r} failed: {type(exc).__name__}: {exc}', stacklevel=2)
+            pics[kind] = []
     return pics
 
 

@@ -185,6 +185,25 @@ def _comparison_table(sums) -> list[str]:
     return lines
 
 
+def _by_category(sums) -> list[str]:
+    """Success per planner and category, both modes: where each method breaks."""
+    cats = list(dict.fromkeys(s.category or 'custom' for s in sums))
+    modes = sorted({s.mode for s in sums})
+    head = [f'{c} ({m[0]})' for c in cats for m in modes]
+    lines = ['| planner | ' + ' | '.join(head) + ' |', '|---' * (len(head) + 1) + '|']
+    for planner in sorted({s.planner for s in sums}):
+        cells = []
+        for c in cats:
+            for m in modes:
+                group = [s for s in sums if s.planner == planner and s.mode == m
+                         and (s.category or 'custom') == c]
+                runs = sum(s.runs for s in group)
+                cells.append(fmt(sum(s.success * s.runs for s in group) / runs, 0, True)
+                             if runs else '-')
+        lines.append(f'| {planner} | ' + ' | '.join(cells) + ' |')
+    return ['Success by category ((d) moving obstacles, (s) frozen):', '', *lines]
+
+
 def _elapsed(log: list[dict]) -> list[str]:
     if not log:
         return ['(no run log: the tables were rebuilt from an existing runs.jsonl)']
@@ -224,7 +243,7 @@ def write_report(out: Path, records, sums, pics: dict, planner: str, mode: str,
         '## Elapsed time', '', *_elapsed(log), '', *time_breakdown(records), '',
         f'## {planner} against the paper', '', *_versus_paper(sums, planner, mode), '',
         f'## Table 1 ({planner})', '', table1, '',
-        '## All planners', '', *_comparison_table(sums), '',
+        '## All planners', '', *_comparison_table(sums), '', *_by_category(sums), '',
         'Per environment: `summary.md` / `summary.csv`.', '',
         f'## Where {planner} wins and loses', '', *findings(records, sums, planner), '',
         '## Pictures', *_pictures(out, pics), '',

@@ -10,11 +10,14 @@ holds and does only the rest. A line that cannot be read is reported and skipped
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import json
 import multiprocessing
+import signal
 import sys
+import threading
 import time
 import warnings
 from dataclasses import asdict, dataclass, field
@@ -65,12 +68,15 @@ class RunRecord:
     timing: dict = field(default_factory=dict)
     error: str = ''  # the exception, if the run could not be done at all
     time_cap: float | None = None  # [s] the job's cap on the time limit, if any
+    # [m] optimal length to the goal point (metrics.optimal_length is to the tolerance disc)
+    optimal_point: float | None = None
 
     def to_json(self) -> str:
         """One JSON line (no trailing newline)."""
         return json.dumps({'key': asdict(self.key), 'path': self.path,
                            'metrics': self.metrics.to_dict(), 'timing': self.timing,
-                           'error': self.error, 'time_cap': self.time_cap}, sort_keys=True)
+                           'error': self.error, 'time_cap': self.time_cap,
+                           'optimal_point': self.optimal_point}, sort_keys=True)
 
     @staticmethod
     def from_json(line: str) -> RunRecord:
@@ -84,7 +90,8 @@ class RunRecord:
         if key.mode not in ('dynamic', 'static') or not isinstance(key.seed, int):
             raise ValueError(f'bad key {data["key"]!r}')
         return RunRecord(key, metrics, data.get('path', ''), data.get('timing') or {},
-                         data.get('error') or '', data.get('time_cap'))
+                         data.get('error') or '', data.get('time_cap'),
+                         data.get('optimal_point'))
 
 
 def make_jobs(envs: dict[str, str], planners: list[str], seeds: list[int],
@@ -103,16 +110,55 @@ def _scenario(path: str):
 
 
 @functools.lru_cache(maxsize=256)
-def _optimal(path: str, seed: int) -> tuple[float, float]:
-    """(optimal length [m], seconds it took) through the static obstacles of the seed's world."""
+def _optimal(path: str, seed: int) -> tuple[float, float, float]:
+    """
+    Optimal lengths [m] through the static obstacles of the seed's world, and the seconds taken.
+
+    (to the goal's tolerance disc, where a run ends: the one optimality uses; to the goal point,
+    the paper's and DESIGN.md's "optimal length"; seconds).
+    """
     from sim_world.optimal import optimal_path
     t0 = time.perf_counter()
-    length, _ = optimal_path(_scenario(path).instantiate(seed, dynamic=True))
-    return float(length), time.perf_counter() - t0
+    spec = _scenario(path).instantiate(seed, dynamic=True)
+    to_disc, _ = optimal_path(spec, to_tolerance=True)
+    to_point, _ = optimal_path(spec)
+    return float(to_disc), float(to_point), time.perf_counter() - t0
+
+
+class RunTimeout(Exception):
+    """A run took more than RUN_WALL_LIMIT seconds of wall-clock time."""
+
+
+RUN_WALL_LIMIT = 600  # [s] a run (a hung planner) is abandoned after this long
+
+
+@contextlib.contextmanager
+def _wall_limit(seconds: int):
+    """Raise RunTimeout in this (main) thread after `seconds`, where SIGALRM exists."""
+    usable = hasattr(signal, 'SIGALRM') and threading.current_thread() is threading.main_thread()
+    if not usable:
+        yield
+        return
+
+    def expire(signum, frame):
+        raise RunTimeout(f'run exceeded {seconds} s of wall-clock time')
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 def run_job(job: Job) -> RunRecord:
-    """Do one run; an exception becomes a record with `error` set, never a crash."""
+    """Do one run; an exception (or a hang) becomes a record with `error` set, never a crash."""
+    with _wall_limit(RUN_WALL_LIMIT):
+        return _run_job(job)
+
+
+def _run_job(job: Job) -> RunRecord:
     from mld_nav.harness import run_episode
     key = job.key
     timing: dict = {}
@@ -123,7 +169,7 @@ def run_job(job: Job) -> RunRecord:
             spec = dataclasses.replace(spec, time_limit=float(job.time_cap))
         timing['instantiate'] = time.perf_counter() - t0
         hits = _optimal.cache_info().hits
-        optimal, timing['optimal'] = _optimal(job.path, key.seed)
+        optimal, optimal_point, timing['optimal'] = _optimal(job.path, key.seed)
         if _optimal.cache_info().hits > hits:
             timing['optimal'] = 0.0  # computed for an earlier run of this seed
         episode = run_episode(spec, key.planner, optimal_length=optimal,
@@ -133,7 +179,8 @@ def run_job(job: Job) -> RunRecord:
         timing['episode'] = m.runtime_total
         timing['planner'] = m.runtime_planner
         m.scenario = key.scenario
-        return RunRecord(key, m, job.path, timing, time_cap=job.time_cap)
+        return RunRecord(key, m, job.path, timing, time_cap=job.time_cap,
+                         optimal_point=optimal_point)
     except Exception as exc:  # noqa: BLE001 - a broken run must not stop the benchmark
         m = RunMetrics(scenario=key.scenario, planner=key.planner, seed=key.seed,
                        dynamic=key.mode == 'dynamic', reason=f'error: {type(exc).__name__}')

@@ -40,7 +40,8 @@ class Summary:
     errors: int
     path_avg: float  # [m] successful runs
     path_std: float
-    optimal_avg: float  # [m] all runs with a finite optimum
+    optimal_avg: float  # [m] to the goal's tolerance disc, all runs with a finite optimum
+    optimal_point_avg: float  # [m] to the goal point (the paper's optimal length)
     straight_avg: float  # [m]
     arrival_avg: float  # [s] sim time, successful runs
     arrival_std: float
@@ -82,6 +83,7 @@ def summarise(records: list[RunRecord]) -> Summary:
         errors=sum(bool(r.error) for r in records),
         path_avg=_mean([m.path_length for m in ok]), path_std=_std([m.path_length for m in ok]),
         optimal_avg=_mean(_finite(m.optimal_length for m in ms)),
+        optimal_point_avg=_mean(_finite(r.optimal_point for r in records)),
         straight_avg=_mean(_finite(m.straight_line for m in ms)),
         arrival_avg=_mean(_finite(m.arrival_time for m in ok)),
         arrival_std=_std(_finite(m.arrival_time for m in ok)),
@@ -120,6 +122,7 @@ TABLE1_COLUMNS = [
     ('runtime_std', 'runtime std [s]'), ('paper_runtime_std', 'paper'),
     ('arrival_avg', 'sim arrival avg [s]'),
     ('optimal', 'optimal length [m]'), ('paper_optimal', 'paper'),
+    ('optimal_disc', 'optimal to goal disc [m]'),
     ('actual_avg', 'actual avg [m]'), ('paper_actual_avg', 'paper'),
     ('actual_std', 'actual std [m]'), ('paper_actual_std', 'paper'),
     ('failure', 'failure'), ('paper_failure', 'paper'),
@@ -139,7 +142,8 @@ def table1_rows(sums: list[Summary], planner: str = 'mld', mode: str = 'dynamic'
             'runtime_avg': s.runtime_avg, 'paper_runtime_avg': p.runtime_avg,
             'runtime_std': s.runtime_std, 'paper_runtime_std': p.runtime_std,
             'arrival_avg': s.arrival_avg,
-            'optimal': s.optimal_avg, 'paper_optimal': p.optimal_length,
+            'optimal': s.optimal_point_avg, 'paper_optimal': p.optimal_length,
+            'optimal_disc': s.optimal_avg,
             'actual_avg': s.path_avg, 'paper_actual_avg': p.actual_avg,
             'actual_std': s.path_std, 'paper_actual_std': p.actual_std,
             'failure': 1.0 - s.success, 'paper_failure': p.failure,
@@ -183,10 +187,11 @@ def write_table1(sums: list[Summary], out: Path, planner: str = 'mld',
             '"runtime" is our wall-clock planner time per run (sum of `step` calls, successful '
             'runs); the paper\'s is MATLAB run time. "sim arrival" is simulated seconds to the '
             'goal. Lengths and optimality over successful runs; optimality = mean optimal / '
-            'mean actual (the way the paper\'s rows check); failure over all runs. The optimum is '
-            'the shortest path of the circumscribed disc to the goal centre, while a run ends '
-            'within the goal tolerance and the square robot can pass closer than its '
-            'circumradius, so optimality can slightly exceed 100 %.\n\n')
+            'mean actual, with the optimum to the goal disc (the way the paper\'s rows check, like for '
+            'like: a run ends on entering the goal tolerance); failure over all runs. "optimal '
+            'length" is to the goal point, as the paper\'s. Optima are for the circumscribed '
+            'disc; the square robot can pass a little closer, so optimality can exceed 100 %.'
+            '\n\n')
     (out / 'table1.md').write_text('# Table 1\n\n' + note + markdown(rows, TABLE1_COLUMNS),
                                    encoding='utf-8')
     _write_csv(out / 'table1.csv', rows, [c for c, _ in TABLE1_COLUMNS])

@@ -4,7 +4,8 @@ Equal-effort tuning of the baselines, on seeds kept apart from the reported ones
 Every baseline gets the same budget: `GRIDS[name]` holds the same number of candidate settings
 (its defaults first), each run on the same tuning environments and seeds (1000+, never used in
 the reported runs, which use 0..99) with moving obstacles on. The setting with the highest
-success rate wins, ties broken by the shorter mean path. Run:
+success rate wins, ties broken by the shorter mean path; it replaces the default when it is at
+least 2 runs better (one run is noise). Run:
 
     python -m mld_nav.benchmark.tune --out results/tuning --workers 2
 
@@ -27,9 +28,9 @@ TUNING_ENVS = ('convex_2', 'convex_4', 'concave_2', 'concave_3', 'maze_1', 'maze
                'narrow_2', 'narrow_4', 'mix_1', 'mix_3')
 TUNING_SEEDS = (1000, 1001)
 
-# six settings per planner, as changes to the defaults; the sweep reported in docs/baselines.md
-# ran before its winners became the defaults (pre-sweep: bug2 follow_speed 0.6, dwa gamma 0.2,
-# vfh window 2.0, vo turn_weight 0.4)
+# six settings per planner, as changes to the defaults. docs/baselines.md reports two rounds;
+# a winner became the default when it beat it by >= 2 of 20 runs (round 1: bug2 follow_speed
+# 0.6 -> 0.4, dwa gamma 0.2 -> 0.5, vfh window 2 -> 3; round 2: vfh tau 10/20 -> 15/30)
 GRIDS: dict[str, list[dict]] = {
     'bug2': [{}, {'wall_distance': 0.35}, {'wall_distance': 0.6}, {'turn_direction': 'right'},
              {'follow_speed': 0.4}, {'hit_distance': 0.9}],

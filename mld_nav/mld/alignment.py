@@ -17,7 +17,7 @@ import numpy as np
 
 __all__ = ['align_tracks', 'static_consistency']
 
-PRIOR_WEIGHT = 0.3  # [points] weight of the centroid displacement (directions the shape leaves free)
+PRIOR_WEIGHT = 0.3  # [points] weight of the centroid displacement (fixes unconstrained directions)
 
 
 def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray, iterations: int,

@@ -63,6 +63,7 @@ class MLDConfig:
     dynamic_confidence: float = _f(0.1, 0.001, 5.0, '[m/s] max velocity sigma to call moving')
     max_dynamic_extent: float = _f(2.5, 0.1, 50.0, '[m] larger clusters are static (walls)')
     track_max_missed: int = _f(3, 0, 50, 'scans a track coasts unseen before it is dropped')
+    track_max_coast: int = _f(15, 0, 200, 'scans a moving track coasts merged into clutter')
     max_pose_jump: float = _f(0.5, 0.01, 100.0, '[m] pose jump beyond max_v*dt that resets')
     # -- prediction (our addition: horizon and extent) --
     prediction_horizon: float = _f(2.0, 0.1, 10.0, '[s] how far ahead obstacles are predicted')

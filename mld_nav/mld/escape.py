@@ -77,7 +77,8 @@ class ScanMemory:
             occ = np.argwhere(occupied)
             self._occupied_xy = self.origin + (occ[:, ::-1] + 0.5) * self.cell
 
-    def blocked_line(self, a: np.ndarray, b: np.ndarray, hits_needed: int, clearance: float) -> bool:
+    def blocked_line(self, a: np.ndarray, b: np.ndarray, hits_needed: int,
+                     clearance: float) -> bool:
         """True when a remembered wall lies within `clearance` of the segment a-b."""
         xy = self._occupied_xy
         if xy.shape[0] == 0:
@@ -95,8 +96,8 @@ class ScanMemory:
         occ = self.hits >= hits_needed
         dist = ndimage.distance_transform_edt(~occ) * self.cell if occ.any() else np.full(
             self.shape, np.inf)
-        cost = 1.0 + self.penalty + np.where(
-            dist <= inflation, BLOCKED_COST, np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0)
+        near_wall = np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0
+        cost = 1.0 + self.penalty + np.where(dist <= inflation, BLOCKED_COST, near_wall)
         rows, cols, base, indices, indptr, side_a, side_b = self._graph
         flat = cost.ravel()
         blocked = (dist <= inflation).ravel()

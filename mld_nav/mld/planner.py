@@ -18,14 +18,16 @@ import numpy as np
 from mld_nav.mld import inputs
 from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
+from mld_nav.mld.geometry import clearance, points_to_segment, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, dynamic_clearance, free_distance,
                                   trajectory_penalty)
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap,
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap,
                            Status, Twist2D, wrap_angle)
 
 __all__ = ['MLDPlanner']
@@ -128,17 +130,26 @@ class MLDPlanner(Planner):
         gaps = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim,
                                  cfg.turn_in_place, frame.dyn_future, radius, frame.times)
         clear = gaps.min(axis=1)
-        # time of the first predicted contact (inf: none), for evading
-        hit = gaps < cfg.dynamic_margin
-        contact = np.where(hit.any(axis=1), frame.times[np.argmax(hit, axis=1)], np.inf)
+        # for evading: the first predicted contact (inf: none) of the plain prediction, a
+        # lazy thunk since it is needed only when nothing is admissible
+        plain = (frame.dyn_radius * cfg.obstacle_inflation + lim.radius)[:, None] + 0.0 * (
+            frame.times[None, :])
+
+        def contact():
+            g = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim, 0.35,
+                                  frame.dyn_future, plain, frame.times)
+            hit = g < cfg.min_margin
+            first = np.where(hit.any(axis=1), frame.times[np.argmax(hit, axis=1)], np.inf)
+            return first, g.min(axis=1)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
-            return self._stop(ref, failed, Status.FAILED, self._debug('failed', frame, cands,
-                                                                      admissible, None, None))
+            return self._stop(ref, failed, Status.FAILED, build_debug(
+                cfg.speed_levels, 'failed', frame, cands, admissible, None, None))
         mode, best, score = self._choose(cands, admissible, (clear, contact), frame, centre,
                                          goal, goal_heading, static_xy, t)
-        debug = self._debug(mode, frame, cands, admissible, score, best, reading)
+        debug = build_debug(cfg.speed_levels, mode, frame, cands, admissible, score, best,
+                            reading)
         if best is None or (mode != 'evade' and not admissible[:-1].any()):  # Fig. 6 'no'
             return self._no_admissible(ref, t, debug)
         self._blocked_since = None
@@ -147,12 +158,35 @@ class MLDPlanner(Planner):
         # braking room along the current heading, the chosen one and halfway (the robot turns
         # while it drives, so its path lies between them)
         between = pose.theta + 0.5 * wrap_angle(heading - pose.theta)
-        ahead = float(free_distance(static_xy, centre, np.array([pose.theta, between, heading]),
-                                    lim.radius + cfg.min_margin, lim.max_v * 2.0).min())
-        clearance = _clearance(seg.xy, centre) - lim.radius  # moving obstacles too
-        cmd = velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, clearance,
-                               goal_distance - 0.5 * self.goal.tolerance)
+        # evading, the robot runs: only static points limit it, no slowing down
+        evading = mode == 'evade'
+        ahead = self._braking_room(frame, static_xy, centre, np.array(
+            [pose.theta, between, heading]), turn_around=not evading)
+        near = math.inf if evading else clearance(seg.xy, centre) - lim.radius
+        cmd = velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, near,
+                               goal_distance - 0.5 * self.goal.tolerance,
+                               turn_in_place=0.35 if evading else cfg.turn_in_place)
         return Decision(cmd, Status.RUNNING, '', debug)
+
+    def _braking_room(self, frame: TrackFrame, static_xy, centre, headings,
+                      turn_around: bool = True) -> float:
+        """
+        Free distance [m] for the braking rule: to static points, and to moving obstacles less
+        the way one of them covers while the robot turns around (it may bounce back at us).
+        """
+        cfg, lim = self.config, self.limits
+        radius, reach = lim.radius + cfg.min_margin, lim.max_v * 2.0
+        room = free_distance(static_xy, centre, headings, radius, reach).min()
+        if frame.dyn_centre.shape[0]:
+            # predicted obstacles (seen, or coasting while merged with a wall) as discs
+            speed = np.hypot(*frame.dyn_velocity.T)
+            turn_time = math.pi / max(lim.max_omega, 1e-6) if turn_around else 0.0
+            # each obstacle's disc pushed toward the robot by what it covers while we turn
+            room = min(room, free_distance(
+                frame.dyn_centre, centre, headings,
+                radius + frame.dyn_radius * cfg.obstacle_inflation + speed * turn_time,
+                reach).min())
+        return float(max(room, 0.0))
 
     def _choose(self, cands, admissible, clear, frame, centre, goal, goal_heading, static_xy,
                 t):
@@ -171,7 +205,7 @@ class MLDPlanner(Planner):
                                 cfg.memory_soft)
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)))
         else:  # eq. 15 on the closest point of each step (a step may pass the goal)
-            dist = np.append(np.hypot(*(centre - goal)), _segment_distance(centre, cands.end, goal))
+            dist = np.append(np.hypot(*(centre - goal)), segment_distance(centre, cands.end, goal))
         self._watch_progress(float(dist[0]), centre, t, blocked_memory)
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
         score = np.where(admissible, score, np.inf)
@@ -189,7 +223,7 @@ class MLDPlanner(Planner):
         end = centre + (goal - centre) * (reach / max(d_goal, 1e-9))
         pts = frame.dyn_future.reshape(-1, 2)
         radius = np.repeat(frame.dyn_radius * cfg.obstacle_inflation, frame.times.size)
-        gap = _points_to_segment(pts, centre, end)
+        gap = points_to_segment(pts, centre, end)
         return bool(np.any(gap < radius + lim.radius + cfg.dynamic_margin))
 
     def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
@@ -209,7 +243,7 @@ class MLDPlanner(Planner):
         the statically free move whose first predicted contact comes latest (then the one with
         the largest clearance).
         """
-        clear, contact = clear
+        contact, clear = clear[1]()
         wait = cands.heading.size - 1
         if not np.isfinite(contact[wait]):
             return 'failure', None, score
@@ -231,7 +265,7 @@ class MLDPlanner(Planner):
         lateral = np.abs((cands.end - start) @ np.array([-path[1], path[0]]) / norm)
         turn = 0.0
         if self._prev_heading is not None:
-            turn = np.abs(wrap_angle_array(cands.heading - self._prev_heading))
+            turn = np.abs(wrap_angles(cands.heading - self._prev_heading))
         return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral * 0.1
                 + cfg.w_turn * turn * 0.2
                 + cfg.w_narrow * cands.narrow * cands.length / max(cands.length.max(), 1e-9))
@@ -289,43 +323,3 @@ class MLDPlanner(Planner):
         if t - self._goal_hidden_since >= cfg.goal_blocked_after:
             return 'goal inside an obstacle'
         return ''
-
-    def _debug(self, mode, frame, cands, admissible, score, best, reading=None) -> DebugInfo:
-        """Per-heading best candidate, the chosen heading and the sensing-circle verdict."""
-        levels = self.config.speed_levels
-        out = []
-        for k in range(0, cands.heading.size - 1, levels):
-            ok = bool(admissible[k])
-            s = float(score[k]) if score is not None and ok else math.inf
-            reason = '' if ok else ('static' if not cands.static_ok[k] else 'dynamic')
-            out.append(Candidate(float(cands.heading[k]), ok, s, reason))
-        extra = ()
-        if reading is not None:
-            extra = (('circles_' + reading.verdict, 1.0), ('inside_r1', float(reading.inside_r1)))
-        chosen = float(cands.heading[best]) if best is not None else None
-        return DebugInfo(mode, frame.tracks, tuple(out), chosen, (), extra)
-
-
-def wrap_angle_array(a: np.ndarray) -> np.ndarray:
-    """Wrap angles [rad] to [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def _segment_distance(a: np.ndarray, ends: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Distance [m] from point p to each segment a -> ends[i]."""
-    ab = ends - a
-    t = np.clip(((p - a) @ ab.T) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0.0, 1.0)
-    return np.hypot(*(a + t[:, None] * ab - p).T)
-
-
-def _points_to_segment(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance [m] from each point to the segment a -> b."""
-    ab = b - a
-    t = np.clip(((pts - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
-    return np.hypot(*(a + t[:, None] * ab[None, :] - pts).T)
-
-
-def _clearance(points: np.ndarray, centre: np.ndarray) -> float:
-    if points.shape[0] == 0:
-        return math.inf
-    return float(np.min(np.hypot(*(points - centre).T)))

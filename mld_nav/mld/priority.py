@@ -43,24 +43,26 @@ class CandidateSet:
 
 
 def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
-                  radius: float, reach: float) -> np.ndarray:
+                  radius, reach: float) -> np.ndarray:
     """
     Distance [m] a disc of `radius` can travel from `origin` along each heading before it
-    touches a point (capped at `reach`); 0 toward a point already inside the disc.
+    touches a point (capped at `reach`); 0 toward a point already inside the disc. `radius`
+    may be one value or one per point (a point with radius r is a disc of that radius).
     """
     out = np.full(headings.shape, reach, dtype=float)
     if points.shape[0] == 0:
         return out
     rel = points - origin
+    radius = np.broadcast_to(np.asarray(radius, dtype=float), (points.shape[0],))
     near = np.hypot(rel[:, 0], rel[:, 1]) <= reach + radius
-    rel = rel[near]
+    rel, radius = rel[near], radius[near]
     if rel.shape[0] == 0:
         return out
     c, s = np.cos(headings)[:, None], np.sin(headings)[:, None]
     along = rel[None, :, 0] * c + rel[None, :, 1] * s  # (h, n)
     lateral2 = (rel[None, :, 0] * s - rel[None, :, 1] * c) ** 2
-    r2 = radius * radius
-    inside = (rel[:, 0] ** 2 + rel[:, 1] ** 2 < r2)[None, :]
+    r2 = (radius * radius)[None, :]
+    inside = rel[:, 0] ** 2 + rel[:, 1] ** 2 < r2
     hit = np.sqrt(np.maximum(r2 - lateral2, 0.0))
     # a point already inside the disc blocks only the headings that close in on it
     stop = np.where(inside, np.where(along > 0.0, 0.0, np.inf),

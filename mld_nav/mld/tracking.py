@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 from mld_nav.mld.alignment import align_tracks, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
-from mld_nav.mld.prediction import predict_positions, prediction_times
+from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
 from mld_nav.mld.segmentation import Segments, segment_scan
 from mld_nav.types import Pose2D, Scan, TrackedObstacle
 
@@ -70,6 +70,7 @@ class ObstacleTracker:
         self._predicted = np.zeros(0, dtype=bool)  # moving, or slow but clearly not still
         self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
         self._suspect = np.zeros(0, dtype=bool)  # last measurement was rejected as an outlier
+        self._coast = np.zeros(0, dtype=np.int64)  # scans coasted while hidden in clutter
         self._prev: tuple | None = None  # previous scan: points, ids, chord tree, chords, ids
         self._cur_tree = None
         self._t: float | None = None
@@ -115,6 +116,11 @@ class ObstacleTracker:
         cost = np.where(d <= gate, d, 1e6)
         si, ti = linear_sum_assignment(cost)
         ok = cost[si, ti] < 1e6
+        # a segment whose extent jumps is a merge or a split, not the same obstacle: new track
+        r_seg, r_trk = seg.radius[si], self._radius[ti]
+        grew = r_seg - r_trk > np.maximum(0.15, 0.5 * r_seg)  # merged into something
+        split = r_trk - r_seg > np.maximum(0.25, 0.6 * r_trk)  # came out of a merge
+        ok &= ~grew & ~split
         rows[si[ok]] = ti[ok]
         return rows
 
@@ -184,7 +190,8 @@ class ObstacleTracker:
         self._age[seen] += 1
         self._missed[seen] = 0
         self._missed[~seen] += 1
-        keep = self._missed <= np.where(self._dynamic, self.config.track_max_missed, 0)
+        hidden = self._hide_in_clutter(seg, ~seen)
+        keep = hidden | (self._missed <= np.where(self._dynamic, self.config.track_max_missed, 0))
         new = np.flatnonzero(~matched)
         rows[matched] = np.cumsum(keep)[rows[matched]] - 1
         rows[new] = keep.sum() + np.arange(new.size)
@@ -201,6 +208,26 @@ class ObstacleTracker:
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
         self._still = np.concatenate((still[keep], np.zeros(new.size, dtype=bool)))
         self._suspect = np.concatenate((self._suspect[keep], np.zeros(new.size, dtype=bool)))
+        self._coast = np.concatenate((self._coast[keep], np.zeros(new.size, dtype=np.int64)))
+
+    def _hide_in_clutter(self, seg: Segments, unseen: np.ndarray) -> np.ndarray:
+        """
+        A moving track that vanished while scan points remain where it is predicted has merged
+        with another segment (a wall it passes): it keeps coasting on its prediction, for at
+        most `track_max_coast` scans, instead of being dropped after `track_max_missed`.
+        """
+        rows = np.flatnonzero(unseen & self._dynamic)
+        self._coast[~unseen] = 0
+        hidden = np.zeros(unseen.size, dtype=bool)
+        if rows.size == 0 or seg.xy.shape[0] == 0:
+            return hidden
+        d = np.hypot(seg.xy[None, :, 0] - self._centre[rows, 0, None],
+                     seg.xy[None, :, 1] - self._centre[rows, 1, None])
+        supported = (d <= (1.5 * self._radius[rows] + 0.1)[:, None]).any(axis=1)
+        supported &= self._coast[rows] < self.config.track_max_coast
+        self._coast[rows] += 1
+        hidden[rows[supported]] = True
+        return hidden
 
     def _classify(self) -> None:
         """Moving / static with hysteresis; walls and unconfirmed tracks are static."""
@@ -234,12 +261,24 @@ class ObstacleTracker:
         point_dynamic = (row >= 0) & self._dynamic[np.maximum(row, 0)]
         point_settled = (row >= 0) & ~self._dynamic[np.maximum(row, 0)] & (
             self._age[np.maximum(row, 0)] >= 3)
-        visible = (self._missed == 0) | self._dynamic
+        visible = self._missed == 0  # tracks observed in this scan (coasting ones are only
+        # in the planner arrays below)
         dyn = np.flatnonzero(self._predicted)
-        future = predict_positions(self._centre[dyn], self._vel[dyn], self.times)
+        future = self._future(seg, rows, dyn)
         tracks = tuple(self._record(k, future, dyn) for k in np.flatnonzero(visible))
         return TrackFrame(points, seg, point_dynamic, point_settled, tracks, self._centre[dyn],
                           self._vel[dyn], self._radius[dyn], future, self.times)
+
+    def _future(self, seg: Segments, rows: np.ndarray, dyn: np.ndarray) -> np.ndarray:
+        """Predicted centres of the tracks `dyn`, reflected off static surfaces in view."""
+        if dyn.size == 0 or seg.chord_label.size == 0:
+            return predict_positions(self._centre[dyn], self._vel[dyn], self.times)
+        row = rows[seg.chord_label]
+        static = (row < 0) | ~self._predicted[np.maximum(row, 0)]
+        mid, normal = seg.chord_mid[static], seg.chord_normal[static]
+        tree = cKDTree(mid) if mid.shape[0] else None
+        return predict_with_bounces(self._centre[dyn], self._vel[dyn], self._radius[dyn],
+                                    self.times, tree, mid, normal)
 
     def _record(self, k: int, future: np.ndarray, dyn: np.ndarray) -> TrackedObstacle:
         """One TrackedObstacle, with its predicted centres when it moves."""

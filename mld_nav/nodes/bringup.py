@@ -22,7 +22,6 @@ from pathlib import Path
 import rclpy
 import rclpy.utilities
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 
 from mld_nav.metrics import RunMetrics
@@ -34,7 +33,6 @@ from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file,
                                            recorder_overrides, sim_overrides)
 
 __all__ = ['run_scenario', 'main', 'demo_main', 'build_parser']
-
 
 
 def config_file(*parts: str) -> Path:

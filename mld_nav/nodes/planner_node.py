@@ -251,10 +251,9 @@ class PlannerNode(Node):
     def stop(self) -> None:
         """Last words on shutdown: a zero Twist, delivered before the node goes."""
         self.publish_cmd(ZERO)
-        self.cmd_pub.wait_for_all_acked(Duration(seconds=0.5))
+        self.cmd_pub.wait_for_all_acked(Duration(seconds=2.0))  # returns once acknowledged
 
 
 def main(args: list[str] | None = None) -> int:
     """`ros2 run mld_nav planner`."""
     return run_node(PlannerNode, args)
-

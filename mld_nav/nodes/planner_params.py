@@ -3,7 +3,8 @@ The planner node's parameter table (Nav2 names) and the frozen config built from
 
 Robot geometry: `footprint` (Nav2 polygon string) wins over `robot_radius` (> 0), which wins
 over `footprint_side`; the planner core models a square robot, so a polygon footprint becomes
-the square of its larger bounding-box side and a radius the square inscribed in that circle.
+the square of its larger bounding-box side and a circular robot the square around its circle
+(side 2 r: conservative, the square contains the robot).
 """
 
 from __future__ import annotations
@@ -101,7 +102,7 @@ def footprint_side_from(values: dict) -> float:
             raise ParameterError(f'footprint: degenerate polygon {text!r}')
         return side
     if values.get('robot_radius', 0.0) > 0.0:
-        return 2.0 * values['robot_radius'] / math.sqrt(2.0)
+        return 2.0 * values['robot_radius']
     return float(values['footprint_side'])
 
 

@@ -55,15 +55,21 @@ def run_node(factory: Callable[..., object], args: list[str] | None = None) -> i
     node = None
     status = 0
     try:
-        node = factory()
+        # a Ctrl-C while the node is being built is held back until `node` exists, so that
+        # it always gets to say its last words
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            node = factory()
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
         spin_interruptibly(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (*CONFIG_ERRORS, ImportError) as exc:
+    except (*CONFIG_ERRORS, ImportError, OSError) as exc:
         if node is not None:
             raise
         kind = 'cannot load a part of mld_nav' if isinstance(exc, ImportError) \
-            else 'bad parameter'
+            else 'cannot start' if isinstance(exc, OSError) else 'bad parameter'
         print(f'{kind}: {exc}', file=sys.stderr)
         status = 2
     finally:
