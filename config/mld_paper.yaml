@@ -32,6 +32,7 @@ planner:
     dynamic_confidence: 0.1  # [m/s] max velocity sigma to call moving
     max_dynamic_extent: 2.5  # [m] larger clusters are static (walls)
     track_max_missed: 3  # scans a track coasts unseen before it is dropped
+    track_max_coast: 15  # scans a moving track coasts merged into clutter
     max_pose_jump: 0.5  # [m] pose jump beyond max_v*dt that resets
     prediction_horizon: 2.0  # [s] how far ahead obstacles are predicted
     prediction_dt: 0.1  # [s] time step of the predicted positions

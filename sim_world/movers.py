@@ -22,7 +22,7 @@ __all__ = ['Horizon', 'HORIZON_MARGIN', 'HORIZON_MIN', 'HORIZON_RETRY']
 
 HORIZON_MARGIN = 1e-6  # [m] kept between an obstacle and the fixed ones within its horizon
 HORIZON_RETRY = 0.5  # [s] wait before a new horizon for an obstacle that had none
-HORIZON_MIN = 6  # obstacles needing contact tests in a step before horizons are worth a query
+HORIZON_MIN = 4  # obstacles needing contact tests in a step before horizons are worth a query
 
 
 class Horizon:

@@ -35,7 +35,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
-__all__ = ['optimal_path', 'shortest_path', 'free_space', 'reachable', 'main']
+__all__ = ['optimal_path', 'optimal_lengths', 'path_until_within', 'shortest_path', 'free_space', 'reachable', 'main']
 
 QUAD_SEGS = 2  # segments per quarter circle of the inflation arcs
 SIMPLIFY_TOL = 0.02  # [m]
@@ -223,11 +223,24 @@ def optimal_path(spec, *, to_tolerance: bool = False) -> tuple[float, list[tuple
     length, path = shortest_path(spec.bounds, spec.static_obstacles, spec.robot.circumradius,
                                  (spec.start.x, spec.start.y), spec.goal)
     if to_tolerance and path:
-        return _until_within(path, spec.goal, spec.goal_tolerance)
+        return path_until_within(path, spec.goal, spec.goal_tolerance)
     return length, path
 
 
-def _until_within(path, goal, tol: float) -> tuple[float, list[tuple[float, float]]]:
+def optimal_lengths(spec) -> tuple[float, float]:
+    """
+    Both optimal lengths of a WorldSpec from one search: (to the goal point, to the goal disc).
+
+    The first is DESIGN.md's optimal length (Table 1); the second is what a run that stops on
+    entering the tolerance disc is compared with (optimality). (inf, inf) when unreachable.
+    """
+    length, path = optimal_path(spec)
+    if not path:
+        return math.inf, math.inf
+    return float(length), float(path_until_within(path, spec.goal, spec.goal_tolerance)[0])
+
+
+def path_until_within(path, goal, tol: float) -> tuple[float, list[tuple[float, float]]]:
     """The prefix of a polyline up to its first point within `tol` of `goal`, and its length."""
     g = np.asarray(goal, dtype=float)
     done, out = 0.0, [path[0]]

@@ -22,12 +22,13 @@ from __future__ import annotations
 import math
 import signal
 import sys
+import threading
 import time
 
 import rclpy
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
@@ -204,20 +205,28 @@ def _validate(p: dict) -> dict:
     return p
 
 
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
+def _spin_until_signal(node: Node, stop: threading.Event) -> None:
+    """Spin until `stop` is set (by SIGINT / SIGTERM), checking it between callbacks."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.shutdown(timeout_sec=1.0)
 
 
 def main(args: list[str] | None = None) -> int:
     """`ros2 run mld_nav sim_world` (STYLE.md's main, Ctrl-C without a traceback)."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGTERM, _interrupt)
-    signal.signal(signal.SIGINT, signal.default_int_handler)  # even if inherited ignored
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):  # set even if inherited ignored
+        signal.signal(sig, lambda signum, frame: stop.set())
     node = None
     status = 0
     try:
         node = SimWorldNode()
-        rclpy.spin(node)
+        _spin_until_signal(node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, rclpy.exceptions.ParameterException) as exc:  # ScenarioError too

@@ -120,6 +120,23 @@ def test_installed_bringup_runs_a_scenario_and_its_status_says_success(install, 
     assert 'Traceback' not in bad.stderr
 
 
+def test_installed_sim_world_waits_for_a_planner_and_stops_cleanly(install, tmp_path):
+    proc = subprocess.Popen([str(resolve(install, 'sim_world')), '--ros-args', '-p',
+                             'scenario:=convex_1', '-r', f'__ns:={NS}'],
+                            env=installed_env(install), cwd=tmp_path, text=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        for line in proc.stderr:  # its last words in __init__: the world is built
+            if 'convex_1 seed 0, lockstep' in line:
+                break
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+        assert proc.returncode == 0 and 'Traceback' not in err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
 def test_installed_recorder_on_ctrl_c_keeps_what_it_recorded(install, tmp_path):
     out_dir = tmp_path / 'rec'
     proc = subprocess.Popen([str(resolve(install, 'recorder')), '--ros-args', '-p',

@@ -20,10 +20,11 @@ from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
-from mld_nav.mld.geometry import clearance, points_to_segment, segment_distance, wrap_angles
+from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
-from mld_nav.mld.priority import (build_candidates, dynamic_clearance, free_distance,
+from mld_nav.mld.priority import (build_candidates, free_distance,
                                   trajectory_penalty)
+from mld_nav.mld.safety import braking_room, crosses_predictions, evaluate_dynamic
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
 from mld_nav.planner_base import Planner, RobotLimits
@@ -60,6 +61,7 @@ class MLDPlanner(Planner):
         self._blocked_since: float | None = None
         self._goal_hidden_since: float | None = None
         self._best: tuple[float, float] | None = None  # (distance to goal, when)
+        self._commit = 0.2  # weight factor of the commitment term (tuning hook)
 
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal` (the static map is not used)."""
@@ -124,23 +126,8 @@ class MLDPlanner(Planner):
         goal_heading = math.atan2(goal[1] - centre[1], goal[0] - centre[0])  # eq. 9
         cands = build_candidates(cfg, centre, pose.theta, goal_heading, static_xy, lim.radius,
                                  lim.max_v, goal_distance - 0.8 * self.goal.tolerance)
-        speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
-        radius = (frame.dyn_radius * cfg.obstacle_inflation + lim.radius)[:, None] + (
-            cfg.prediction_growth * speed[:, None] * frame.times[None, :])  # (m, K)
-        gaps = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim,
-                                 cfg.turn_in_place, frame.dyn_future, radius, frame.times)
-        clear = gaps.min(axis=1)
-        # for evading: the first predicted contact (inf: none) of the plain prediction, a
-        # lazy thunk since it is needed only when nothing is admissible
-        plain = (frame.dyn_radius * cfg.obstacle_inflation + lim.radius)[:, None] + 0.0 * (
-            frame.times[None, :])
-
-        def contact():
-            g = dynamic_clearance(cands, centre, pose.theta, max(ref.v, 0.0), lim, 0.35,
-                                  frame.dyn_future, plain, frame.times)
-            hit = g < cfg.min_margin
-            first = np.where(hit.any(axis=1), frame.times[np.argmax(hit, axis=1)], np.inf)
-            return first, g.min(axis=1)
+        clear, contact = evaluate_dynamic(cfg, lim, cands, centre, pose.theta, max(ref.v, 0.0),
+                                          frame)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
@@ -155,38 +142,25 @@ class MLDPlanner(Planner):
         self._blocked_since = None
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
         self._prev_heading = heading if speed > 0.0 else self._prev_heading
-        # braking room along the current heading, the chosen one and halfway (the robot turns
-        # while it drives, so its path lies between them)
-        between = pose.theta + 0.5 * wrap_angle(heading - pose.theta)
-        # evading, the robot runs: only static points limit it, no slowing down
-        evading = mode == 'evade'
-        ahead = self._braking_room(frame, static_xy, centre, np.array(
-            [pose.theta, between, heading]), turn_around=not evading)
-        near = math.inf if evading else clearance(seg.xy, centre) - lim.radius
-        cmd = velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, near,
-                               goal_distance - 0.5 * self.goal.tolerance,
-                               turn_in_place=0.35 if evading else cfg.turn_in_place)
+        cmd = self._command(frame, pose, ref, mode == 'evade', heading, speed, static_xy,
+                            goal_distance)
         return Decision(cmd, Status.RUNNING, '', debug)
 
-    def _braking_room(self, frame: TrackFrame, static_xy, centre, headings,
-                      turn_around: bool = True) -> float:
-        """
-        Free distance [m] for the braking rule: to static points, and to moving obstacles less
-        the way one of them covers while the robot turns around (it may bounce back at us).
-        """
+    def _command(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, evading: bool,
+                 heading: float, speed: float, static_xy, goal_distance: float) -> Twist2D:
+        """Navigate (Fig. 6): the (v, omega) toward the chosen heading, with the braking rule."""
         cfg, lim = self.config, self.limits
-        radius, reach = lim.radius + cfg.min_margin, lim.max_v * 2.0
-        room = free_distance(static_xy, centre, headings, radius, reach).min()
-        if frame.dyn_centre.shape[0]:
-            # predicted obstacles (seen, or coasting while merged with a wall) as discs
-            speed = np.hypot(*frame.dyn_velocity.T)
-            turn_time = math.pi / max(lim.max_omega, 1e-6) if turn_around else 0.0
-            # each obstacle's disc pushed toward the robot by what it covers while we turn
-            room = min(room, free_distance(
-                frame.dyn_centre, centre, headings,
-                radius + frame.dyn_radius * cfg.obstacle_inflation + speed * turn_time,
-                reach).min())
-        return float(max(room, 0.0))
+        centre = np.array([pose.x, pose.y])
+        # braking room along the current heading, the chosen one and halfway (the robot turns
+        # while it drives, so its path lies between them); evading, the robot runs: moving
+        # obstacles count without the turn-around allowance, and no slowing down near them
+        between = pose.theta + 0.5 * wrap_angle(heading - pose.theta)
+        ahead = braking_room(cfg, lim, frame, static_xy, centre,
+                             np.array([pose.theta, between, heading]), turn_around=not evading)
+        near = math.inf if evading else clearance(frame.segments.xy, centre) - lim.radius
+        return velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, near,
+                                goal_distance - 0.5 * self.goal.tolerance,
+                                turn_in_place=0.35 if evading else cfg.turn_in_place)
 
     def _choose(self, cands, admissible, clear, frame, centre, goal, goal_heading, static_xy,
                 t):
@@ -198,33 +172,21 @@ class MLDPlanner(Planner):
         sweep = free_distance(static_xy, centre, np.array([goal_heading]),
                               lim.radius + cfg.safety_margin, d_goal)[0]
         if (admissible[goal_idx] and sweep >= d_goal - 1e-6 and not blocked_memory
-                and not self._crosses_predictions(centre, goal, frame)):
+                and not crosses_predictions(cfg, lim, frame, centre, goal)):
             return 'goal_seeking', goal_idx, None
         if blocked_memory:
             self.memory.refresh(t, cfg.replan_period, cfg.memory_hits, cfg.memory_inflation,
                                 cfg.memory_soft)
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)))
         else:  # eq. 15 on the closest point of each step (a step may pass the goal)
-            dist = np.append(np.hypot(*(centre - goal)), segment_distance(centre, cands.end, goal))
+            dist = np.append(np.hypot(*(centre - goal)),
+                             segment_distance(centre, cands.end, goal))
         self._watch_progress(float(dist[0]), centre, t, blocked_memory)
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
         score = np.where(admissible, score, np.inf)
         if not np.any(np.isfinite(score)):
             return self._evade(cands, clear, score)
         return ('escape' if blocked_memory else 'priority'), int(np.argmin(score)), score
-
-    def _crosses_predictions(self, centre: np.ndarray, goal: np.ndarray, frame) -> bool:
-        """Fig. 6 'intersects the path?': the predicted trajectories cut the way to the goal."""
-        if frame.dyn_future.shape[0] == 0:
-            return False
-        cfg, lim = self.config, self.limits
-        d_goal = float(np.hypot(*(goal - centre)))
-        reach = min(d_goal, lim.max_v * cfg.prediction_horizon)
-        end = centre + (goal - centre) * (reach / max(d_goal, 1e-9))
-        pts = frame.dyn_future.reshape(-1, 2)
-        radius = np.repeat(frame.dyn_radius * cfg.obstacle_inflation, frame.times.size)
-        gap = points_to_segment(pts, centre, end)
-        return bool(np.any(gap < radius + lim.radius + cfg.dynamic_margin))
 
     def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
         """Progress memory: no gain in distance-to-goal for `stall_time` marks the place."""
@@ -267,7 +229,7 @@ class MLDPlanner(Planner):
         if self._prev_heading is not None:
             turn = np.abs(wrap_angles(cands.heading - self._prev_heading))
         return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral * 0.1
-                + cfg.w_turn * turn * 0.2
+                + cfg.w_turn * turn * self._commit
                 + cfg.w_narrow * cands.narrow * cands.length / max(cands.length.max(), 1e-9))
 
     def _no_admissible(self, ref: Twist2D, t: float, debug: DebugInfo) -> Decision:

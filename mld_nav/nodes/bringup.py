@@ -28,7 +28,7 @@ from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.picture import draw_run
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.recorder_node import RecorderNode
-from mld_nav.nodes.runner import CONFIG_ERRORS, interrupt_on_sigterm
+from mld_nav.nodes.runner import CONFIG_ERRORS, STOP, install_stop_handlers
 from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file,
                                            recorder_overrides, sim_overrides)
 
@@ -101,6 +101,9 @@ def _spin_until_done(nodes, recorder: RecorderNode, planner: PlannerNode,
     deadline = time.monotonic() + timeout
     try:
         while recorder.result is None:
+            if STOP.is_set():  # Ctrl-C: keep what there is
+                recorder.finish('interrupted')
+                return
             if time.monotonic() > deadline:
                 recorder.get_logger().error(f'no end of run after {timeout} s of wall time')
                 recorder.finish('wall_timeout')
@@ -148,20 +151,19 @@ def confine_dds() -> None:
 def _main(argv, prog: str, scenario: str | None, out: str | None) -> int:
     args = build_parser(prog, scenario, out).parse_args(argv)
     confine_dds()
-    interrupt_on_sigterm()
+    install_stop_handlers()
     try:
         params_file = args.params_file or str(config_file('planner.yaml'))
         m = run_scenario(args.scenario, args.seed, args.out, mode=args.mode,
                          dynamic=not args.static, planner=args.planner,
                          params_file=params_file, timeout=args.timeout,
                          record_bag=not args.no_bag)
-    except KeyboardInterrupt:
-        print(f'{prog}: interrupted; partial metrics in {args.out}', file=sys.stderr)
-        return 1
     except CONFIG_ERRORS as exc:
         print(f'{prog}: {exc}', file=sys.stderr)
         return 2
     _print_metrics(m, args.out)
+    if m.reason == 'interrupted':
+        print(f'{prog}: interrupted; partial metrics in {args.out}', file=sys.stderr)
     return 0 if m.success else 1
 
 

@@ -2,15 +2,18 @@
 The `main()` of every node (STYLE.md's Jazzy pattern) with a clean Ctrl-C.
 
 rclpy's own SIGINT handler shuts the context down before our `finally` runs, and a node could
-then not publish its last zero Twist; so rclpy is initialised without signal handlers,
-SIGINT arrives as KeyboardInterrupt (SIGTERM is mapped to it), the node's `stop()` publishes its
-last words, and the process exits 0 without a traceback. A bad parameter exits 2 with one line.
+then not publish its last zero Twist; so rclpy is initialised without signal handlers and
+SIGINT / SIGTERM only set a flag (`STOP`). The spin loop waits at most 0.1 s at a time, sees the
+flag, and returns between callbacks (an exception raised inside a callback would leave the
+executor half shut down); the node's `stop()` then says its last words and the process exits
+0 without a traceback. A bad parameter exits 2 with one line.
 """
 
 from __future__ import annotations
 
 import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import rclpy
@@ -20,49 +23,50 @@ from rclpy.signals import SignalHandlerOptions
 
 from mld_nav.nodes.params import ParameterError
 
-__all__ = ['run_node', 'spin_interruptibly', 'interrupt_on_sigterm', 'CONFIG_ERRORS']
+__all__ = ['run_node', 'spin_until_stopped', 'install_stop_handlers', 'STOP', 'CONFIG_ERRORS']
 
 CONFIG_ERRORS = (ParameterError, ParameterException, ValueError)
+STOP = threading.Event()  # set by SIGINT / SIGTERM once `install_stop_handlers` ran
+_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
-def interrupt_on_sigterm() -> None:
+def install_stop_handlers() -> None:
     """
-    Turn SIGTERM (and SIGINT) into KeyboardInterrupt, so `finally` blocks run.
+    SIGINT and SIGTERM set `STOP` (instead of raising inside whatever code runs).
 
-    SIGINT is set explicitly: a process started in the background inherits it ignored.
+    Set explicitly: a process started in the background inherits SIGINT ignored.
     """
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-    signal.signal(signal.SIGTERM, handler)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    STOP.clear()
+    for sig in _SIGNALS:
+        signal.signal(sig, lambda signum, frame: STOP.set())
 
 
-def spin_interruptibly(node) -> None:
-    """Spin with a bounded wait, so a signal is seen even by a node without timers."""
+def spin_until_stopped(node) -> None:
+    """Spin with a bounded wait until `STOP` is set or the context is shut down."""
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        while rclpy.ok():
+        while rclpy.ok() and not STOP.is_set():
             executor.spin_once(timeout_sec=0.1)
     finally:
-        executor.shutdown(timeout_sec=0.5)
+        executor.shutdown(timeout_sec=1.0)
 
 
 def run_node(factory: Callable[..., object], args: list[str] | None = None) -> int:
     """Init, build the node, spin until Ctrl-C, say last words, shut down; return the status."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    interrupt_on_sigterm()
+    install_stop_handlers()
     node = None
     status = 0
     try:
-        # a Ctrl-C while the node is being built is held back until `node` exists, so that
-        # it always gets to say its last words
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        # a Ctrl-C while the node is being built waits until `node` exists, so that it
+        # always gets to say its last words
+        signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
         try:
             node = factory()
         finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
-        spin_interruptibly(node)
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
+        spin_until_stopped(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (*CONFIG_ERRORS, ImportError, OSError) as exc:

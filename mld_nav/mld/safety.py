@@ -1,0 +1,80 @@
+"""
+The safety checks around moving obstacles (paper Fig. 6 'intersects the path?' and eq. 16).
+
+`evaluate_dynamic`: each candidate's clearance to the predicted obstacles (and, lazily, the time
+of its first predicted contact, for evading); `crosses_predictions`: whether the predicted
+trajectories cut the straight way to the goal; `braking_room`: the free distance the command
+layer may use to stop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.geometry import points_to_segment
+from mld_nav.mld.priority import CandidateSet, dynamic_clearance, free_distance
+from mld_nav.planner_base import RobotLimits
+
+__all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
+
+EVADE_TURN = 0.35  # [rad] heading error above which an evading robot turns in place first
+
+
+def evaluate_dynamic(cfg: MLDConfig, lim: RobotLimits, cands: CandidateSet, centre: np.ndarray,
+                     theta: float, v0: float, frame):
+    """
+    Eq. 16, time-synchronised: min clearance [m] of each candidate to the predicted obstacles
+    (radii grown by `prediction_growth * speed * t`), and a thunk giving (first contact time
+    [s] (inf: none), clearance) under the plain prediction, which only evading needs.
+    """
+    speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
+    base = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
+    radius = base[:, None] + cfg.prediction_growth * speed[:, None] * frame.times[None, :]
+    gaps = dynamic_clearance(cands, centre, theta, v0, lim, cfg.turn_in_place,
+                             frame.dyn_future, radius, frame.times)
+
+    def contact():
+        plain = np.repeat(base[:, None], frame.times.size, axis=1)
+        g = dynamic_clearance(cands, centre, theta, v0, lim, EVADE_TURN, frame.dyn_future,
+                              plain, frame.times)
+        hit = g < cfg.min_margin
+        first = np.where(hit.any(axis=1), frame.times[np.argmax(hit, axis=1)], np.inf)
+        return first, g.min(axis=1)
+
+    return gaps.min(axis=1), contact
+
+
+def crosses_predictions(cfg: MLDConfig, lim: RobotLimits, frame, centre: np.ndarray,
+                        goal: np.ndarray) -> bool:
+    """Fig. 6 'intersects the path?': the predicted trajectories cut the way to the goal."""
+    if frame.dyn_future.shape[0] == 0:
+        return False
+    d_goal = float(np.hypot(*(goal - centre)))
+    reach = min(d_goal, lim.max_v * cfg.prediction_horizon)
+    end = centre + (goal - centre) * (reach / max(d_goal, 1e-9))
+    pts = frame.dyn_future.reshape(-1, 2)
+    radius = np.repeat(frame.dyn_radius * cfg.obstacle_inflation, frame.times.size)
+    gap = points_to_segment(pts, centre, end)
+    return bool(np.any(gap < radius + lim.radius + cfg.dynamic_margin))
+
+
+def braking_room(cfg: MLDConfig, lim: RobotLimits, frame, static_xy: np.ndarray,
+                 centre: np.ndarray, headings: np.ndarray, turn_around: bool = True) -> float:
+    """
+    Free distance [m] for the braking rule: to static points, and to each predicted moving
+    obstacle's disc grown by the way it covers while the robot turns around (it may stop or
+    bounce back at us; without that allowance when `turn_around` is False).
+    """
+    radius, reach = lim.radius + cfg.min_margin, lim.max_v * 2.0
+    room = free_distance(static_xy, centre, headings, radius, reach).min()
+    if frame.dyn_centre.shape[0]:
+        speed = np.hypot(*frame.dyn_velocity.T)
+        turn_time = math.pi / max(lim.max_omega, 1e-6) if turn_around else 0.0
+        room = min(room, free_distance(
+            frame.dyn_centre, centre, headings,
+            radius + frame.dyn_radius * cfg.obstacle_inflation + speed * turn_time,
+            reach).min())
+    return float(max(room, 0.0))
