@@ -7,7 +7,8 @@ import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 ROS_MODULES = ('rclpy', 'sensor_msgs', 'nav_msgs', 'geometry_msgs', 'std_msgs',
-               'visualization_msgs', 'rosgraph_msgs', 'builtin_interfaces', 'rosidl_runtime_py')
+               'visualization_msgs', 'rosgraph_msgs', 'builtin_interfaces', 'rosidl_runtime_py',
+               'diagnostic_msgs', 'rcl_interfaces', 'ament_index_python')
 NODE_FILE = re.compile(r'(^|/)(nodes?/|node_[a-z_]+\.py$|[a-z_]+_node\.py$)')
 
 
