@@ -46,8 +46,8 @@ planner:
     obstacle_inflation: 1.2  # factor on a track radius (unseen back side)
     w_trajectory: 0.6  # priority 2 weight: off predicted trajectories
     trajectory_sigma: 0.5  # [m] length scale of the priority-2 penalty
-    w_path: 0.1  # priority 3 weight: back to the original path
-    w_turn: 0.15  # [1/rad] weight on heading change (commitment)
+    w_path: 0.01  # priority 3 weight: back to the original path
+    w_turn: 0.03  # [1/rad] weight on heading change (commitment)
     w_narrow: 0.3  # penalty for using the reduced margin
     memory_cell: 0.25  # [m] cell of the local occupancy memory
     memory_padding: 6.0  # [m] memory square beyond the start-goal box

@@ -208,10 +208,11 @@ def comparison_figures(out: Path, sums, envs: dict[str, str]) -> list[Path]:
                 axes[0, col].set_title(env, fontsize=9)
             axes[0, 0].set_ylabel('path length [m] (successful runs)', fontsize=8)
             axes[1, 0].set_ylabel('planner runtime per run [s]', fontsize=8)
-            axes[0, -1].legend(fontsize=6, loc='upper right')
+            handles, labels = axes[0, 0].get_legend_handles_labels()
+            fig.legend(handles, labels, fontsize=7, loc='center right')
             fig.suptitle(f'{cat}: planners, static vs dynamic (numbers: success % when '
                          'below 100)', fontsize=10)
-            fig.tight_layout()
+            fig.tight_layout(rect=(0.0, 0.0, 0.93, 0.96))
             path = out / f'compare_{cat}.png'
             fig.savefig(path, dpi=90)
             paths.append(path)

@@ -117,11 +117,9 @@ def _optimal(path: str, seed: int) -> tuple[float, float, float]:
     (to the goal's tolerance disc, where a run ends: the one optimality uses; to the goal point,
     the paper's and DESIGN.md's "optimal length"; seconds).
     """
-    from sim_world.optimal import optimal_path
+    from sim_world.optimal import optimal_lengths
     t0 = time.perf_counter()
-    spec = _scenario(path).instantiate(seed, dynamic=True)
-    to_disc, _ = optimal_path(spec, to_tolerance=True)
-    to_point, _ = optimal_path(spec)
+    to_point, to_disc = optimal_lengths(_scenario(path).instantiate(seed, dynamic=True))
     return float(to_disc), float(to_point), time.perf_counter() - t0
 
 

@@ -187,8 +187,9 @@ def write_table1(sums: list[Summary], out: Path, planner: str = 'mld',
             '"runtime" is our wall-clock planner time per run (sum of `step` calls, successful '
             'runs); the paper\'s is MATLAB run time. "sim arrival" is simulated seconds to the '
             'goal. Lengths and optimality over successful runs; optimality = mean optimal / '
-            'mean actual, with the optimum to the goal disc (the way the paper\'s rows check, like for '
-            'like: a run ends on entering the goal tolerance); failure over all runs. "optimal '
+            'mean actual, with the optimum to the goal disc (the way the paper\'s rows check, '
+            'like for like: a run ends on entering the goal tolerance); failure over all runs. '
+            '"optimal '
             'length" is to the goal point, as the paper\'s. Optima are for the circumscribed '
             'disc; the square robot can pass a little closer, so optimality can exceed 100 %.'
             '\n\n')

@@ -79,8 +79,8 @@ class MLDConfig:
     obstacle_inflation: float = _f(1.2, 1.0, 3.0, 'factor on a track radius (unseen back side)')
     w_trajectory: float = _f(0.6, 0.0, 100.0, 'priority 2 weight: off predicted trajectories')
     trajectory_sigma: float = _f(0.5, 0.01, 10.0, '[m] length scale of the priority-2 penalty')
-    w_path: float = _f(0.1, 0.0, 100.0, 'priority 3 weight: back to the original path')
-    w_turn: float = _f(0.15, 0.0, 100.0, '[1/rad] weight on heading change (commitment)')
+    w_path: float = _f(0.01, 0.0, 100.0, 'priority 3 weight: back to the original path')
+    w_turn: float = _f(0.03, 0.0, 100.0, '[1/rad] weight on heading change (commitment)')
     w_narrow: float = _f(0.3, 0.0, 100.0, 'penalty for using the reduced margin')
     # -- local minima escape (our addition: scan memory + wavefront) --
     memory_cell: float = _f(0.25, 0.02, 1.0, '[m] cell of the local occupancy memory')

@@ -61,7 +61,6 @@ class MLDPlanner(Planner):
         self._blocked_since: float | None = None
         self._goal_hidden_since: float | None = None
         self._best: tuple[float, float] | None = None  # (distance to goal, when)
-        self._commit = 0.2  # weight factor of the commitment term (tuning hook)
 
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal` (the static map is not used)."""
@@ -228,8 +227,8 @@ class MLDPlanner(Planner):
         turn = 0.0
         if self._prev_heading is not None:
             turn = np.abs(wrap_angles(cands.heading - self._prev_heading))
-        return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral * 0.1
-                + cfg.w_turn * turn * self._commit
+        return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral
+                + cfg.w_turn * turn
                 + cfg.w_narrow * cands.narrow * cands.length / max(cands.length.max(), 1e-9))
 
     def _no_admissible(self, ref: Twist2D, t: float, debug: DebugInfo) -> Decision:
