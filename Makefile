@@ -30,7 +30,12 @@ test: $(STAMP)
 
 ## Speed and memory figures against the budgets in DESIGN.md.
 bench: $(STAMP)
-	$(PY) benchmarks/run_all.py
+	$(PY) benchmarks/bench_sim.py
+	$(PY) benchmarks/bench_mld_step.py
+	$(PY) benchmarks/bench_ros_latency.py --seconds 10
+	$(PY) benchmarks/bench_sampling.py --seeds 3
+	$(PY) benchmarks/bench_replay.py --scans 10000,50000 --mld-scans 3000
+	$(PY) benchmarks/bench_protocol.py --seeds 3
 
 contact-sheet: $(STAMP)
 	$(PY) -m mld_nav.cli contact-sheet --out $(RESULTS)/scenarios

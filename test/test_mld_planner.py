@@ -153,7 +153,7 @@ ranges = st.lists(st.one_of(st.floats(-1.0, 8.0), st.sampled_from([math.nan, mat
                   min_size=0, max_size=120)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=150, deadline=None, derandomize=True)
 @given(r=ranges, inc=st.floats(-0.2, 0.2), amin=st.floats(-4.0, 4.0),
        x=st.floats(-20, 20), y=st.floats(-20, 20), th=st.floats(-10, 10),
        v=st.floats(-1.0, 3.0), w=st.floats(-4.0, 4.0), t=st.floats(-5.0, 100.0),

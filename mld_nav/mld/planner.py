@@ -208,8 +208,11 @@ class MLDPlanner(Planner):
         wait = cands.heading.size - 1
         if not np.isfinite(contact[wait]):
             return 'failure', None, score
-        key = np.where(cands.static_ok, contact * 1e3 + np.clip(clear, -1e2, 1e2), -np.inf)
-        key = np.where(np.isinf(contact) & cands.static_ok, 1e9 + clear, key)
+        # a move must be long enough to be driven at all (the braking rule keeps stop_distance)
+        usable = cands.static_ok & (cands.length >= self.config.stop_distance + 0.1)
+        usable[wait] = True
+        key = np.where(usable, contact * 1e3 + np.clip(clear, -1e2, 1e2), -np.inf)
+        key = np.where(np.isinf(contact) & usable, 1e9 + clear, key)
         best = int(np.argmax(key))
         if key[best] <= key[wait]:
             return 'failure', None, score

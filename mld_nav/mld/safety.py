@@ -20,7 +20,6 @@ from mld_nav.planner_base import RobotLimits
 
 __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 
-GROWN_DISC = True
 EVADE_TURN = 0.35  # [rad] heading error above which an evading robot turns in place first
 
 
@@ -74,14 +73,11 @@ def braking_room(cfg: MLDConfig, lim: RobotLimits, frame, static_xy: np.ndarray,
     if frame.dyn_centre.shape[0]:
         speed = np.hypot(*frame.dyn_velocity.T)
         turn_time = math.pi / max(lim.max_omega, 1e-6) if turn_around else 0.0
-        if GROWN_DISC in (True, 'both'):
-            room = min(room, free_distance(
-                frame.dyn_centre, centre, headings,
-                radius + frame.dyn_radius * cfg.obstacle_inflation + speed * turn_time,
-                reach).min())
-        if GROWN_DISC in (False, 'both'):  # each disc's free distance, less its turn-time way
-            free = [free_distance(c[None, :], centre, headings,
-                                  radius + r * cfg.obstacle_inflation, reach).min() - v * turn_time
-                    for c, r, v in zip(frame.dyn_centre, frame.dyn_radius, speed)]
-            room = min(room, min(free))
+        disc = radius + frame.dyn_radius * cfg.obstacle_inflation + speed * turn_time
+        use = np.ones(disc.size, dtype=bool)
+        if not turn_around:  # evading: the move was chosen to get out of discs we are in
+            use = np.hypot(*(frame.dyn_centre - centre).T) >= disc
+        if np.any(use):
+            room = min(room, free_distance(frame.dyn_centre[use], centre, headings,
+                                           disc[use], reach).min())
     return float(max(room, 0.0))
