@@ -211,8 +211,13 @@ class MLDPlanner(Planner):
         # a move must be long enough to be driven at all (the braking rule keeps stop_distance)
         usable = cands.static_ok & (cands.length >= self.config.stop_distance + 0.1)
         usable[wait] = True
-        key = np.where(usable, contact * 1e3 + np.clip(clear, -1e2, 1e2), -np.inf)
-        key = np.where(np.isinf(contact) & usable, 1e9 + clear, key)
+        # ... and, as everywhere, commitment: do not flip between escape directions
+        commit = 0.0
+        if self._prev_heading is not None:
+            commit = 0.3 * np.abs(wrap_angles(cands.heading - self._prev_heading))
+        value = np.clip(clear, -1e2, 1e2) - commit
+        key = np.where(usable, contact * 1e3 + value, -np.inf)
+        key = np.where(np.isinf(contact) & usable, 1e9 + value, key)
         best = int(np.argmax(key))
         if key[best] <= key[wait]:
             return 'failure', None, score
