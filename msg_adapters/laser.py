@@ -12,18 +12,15 @@ from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid"
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from sensor_msgs.msg import LaserScan
 
 from msg_adapters.errors import AdapterError
+from msg_adapters.rules import MAX_BEAMS, check_scan_fields, clean_ranges
 from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
 from mld_nav.types import Pose2D, Scan
 
 __all__ = ['scan_from_msg', 'scan_to_msg', 'MAX_BEAMS']
-
-MAX_BEAMS = 100_000  # more beams than any planar lidar makes: a corrupt message
 
 
 def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
@@ -47,36 +44,10 @@ def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
     """
     if frame_id is not None and msg.header.frame_id != frame_id:
         raise AdapterError(f'scan frame is {msg.header.frame_id!r}, expected {frame_id!r}')
-    n = len(msg.ranges)
-    if n == 0:
-        raise AdapterError('scan has no ranges')
-    if n > MAX_BEAMS:
-        raise AdapterError(f'scan has {n} ranges, more than {MAX_BEAMS}')
-    a_min, a_max, inc = float(msg.angle_min), float(msg.angle_max), float(msg.angle_increment)
-    if not all(math.isfinite(v) for v in (a_min, a_max, inc)) or inc == 0.0:
-        raise AdapterError(f'scan angles are invalid: angle_min={a_min}, angle_max={a_max}, '
-                           f'angle_increment={inc}')
+    check_scan_fields(msg)
     r_min, r_max = float(msg.range_min), float(msg.range_max)
-    if not (math.isfinite(r_min) and math.isfinite(r_max) and 0.0 <= r_min < r_max):
-        raise AdapterError(f'scan range interval is invalid: range_min={r_min}, '
-                           f'range_max={r_max}')
-    expected = (a_max - a_min) / inc + 1.0
-    if abs(expected - n) > 1.0:
-        raise AdapterError(f'scan has {n} ranges but its angles imply {expected:.1f} '
-                           f'(angle_min={a_min}, angle_max={a_max}, angle_increment={inc})')
-    return Scan(_clean_ranges(np.asarray(msg.ranges, dtype=np.float64), r_min, r_max),
-                a_min, inc, r_min, r_max, stamp_to_sec(msg.header.stamp), mount)
-
-
-def _clean_ranges(r: np.ndarray, r_min: float, r_max: float) -> np.ndarray:
-    """Apply the REP-117 conventions of the module docstring."""
-    out = r.copy()
-    too_close = np.isneginf(r)
-    with np.errstate(invalid='ignore'):
-        out[(r < r_min) | np.isnan(r)] = np.nan
-        out[r > r_max] = np.inf
-    out[too_close] = r_min
-    return out
+    return Scan(clean_ranges(msg.ranges, r_min, r_max),
+                float(msg.angle_min), float(msg.angle_increment), r_min, r_max, stamp_to_sec(msg.header.stamp), mount)
 
 
 def scan_to_msg(scan: Scan, frame_id: str = 'base_scan') -> LaserScan:

@@ -12,6 +12,7 @@ from geometry_msgs.msg import PoseStamped, Quaternion, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 
 from msg_adapters.errors import AdapterError
+from msg_adapters.rules import MAX_SPEED, yaw_from_quaternion
 from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
 from mld_nav.types import Goal, Pose2D, Twist2D
 
@@ -19,21 +20,6 @@ __all__ = ['yaw_from_quaternion', 'quaternion_from_yaw', 'odometry_from_msg', 'o
            'twist_from_msg', 'twist_to_msg', 'twist_stamped_to_msg', 'goal_from_msg',
            'goal_to_msg', 'MAX_SPEED']
 
-MAX_SPEED = 100.0  # [m/s] and [rad/s]: a command beyond this is corrupt, not ambitious
-
-
-def yaw_from_quaternion(q: Quaternion) -> float:
-    """Yaw [rad] of a quaternion (normalised first); a zero or non-finite one raises."""
-    w, x, y, z = float(q.w), float(q.x), float(q.y), float(q.z)
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    if not math.isfinite(norm) or norm < 1e-9:
-        raise AdapterError(f'orientation quaternion is invalid: ({x}, {y}, {z}, {w})')
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
-    if x == 0.0 and y == 0.0:  # a pure yaw: 2 atan2(z, w) is closer to the original angle
-        yaw = 2.0 * math.atan2(z, w)
-        return yaw - 2.0 * math.pi if yaw > math.pi else yaw + 2.0 * math.pi \
-            if yaw < -math.pi else yaw
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:

@@ -15,6 +15,8 @@ import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 from msg_adapters.errors import AdapterError
+from msg_adapters.rules import (check_scan_fields, clean_ranges, twist_values,
+                                yaw_from_quaternion)
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
 
 __all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
@@ -25,8 +27,6 @@ __all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _T = TYPESTORE.types
-MAX_BEAMS = 100_000  # as msg_adapters.laser: more beams than any planar lidar makes
-MAX_SPEED = 100.0  # [m/s], [rad/s] as msg_adapters.motion: beyond this a twist is corrupt
 
 
 def stamp_to_ns(stamp) -> int:
@@ -40,50 +40,6 @@ def ns_to_stamp(ns: int):
     return _T['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
 
 
-def yaw_from_quaternion(q) -> float:
-    """Yaw [rad] of a geometry_msgs/Quaternion, normalised first (as `msg_adapters.motion`)."""
-    w, x, y, z = float(q.w), float(q.x), float(q.y), float(q.z)
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    if not math.isfinite(norm) or norm < 1e-9:
-        raise AdapterError(f'orientation quaternion is invalid: ({x}, {y}, {z}, {w})')
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
-    if x == 0.0 and y == 0.0:  # a pure yaw: 2 atan2(z, w), as msg_adapters.motion
-        yaw = 2.0 * math.atan2(z, w)
-        if yaw > math.pi:
-            return yaw - 2.0 * math.pi
-        return yaw + 2.0 * math.pi if yaw < -math.pi else yaw
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-def _check_scan(msg) -> None:
-    """The validity rules of `msg_adapters.laser.scan_from_msg`, on a rosbags LaserScan."""
-    n = len(msg.ranges)
-    if n == 0 or n > MAX_BEAMS:
-        raise AdapterError(f'scan has {n} ranges (expected 1..{MAX_BEAMS})')
-    a_min, a_max, inc = float(msg.angle_min), float(msg.angle_max), float(msg.angle_increment)
-    if not all(math.isfinite(v) for v in (a_min, a_max, inc)) or inc == 0.0:
-        raise AdapterError(f'scan angles are invalid: angle_min={a_min}, angle_max={a_max}, '
-                           f'angle_increment={inc}')
-    r_min, r_max = float(msg.range_min), float(msg.range_max)
-    if not (math.isfinite(r_min) and math.isfinite(r_max) and 0.0 <= r_min < r_max):
-        raise AdapterError(f'scan range interval is invalid: range_min={r_min}, '
-                           f'range_max={r_max}')
-    expected = (a_max - a_min) / inc + 1.0
-    if abs(expected - n) > 1.0:
-        raise AdapterError(f'scan has {n} ranges but its angles imply {expected:.1f}')
-
-
-def _clean_ranges(r: np.ndarray, r_min: float, r_max: float) -> np.ndarray:
-    """REP-117 as `msg_adapters.laser`: > max, +inf -> +inf; < min, NaN -> NaN; -inf -> min."""
-    out = r.copy()
-    too_close = np.isneginf(r)
-    with np.errstate(invalid='ignore'):
-        out[(r < r_min) | np.isnan(r)] = np.nan
-        out[r > r_max] = np.inf
-    out[too_close] = r_min
-    return out
-
-
 def scan_from_rosbags(msg, stamp_ns: int | None = None, mount: Pose2D | None = None) -> Scan:
     """
     Convert a sensor_msgs/LaserScan to a `Scan`, by the rules of `msg_adapters.laser`.
@@ -93,20 +49,17 @@ def scan_from_rosbags(msg, stamp_ns: int | None = None, mount: Pose2D | None = N
     the sensor pose in the base frame (a bag has no static transform we could read).
     Raises AdapterError for a scan the planner node would reject.
     """
-    _check_scan(msg)
+    check_scan_fields(msg)
     ns = stamp_to_ns(msg.header.stamp) if stamp_ns is None else stamp_ns
     r_min, r_max = float(msg.range_min), float(msg.range_max)
-    ranges = _clean_ranges(np.asarray(msg.ranges, dtype=np.float64), r_min, r_max)
+    ranges = clean_ranges(msg.ranges, r_min, r_max)
     return Scan(ranges=ranges, angle_min=float(msg.angle_min),
                 angle_increment=float(msg.angle_increment), range_min=r_min,
                 range_max=r_max, stamp=ns * 1e-9, mount=mount or Pose2D())
 
 
 def _twist2d(twist, name: str) -> Twist2D:
-    v, w = float(twist.linear.x), float(twist.angular.z)
-    if not (math.isfinite(v) and math.isfinite(w)) or abs(v) > MAX_SPEED or abs(w) > MAX_SPEED:
-        raise AdapterError(f'{name} is invalid: linear.x={v}, angular.z={w}')
-    return Twist2D(v, w)
+    return Twist2D(*twist_values(twist, name))
 
 
 def odometry_from_rosbags(msg) -> tuple[Pose2D, Twist2D]:

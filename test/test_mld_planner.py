@@ -7,7 +7,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.planner_base import RobotLimits, make_planner
 from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
