@@ -15,8 +15,8 @@ import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 from msg_adapters.errors import AdapterError
-from msg_adapters.rules import (check_scan_fields, clean_ranges, twist_values,
-                                yaw_from_quaternion)
+from msg_adapters.rules import (SAFETY_LABEL, check_scan_fields, clean_ranges, safety_values,
+                                twist_values, yaw_from_quaternion)
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
 
 __all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
@@ -133,19 +133,9 @@ def goal_to_rosbags(goal: Goal, stamp_ns: int = 0, frame_id: str = 'odom'):
         pose=_T['geometry_msgs/msg/Pose'](position=_point(goal.x, goal.y), orientation=quat))
 
 
-SAFETY_LABEL = 't,clearance,collision'  # as msg_adapters.sim_state
-
-
 def safety_from_rosbags(msg) -> tuple[float, float, bool]:
     """The simulator's /sim/safety (Float64MultiArray) as (t [s], clearance [m], collision)."""
-    labels = [d.label for d in msg.layout.dim]
-    if labels != [SAFETY_LABEL] or len(msg.data) != 3:
-        raise AdapterError(f'safety message has layout {labels} and {len(msg.data)} values, '
-                           f'expected [{SAFETY_LABEL!r}] and 3')
-    t, clearance, collision = (float(v) for v in msg.data)
-    if not math.isfinite(t):
-        raise AdapterError(f'safety message has time {t}')
-    return t, clearance, collision != 0.0
+    return safety_values(msg)
 
 
 def safety_to_rosbags(t: float, clearance: float, collision: bool):

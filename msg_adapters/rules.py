@@ -15,11 +15,12 @@ import numpy as np
 
 from msg_adapters.errors import AdapterError
 
-__all__ = ['MAX_BEAMS', 'MAX_SPEED', 'check_scan_fields', 'clean_ranges',
-           'yaw_from_quaternion', 'twist_values']
+__all__ = ['MAX_BEAMS', 'MAX_SPEED', 'SAFETY_LABEL', 'check_scan_fields', 'clean_ranges',
+           'yaw_from_quaternion', 'twist_values', 'safety_values']
 
 MAX_BEAMS = 100_000  # more beams than any planar lidar makes: a corrupt message
 MAX_SPEED = 100.0  # [m/s] and [rad/s]: a command beyond this is corrupt, not ambitious
+SAFETY_LABEL = 't,clearance,collision'  # layout of the simulator's /sim/safety array
 
 
 def check_scan_fields(msg) -> None:
@@ -86,3 +87,15 @@ def twist_values(twist, name: str) -> tuple[float, float]:
     if not (math.isfinite(v) and math.isfinite(w)) or abs(v) > MAX_SPEED or abs(w) > MAX_SPEED:
         raise AdapterError(f'{name} is invalid: linear.x={v}, angular.z={w}')
     return v, w
+
+
+def safety_values(msg) -> tuple[float, float, bool]:
+    """/sim/safety (Float64MultiArray) as (t [s], clearance [m], collision); other layouts raise."""
+    labels = [d.label for d in msg.layout.dim]
+    if labels != [SAFETY_LABEL] or len(msg.data) != 3:
+        raise AdapterError(f'safety message has layout {labels} and {len(msg.data)} values, '
+                           f'expected [{SAFETY_LABEL!r}] and 3')
+    t, clearance, collision = (float(v) for v in msg.data)
+    if not math.isfinite(t):
+        raise AdapterError(f'safety message has time {t}')
+    return t, clearance, collision != 0.0

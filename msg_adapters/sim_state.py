@@ -20,13 +20,13 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from msg_adapters.errors import AdapterError
+from msg_adapters.rules import SAFETY_LABEL, safety_values
 from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
 from mld_nav.types import Status
 
 __all__ = ['PlannerStatus', 'safety_to_msg', 'safety_from_msg', 'status_to_msg', 'status_from_msg',
            'clock_to_msg', 'SAFETY_LABEL', 'STATUS_NAME', 'IDLE']
 
-SAFETY_LABEL = 't,clearance,collision'
 STATUS_NAME = 'mld_nav/planner'
 IDLE = 'idle'  # the status text before any goal
 
@@ -51,14 +51,7 @@ def safety_to_msg(t: float, clearance: float, collision: bool) -> Float64MultiAr
 
 def safety_from_msg(msg: Float64MultiArray) -> tuple[float, float, bool]:
     """Return (t [s], clearance [m], collision); a message of another layout raises."""
-    labels = [d.label for d in msg.layout.dim]
-    if labels != [SAFETY_LABEL] or len(msg.data) != 3:
-        raise AdapterError(f'safety message has layout {labels} and {len(msg.data)} values, '
-                           f'expected [{SAFETY_LABEL!r}] and 3')
-    t, clearance, collision = (float(v) for v in msg.data)
-    if not math.isfinite(t):
-        raise AdapterError(f'safety message has time {t}')
-    return t, clearance, collision != 0.0
+    return safety_values(msg)
 
 
 def status_to_msg(status: Status | None, reason: str, t: float, mode: str = '',
