@@ -61,7 +61,7 @@ def run_scenario(scenario: str, seed: int, out_dir: str | Path, *, mode: str = '
     from sim_world.sim_world_node import SimWorldNode
 
     spec = load_scenario(scenario).instantiate(int(seed), dynamic=dynamic)
-    optimal = optimal_path(spec)
+    optimal = optimal_path(spec, to_tolerance=True)  # runs end on entering the goal disc
     params = read_params_file(params_file) if params_file else {}
     params.update(planner_params or {})
     own_context = not rclpy.ok()
