@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mld_nav.baselines.common import (braking_speed, corridor_clear, goal_decision,
-                                      points_in_robot_frame, steer_to_heading, valid_inputs)
+from mld_nav.baselines.common import (braking_speed, corridor_clear, points_in_robot_frame,
+                                      steer_to_heading, stop_before_step)
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
                            Twist2D, wrap_angle)
@@ -78,12 +78,9 @@ class Bug2Planner(Planner):
 
     def step(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> Decision:
         """One Bug2 step."""
-        done = goal_decision(self.goal, pose, self.mode)
+        done = stop_before_step(self.goal, scan, pose, self.mode)
         if done is not None:
             return done
-        bad = valid_inputs(scan, pose)
-        if bad:
-            return Decision.stop(Status.RUNNING, bad, DebugInfo(mode=self.mode))
         pts = points_in_robot_frame(scan)
         self._advance(pose)
         goal_bearing = wrap_angle(math.atan2(self.goal.y - pose.y, self.goal.x - pose.x)

@@ -16,7 +16,7 @@ from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Decision, DebugInfo, Goal, Pose2D, Scan, Status, Twist2D, wrap_angle
 
 __all__ = ['points_in_robot_frame', 'points_in_world_frame', 'polar_in_robot_frame',
-           'steer_to_heading', 'valid_inputs', 'goal_decision', 'clamp_twist',
+           'steer_to_heading', 'valid_inputs', 'goal_decision', 'stop_before_step', 'clamp_twist',
            'corridor_clear', 'braking_speed']
 
 
@@ -96,6 +96,23 @@ def goal_decision(goal: Goal | None, pose: Pose2D, mode: str) -> Decision | None
                              DebugInfo(mode=mode))
     if pose.distance_to(goal.x, goal.y) <= goal.tolerance:
         return Decision.stop(Status.REACHED, 'goal reached', DebugInfo(mode='reached'))
+    return None
+
+
+
+def stop_before_step(goal: Goal | None, scan: Scan, pose: Pose2D, mode: str) -> Decision | None:
+    """
+    The decision a baseline answers before planning, or None to plan.
+
+    No goal -> FAILED; goal reached -> REACHED; bad input -> RUNNING with a zero command and the
+    reason (the next good scan resumes).
+    """
+    done = goal_decision(goal, pose, mode)
+    if done is not None:
+        return done
+    bad = valid_inputs(scan, pose)
+    if bad:
+        return Decision.stop(Status.RUNNING, bad, DebugInfo(mode=mode))
     return None
 
 

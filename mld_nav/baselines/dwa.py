@@ -31,7 +31,7 @@ import numpy as np
 from scipy.ndimage import uniform_filter
 from scipy.spatial import cKDTree
 
-from mld_nav.baselines.common import goal_decision, points_in_world_frame, valid_inputs
+from mld_nav.baselines.common import points_in_world_frame, stop_before_step
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (Candidate, Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap,
                            Status, Twist2D, wrap_angle)
@@ -82,12 +82,9 @@ class DWAPlanner(Planner):
 
     def step(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> Decision:
         """Pick the admissible (v, omega) in the dynamic window that maximises G."""
-        done = goal_decision(self.goal, pose, 'dynamic_window')
+        done = stop_before_step(self.goal, scan, pose, 'dynamic_window')
         if done is not None:
             return done
-        bad = valid_inputs(scan, pose)
-        if bad:
-            return Decision.stop(Status.RUNNING, bad, DebugInfo(mode='dynamic_window'))
         v, w = self.dynamic_window(velocity)
         dist = self.clearance_along_arcs(pose, v, w, points_in_world_frame(scan, pose))
         admissible = self.admissible(v, dist)

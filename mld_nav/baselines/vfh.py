@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mld_nav.baselines.common import (braking_speed, goal_decision, points_in_robot_frame,
-                                      steer_to_heading, valid_inputs)
+from mld_nav.baselines.common import (braking_speed, points_in_robot_frame, stop_before_step,
+                                      steer_to_heading)
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (Candidate, Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap,
                            Status, Twist2D, wrap_angle)
@@ -95,12 +95,9 @@ class VFHPlanner(Planner):
 
     def step(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> Decision:
         """One VFH+ cycle: histograms, valleys, the cheapest candidate direction."""
-        done = goal_decision(self.goal, pose, 'vfh+')
+        done = stop_before_step(self.goal, scan, pose, 'vfh+')
         if done is not None:
             return done
-        bad = valid_inputs(scan, pose)
-        if bad:
-            return Decision.stop(Status.RUNNING, bad, DebugInfo(mode='vfh+'))
         pts = points_in_robot_frame(scan)
         primary = self.primary_histogram(pts, scan.angle_increment,
                                          pose.distance_to(self.goal.x, self.goal.y))

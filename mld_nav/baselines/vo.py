@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mld_nav.baselines.common import goal_decision, points_in_world_frame, valid_inputs
+from mld_nav.baselines.common import points_in_world_frame, stop_before_step
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
                            TrackedObstacle, Twist2D, wrap_angle)
@@ -101,12 +101,9 @@ class VOPlanner(Planner):
 
     def step(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> Decision:
         """Choose the velocity outside the VOs closest to the preferred one."""
-        done = goal_decision(self.goal, pose, 'velocity_obstacle')
+        done = stop_before_step(self.goal, scan, pose, 'velocity_obstacle')
         if done is not None:
             return done
-        bad = valid_inputs(scan, pose)
-        if bad:
-            return Decision.stop(Status.RUNNING, bad, DebugInfo(mode='velocity_obstacle'))
         tracks = tuple(self.tracker.update(scan, pose, t))
         p, v_b, r = self.obstacles(scan, pose, tracks)
         u, phi = self.candidates(pose)
