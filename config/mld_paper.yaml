@@ -31,6 +31,7 @@ planner:
     static_speed: 0.08  # [m/s] speed below which a moving track stops
     dynamic_confidence: 0.1  # [m/s] max velocity sigma to call moving
     max_dynamic_extent: 2.5  # [m] larger clusters are static (walls)
+    still_scans: 5  # scans agreeing unmoved in a row that make a track static
     track_max_missed: 3  # scans a track coasts unseen before it is dropped
     track_max_coast: 15  # scans a moving track coasts merged into clutter
     max_pose_jump: 0.5  # [m] pose jump beyond max_v*dt that resets
@@ -60,6 +61,11 @@ planner:
     stall_radius: 0.8  # [m] radius of the marked place
     stall_cost: 3.0  # extra cost per cell of a marked place
     replan_period: 1.0  # [s] min time between wavefront updates
+    evade_horizon: 1.5  # [s] horizon of the evasive (v, omega) rollouts
+    evade_trigger: 0.6  # [s] chosen move meets an obstacle this soon: evade
+    evade_speeds: 5  # speeds in the evasive fan (0 .. max_vel_x)
+    evade_turns: 13  # yaw rates in the evasive fan (-max .. max)
+    shield_margin: 0.05  # [m] footprint clearance kept when stopping
     heading_gain: 3.0  # [1/s] omega = gain * heading error
     turn_in_place: 0.9  # [rad] heading error above which v = 0
     brake_fraction: 0.7  # share of acc_lim_x used to plan braking

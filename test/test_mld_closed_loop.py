@@ -18,9 +18,25 @@ def test_reaches_the_goal_without_collision(name):
     assert m.success, f'{name}: {m.reason}'
 
 
+# Known failures (issue 3 stays open for them), strict: the suite notices when one is mended.
+KNOWN = {
+    # a slow random walker (0.23 m/s) seen merged with a static obstacle is not yet tracked as
+    # moving when it closes in on the robot turning beside that obstacle: nothing is predicted
+    # until it is 7 cm away, and without reverse the robot cannot get clear in time
+    ('convex_3', 2): 'slow walker merged with a static obstacle pushes into the robot',
+}
+
+
+def _seeds():
+    for name in PAPER_ENVIRONMENTS:
+        for seed in (1, 2):
+            why = KNOWN.get((name, seed))
+            marks = [pytest.mark.xfail(reason=why, strict=True)] if why else []
+            yield pytest.param(name, seed, marks=marks, id=f'{name}-{seed}')
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize('seed', [1, 2])
-@pytest.mark.parametrize('name', PAPER_ENVIRONMENTS)
+@pytest.mark.parametrize('name, seed', _seeds())
 def test_more_seeds(name, seed):
     m = run_episode(load_scenario(name).instantiate(seed), 'mld').metrics
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'

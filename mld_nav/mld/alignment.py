@@ -47,16 +47,20 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
     matches = np.zeros(m, dtype=np.int64)
     if m == 0 or prev[2] is None or cur[2] is None:
         return shift, info, matches
+    both = _both_ways(prev, cur)
     for k in range(iterations):
-        g = max(gate * 0.5 ** k, min_gate)
-        nf, ef, rf = _matches(prev, cur, shift, g, reverse=False)
-        nb, eb, rb = _matches(cur, prev, shift, g, reverse=True)
-        nrm = np.concatenate((nf, nb))
-        info, b, matches = _normal_equations(nrm, np.concatenate((ef, eb)),
-                                             np.concatenate((rf, rb)), m)
-        b = b + PRIOR_WEIGHT * (anchor - shift)
-        shift += _solve(info, b)
-    return shift, info, matches
+        n0, n1, e, row = _matches_both(both, shift, max(gate * 0.5 ** k, min_gate))
+        a00, a01, a11 = _normal_equations(n0, n1, row, m)
+        b0 = np.bincount(row, weights=n0 * e, minlength=m)
+        b1 = np.bincount(row, weights=n1 * e, minlength=m)
+        b0 = b0 + PRIOR_WEIGHT * (anchor[:, 0] - shift[:, 0])
+        b1 = b1 + PRIOR_WEIGHT * (anchor[:, 1] - shift[:, 1])
+        det = a00 * a11 - a01 * a01  # closed-form solve of the m 2x2 systems
+        shift[:, 0] += (a11 * b0 - a01 * b1) / det
+        shift[:, 1] += (a00 * b1 - a01 * b0) / det
+    info = np.empty((m, 2, 2))
+    info[:, 0, 0], info[:, 0, 1], info[:, 1, 0], info[:, 1, 1] = a00, a01, a01, a11
+    return shift, info, np.bincount(row, minlength=m)
 
 
 def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float):
@@ -69,7 +73,7 @@ def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: 
     if m == 0 or prev[2] is None or cur[2] is None:
         return out
     zero = np.zeros((m, 2))
-    _, e, r = _matches(prev, cur, zero, gate, reverse=False)
+    _, e, r = _matches(_sources(prev, cur), zero, gate, reverse=False)
     total = np.bincount(cur[1][cur[1] >= 0], minlength=m)
     found = np.bincount(r, minlength=m)
     sq = np.bincount(r, weights=e * e, minlength=m)
@@ -77,42 +81,72 @@ def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: 
     return (found >= 0.7 * np.maximum(total, 1)) & (rms <= tolerance) & (found >= 3)
 
 
-def _matches(target: tuple, source: tuple, shift: np.ndarray, gate: float, reverse: bool):
+def _sources(target: tuple, source: tuple) -> tuple:
+    """The source points that belong to a track (rows >= 0), with the target's chords."""
+    use = source[1] >= 0
+    return source[0][use], source[1][use], target[2], target[3], target[4], target[5]
+
+
+def _matches(pair: tuple, shift: np.ndarray, gate: float, reverse: bool):
     """
     Match source points to target chords of the same track; residuals along chord normals.
 
-    Forward (source = current scan): current points moved back by their track's shift meet
-    the previous scan. Reverse (source = previous scan): previous points moved forward meet
-    the current scan. Both give e = n . (p_current - p_previous - shift).
+    `pair` is `_sources(target, source)`. Forward (source = current scan): current points
+    moved back by their track's shift meet the previous scan. Reverse (source = previous
+    scan): previous points moved forward meet the current scan. Both give
+    e = n . (p_current - p_previous - shift).
     """
-    _, _, tree, t_xy, t_normal, t_row = target
-    s_xy, s_row = source[0], source[1]
-    use = s_row >= 0
-    p, row = s_xy[use], s_row[use]
-    dist, j = tree.query(p + (shift[row] if reverse else -shift[row]), k=1,
-                         distance_upper_bound=gate)
-    ok = np.isfinite(dist)
-    ok[ok] &= t_row[j[ok]] == row[ok]
+    p, row, tree, t_xy, t_normal, t_row = pair
+    moved = shift[row]
+    _, j = tree.query(p + moved if reverse else p - moved, k=1, distance_upper_bound=gate)
+    ok = j < tree.n  # tree.n: no chord within the gate
+    jj = j[ok]
+    ok[ok] = t_row[jj] == row[ok]
     r, jj, pp = row[ok], j[ok], p[ok]
     nrm = t_normal[jj]
     diff = (t_xy[jj] - pp) if reverse else (pp - t_xy[jj])
-    return nrm, np.sum(nrm * (diff - shift[r]), axis=1), r
+    diff -= shift[r]
+    return nrm, nrm[:, 0] * diff[:, 0] + nrm[:, 1] * diff[:, 1], r
 
 
-def _normal_equations(nrm: np.ndarray, e: np.ndarray, row: np.ndarray, m: int):
-    """Per-track sums: A = sum n n^T + prior, b = sum n e."""
-    w = lambda v: np.bincount(row, weights=v, minlength=m)  # noqa: E731
-    a = np.empty((m, 2, 2))
-    a[:, 0, 0] = w(nrm[:, 0] * nrm[:, 0]) + PRIOR_WEIGHT
-    a[:, 0, 1] = a[:, 1, 0] = w(nrm[:, 0] * nrm[:, 1])
-    a[:, 1, 1] = w(nrm[:, 1] * nrm[:, 1]) + PRIOR_WEIGHT
-    b = np.stack((w(nrm[:, 0] * e), w(nrm[:, 1] * e)), axis=1)
-    return a, b, np.bincount(row, minlength=m)
+def _both_ways(prev: tuple, cur: tuple) -> tuple:
+    """
+    Both matching directions in one set of arrays: the current points (to the previous
+    chords), then the previous points (to the current chords); the chords of both scans
+    concatenated, each scan's followed by a row-less entry that stands for "no chord".
+    """
+    pf, rf = _sources(prev, cur)[:2]
+    pb, rb = _sources(cur, prev)[:2]
+    nf, off = rf.size, prev[3].shape[0] + 1
+    pad2, pad1 = np.zeros((1, 2)), np.full(1, -2, dtype=np.int64)
+    t_xy = np.concatenate((prev[3], pad2, cur[3], pad2))
+    t_normal = np.concatenate((prev[4], pad2, cur[4], pad2))
+    t_row = np.concatenate((prev[5], pad1, cur[5], pad1))
+    sign = np.ones((nf + rb.size, 1))
+    sign[nf:] = -1.0  # previous points: e = n . (chord - point - shift)
+    return (np.concatenate((pf, pb)), np.concatenate((rf, rb)), nf, off, prev[2], cur[2],
+            t_xy, t_normal, t_row, sign)
 
 
-def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Closed-form solve of m 2x2 systems a x = b."""
-    det = a[:, 0, 0] * a[:, 1, 1] - a[:, 0, 1] * a[:, 1, 0]
-    x0 = (a[:, 1, 1] * b[:, 0] - a[:, 0, 1] * b[:, 1]) / det
-    x1 = (a[:, 0, 0] * b[:, 1] - a[:, 1, 0] * b[:, 0]) / det
-    return np.stack((x0, x1), axis=1)
+def _matches_both(both: tuple, shift: np.ndarray, gate: float):
+    """`_matches` forward and reverse at once: (n_x, n_y, residual, track row) per match."""
+    p, row, nf, off, prev_tree, cur_tree, t_xy, t_normal, t_row, sign = both
+    moved = shift[row]
+    _, jf = prev_tree.query(p[:nf] - moved[:nf], k=1, distance_upper_bound=gate)
+    _, jb = cur_tree.query(p[nf:] + moved[nf:], k=1, distance_upper_bound=gate)
+    j = np.concatenate((jf, jb + off))
+    ok = t_row[j] == row  # the nearest chord (within the gate) belongs to the same track
+    r, j = row[ok], j[ok]
+    nrm = t_normal[j]
+    diff = p[ok] - t_xy[j]
+    diff *= sign[ok]
+    diff -= shift[r]
+    return nrm[:, 0], nrm[:, 1], nrm[:, 0] * diff[:, 0] + nrm[:, 1] * diff[:, 1], r
+
+
+def _normal_equations(n0: np.ndarray, n1: np.ndarray, row: np.ndarray, m: int):
+    """Per-track sums of n n^T plus the prior: A = [[a00, a01], [a01, a11]]."""
+    a00 = np.bincount(row, weights=n0 * n0, minlength=m) + PRIOR_WEIGHT
+    a01 = np.bincount(row, weights=n0 * n1, minlength=m)
+    a11 = np.bincount(row, weights=n1 * n1, minlength=m) + PRIOR_WEIGHT
+    return a00, a01, a11

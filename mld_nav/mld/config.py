@@ -62,6 +62,7 @@ class MLDConfig:
     static_speed: float = _f(0.08, 0.0, 5.0, '[m/s] speed below which a moving track stops')
     dynamic_confidence: float = _f(0.1, 0.001, 5.0, '[m/s] max velocity sigma to call moving')
     max_dynamic_extent: float = _f(2.5, 0.1, 50.0, '[m] larger clusters are static (walls)')
+    still_scans: int = _f(5, 1, 100, 'scans agreeing unmoved in a row that make a track static')
     track_max_missed: int = _f(3, 0, 50, 'scans a track coasts unseen before it is dropped')
     track_max_coast: int = _f(15, 0, 200, 'scans a moving track coasts merged into clutter')
     max_pose_jump: float = _f(0.5, 0.01, 100.0, '[m] pose jump beyond max_v*dt that resets')
@@ -94,6 +95,12 @@ class MLDConfig:
     stall_radius: float = _f(0.8, 0.05, 10.0, '[m] radius of the marked place')
     stall_cost: float = _f(3.0, 0.0, 100.0, 'extra cost per cell of a marked place')
     replan_period: float = _f(1.0, 0.0, 10.0, '[s] min time between wavefront updates')
+    # -- evasion and the stopping shield (our addition, evasion.py) --
+    evade_horizon: float = _f(1.5, 0.2, 10.0, '[s] horizon of the evasive (v, omega) rollouts')
+    evade_trigger: float = _f(0.6, 0.0, 10.0, '[s] chosen move meets an obstacle this soon: evade')
+    evade_speeds: int = _f(5, 2, 20, 'speeds in the evasive fan (0 .. max_vel_x)')
+    evade_turns: int = _f(13, 3, 61, 'yaw rates in the evasive fan (-max .. max)')
+    shield_margin: float = _f(0.05, 0.0, 0.5, '[m] footprint clearance kept when stopping')
     # -- the command --
     heading_gain: float = _f(3.0, 0.1, 50.0, '[1/s] omega = gain * heading error')
     turn_in_place: float = _f(0.9, 0.05, 3.2, '[rad] heading error above which v = 0')

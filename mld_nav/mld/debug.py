@@ -12,12 +12,13 @@ __all__ = ['build_debug']
 def build_debug(levels: int, mode: str, frame, cands, admissible, score, best,
                 reading=None) -> DebugInfo:
     """One Candidate per heading (its fastest step), the chosen heading, the circle verdict."""
-    out = []
-    for k in range(0, cands.heading.size - 1, levels):
-        ok = bool(admissible[k])
-        s = float(score[k]) if score is not None and ok else math.inf
-        reason = '' if ok else ('static' if not cands.static_ok[k] else 'dynamic')
-        out.append(Candidate(float(cands.heading[k]), ok, s, reason))
+    step = slice(0, cands.heading.size - 1, levels)
+    ok = admissible[step].tolist()
+    static = cands.static_ok[step].tolist()
+    heading = cands.heading[step].tolist()
+    value = score[step].tolist() if score is not None else [math.inf] * len(ok)
+    out = [Candidate(h, a, s if a else math.inf, '' if a else ('static' if not st else 'dynamic'))
+           for h, a, s, st in zip(heading, ok, value, static)]
     extra = ()
     if reading is not None:
         extra = (('circles_' + reading.verdict, 1.0), ('inside_r1', float(reading.inside_r1)),

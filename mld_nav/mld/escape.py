@@ -14,6 +14,7 @@ would not.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -45,6 +46,7 @@ class ScanMemory:
         self.field_time = -math.inf
         self.dirty = False
         self._graph = _grid_graph(self.shape)
+        self._csr = None  # the wavefront graph (its weights are replaced at each refresh)
         self._occupied_xy = np.zeros((0, 2))
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
 
@@ -58,23 +60,35 @@ class ScanMemory:
     def update(self, wall_xy: np.ndarray, sensor: tuple[float, float], angles: np.ndarray,
                ranges: np.ndarray, hits_needed: int) -> None:
         """Add hits along static surfaces; clear cells along beams, well short of the hit."""
-        before = self.hits >= hits_needed
         step = self.cell
         back = max(3.0 * step, 0.3)  # [m] grazing beams must not erode the wall they skim
         samples = np.arange(step, ranges.max(initial=0.0) - back, step)
+        wi, wj, ok = self.cells(wall_xy)
+        wi, wj = wi[ok], wj[ok]
+        wall_was = self.hits[wi, wj] >= hits_needed
+        cleared = None  # cells along the beams, when clearing flipped some to free
+        self.hits = np.ascontiguousarray(self.hits)
+        flat_hits = self.hits.reshape(-1)  # a view: writes go to self.hits
         if samples.size:
-            keep = samples[None, :] < (ranges[:, None] - back)
-            r = np.broadcast_to(samples[None, :], keep.shape)[keep]
-            a = np.broadcast_to(angles[:, None], keep.shape)[keep]
-            pts = np.stack((sensor[0] + r * np.cos(a), sensor[1] + r * np.sin(a)), axis=1)
-            i, j, ok = self.cells(pts)
-            self.hits[i[ok], j[ok]] = np.maximum(self.hits[i[ok], j[ok]] - 1, 0)
-        i, j, ok = self.cells(wall_xy)
-        self.hits[i[ok], j[ok]] = np.minimum(self.hits[i[ok], j[ok]] + 2, 8)
-        occupied = self.hits >= hits_needed
-        if np.any(before != occupied):
+            beam, k = np.nonzero(samples[None, :] < (ranges[:, None] - back))
+            r = samples[k]
+            cx = np.floor((sensor[0] + r * np.cos(angles)[beam] - self.origin[0]) / self.cell)
+            cy = np.floor((sensor[1] + r * np.sin(angles)[beam] - self.origin[1]) / self.cell)
+            h, w = self.shape
+            ok = (cx >= 0) & (cy >= 0) & (cx < w) & (cy < h)
+            cells = cy[ok].astype(np.int64) * w + cx[ok].astype(np.int64)
+            old = flat_hits[cells]
+            flat_hits[cells] = np.maximum(old - 1, 0)
+            if np.any(old == hits_needed):  # occupied before, one hit short now
+                cleared = (cells, old >= hits_needed)
+        self.hits[wi, wj] = np.minimum(self.hits[wi, wj] + 2, 8)
+        # the occupancy can only have changed in the cells touched above
+        changed = np.any(wall_was != (self.hits[wi, wj] >= hits_needed))
+        if cleared is not None and not changed:
+            changed = np.any(cleared[1] != (flat_hits[cleared[0]] >= hits_needed))
+        if changed:
             self.dirty = True
-            occ = np.argwhere(occupied)
+            occ = np.argwhere(self.hits >= hits_needed)
             self._occupied_xy = self.origin + (occ[:, ::-1] + 0.5) * self.cell
 
     def blocked_line(self, a: np.ndarray, b: np.ndarray, hits_needed: int,
@@ -94,19 +108,25 @@ class ScanMemory:
         if self.field is not None and (not self.dirty or t - self.field_time < period):
             return
         occ = self.hits >= hits_needed
-        dist = ndimage.distance_transform_edt(~occ) * self.cell if occ.any() else np.full(
-            self.shape, np.inf)
+        dist = _wall_distance(occ, self.cell, max(soft, inflation))
         near_wall = np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0
         cost = 1.0 + self.penalty + np.where(dist <= inflation, BLOCKED_COST, near_wall)
-        rows, cols, base, indices, indptr, side_a, side_b = self._graph
-        flat = cost.ravel()
-        blocked = (dist <= inflation).ravel()
-        weight = base * 0.5 * (flat[rows] + flat[cols])
-        weight = np.where(blocked[side_a] & blocked[side_b], weight * BLOCKED_COST, weight)
-        g = csr_matrix((weight, indices, indptr), shape=(occ.size, occ.size))
+        blocked = dist <= inflation
+        # per edge: length x mean cost of its two cells (x BLOCKED_COST between wall cells)
+        weight = np.concatenate([(half * (cost[a] + cost[b])).ravel() for a, b, _, half in
+                                 _DIRECTIONS])
+        wall = np.concatenate([(blocked[a] & blocked[b]).ravel() for _, _, (a, b), _ in
+                               _DIRECTIONS])
+        weight[wall] *= BLOCKED_COST
+        indices, indptr, both = self._graph
+        if self._csr is None:
+            self._csr = csr_matrix((weight[both], indices, indptr), shape=(occ.size, occ.size))
+        else:  # same structure, new weights
+            self._csr.data = weight[both]
         gi, gj, ok = self.cells(self.goal[None, :])
         src = int(gi[0] * self.shape[1] + gj[0]) if ok[0] else 0
-        self.field = dijkstra(g, directed=False, indices=src).reshape(self.shape) * self.cell
+        field = dijkstra(self._csr, directed=True, indices=src)  # = undirected on the grid
+        self.field = field.reshape(self.shape) * self.cell
         self.field_time = t
         self.dirty = False
 
@@ -132,6 +152,33 @@ class ScanMemory:
         return np.where(np.isfinite(out), out, euclid + 100.0)
 
 
+def _wall_distance(occ: np.ndarray, cell: float, reach: float) -> np.ndarray:
+    """
+    Distance [m] from each cell to the nearest occupied one, where it is at most `reach`
+    (+inf beyond): the values of the Euclidean distance transform, sqrt(di^2 + dj^2) * cell,
+    found by spreading each occupied cell over the disc of offsets within `reach`. Only that
+    range enters the costs, and near sparse walls this is cheaper than the full transform.
+    """
+    if not occ.any():
+        return np.full(occ.shape, np.inf)
+    limit2 = (reach / cell) ** 2
+    oi, oj = np.nonzero(occ)
+    if limit2 > 16.0 or oi.size * limit2 > 20000.0:  # far reach or dense walls
+        return ndimage.distance_transform_edt(~occ) * cell
+    rmax = int(math.floor(limit2 * (1.0 + 1e-9))) + 1  # every square offset length needed
+    k = math.isqrt(rmax)
+    di, dj = np.mgrid[-k:k + 1, -k:k + 1]
+    r2 = di * di + dj * dj
+    use = r2 <= rmax
+    di, dj, r2 = di[use], dj[use], r2[use].astype(float)
+    h, w = occ.shape
+    ti, tj = oi[:, None] + di[None, :], oj[:, None] + dj[None, :]
+    ok = (ti >= 0) & (ti < h) & (tj >= 0) & (tj < w)
+    d2 = np.full(h * w, np.inf)
+    np.minimum.at(d2, (ti * w + tj)[ok], np.broadcast_to(r2, ti.shape)[ok])
+    return (np.sqrt(d2) * cell).reshape(occ.shape)
+
+
 def surface_samples(xy: np.ndarray, label: np.ndarray, spacing: float,
                     max_gap: float) -> np.ndarray:
     """Points along the chords between consecutive points of one segment (solid walls)."""
@@ -148,27 +195,43 @@ def surface_samples(xy: np.ndarray, label: np.ndarray, spacing: float,
     return np.vstack((xy, inner))
 
 
+# The 8-connected grid as 4 edge directions from each cell to a later one (right, down and
+# the two diagonals): slices of an (h, w) grid giving (the first cells, the second cells,
+# (the two cells the edge squeezes between: its ends, or the other diagonal), half its
+# length [cells]). A diagonal step between two wall cells is blocked like a wall.
+_S, _HEAD, _TAIL = slice(None), slice(None, -1), slice(1, None)
+_DIRECTIONS = (
+    ((_S, _HEAD), (_S, _TAIL), ((_S, _HEAD), (_S, _TAIL)), 0.5),
+    ((_HEAD, _S), (_TAIL, _S), ((_HEAD, _S), (_TAIL, _S)), 0.5),
+    ((_HEAD, _HEAD), (_TAIL, _TAIL), ((_HEAD, _TAIL), (_TAIL, _HEAD)), 0.5 * math.sqrt(2)),
+    ((_HEAD, _TAIL), (_TAIL, _HEAD), ((_HEAD, _HEAD), (_TAIL, _TAIL)), 0.5 * math.sqrt(2)),
+)
+
+
+@functools.lru_cache(maxsize=4)
 def _grid_graph(shape: tuple[int, int]):
     """
-    The 8-connected grid once, in CSR order: (rows, cols, lengths in cells, indices, indptr,
-    side_a, side_b). `side_a`, `side_b` are the two cells a diagonal edge squeezes between (the
-    edge's own ends for straight edges), so a diagonal step between two wall cells is blocked.
+    The symmetric CSR structure of the 8-connected grid: (indices, indptr, both), the
+    weights of the edges being given per direction of `_DIRECTIONS` (concatenated; `both`
+    picks each CSR entry's weight from that array).
 
-    Only the edge weights change between wavefronts, so the CSR structure is built here.
+    Each edge is stored both ways, so the directed Dijkstra gives the undirected field
+    without transposing the matrix at every wavefront, bit for bit: a Dijkstra label is the
+    least sum accumulated from the goal over the paths (float addition is monotone), whatever
+    the order of relaxation (test_mld_fast_paths.py checks it against the one-way graph).
+    Only the weights change between wavefronts; the arrays are shared (read-only) by every
+    memory of this shape.
     """
-    h, w = shape
-    idx = np.arange(h * w).reshape(h, w)
-    parts = []
-    for di, dj, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2)), (1, -1, math.sqrt(2))):
-        j0, j1 = max(0, -dj), w - max(0, dj)
-        a = idx[0:h - di, j0:j1]
-        b = idx[di:h, j0 + dj:j1 + dj]
-        sa = idx[0:h - di, j0 + dj:j1 + dj] if di and dj else a
-        sb = idx[di:h, j0:j1] if di and dj else b
-        parts.append((a.ravel(), b.ravel(), np.full(a.size, length), sa.ravel(), sb.ravel()))
-    rows, cols, base, side_a, side_b = (np.concatenate(x) for x in zip(*parts))
-    order = np.lexsort((cols, rows))
-    rows, cols, base = rows[order], cols[order], base[order]
-    side_a, side_b = side_a[order], side_b[order]
-    indptr = np.searchsorted(rows, np.arange(h * w + 1)).astype(np.int32)
-    return rows, cols, base, cols.astype(np.int32), indptr, side_a, side_b
+    idx = np.arange(shape[0] * shape[1]).reshape(shape)
+    first = np.concatenate([idx[a].ravel() for a, _, _, _ in _DIRECTIONS])
+    second = np.concatenate([idx[b].ravel() for _, b, _, _ in _DIRECTIONS])
+    edge = np.arange(first.size)
+    node = np.concatenate((first, second))
+    other = np.concatenate((second, first))
+    later = np.concatenate((np.zeros(edge.size, np.int64), np.ones(edge.size, np.int64)))
+    sym = np.lexsort((other, later, node))  # by node: edges up, then down, by neighbour
+    indptr = np.searchsorted(node[sym], np.arange(idx.size + 1)).astype(np.int32)
+    out = (other[sym].astype(np.int32), indptr, np.concatenate((edge, edge))[sym])
+    for a in out:
+        a.flags.writeable = False
+    return out

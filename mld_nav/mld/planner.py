@@ -11,6 +11,7 @@ blocked (escape.py) -> new position found? no: failure (stop and say why) -> nav
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -20,6 +21,7 @@ from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
+from mld_nav.mld.evasion import StaticContact, evasive_command, shield
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, free_distance,
@@ -125,44 +127,103 @@ class MLDPlanner(Planner):
         goal_heading = math.atan2(goal[1] - centre[1], goal[0] - centre[0])  # eq. 9
         cands = build_candidates(cfg, centre, pose.theta, goal_heading, static_xy, lim.radius,
                                  lim.max_v, goal_distance - 0.8 * self.goal.tolerance)
-        clear, contact = evaluate_dynamic(cfg, lim, cands, centre, pose.theta, max(ref.v, 0.0),
-                                          frame)
+        clear = evaluate_dynamic(cfg, lim, cands, centre, pose.theta, max(ref.v, 0.0), frame)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
             return self._stop(ref, failed, Status.FAILED, build_debug(
                 cfg.speed_levels, 'failed', frame, cands, admissible, None, None))
-        mode, best, score = self._choose(cands, admissible, (clear, contact), frame, centre,
-                                         goal, goal_heading, static_xy, t)
+        mode, best, score = self._choose(cands, admissible, frame, centre, goal, goal_heading,
+                                         static_xy, t)
+        if best is None or not admissible[:-1].any():  # Fig. 6 'new position found?' no
+            return self._no_admissible(frame, pose, ref, t, goal, (cands, admissible, score,
+                                                                   reading))
         debug = build_debug(cfg.speed_levels, mode, frame, cands, admissible, score, best,
                             reading)
-        if best is None or (mode != 'evade' and not admissible[:-1].any()):  # Fig. 6 'no'
-            return self._no_admissible(ref, t, debug)
         self._blocked_since = None
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
         self._prev_heading = heading if speed > 0.0 else self._prev_heading
-        cmd = self._command(frame, pose, ref, mode == 'evade', heading, speed, static_xy,
-                            goal_distance)
-        return Decision(cmd, Status.RUNNING, '', debug)
+        cmd = self._command(frame, pose, ref, heading, speed, static_xy, goal_distance)
+        if self._threat_near(frame, pose):
+            # the chosen move, driven on the robot's dynamics, meets a moving obstacle soon:
+            # take the evasive manoeuvre if it meets it clearly later (our addition)
+            ev = self._evasion(frame, pose, ref, goal, preferred=cmd)
+            if ev.preferred_ttc < cfg.evade_trigger and ev.ttc > ev.preferred_ttc + 0.3:
+                return Decision(self._shielded(ev.cmd, frame, pose, ref, cfg.min_margin),
+                                Status.RUNNING, 'evading: the chosen move meets an obstacle',
+                                dataclasses.replace(debug, mode='evade'))
+        return Decision(self._shielded(cmd, frame, pose, ref, cfg.shield_margin),
+                        Status.RUNNING, '', debug)
 
-    def _command(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, evading: bool,
-                 heading: float, speed: float, static_xy, goal_distance: float) -> Twist2D:
+    def _threat_near(self, frame: TrackFrame, pose: Pose2D) -> bool:
+        """A moving obstacle predicted within reach of the robot over `evade_trigger`."""
+        cfg, lim = self.config, self.limits
+        k = max(1, int(round(cfg.evade_trigger / cfg.prediction_dt)))
+        if frame.dyn_future.shape[0] == 0 or cfg.evade_trigger <= 0.0:
+            return False
+        f = frame.dyn_future[:, :k]
+        d = np.hypot(f[..., 0] - pose.x, f[..., 1] - pose.y)
+        reach = lim.max_v * cfg.evade_trigger + lim.radius + 0.2
+        return bool(np.any(d - frame.dyn_radius[:, None] * cfg.obstacle_inflation < reach))
+
+
+    def _shielded(self, cmd: Twist2D, frame: TrackFrame, pose: Pose2D, ref: Twist2D,
+                  margin: float) -> Twist2D:
+        """The stopping shield (evasion.py) over every point in view, moving ones' included."""
+        contact = StaticContact(frame.segments.xy, self.limits)
+        return shield(cmd, pose, ref, self.limits, contact, margin)[0]
+
+    def _no_admissible(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
+                       goal: np.ndarray, parts) -> Decision:
+        """
+        Fig. 6 'new position found? no': stop and report failure when it lasts, unless a moving
+        obstacle would reach the stopped robot: then the evasive manoeuvre (our addition).
+        """
+        cfg = self.config
+        cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal)
+        cands, admissible, score, reading = parts
+        if threatened:
+            self._blocked_since = None
+            debug = build_debug(cfg.speed_levels, 'evade', frame, cands, admissible, score,
+                                None, reading)
+            # evading, the shield keeps the margin the manoeuvre was chosen with
+            return Decision(self._shielded(cmd, frame, pose, ref, cfg.min_margin), Status.RUNNING,
+                            f'evading (first predicted contact in {ttc:.1f} s)', debug)
+        debug = build_debug(cfg.speed_levels, 'failure', frame, cands, admissible, score, None,
+                            reading)
+        if self._blocked_since is None:
+            self._blocked_since = t
+        waited = t - self._blocked_since
+        if waited >= cfg.fail_after:
+            return self._stop(ref, f'no admissible position for {waited:.1f} s',
+                              Status.FAILED, debug)
+        return self._stop(ref, 'waiting: no admissible position', debug=debug)
+
+    def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
+                 preferred: Twist2D | None = None):
+        """The evasive fan (evasion.py) against the plainly predicted moving obstacles."""
+        cfg, lim = self.config, self.limits
+        static_xy = frame.segments.xy[~frame.point_dynamic]
+        radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
+        return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
+                               radius, frame.times, goal, cfg.evade_horizon, cfg.min_margin,
+                               (cfg.evade_speeds, cfg.evade_turns), preferred)
+
+    def _command(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, heading: float,
+                 speed: float, static_xy, goal_distance: float) -> Twist2D:
         """Navigate (Fig. 6): the (v, omega) toward the chosen heading, with the braking rule."""
         cfg, lim = self.config, self.limits
         centre = np.array([pose.x, pose.y])
         # braking room along the current heading, the chosen one and halfway (the robot turns
-        # while it drives, so its path lies between them); evading, the robot runs: moving
-        # obstacles count without the turn-around allowance, and no slowing down near them
+        # while it drives, so its path lies between them)
         between = pose.theta + 0.5 * wrap_angle(heading - pose.theta)
         ahead = braking_room(cfg, lim, frame, static_xy, centre,
-                             np.array([pose.theta, between, heading]), turn_around=not evading)
-        near = math.inf if evading else clearance(frame.segments.xy, centre) - lim.radius
+                             np.array([pose.theta, between, heading]))
+        near = clearance(frame.segments.xy, centre) - lim.radius
         return velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, near,
-                                goal_distance - 0.5 * self.goal.tolerance,
-                                turn_in_place=0.35 if evading else cfg.turn_in_place)
+                                goal_distance - 0.5 * self.goal.tolerance)
 
-    def _choose(self, cands, admissible, clear, frame, centre, goal, goal_heading, static_xy,
-                t):
+    def _choose(self, cands, admissible, frame, centre, goal, goal_heading, static_xy, t):
         """Goal seeking when the way to the goal is free, else the priority ranking."""
         cfg, lim = self.config, self.limits
         blocked_memory = self._memory_blocks(centre, goal)
@@ -184,7 +245,7 @@ class MLDPlanner(Planner):
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
         score = np.where(admissible, score, np.inf)
         if not np.any(np.isfinite(score)):
-            return self._evade(cands, clear, score)
+            return 'no_admissible', None, score
         return ('escape' if blocked_memory else 'priority'), int(np.argmin(score)), score
 
     def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
@@ -197,31 +258,6 @@ class MLDPlanner(Planner):
             self.memory.mark_stall((float(centre[0]), float(centre[1])), cfg.stall_radius,
                                    cfg.stall_cost)
             self._best = (dist, t)
-
-    def _evade(self, cands, clear, score):
-        """
-        No admissible position: if a moving obstacle would hit the robot where it stands, take
-        the statically free move whose first predicted contact comes latest (then the one with
-        the largest clearance).
-        """
-        contact, clear = clear[1]()
-        wait = cands.heading.size - 1
-        if not np.isfinite(contact[wait]):
-            return 'failure', None, score
-        # a move must be long enough to be driven at all (the braking rule keeps stop_distance)
-        usable = cands.static_ok & (cands.length >= self.config.stop_distance + 0.1)
-        usable[wait] = True
-        # ... and, as everywhere, commitment: do not flip between escape directions
-        commit = 0.0
-        if self._prev_heading is not None:
-            commit = 0.3 * np.abs(wrap_angles(cands.heading - self._prev_heading))
-        value = np.clip(clear, -1e2, 1e2) - commit
-        key = np.where(usable, contact * 1e3 + value, -np.inf)
-        key = np.where(np.isinf(contact) & usable, 1e9 + value, key)
-        best = int(np.argmax(key))
-        if key[best] <= key[wait]:
-            return 'failure', None, score
-        return 'evade', best, score
 
     def _score(self, cands, progress, frame, centre, goal) -> np.ndarray:
         """Priorities 1-3 and commitment as one score (lower is better)."""
@@ -238,16 +274,6 @@ class MLDPlanner(Planner):
         return (progress + cfg.w_trajectory * traj + cfg.w_path * lateral
                 + cfg.w_turn * turn
                 + cfg.w_narrow * cands.narrow * cands.length / max(cands.length.max(), 1e-9))
-
-    def _no_admissible(self, ref: Twist2D, t: float, debug: DebugInfo) -> Decision:
-        """Fig. 6 'new position found? no': stop; report failure when it lasts."""
-        if self._blocked_since is None:
-            self._blocked_since = t
-        waited = t - self._blocked_since
-        if waited >= self.config.fail_after:
-            return self._stop(ref, f'no admissible position for {waited:.1f} s',
-                              Status.FAILED, debug)
-        return self._stop(ref, 'waiting: no admissible position', debug=debug)
 
     # -- helpers --
     def _circles(self, xy: np.ndarray, centre: np.ndarray):

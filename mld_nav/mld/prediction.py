@@ -52,22 +52,58 @@ def predict_with_bounces(centre: np.ndarray, velocity: np.ndarray, radius: np.nd
 
 
 def _reflecting(centre, velocity, radius, times, tree, surface_xy, surface_normal):
-    """Step-by-step prediction, mirroring the velocity at surfaces it moves toward."""
-    out = np.empty((centre.shape[0], times.size, 2))
-    pos, vel = centre.astype(float).copy(), velocity.astype(float).copy()
-    prev_t = 0.0
-    for i, t in enumerate(times):
-        pos = pos + vel * (t - prev_t)
-        prev_t = t
-        dist, j = tree.query(pos, k=1, distance_upper_bound=float(radius.max()) + 0.05)
-        near = np.isfinite(dist)
-        near[near] &= dist[near] <= radius[near] + 0.05
-        if np.any(near):
-            jn = j[near]
-            n = surface_normal[jn]
-            side = np.sign(np.sum((pos[near] - surface_xy[jn]) * n, axis=1))
-            n = n * np.where(side == 0.0, 1.0, side)[:, None]  # normal toward the obstacle
-            vn = np.sum(vel[near] * n, axis=1)
-            vel[near] = vel[near] - np.where(vn < 0.0, 2.0 * vn, 0.0)[:, None] * n
-        out[:, i] = pos
+    """
+    Step-by-step prediction, mirroring the velocity at surfaces it moves toward.
+
+    Done in rounds, not time step by time step: each round extrapolates every track from its
+    last reflection (positions accumulated step by step), finds each track's first contact
+    with one KD-tree query over all its remaining times, and mirrors the velocity there; a
+    track without a further contact is done. Same positions as stepping through the times.
+    """
+    m, k = centre.shape[0], times.size
+    out = np.empty((m, k, 2))
+    dts = np.diff(times, prepend=0.0)  # [s] (K,) t_i - t_(i-1)
+    bound = float(radius.max()) + 0.05
+    rows = np.arange(m)
+    base = centre.astype(float)  # [m] position at the start of the round
+    vel = velocity.astype(float).copy()
+    start = np.zeros(m, dtype=np.int64)  # first time index of the round
+    while rows.size:
+        later = np.arange(k)[None, :] >= start[:, None]  # (a, K)
+        steps = np.where(later[:, :, None], vel[:, None, :] * dts[None, :, None], 0.0)
+        steps[:, 0] += base  # base + 0 + ... + step: the sum step by step from the base
+        pos = np.cumsum(steps, axis=1)  # (a, K, 2)
+        a, i = np.nonzero(later)
+        q = pos[a, i]
+        out[rows[a], i] = q
+        a, i, n, vn = _first_contacts(a, i, q, vel, radius[rows], tree, bound, surface_xy,
+                                      surface_normal)
+        vel[a] = vel[a] - (2.0 * vn)[:, None] * n
+        base[a] = pos[a, i]
+        start[a] = i + 1
+        go = a[i + 1 < k]
+        rows, base, vel, start = rows[go], base[go], vel[go], start[go]
     return out
+
+
+def _first_contacts(a, i, q, vel, radius, tree, bound, surface_xy, surface_normal):
+    """
+    Per track, its first time within its radius of a surface while moving toward it, among
+    the positions `q` of tracks `a` (sorted) at times `i`: (track, time index, unit normal
+    toward the track, normal speed < 0).
+    """
+    dist, j = tree.query(q, k=1, distance_upper_bound=bound)
+    near = np.isfinite(dist)
+    near[near] &= dist[near] <= radius[a[near]] + 0.05
+    a, i, q, jn = a[near], i[near], q[near], j[near]
+    n = surface_normal[jn]
+    gap = q - surface_xy[jn]
+    side = np.sign(gap[:, 0] * n[:, 0] + gap[:, 1] * n[:, 1])
+    n = n * np.where(side == 0.0, 1.0, side)[:, None]  # normal toward the obstacle
+    v = vel[a]
+    vn = v[:, 0] * n[:, 0] + v[:, 1] * n[:, 1]
+    hit = vn < 0.0
+    a, i, n, vn = a[hit], i[hit], n[hit], vn[hit]
+    first = np.ones(a.size, dtype=bool)  # a is sorted: the first entry of each track
+    first[1:] = a[1:] != a[:-1]
+    return a[first], i[first], n[first], vn[first]

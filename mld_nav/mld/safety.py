@@ -1,10 +1,9 @@
 """
 The safety checks around moving obstacles (paper Fig. 6 'intersects the path?' and eq. 16).
 
-`evaluate_dynamic`: each candidate's clearance to the predicted obstacles (and, lazily, the time
-of its first predicted contact, for evading); `crosses_predictions`: whether the predicted
-trajectories cut the straight way to the goal; `braking_room`: the free distance the command
-layer may use to stop.
+`evaluate_dynamic`: each candidate's clearance to the predicted obstacles;
+`crosses_predictions`: whether the predicted trajectories cut the straight way to the goal;
+`braking_room`: the free distance the command layer may use to stop.
 """
 
 from __future__ import annotations
@@ -20,31 +19,18 @@ from mld_nav.planner_base import RobotLimits
 
 __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 
-EVADE_TURN = 0.35  # [rad] heading error above which an evading robot turns in place first
-
-
 def evaluate_dynamic(cfg: MLDConfig, lim: RobotLimits, cands: CandidateSet, centre: np.ndarray,
-                     theta: float, v0: float, frame):
+                     theta: float, v0: float, frame) -> np.ndarray:
     """
-    Eq. 16, time-synchronised: min clearance [m] of each candidate to the predicted obstacles
-    (radii grown by `prediction_growth * speed * t`), and a thunk giving (first contact time
-    [s] (inf: none), clearance) under the plain prediction, which only evading needs.
+    Eq. 16, time-synchronised: min clearance [m] of each candidate to the predicted obstacles,
+    their radii grown by `prediction_growth * speed * t`.
     """
     speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
     base = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
     radius = base[:, None] + cfg.prediction_growth * speed[:, None] * frame.times[None, :]
     gaps = dynamic_clearance(cands, centre, theta, v0, lim, cfg.turn_in_place,
                              frame.dyn_future, radius, frame.times)
-
-    def contact():
-        plain = np.repeat(base[:, None], frame.times.size, axis=1)
-        g = dynamic_clearance(cands, centre, theta, v0, lim, EVADE_TURN, frame.dyn_future,
-                              plain, frame.times)
-        hit = g < cfg.min_margin
-        first = np.where(hit.any(axis=1), frame.times[np.argmax(hit, axis=1)], np.inf)
-        return first, g.min(axis=1)
-
-    return gaps.min(axis=1), contact
+    return gaps.min(axis=1)
 
 
 def crosses_predictions(cfg: MLDConfig, lim: RobotLimits, frame, centre: np.ndarray,

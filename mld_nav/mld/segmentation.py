@@ -88,9 +88,13 @@ def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
     a, b = xy[:-1][same], xy[1:][same]
     mid = 0.5 * (a + b)
     tangent = b - a
-    normal = np.stack((-tangent[:, 1], tangent[:, 0]), axis=1)
-    normal /= np.maximum(np.hypot(normal[:, 0], normal[:, 1]), 1e-12)[:, None]
-    flip = np.sum(normal * (np.asarray(origin, dtype=float) - mid), axis=1) < 0.0
+    nx, ny = -tangent[:, 1], tangent[:, 0]  # the tangent turned by +90 deg
+    norm = np.maximum(np.hypot(nx, ny), 1e-12)
+    normal = np.empty_like(tangent)
+    np.divide(nx, norm, out=normal[:, 0])
+    np.divide(ny, norm, out=normal[:, 1])
+    ox, oy = (float(v) for v in origin)
+    flip = normal[:, 0] * (ox - mid[:, 0]) + normal[:, 1] * (oy - mid[:, 1]) < 0.0
     normal[flip] *= -1.0
     return mid, normal, label[1:][same]
 

@@ -12,6 +12,7 @@ odometry frame, so only the new robot centre is needed).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -51,13 +52,20 @@ def circle_counts(xy: np.ndarray, centre: tuple[float, float], radii, samples: i
     k = ((np.arctan2(dy[near], dx[near]) + math.pi) // width).astype(np.int64) % samples
     nearest = np.full(samples, np.inf)
     np.minimum.at(nearest, k, dist[near])
-    psi = -math.pi + (np.arange(samples) + 0.5) * width
-    # area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0)  (paper Fig. 5)
-    area = np.select([psi >= math.pi / 2, psi >= 0.0, psi >= -math.pi / 2], [1, 0, 3], 2)
     inside = nearest[None, :] <= np.asarray(radii, dtype=float)[:, None]  # (4, samples)
-    for q in range(4):
-        counts[:, q] = inside[:, area == q].sum(axis=1)
-    return counts
+    return inside.astype(np.int64) @ _area_of_sample(samples)
+
+
+@functools.lru_cache(maxsize=8)
+def _area_of_sample(samples: int) -> np.ndarray:
+    """(samples, 4) 0/1: sample k lies in area q (its bearing psi_k, paper Fig. 5)."""
+    width = 2.0 * math.pi / samples
+    psi = -math.pi + (np.arange(samples) + 0.5) * width
+    # area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0)
+    area = np.select([psi >= math.pi / 2, psi >= 0.0, psi >= -math.pi / 2], [1, 0, 3], 2)
+    out = (area[:, None] == np.arange(4)[None, :]).astype(np.int64)
+    out.flags.writeable = False
+    return out
 
 
 def compare_counts(previous: np.ndarray, counts: np.ndarray, tolerance: int) -> CircleReading:

@@ -69,6 +69,8 @@ class ObstacleTracker:
         self._dynamic = np.zeros(0, dtype=bool)
         self._predicted = np.zeros(0, dtype=bool)  # moving, or slow but clearly not still
         self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
+        self._still_run = np.zeros(0, dtype=np.int64)  # consecutive scans it did so
+        self._anchor = np.zeros((0, 3))  # centroid [m] and time [s] where that run began
         self._suspect = np.zeros(0, dtype=bool)  # last measurement was rejected as an outlier
         self._coast = np.zeros(0, dtype=np.int64)  # scans coasted while hidden in clutter
         self._prev: tuple | None = None  # previous scan: points, ids, chord tree, chords, ids
@@ -91,7 +93,7 @@ class ObstacleTracker:
         rows = self._associate(seg)
         self._measure(seg, rows, dt)
         self._spawn_and_prune(seg, rows)
-        self._classify()
+        self._classify(t)
         self._t = t
         self.frame = self._make_frame(points, seg, rows)
         self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_tree, seg.chord_mid,
@@ -170,8 +172,11 @@ class ObstacleTracker:
         odd = nis > 25.0
         suspect = self._suspect[ok]
         accept = ~odd | suspect
-        cov = np.where((odd & suspect)[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
-        gain = cov @ np.linalg.inv(cov + meas_cov)
+        reset = odd & suspect
+        if np.any(reset):
+            cov = np.where(reset[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
+            s_inv = np.linalg.inv(cov + meas_cov)
+        gain = cov @ s_inv
         gain = np.where(accept[:, None, None], gain, 0.0)
         self._suspect[ok] = odd & ~suspect
         self._vel[ok] = self._vel[ok] + np.einsum('kij,kj->ki', gain, innov)
@@ -207,6 +212,9 @@ class ObstacleTracker:
         self._dynamic = np.concatenate((self._dynamic[keep], np.zeros(new.size, dtype=bool)))
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
         self._still = np.concatenate((still[keep], np.zeros(new.size, dtype=bool)))
+        run = np.where(self._still[:keep.sum()], self._still_run[keep] + 1, 0)
+        self._still_run = np.concatenate((run, np.zeros(new.size, dtype=np.int64)))
+        self._anchor = np.concatenate((self._anchor[keep], np.zeros((new.size, 3))))
         self._suspect = np.concatenate((self._suspect[keep], np.zeros(new.size, dtype=bool)))
         self._coast = np.concatenate((self._coast[keep], np.zeros(new.size, dtype=np.int64)))
 
@@ -229,18 +237,34 @@ class ObstacleTracker:
         hidden[rows[supported]] = True
         return hidden
 
-    def _classify(self) -> None:
+    def _classify(self, t: float) -> None:
         """Moving / static with hysteresis; walls and unconfirmed tracks are static."""
         cfg = self.config
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
+        settled = self._settled(speed, t)
         sigma = np.sqrt(np.maximum(self._cov[:, 0, 0], self._cov[:, 1, 1]))
         small = self._radius <= 0.5 * cfg.max_dynamic_extent
         moving = ((speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence)
                   & (speed > 3.0 * sigma) & (self._age >= 3))
         stay = self._dynamic & (speed >= cfg.static_speed)
-        self._dynamic = small & ((moving & ~self._still) | stay)
+        self._vel[settled] = 0.0
+        self._dynamic = small & ~settled & ((moving & ~self._still) | stay)
         # slow movers whose scans still overlap are static obstacles, but predicted too
-        self._predicted = self._dynamic | (small & moving)
+        self._predicted = self._dynamic | (small & moving & ~settled)
+
+    def _settled(self, speed: np.ndarray, t: float) -> np.ndarray:
+        """
+        Tracks whose scans agreed unmoved `still_scans` times in a row while their centroid
+        stayed within half the way their velocity says they went: a velocity the filter cannot
+        shed (a face seen along itself does not constrain it) is overruled (eq. 13's
+        "unchanged").
+        """
+        start = self._still_run == 1
+        self._anchor[start, :2] = self._centre[start]
+        self._anchor[start, 2] = t
+        moved = np.hypot(*(self._centre - self._anchor[:, :2]).T)
+        return (self._still_run >= self.config.still_scans) & (
+            moved < 0.5 * speed * (t - self._anchor[:, 2]))
 
     # -- outputs --
     def _point_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
@@ -265,7 +289,7 @@ class ObstacleTracker:
         # in the planner arrays below)
         dyn = np.flatnonzero(self._predicted)
         future = self._future(seg, rows, dyn)
-        tracks = tuple(self._record(k, future, dyn) for k in np.flatnonzero(visible))
+        tracks = self._records(np.flatnonzero(visible), future, dyn)
         return TrackFrame(points, seg, point_dynamic, point_settled, tracks, self._centre[dyn],
                           self._vel[dyn], self._radius[dyn], future, self.times)
 
@@ -280,16 +304,14 @@ class ObstacleTracker:
         return predict_with_bounces(self._centre[dyn], self._vel[dyn], self._radius[dyn],
                                     self.times, tree, mid, normal)
 
-    def _record(self, k: int, future: np.ndarray, dyn: np.ndarray) -> TrackedObstacle:
-        """One TrackedObstacle, with its predicted centres when it moves."""
-        predicted = ()
-        if self._predicted[k]:
-            f = future[int(np.searchsorted(dyn, k))]
-            predicted = tuple(zip(self._times_list, f[:, 0].tolist(), f[:, 1].tolist()))
-        return TrackedObstacle(int(self._ids[k]), float(self._centre[k, 0]),
-                               float(self._centre[k, 1]), float(self._radius[k]),
-                               float(self._vel[k, 0]), float(self._vel[k, 1]),
-                               bool(self._dynamic[k]), predicted)
+    def _records(self, show: np.ndarray, future: np.ndarray, dyn: np.ndarray) -> tuple:
+        """TrackedObstacle records of the tracks `show`, with predicted centres when moving."""
+        (cx, cy), (vx, vy) = self._centre.T.tolist(), self._vel.T.tolist()
+        ids, radius, moving = self._ids.tolist(), self._radius.tolist(), self._dynamic.tolist()
+        at = dict(zip(dyn.tolist(), future.tolist()))  # predicted track -> [[x, y], ...]
+        return tuple(TrackedObstacle(ids[k], cx[k], cy[k], radius[k], vx[k], vy[k], moving[k],
+                                     tuple((t, *xy) for t, xy in zip(self._times_list, at[k]))
+                                     if k in at else ()) for k in show.tolist())
 
 
 def _chord_tree(seg: Segments, small: np.ndarray):

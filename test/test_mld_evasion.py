@@ -1,0 +1,172 @@
+"""Evasion and the stopping shield (evasion.py): geometry, rollouts, the choices they make."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.evasion import (StaticContact, evasive_command, rollout, shield,
+                                 square_distance)
+from mld_nav.mld.tracking import ObstacleTracker
+from mld_nav.planner_base import RobotLimits
+from mld_nav.types import Pose2D, Scan, Twist2D
+from sim_world.robot import integrate_arc
+
+LIM = RobotLimits()  # 0.3 m square, 2 m/s, 3 m/s^2, 10 Hz
+
+
+def wall(x0, x1, y, step=0.02):
+    """Points along a horizontal wall."""
+    xs = np.arange(x0, x1 + 1e-9, step)
+    return np.stack((xs, np.full(xs.size, y)), axis=1)
+
+
+@pytest.mark.parametrize('point, expected', [
+    ((0.3, 0.0), 0.15), ((0.0, -0.4), 0.25), ((0.25, 0.25), math.hypot(0.1, 0.1)),
+    ((0.05, 0.0), -0.10), ((0.0, 0.0), -0.15), ((0.15, 0.1), 0.0),
+])
+def test_square_distance_is_the_analytic_one(point, expected):
+    assert float(square_distance(np.array(point), 0.15)) == pytest.approx(expected, abs=1e-12)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 10_000), cap=st.floats(0.01, 1.0))
+def test_footprint_clearance_equals_brute_force(seed, cap):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-1.0, 1.0, (80, 2))
+    poses = np.column_stack((rng.uniform(-1, 1, (30, 2)), rng.uniform(-math.pi, math.pi, 30)))
+    got = StaticContact(points, LIM).clearance(poses, cap)
+    for pose, value in zip(poses, got):
+        rel = points - pose[:2]
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        local = np.stack((rel[:, 0] * c + rel[:, 1] * s, rel[:, 1] * c - rel[:, 0] * s), 1)
+        assert value == pytest.approx(min(float(square_distance(local, 0.15).min()), cap),
+                                      abs=1e-9)
+
+
+def test_rollout_ramps_at_the_acceleration_limit():
+    poses = rollout(Pose2D(0, 0, 0), Twist2D(), np.array([1.0]), np.array([0.0]), LIM, 0.1, 5)
+    # v = 0.3, 0.6, 0.9, 1.0, 1.0 m/s over 0.1 s steps
+    assert poses[0, :, 0] == pytest.approx([0.03, 0.09, 0.18, 0.28, 0.38])
+    assert poses[0, :, 1] == pytest.approx(np.zeros(5))
+
+
+def test_rollout_follows_the_exact_arc():
+    start, vel = Pose2D(1.0, -2.0, 0.7), Twist2D(1.2, 1.5)
+    poses = rollout(start, vel, np.array([1.2]), np.array([1.5]), LIM, 0.1, 10)
+    exact = integrate_arc(start, 1.2, 1.5, 1.0)
+    assert (poses[0, -1, 0], poses[0, -1, 1], poses[0, -1, 2]) == pytest.approx(
+        (exact.x, exact.y, exact.theta), abs=2e-3)
+
+
+def test_shield_slows_a_robot_that_could_not_stop_before_a_wall():
+    points = np.stack((np.full(50, 0.8), np.linspace(-0.5, 0.5, 50)), axis=1)  # x = 0.8 m
+    contact = StaticContact(points, LIM)
+    fast = Twist2D(2.0, 0.0)
+    # one more step at 2 m/s and a full stop would need 0.77 m: the front would reach 0.92 m
+    cmd, changed = shield(fast, Pose2D(0.0, 0.0, 0.0), fast, LIM, contact, 0.05)
+    assert changed and cmd.v < 2.0
+    # and the robot that obeys it every step stops clear of the wall
+    pose, vel = Pose2D(0.0, 0.0, 0.0), fast
+    for _ in range(20):
+        vel, _ = shield(Twist2D(2.0, 0.0), pose, vel, LIM, contact, 0.05)
+        pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
+    assert vel.v == pytest.approx(0.0, abs=1e-9)
+    assert 0.8 - (pose.x + 0.15) >= 0.04
+
+
+def test_shield_leaves_a_free_command_alone():
+    contact = StaticContact(wall(-1.0, 5.0, 1.0), LIM)  # a wall alongside, 0.85 m away
+    cmd = Twist2D(2.0, 0.0)
+    assert shield(cmd, Pose2D(0.0, 0.0, 0.0), cmd, LIM, contact, 0.05) == (cmd, False)
+
+
+def test_shield_stops_a_turn_in_place_before_a_corner_swings_into_a_wall():
+    # the wall is 0.18 m from the centre: clear of the square's side (0.15), not of its corners
+    contact = StaticContact(wall(-1.0, 1.0, 0.18), LIM)
+    pose, vel, changed = Pose2D(0.0, 0.0, 0.0), Twist2D(), []
+    for _ in range(20):
+        vel, c = shield(Twist2D(0.0, 3.0), pose, vel, LIM, contact, 0.02)
+        changed.append(c)
+        pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
+        assert contact.now(pose) >= 0.015
+    assert any(changed)
+    assert pose.theta < math.pi / 4  # it never swung the corner past the wall
+
+
+def crossing(t0, times, start, velocity):
+    """Predicted centres (1, K, 2) of an obstacle moving from `start` at `velocity`."""
+    t = t0 + times
+    return np.stack((start[0] + velocity[0] * t, start[1] + velocity[1] * t), axis=1)[None]
+
+
+def evade_loop(contact, start, velocity, radius, steps=20):
+    """The robot evading every step; returns the smallest gap to the obstacle [m]."""
+    times = 0.1 * np.arange(1, 21)
+    pose, vel, worst = Pose2D(0, 0, 0), Twist2D(), math.inf
+    for k in range(steps):
+        future = crossing(0.1 * k, times, start, velocity)
+        vel = evasive_command(pose, vel, LIM, contact, future, np.array([radius]),
+                                    times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
+        pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
+        worst = min(worst, math.hypot(pose.x - future[0, 0, 0], pose.y - future[0, 0, 1])
+                    - radius)
+        assert contact.now(pose) >= 0.03
+    return worst
+
+
+def test_evasion_gets_out_of_the_way_of_a_head_on_obstacle():
+    # 2.5 m ahead, coming at 1.5 m/s straight at a robot standing still (contact at 1.3 s)
+    radius = 0.2 * 1.2 + LIM.radius
+    assert evade_loop(StaticContact(np.zeros((0, 2)), LIM), (2.5, 0.0), (-1.5, 0.0),
+                      radius) >= 0.03
+
+
+def test_evasion_turns_away_from_a_wall_when_the_obstacle_comes_from_behind():
+    # a wall 0.8 m ahead, an obstacle from behind at 1.2 m/s: running straight is no escape
+    contact = StaticContact(np.stack((np.full(80, 0.8), np.linspace(-2.0, 2.0, 80)), 1), LIM)
+    radius = 0.2 * 1.2 + LIM.radius
+    assert evade_loop(contact, (-2.0, 0.0), (1.2, 0.0), radius) >= 0.03
+
+
+def flat_wall_scan(n=360):
+    """A flat wall along y = 1 (x in -1..1) seen from the origin."""
+    ang = -math.pi + 2 * math.pi / n * np.arange(n)
+    with np.errstate(divide='ignore'):
+        r = np.where(np.sin(ang) > 0, 1.0 / np.sin(ang), np.inf)
+    r[np.abs(r * np.cos(ang)) > 1.0] = np.inf
+    return Scan(r, -math.pi, 2 * math.pi / n, 0.05, 6.0)
+
+
+def test_a_track_whose_scans_agree_unmoved_sheds_a_velocity_it_cannot_observe():
+    # a face seen along itself does not constrain motion along it: inject such a velocity
+    cfg = MLDConfig()
+    tracker = ObstacleTracker(cfg)
+    pose, scan = Pose2D(0, 0, 0), flat_wall_scan()
+    for k in range(3):
+        tracker.update(scan, pose, 0.1 * k)
+    assert tracker._ids.size == 1
+    tracker._vel[0] = (0.6, 0.0)  # along the face
+    tracker._dynamic[0] = True
+    tracks = []
+    for k in range(3, 3 + cfg.still_scans + 2):
+        tracks = tracker.update(scan, pose, 0.1 * k)
+    (track,) = tracks
+    assert not track.dynamic
+    assert (track.vx, track.vy) == (0.0, 0.0)
+    assert tracker.frame.dyn_future.shape[0] == 0
+
+
+@pytest.mark.parametrize('velocity, threatened', [((-1.5, 0.0), True), ((1.5, 0.0), False),
+                                                  ((0.0, 1.5), False)])
+def test_evasion_says_whether_stopping_where_it_stands_would_be_hit(velocity, threatened):
+    times = 0.1 * np.arange(1, 21)
+    future = crossing(0.0, times, (1.5, 0.0), velocity)
+    radius = np.array([0.2 * 1.2 + LIM.radius])
+    got = evasive_command(Pose2D(0, 0, 0), Twist2D(), LIM, StaticContact(np.zeros((0, 2)), LIM),
+                          future, radius, times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13))
+    assert got.threatened is threatened
+    assert got.preferred_ttc == math.inf

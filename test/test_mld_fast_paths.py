@@ -1,0 +1,149 @@
+"""
+The vectorised fast paths of the MLD planner give the same numbers, bit for bit, as the plain
+definitions (the planner is chaotic: a last-bit difference changes whole runs).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from mld_nav.mld.escape import BLOCKED_COST, ScanMemory, _wall_distance
+from mld_nav.mld.prediction import predict_with_bounces
+from mld_nav.mld.priority import free_distance, free_distances
+
+
+def plain_free_distance(points, origin, headings, radius, reach):
+    """The definition, one (heading, point) pair at a time."""
+    out = []
+    radius = np.broadcast_to(np.asarray(radius, float), (points.shape[0],))
+    for h in headings:
+        c, s = np.cos(np.array([h]))[0], np.sin(np.array([h]))[0]
+        best = reach
+        for (x, y), r in zip(points - origin, radius):
+            if np.hypot(x, y) > reach + r:
+                continue
+            along, lateral2 = x * c + y * s, (x * s - y * c) ** 2
+            if x ** 2 + y ** 2 < r * r:
+                stop = 0.0 if along > 0.0 else math.inf
+            elif lateral2 < r * r and along > 0.0:
+                stop = along - np.sqrt(max(r * r - lateral2, 0.0))
+            else:
+                stop = math.inf
+            best = min(best, stop)
+        out.append(min(max(best, 0.0), reach))
+    return np.array(out)
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_free_distance_equals_its_definition(seed):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1.2, 1.2, (30, 2))  # some inside the disc, some ahead, some beyond
+    origin = rng.uniform(-0.2, 0.2, 2)
+    headings = np.append(rng.uniform(-1, 1) + np.linspace(-np.pi, np.pi, 36, endpoint=False),
+                         rng.uniform(-np.pi, np.pi))
+    wide, tight = free_distances(pts, origin, headings, (0.33, 0.24), 0.6)
+    assert np.array_equal(wide, plain_free_distance(pts, origin, headings, 0.33, 0.6))
+    assert np.array_equal(tight, plain_free_distance(pts, origin, headings, 0.24, 0.6))
+    per_point = rng.uniform(0.1, 0.8, pts.shape[0])  # discs of their own radius
+    assert np.array_equal(free_distance(pts, origin, headings[:3], per_point, 4.0),
+                          plain_free_distance(pts, origin, headings[:3], per_point, 4.0))
+    assert np.all(tight >= wide)  # a thinner disc gets at least as far
+    assert np.any((wide > 0.0) & (wide < 0.6))  # (the cases are not all trivial)
+
+
+@pytest.mark.parametrize('fill', [0.002, 0.02, 0.2])
+def test_wall_distance_equals_the_distance_transform_within_reach(fill):
+    rng = np.random.default_rng(1)
+    occ = rng.random((60, 45)) < fill
+    for cell, reach in ((0.25, 0.35), (0.1, 0.35), (0.3, 0.9), (0.05, 1.0)):
+        exact = ndimage.distance_transform_edt(~occ) * cell
+        fast = _wall_distance(occ, cell, reach)
+        near = exact <= reach
+        assert np.array_equal(fast[near], exact[near])
+        assert np.all(fast[~near] > reach)
+
+
+def plain_field(memory, hits, inflation, soft):
+    """Wavefront by the definition: undirected Dijkstra over each grid edge once."""
+    h, w = memory.shape
+    occ = memory.hits >= hits
+    dist = ndimage.distance_transform_edt(~occ) * memory.cell
+    cost = 1.0 + memory.penalty + np.where(
+        dist <= inflation, BLOCKED_COST, np.clip((soft - dist) / soft, 0.0, 1.0) * 4.0)
+    blocked = dist <= inflation
+    rows, cols, weights = [], [], []
+    for i in range(h):
+        for j in range(w):
+            for di, dj, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2)),
+                                   (1, -1, math.sqrt(2))):
+                a, b = (i, j), (i + di, j + dj)
+                if not (b[0] < h and 0 <= b[1] < w):
+                    continue
+                sides = ((i, j + dj), (i + di, j)) if di and dj else (a, b)
+                wt = length * 0.5 * (cost[a] + cost[b])
+                if blocked[sides[0]] and blocked[sides[1]]:
+                    wt *= BLOCKED_COST
+                rows.append(a[0] * w + a[1])
+                cols.append(b[0] * w + b[1])
+                weights.append(wt)
+    g = csr_matrix((weights, (rows, cols)), shape=(h * w, h * w))
+    gi, gj, _ = memory.cells(memory.goal[None, :])
+    return dijkstra(g, directed=False, indices=int(gi[0] * w + gj[0])).reshape(h, w) * memory.cell
+
+
+def test_wavefront_equals_the_undirected_dijkstra_of_its_definition():
+    memory = ScanMemory((0.0, 0.0), (4.0, 3.0), 0.25, 1.0, 40000)
+    rng = np.random.default_rng(2)
+    for _ in range(2):  # the second refresh reuses the graph with new weights
+        memory.hits = np.where(rng.random(memory.shape) < 0.08, 4, 0).astype(np.int16)
+        memory.hits[10:12, 3:20] = 4  # a wall
+        memory.penalty = np.where(rng.random(memory.shape) < 0.05, 3.0, 0.0)
+        memory.dirty, memory.field = True, None
+        memory.refresh(0.0, 1.0, 2, 0.0, 0.35)
+        assert np.array_equal(memory.field, plain_field(memory, 2, 0.0, 0.35))
+
+
+def plain_reflecting(centre, velocity, radius, times, tree, xy, normal):
+    """Time step by time step, every track; reflection at surfaces moved toward."""
+    out = np.empty((centre.shape[0], times.size, 2))
+    pos, vel, prev_t = centre.astype(float), velocity.astype(float), 0.0
+    for i, t in enumerate(times):
+        pos = pos + vel * (t - prev_t)
+        prev_t = t
+        dist, j = tree.query(pos, k=1, distance_upper_bound=float(radius.max()) + 0.05)
+        for k in np.flatnonzero(np.isfinite(dist) & (dist <= radius + 0.05)):
+            n = normal[j[k]] * (1.0 if np.sum((pos[k] - xy[j[k]]) * normal[j[k]]) >= 0 else -1.0)
+            vn = np.sum(vel[k] * n)
+            if vn < 0.0:
+                vel[k] = vel[k] - 2.0 * vn * n
+        out[:, i] = pos
+    return out
+
+
+def test_bounces_equal_the_step_by_step_prediction():
+    rng = np.random.default_rng(3)
+    # a box room of chords (midpoints every 5 cm) with inward normals
+    s = np.arange(0.025, 4.0, 0.05)
+    xy = np.concatenate([np.c_[s, 0 * s], np.c_[s, 0 * s + 4], np.c_[0 * s, s],
+                         np.c_[0 * s + 4, s]])
+    normal = np.repeat([[0, 1], [0, -1], [1, 0], [-1, 0]], s.size, axis=0).astype(float)
+    tree = cKDTree(xy)
+    centre = rng.uniform(0.5, 3.5, (12, 2))
+    velocity = rng.uniform(-1.5, 1.5, (12, 2))
+    radius = rng.uniform(0.15, 0.3, 12)
+    times = 0.1 * np.arange(1, 21)
+    fast = predict_with_bounces(centre, velocity, radius, times, tree, xy, normal)
+    straight = centre[:, None] + velocity[:, None] * times[None, :, None]
+    touching = np.any(tree.query(straight.reshape(-1, 2), distance_upper_bound=0.4)[0].reshape(
+        12, -1) <= radius[:, None] + 0.05, axis=1)
+    assert touching.any() and not touching.all()
+    assert np.array_equal(fast[~touching], straight[~touching])
+    rows = np.flatnonzero(touching)
+    assert np.array_equal(fast[rows], plain_reflecting(centre[rows], velocity[rows], radius[rows],
+                                                       times, tree, xy, normal))
+    assert np.all((fast > -0.1) & (fast < 4.1))  # nobody leaves the room
