@@ -35,12 +35,11 @@ def brake(limits: RobotLimits, ref: Twist2D) -> Twist2D:
 
 def velocity_command(cfg: MLDConfig, limits: RobotLimits, theta: float, heading: float,
                      speed: float, ref: Twist2D, free_ahead: float, clearance: float,
-                     goal_distance: float, turn_in_place: float | None = None) -> Twist2D:
+                     goal_distance: float) -> Twist2D:
     """(v, omega) that follows `heading` at up to `speed` (see the module docstring)."""
     err = wrap_angle(heading - theta)
     omega = cfg.heading_gain * err
-    turn = cfg.turn_in_place if turn_in_place is None else turn_in_place
-    v = speed * max(0.0, math.cos(err)) if abs(err) < turn else 0.0
+    v = speed * max(0.0, math.cos(err)) if abs(err) < cfg.turn_in_place else 0.0
     a_brake = cfg.brake_fraction * limits.acc_v
     room = max(free_ahead - cfg.stop_distance - ref.v * limits.control_period, 0.0)
     v = min(v, math.sqrt(2.0 * a_brake * room))

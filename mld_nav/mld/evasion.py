@@ -25,6 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from mld_nav.mld.command import limit
+from mld_nav.mld.geometry import clearance
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D
 
@@ -93,19 +94,20 @@ class StaticContact:
             self._tree = cKDTree(self.points)
         return self._tree
 
-    def nearest(self, x: float, y: float) -> float:
-        """Distance [m] from (x, y) to the nearest point (inf without points)."""
-        if self.points.shape[0] == 0:
-            return math.inf
-        return float(np.min(np.hypot(self.points[:, 0] - x, self.points[:, 1] - y)))
+    def _nearest(self, flat: np.ndarray, cap: float) -> np.ndarray:
+        """Distance [m] from each pose (n, 3) to the nearest point (inf beyond circ + cap)."""
+        return self.tree.query(flat[:, :2], k=1, distance_upper_bound=self.circ + cap)[0]
 
-    def clearance(self, poses: np.ndarray, cap: float) -> np.ndarray:
-        """Distance [m] from the footprint at each pose (..., 3) to the nearest point, <= cap."""
+    def clearance(self, poses: np.ndarray, cap: float, d: np.ndarray | None = None):
+        """
+        Distance [m] from the footprint at each pose (..., 3) to the nearest point, <= cap;
+        `d` may give `_nearest` of the flattened poses for this cap.
+        """
         flat = poses.reshape(-1, 3)
         out = np.full(flat.shape[0], cap)
         if self.tree is None:
             return out.reshape(poses.shape[:-1])
-        d, _ = self.tree.query(flat[:, :2], k=1, distance_upper_bound=self.circ + cap)
+        d = self._nearest(flat, cap) if d is None else d
         near = np.isfinite(d)
         # the nearest point bounds the footprint distance: d - circ <= distance <= d - half
         out[near] = np.minimum(d[near] - self.half, cap)
@@ -128,24 +130,31 @@ class StaticContact:
         """Footprint clearance [m] at `pose` (capped at 1 m)."""
         return float(self.clearance(np.array([[pose.x, pose.y, pose.theta]]), 1.0)[0])
 
-    def disc(self, poses: np.ndarray, cap: float) -> np.ndarray:
-        """Clearance [m] of the circumscribed disc (any heading) at each pose, <= cap."""
-        flat = poses.reshape(-1, 3)
+    def needs(self, pose: Pose2D, margin: float) -> tuple[float, float, float]:
+        """
+        What `safe` asks of a pose, seen from where the robot is: (square clearance, disc
+        clearance, query cap) [m]. The square keeps `margin` and the circumscribed disc
+        DISC_MARGIN (so the robot can still turn in place); where the robot is already closer
+        than that now, it must not get closer.
+        """
+        cap = max(margin, DISC_MARGIN) + 0.01
         if self.tree is None:
-            return np.full(poses.shape[:-1], cap)
-        d, _ = self.tree.query(flat[:, :2], k=1, distance_upper_bound=self.circ + cap)
-        return np.minimum(d - self.circ, cap).reshape(poses.shape[:-1])
-
-    def safe(self, poses: np.ndarray, pose: Pose2D, margin: float) -> np.ndarray:
-        """
-        Poses (..., 3) where the square keeps `margin` clear and the disc stays out of reach
-        of every point (so the robot can still turn in place there); where the robot is
-        already closer than that now, it must not get closer.
-        """
+            return margin, DISC_MARGIN, cap
         here = np.array([[pose.x, pose.y, pose.theta]])
-        square = self.clearance(poses, margin + 0.01) >= min(margin, self.now(pose))
-        disc_now = float(self.disc(here, DISC_MARGIN + 0.01)[0])
-        return square & (self.disc(poses, DISC_MARGIN + 0.01) >= min(DISC_MARGIN, disc_now))
+        d = self._nearest(here, cap)
+        square = float(self.clearance(here, cap, d)[0])
+        disc = float(min(d[0] - self.circ, cap))
+        return min(margin, square), min(DISC_MARGIN, disc), cap
+
+    def safe(self, poses: np.ndarray, needs: tuple[float, float, float]) -> np.ndarray:
+        """Poses (..., 3) that meet `needs` (from `needs`), with one nearest-point query."""
+        square, disc, cap = needs
+        if self.tree is None:
+            return np.ones(poses.shape[:-1], dtype=bool)
+        flat = poses.reshape(-1, 3)
+        d = self._nearest(flat, cap)
+        ok = (self.clearance(flat, cap, d) >= square) & (np.minimum(d - self.circ, cap) >= disc)
+        return ok.reshape(poses.shape[:-1])
 
 
 def _first_contact(hit: np.ndarray) -> np.ndarray:
@@ -182,7 +191,7 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     v_t = np.append(v_t.ravel(), [e[0] for e in extra])  # then: stop, the preferred one
     w_t = np.append(w_t.ravel(), [e[1] for e in extra])
     poses = rollout(pose, ref, v_t, w_t, lim, dt, steps)
-    wall = ~contact.safe(poses, pose, margin)
+    wall = ~contact.safe(poses, contact.needs(pose, margin))
     gap = np.full((v_t.size, steps), np.inf)
     if future.shape[0]:
         d = poses[:, None, :, :2] - future[None, :, :steps, :]
@@ -211,10 +220,12 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
     cmd = limit(cmd.v, cmd.omega, lim, ref)  # what the base will do with it
     speed = max(abs(cmd.v), abs(ref.v))
     reach = speed * lim.control_period + speed * speed / (2.0 * max(lim.acc_v, 1e-9))
-    if contact.nearest(pose.x, pose.y) - contact.circ > reach + margin + 0.05:
+    if clearance(contact.points, np.array([pose.x, pose.y])) - contact.circ > (
+            reach + margin + 0.05):
         return cmd, False  # nothing within the distance it could still travel
+    needs = contact.needs(pose, margin)
     if contact.tree is None or _stoppable(np.array([cmd.v]), np.array([cmd.omega]), pose,
-                                          ref, lim, contact, margin)[0]:
+                                          ref, lim, contact, needs)[0]:
         return cmd, False
     dt = lim.control_period
     v = np.linspace(max(ref.v - lim.acc_v * dt, lim.min_v),
@@ -222,7 +233,7 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
     w = np.linspace(max(ref.omega - lim.acc_omega * dt, -lim.max_omega),
                     min(ref.omega + lim.acc_omega * dt, lim.max_omega), 9)
     vv, ww = (a.ravel() for a in np.meshgrid(v, w, indexing='ij'))
-    ok = _stoppable(vv, ww, pose, ref, lim, contact, margin)
+    ok = _stoppable(vv, ww, pose, ref, lim, contact, needs)
     if not ok.any():
         return limit(0.0, 0.0, lim, ref), True
     cost = np.abs(vv - cmd.v) + 0.2 * np.abs(ww - cmd.omega)
@@ -231,17 +242,17 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
 
 
 def _stoppable(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
-               contact: StaticContact, margin: float) -> np.ndarray:
+               contact: StaticContact, needs: tuple[float, float, float]) -> np.ndarray:
     """Per command: one period of it, then a full stop (turn held or released) stays clear."""
     dt = lim.control_period
     start = np.tile([pose.x, pose.y, pose.theta], (v.size, 1))
     first, v1, w1 = rollout_from(start, np.full(v.size, ref.v), np.full(v.size, ref.omega),
                                  v, w, lim, dt, 1)
     steps = max(1, int(math.ceil(float(np.max(np.abs(v1))) / max(lim.acc_v * dt, 1e-9))) + 1)
-    ok = contact.safe(first[:, 0], pose, margin)
+    ok = contact.safe(first[:, 0], needs)
     two = np.concatenate((first[:, 0], first[:, 0]))
     after = rollout_from(two, np.concatenate((v1, v1)), np.concatenate((w1, w1)),
                          np.zeros(two.shape[0]), np.concatenate((w1, np.zeros_like(w1))),
                          lim, dt, steps)[0]
-    clear = np.all(contact.safe(after, pose, margin), axis=1)
+    clear = np.all(contact.safe(after, needs), axis=1)
     return ok & (clear[:v.size] | clear[v.size:])

@@ -136,8 +136,8 @@ class MLDPlanner(Planner):
         mode, best, score = self._choose(cands, admissible, frame, centre, goal, goal_heading,
                                          static_xy, t)
         if best is None or not admissible[:-1].any():  # Fig. 6 'new position found?' no
-            return self._no_admissible(frame, pose, ref, t, goal, (cands, admissible, score,
-                                                                   reading))
+            return self._no_admissible(frame, pose, ref, t, goal, static_xy,
+                                       (cands, admissible, score, reading))
         debug = build_debug(cfg.speed_levels, mode, frame, cands, admissible, score, best,
                             reading)
         self._blocked_since = None
@@ -147,7 +147,7 @@ class MLDPlanner(Planner):
         if self._threat_near(frame, pose):
             # the chosen move, driven on the robot's dynamics, meets a moving obstacle soon:
             # take the evasive manoeuvre if it meets it clearly later (our addition)
-            ev = self._evasion(frame, pose, ref, goal, preferred=cmd)
+            ev = self._evasion(frame, pose, ref, goal, static_xy, preferred=cmd)
             if ev.preferred_ttc < cfg.evade_trigger and ev.ttc > ev.preferred_ttc + 0.3:
                 return Decision(self._shielded(ev.cmd, frame, pose, ref, cfg.min_margin),
                                 Status.RUNNING, 'evading: the chosen move meets an obstacle',
@@ -158,14 +158,12 @@ class MLDPlanner(Planner):
     def _threat_near(self, frame: TrackFrame, pose: Pose2D) -> bool:
         """A moving obstacle predicted within reach of the robot over `evade_trigger`."""
         cfg, lim = self.config, self.limits
-        k = max(1, int(round(cfg.evade_trigger / cfg.prediction_dt)))
         if frame.dyn_future.shape[0] == 0 or cfg.evade_trigger <= 0.0:
             return False
-        f = frame.dyn_future[:, :k]
+        f = frame.dyn_future[:, :max(1, int(round(cfg.evade_trigger / cfg.prediction_dt)))]
         d = np.hypot(f[..., 0] - pose.x, f[..., 1] - pose.y)
         reach = lim.max_v * cfg.evade_trigger + lim.radius + 0.2
         return bool(np.any(d - frame.dyn_radius[:, None] * cfg.obstacle_inflation < reach))
-
 
     def _shielded(self, cmd: Twist2D, frame: TrackFrame, pose: Pose2D, ref: Twist2D,
                   margin: float) -> Twist2D:
@@ -174,21 +172,22 @@ class MLDPlanner(Planner):
         return shield(cmd, pose, ref, self.limits, contact, margin)[0]
 
     def _no_admissible(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
-                       goal: np.ndarray, parts) -> Decision:
+                       goal: np.ndarray, static_xy: np.ndarray, parts) -> Decision:
         """
         Fig. 6 'new position found? no': stop and report failure when it lasts, unless a moving
         obstacle would reach the stopped robot: then the evasive manoeuvre (our addition).
         """
         cfg = self.config
-        cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal)
+        cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal, static_xy)
         cands, admissible, score, reading = parts
         if threatened:
             self._blocked_since = None
             debug = build_debug(cfg.speed_levels, 'evade', frame, cands, admissible, score,
                                 None, reading)
             # evading, the shield keeps the margin the manoeuvre was chosen with
-            return Decision(self._shielded(cmd, frame, pose, ref, cfg.min_margin), Status.RUNNING,
-                            f'evading (first predicted contact in {ttc:.1f} s)', debug)
+            return Decision(self._shielded(cmd, frame, pose, ref, cfg.min_margin),
+                            Status.RUNNING, f'evading (first predicted contact in {ttc:.1f} s)',
+                            debug)
         debug = build_debug(cfg.speed_levels, 'failure', frame, cands, admissible, score, None,
                             reading)
         if self._blocked_since is None:
@@ -200,10 +199,9 @@ class MLDPlanner(Planner):
         return self._stop(ref, 'waiting: no admissible position', debug=debug)
 
     def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
-                 preferred: Twist2D | None = None):
+                 static_xy: np.ndarray, preferred: Twist2D | None = None):
         """The evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
-        static_xy = frame.segments.xy[~frame.point_dynamic]
         radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
         return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
                                radius, frame.times, goal, cfg.evade_horizon, cfg.min_margin,

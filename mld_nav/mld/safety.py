@@ -19,6 +19,7 @@ from mld_nav.planner_base import RobotLimits
 
 __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 
+
 def evaluate_dynamic(cfg: MLDConfig, lim: RobotLimits, cands: CandidateSet, centre: np.ndarray,
                      theta: float, v0: float, frame) -> np.ndarray:
     """
@@ -48,22 +49,17 @@ def crosses_predictions(cfg: MLDConfig, lim: RobotLimits, frame, centre: np.ndar
 
 
 def braking_room(cfg: MLDConfig, lim: RobotLimits, frame, static_xy: np.ndarray,
-                 centre: np.ndarray, headings: np.ndarray, turn_around: bool = True) -> float:
+                 centre: np.ndarray, headings: np.ndarray) -> float:
     """
     Free distance [m] for the braking rule: to static points, and to each predicted moving
     obstacle's disc grown by the way it covers while the robot turns around (it may stop or
-    bounce back at us; without that allowance when `turn_around` is False).
+    bounce back at us).
     """
     radius, reach = lim.radius + cfg.min_margin, lim.max_v * 2.0
     room = free_distance(static_xy, centre, headings, radius, reach).min()
     if frame.dyn_centre.shape[0]:
         speed = np.hypot(*frame.dyn_velocity.T)
-        turn_time = math.pi / max(lim.max_omega, 1e-6) if turn_around else 0.0
+        turn_time = math.pi / max(lim.max_omega, 1e-6)
         disc = radius + frame.dyn_radius * cfg.obstacle_inflation + speed * turn_time
-        use = np.ones(disc.size, dtype=bool)
-        if not turn_around:  # evading: the move was chosen to get out of discs we are in
-            use = np.hypot(*(frame.dyn_centre - centre).T) >= disc
-        if np.any(use):
-            room = min(room, free_distance(frame.dyn_centre[use], centre, headings,
-                                           disc[use], reach).min())
+        room = min(room, free_distance(frame.dyn_centre, centre, headings, disc, reach).min())
     return float(max(room, 0.0))
