@@ -96,16 +96,25 @@ def plain_field(memory, hits, inflation, soft):
     return dijkstra(g, directed=False, indices=int(gi[0] * w + gj[0])).reshape(h, w) * memory.cell
 
 
-def test_wavefront_equals_the_undirected_dijkstra_of_its_definition():
+@pytest.mark.parametrize('inflation', [0.0, 0.3])
+def test_wavefront_equals_the_undirected_dijkstra_of_its_definition(inflation):
     memory = ScanMemory((0.0, 0.0), (4.0, 3.0), 0.25, 1.0, 40000)
     rng = np.random.default_rng(2)
-    for _ in range(2):  # the second refresh reuses the graph with new weights
+    for _ in range(2):
         memory.hits = np.where(rng.random(memory.shape) < 0.08, 4, 0).astype(np.int16)
         memory.hits[10:12, 3:20] = 4  # a wall
         memory.penalty = np.where(rng.random(memory.shape) < 0.05, 3.0, 0.0)
-        memory.dirty, memory.field = True, None
-        memory.refresh(0.0, 1.0, 2, 0.0, 0.35)
-        assert np.array_equal(memory.field, plain_field(memory, 2, 0.0, 0.35))
+        memory.dirty, memory.field_time = True, -math.inf
+        memory.refresh(0.0, 1.0, 2, inflation, 0.35)
+        plain = plain_field(memory, 2, inflation, 0.35)
+        # the search runs only as far as the cells asked for: near the goal first, then far
+        for xy in ([[3.9, 2.8], [4.2, 3.1]], [[-0.5, 0.3], [2.0, 1.0], [40.0, 0.0]]):
+            xy = np.array(xy)
+            i, j, ok = memory.cells(xy)
+            want = np.where(ok, 0.0, np.hypot(*(xy - memory.goal).T) + 10.0)
+            want[ok] = plain[i[ok], j[ok]]
+            assert np.array_equal(memory.distance_to_goal(xy), want)
+        assert np.array_equal(memory.field, plain)
 
 
 def plain_reflecting(centre, velocity, radius, times, tree, xy, normal):
@@ -137,7 +146,7 @@ def test_bounces_equal_the_step_by_step_prediction():
     velocity = rng.uniform(-1.5, 1.5, (12, 2))
     radius = rng.uniform(0.15, 0.3, 12)
     times = 0.1 * np.arange(1, 21)
-    fast = predict_with_bounces(centre, velocity, radius, times, tree, xy, normal)
+    fast = predict_with_bounces(centre, velocity, radius, times, xy, normal)
     straight = centre[:, None] + velocity[:, None] * times[None, :, None]
     touching = np.any(tree.query(straight.reshape(-1, 2), distance_upper_bound=0.4)[0].reshape(
         12, -1) <= radius[:, None] + 0.05, axis=1)
@@ -147,3 +156,20 @@ def test_bounces_equal_the_step_by_step_prediction():
     assert np.array_equal(fast[rows], plain_reflecting(centre[rows], velocity[rows], radius[rows],
                                                        times, tree, xy, normal))
     assert np.all((fast > -0.1) & (fast < 4.1))  # nobody leaves the room
+
+
+def test_wavefront_with_small_queues_compacts_to_the_same_field():
+    from mld_nav.mld import kernels
+    memory = ScanMemory((0.0, 0.0), (4.0, 3.0), 0.25, 1.0, 40000)
+    rng = np.random.default_rng(4)
+    memory.hits = np.where(rng.random(memory.shape) < 0.15, 4, 0).astype(np.int16)
+    memory.dirty = True
+    memory.refresh(0.0, 1.0, 2, 0.3, 0.35)
+    cost, blocked, *state = memory._wave
+    n = cost.size
+    # bucket entries for just over the most this search has live at once (93): the stale
+    # ones are compacted away (the planner's queues hold 8 per cell, more than ever live)
+    state[3] = tuple(a[:94] for a in state[3])
+    kernels.settle(cost, blocked, *state, np.arange(n), 0.5 * math.sqrt(2), BLOCKED_COST)
+    plain = plain_field(memory, 2, 0.3, 0.35)
+    assert np.array_equal(state[0].reshape(memory.shape) * memory.cell, plain)

@@ -158,8 +158,6 @@ def test_static_obstacles_are_static_in_99_percent_of_frames(tracking_run):
 
 
 def test_prediction_reflects_off_a_wall_it_moves_into():
-    from scipy.spatial import cKDTree
-
     from mld_nav.mld.prediction import predict_with_bounces, prediction_times
 
     # a wall x = 2 sampled every 5 cm, normal facing -x; a ball at x = 1 moving +x at 1 m/s
@@ -167,7 +165,7 @@ def test_prediction_reflects_off_a_wall_it_moves_into():
     normal = np.tile([-1.0, 0.0], (81, 1))
     times = prediction_times(2.0, 0.1)
     future = predict_with_bounces(np.array([[1.0, 0.0]]), np.array([[1.0, 0.5]]),
-                                  np.array([0.2]), times, cKDTree(wall), wall, normal)
+                                  np.array([0.2]), times, wall, normal)
     x = future[0, :, 0]
     assert x.max() <= 2.0 - 0.2 + 0.1 + 1e-9  # never through the wall
     assert x[-1] == pytest.approx(1.0 + 0.8 - 1.2, abs=0.11)  # back out after the bounce

@@ -14,13 +14,12 @@ would not.
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+
+from mld_nav.mld import kernels
 
 __all__ = ['ScanMemory', 'surface_samples']
 
@@ -42,13 +41,12 @@ class ScanMemory:
         self.shape = (int(math.ceil(size[1] / cell)) + 1, int(math.ceil(size[0] / cell)) + 1)
         self.hits = np.zeros(self.shape, dtype=np.int16)
         self.goal = np.asarray(goal, dtype=float)
-        self.field: np.ndarray | None = None
         self.field_time = -math.inf
+        self._wave: list | None = None  # the wavefront: its costs and the Dijkstra state
         self.dirty = False
-        self._graph = _grid_graph(self.shape)
-        self._csr = None  # the wavefront graph (its weights are replaced at each refresh)
         self._occupied_xy = np.zeros((0, 2))
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
+        self._mark = np.zeros(self.hits.size, dtype=np.int64)  # scratch of `update`
 
     def cells(self, xy: np.ndarray):
         """Row, column and in-grid mask of points [m]."""
@@ -64,29 +62,13 @@ class ScanMemory:
         back = max(3.0 * step, 0.3)  # [m] grazing beams must not erode the wall they skim
         samples = np.arange(step, ranges.max(initial=0.0) - back, step)
         wi, wj, ok = self.cells(wall_xy)
-        wi, wj = wi[ok], wj[ok]
-        wall_was = self.hits[wi, wj] >= hits_needed
-        cleared = None  # cells along the beams, when clearing flipped some to free
         self.hits = np.ascontiguousarray(self.hits)
-        flat_hits = self.hits.reshape(-1)  # a view: writes go to self.hits
-        if samples.size:
-            beam, k = np.nonzero(samples[None, :] < (ranges[:, None] - back))
-            r = samples[k]
-            cx = np.floor((sensor[0] + r * np.cos(angles)[beam] - self.origin[0]) / self.cell)
-            cy = np.floor((sensor[1] + r * np.sin(angles)[beam] - self.origin[1]) / self.cell)
-            h, w = self.shape
-            ok = (cx >= 0) & (cy >= 0) & (cx < w) & (cy < h)
-            cells = cy[ok].astype(np.int64) * w + cx[ok].astype(np.int64)
-            old = flat_hits[cells]
-            flat_hits[cells] = np.maximum(old - 1, 0)
-            if np.any(old == hits_needed):  # occupied before, one hit short now
-                cleared = (cells, old >= hits_needed)
-        self.hits[wi, wj] = np.minimum(self.hits[wi, wj] + 2, 8)
-        # the occupancy can only have changed in the cells touched above
-        changed = np.any(wall_was != (self.hits[wi, wj] >= hits_needed))
-        if cleared is not None and not changed:
-            changed = np.any(cleared[1] != (flat_hits[cleared[0]] >= hits_needed))
-        if changed:
+        angles = np.ascontiguousarray(angles, dtype=float)
+        changed = kernels.memory_update(
+            self.hits, self.origin, float(self.cell), np.asarray(sensor, dtype=float),
+            np.cos(angles), np.sin(angles), np.ascontiguousarray(ranges, dtype=float),
+            samples.astype(float), float(back), wi[ok], wj[ok], int(hits_needed), self._mark)
+        if changed:  # the occupancy can only have changed in the cells touched
             self.dirty = True
             occ = np.argwhere(self.hits >= hits_needed)
             self._occupied_xy = self.origin + (occ[:, ::-1] + 0.5) * self.cell
@@ -105,30 +87,35 @@ class ScanMemory:
     def refresh(self, t: float, period: float, hits_needed: int, inflation: float,
                 soft: float) -> None:
         """Recompute the wavefront when the memory changed (at most once per `period`)."""
-        if self.field is not None and (not self.dirty or t - self.field_time < period):
+        if self._wave is not None and (not self.dirty or t - self.field_time < period):
             return
         occ = self.hits >= hits_needed
         dist = _wall_distance(occ, self.cell, max(soft, inflation))
-        near_wall = np.clip((soft - dist) / max(soft, 1e-9), 0.0, 1.0) * 4.0
-        cost = 1.0 + self.penalty + np.where(dist <= inflation, BLOCKED_COST, near_wall)
-        blocked = dist <= inflation
-        # per edge: length x mean cost of its two cells (x BLOCKED_COST between wall cells)
-        weight = np.concatenate([(half * (cost[a] + cost[b])).ravel() for a, b, _, half in
-                                 _DIRECTIONS])
-        wall = np.concatenate([(blocked[a] & blocked[b]).ravel() for _, _, (a, b), _ in
-                               _DIRECTIONS])
-        weight[wall] *= BLOCKED_COST
-        indices, indptr, both = self._graph
-        if self._csr is None:
-            self._csr = csr_matrix((weight[both], indices, indptr), shape=(occ.size, occ.size))
-        else:  # same structure, new weights
-            self._csr.data = weight[both]
+        # 1 + penalty + (BLOCKED_COST within the inflated walls, else up to 4 near them)
+        cost, blocked = kernels.wavefront_costs(dist, self.penalty, float(inflation),
+                                                float(soft), BLOCKED_COST)
         gi, gj, ok = self.cells(self.goal[None, :])
         src = int(gi[0] * self.shape[1] + gj[0]) if ok[0] else 0
-        field = dijkstra(self._csr, directed=True, indices=src)  # = undirected on the grid
-        self.field = field.reshape(self.shape) * self.cell
+        # Dijkstra from the goal, run only as far as the cells asked for (_settle)
+        reuse = self._wave[2:] if self._wave is not None else None
+        self._wave = [cost, blocked] + kernels.wavefront_state(cost, src, reuse)
         self.field_time = t
         self.dirty = False
+
+    def _settle(self, flat: np.ndarray) -> np.ndarray:
+        """Wavefront labels [cells] of the cells `flat` (the search resumed as far as needed)."""
+        kernels.settle(*self._wave, flat, 0.5 * math.sqrt(2), BLOCKED_COST)
+        return self._wave[2][flat]
+
+    @property
+    def field(self) -> np.ndarray | None:
+        """
+        The whole distance-to-goal field [m] (h, w): per edge, length x mean cost of its two
+        cells (x BLOCKED_COST between wall cells), Dijkstra from the goal; None before refresh.
+        """
+        if self._wave is None:
+            return None
+        return self._settle(np.arange(self.hits.size)).reshape(self.shape) * self.cell
 
     def mark_stall(self, xy: tuple[float, float], radius: float, amount: float) -> None:
         """Progress memory: make the place where the robot stalled costlier (forces a refresh)."""
@@ -141,14 +128,19 @@ class ScanMemory:
         self.dirty = True
         self.field_time = -math.inf
 
-    def distance_to_goal(self, xy: np.ndarray) -> np.ndarray:
-        """Field value at points [m]; outside the grid: Euclidean distance plus a penalty."""
+    def distance_to_goal(self, xy: np.ndarray, wanted: np.ndarray | None = None) -> np.ndarray:
+        """
+        Field value at points [m]; outside the grid: Euclidean distance plus a penalty.
+        `wanted` (bool per point) may name the points whose values are used: the others get
+        the outside value, and the search does not go on for them.
+        """
         euclid = np.hypot(*(xy - self.goal).T)
-        if self.field is None:
+        if self._wave is None:
             return euclid
         i, j, ok = self.cells(xy)
         out = euclid + 10.0
-        out[ok] = self.field[i[ok], j[ok]]
+        ok = ok if wanted is None else ok & wanted
+        out[ok] = self._settle(i[ok] * self.shape[1] + j[ok]) * self.cell
         return np.where(np.isfinite(out), out, euclid + 100.0)
 
 
@@ -166,16 +158,8 @@ def _wall_distance(occ: np.ndarray, cell: float, reach: float) -> np.ndarray:
     if limit2 > 16.0 or oi.size * limit2 > 20000.0:  # far reach or dense walls
         return ndimage.distance_transform_edt(~occ) * cell
     rmax = int(math.floor(limit2 * (1.0 + 1e-9))) + 1  # every square offset length needed
-    k = math.isqrt(rmax)
-    di, dj = np.mgrid[-k:k + 1, -k:k + 1]
-    r2 = di * di + dj * dj
-    use = r2 <= rmax
-    di, dj, r2 = di[use], dj[use], r2[use].astype(float)
-    h, w = occ.shape
-    ti, tj = oi[:, None] + di[None, :], oj[:, None] + dj[None, :]
-    ok = (ti >= 0) & (ti < h) & (tj >= 0) & (tj < w)
-    d2 = np.full(h * w, np.inf)
-    np.minimum.at(d2, (ti * w + tj)[ok], np.broadcast_to(r2, ti.shape)[ok])
+    d2 = kernels.spread_squares(np.ascontiguousarray(oi), np.ascontiguousarray(oj), occ.shape[0],
+                                occ.shape[1], math.isqrt(rmax), rmax)
     return (np.sqrt(d2) * cell).reshape(occ.shape)
 
 
@@ -184,54 +168,5 @@ def surface_samples(xy: np.ndarray, label: np.ndarray, spacing: float,
     """Points along the chords between consecutive points of one segment (solid walls)."""
     if xy.shape[0] < 2:
         return xy
-    same = (label[1:] == label[:-1]) & (label[1:] >= 0)
-    a, b = xy[:-1], xy[1:]
-    length = np.hypot(*(b - a).T)
-    same &= length <= max_gap
-    n = np.where(same, np.ceil(length / spacing).astype(np.int64), 0)
-    k = np.repeat(np.arange(n.size), n)
-    f = (np.arange(k.size) - np.repeat(np.cumsum(n) - n, n)) / np.maximum(n[k], 1)
-    inner = a[k] + f[:, None] * (b[k] - a[k])
-    return np.vstack((xy, inner))
-
-
-# The 8-connected grid as 4 edge directions from each cell to a later one (right, down and
-# the two diagonals): slices of an (h, w) grid giving (the first cells, the second cells,
-# (the two cells the edge squeezes between: its ends, or the other diagonal), half its
-# length [cells]). A diagonal step between two wall cells is blocked like a wall.
-_S, _HEAD, _TAIL = slice(None), slice(None, -1), slice(1, None)
-_DIRECTIONS = (
-    ((_S, _HEAD), (_S, _TAIL), ((_S, _HEAD), (_S, _TAIL)), 0.5),
-    ((_HEAD, _S), (_TAIL, _S), ((_HEAD, _S), (_TAIL, _S)), 0.5),
-    ((_HEAD, _HEAD), (_TAIL, _TAIL), ((_HEAD, _TAIL), (_TAIL, _HEAD)), 0.5 * math.sqrt(2)),
-    ((_HEAD, _TAIL), (_TAIL, _HEAD), ((_HEAD, _HEAD), (_TAIL, _TAIL)), 0.5 * math.sqrt(2)),
-)
-
-
-@functools.lru_cache(maxsize=4)
-def _grid_graph(shape: tuple[int, int]):
-    """
-    The symmetric CSR structure of the 8-connected grid: (indices, indptr, both), the
-    weights of the edges being given per direction of `_DIRECTIONS` (concatenated; `both`
-    picks each CSR entry's weight from that array).
-
-    Each edge is stored both ways, so the directed Dijkstra gives the undirected field
-    without transposing the matrix at every wavefront, bit for bit: a Dijkstra label is the
-    least sum accumulated from the goal over the paths (float addition is monotone), whatever
-    the order of relaxation (test_mld_fast_paths.py checks it against the one-way graph).
-    Only the weights change between wavefronts; the arrays are shared (read-only) by every
-    memory of this shape.
-    """
-    idx = np.arange(shape[0] * shape[1]).reshape(shape)
-    first = np.concatenate([idx[a].ravel() for a, _, _, _ in _DIRECTIONS])
-    second = np.concatenate([idx[b].ravel() for _, b, _, _ in _DIRECTIONS])
-    edge = np.arange(first.size)
-    node = np.concatenate((first, second))
-    other = np.concatenate((second, first))
-    later = np.concatenate((np.zeros(edge.size, np.int64), np.ones(edge.size, np.int64)))
-    sym = np.lexsort((other, later, node))  # by node: edges up, then down, by neighbour
-    indptr = np.searchsorted(node[sym], np.arange(idx.size + 1)).astype(np.int32)
-    out = (other[sym].astype(np.int32), indptr, np.concatenate((edge, edge))[sym])
-    for a in out:
-        a.flags.writeable = False
-    return out
+    return kernels.surface_samples(np.ascontiguousarray(xy, dtype=float),
+                                   label.astype(np.int64), float(spacing), float(max_gap))

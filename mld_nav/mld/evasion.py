@@ -18,12 +18,13 @@ rather than on the straight candidate steps of eq. 14:
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from mld_nav.mld import kernels
 from mld_nav.mld.command import limit
 from mld_nav.mld.geometry import clearance
 from mld_nav.planner_base import RobotLimits
@@ -51,21 +52,11 @@ def rollout(pose: Pose2D, ref: Twist2D, v_target: np.ndarray, w_target: np.ndarr
 def rollout_from(start: np.ndarray, v0: np.ndarray, w0: np.ndarray, v_target: np.ndarray,
                  w_target: np.ndarray, lim: RobotLimits, dt: float, steps: int):
     """`rollout` from a start pose (s, 3) and velocity (s,) per command; also the final v, w."""
-    out = np.empty((v_target.size, steps, 3))
-    x, y, th = start[:, 0].copy(), start[:, 1].copy(), start[:, 2].copy()
-    v, w = v0.astype(float), w0.astype(float)
-    dv, dw = lim.acc_v * dt, lim.acc_omega * dt
     vt = np.clip(v_target, lim.min_v, lim.max_v)
     wt = np.clip(w_target, -lim.max_omega, lim.max_omega)
-    for k in range(steps):
-        v = np.clip(vt, v - dv, v + dv)
-        w = np.clip(wt, w - dw, w + dw)
-        mid = th + 0.5 * w * dt  # midpoint rule: exact to O(dt^3) for an arc
-        x = x + v * dt * np.cos(mid)
-        y = y + v * dt * np.sin(mid)
-        th = th + w * dt
-        out[:, k, 0], out[:, k, 1], out[:, k, 2] = x, y, th
-    return out, v, w
+    return kernels.rollout(np.ascontiguousarray(start, dtype=float), v0.astype(float),
+                           w0.astype(float), vt.astype(float), wt.astype(float),
+                           lim.acc_v * dt, lim.acc_omega * dt, dt, steps)
 
 
 def square_distance(local: np.ndarray, half: float) -> np.ndarray:
@@ -82,49 +73,24 @@ class StaticContact:
     """Square-footprint distance to static scan points, for many poses at once."""
 
     def __init__(self, points: np.ndarray, lim: RobotLimits):
-        self.points = points
-        self.half = 0.5 * lim.footprint_side
-        self.circ = lim.radius
-        self._tree = None
+        self.points = np.ascontiguousarray(points, dtype=float)
+        self.half = float(0.5 * lim.footprint_side)
+        self.circ = float(lim.radius)
 
-    @property
-    def tree(self):
-        """KD-tree over the points (built on first use; None without points)."""
-        if self._tree is None and self.points.shape[0]:
-            self._tree = cKDTree(self.points)
-        return self._tree
-
-    def _nearest(self, flat: np.ndarray, cap: float) -> np.ndarray:
-        """Distance [m] from each pose (n, 3) to the nearest point (inf beyond circ + cap)."""
-        return self.tree.query(flat[:, :2], k=1, distance_upper_bound=self.circ + cap)[0]
-
-    def clearance(self, poses: np.ndarray, cap: float, d: np.ndarray | None = None):
+    def _query(self, poses: np.ndarray, cap: float):
         """
-        Distance [m] from the footprint at each pose (..., 3) to the nearest point, <= cap;
-        `d` may give `_nearest` of the flattened poses for this cap.
+        Per pose (..., 3): distance [m] to the nearest point (inf beyond circ + cap) and the
+        footprint's clearance (<= cap): the nearest point bounds it, d - circ <= clearance
+        <= d - half, and the exact square is measured where that does not decide.
         """
-        flat = poses.reshape(-1, 3)
-        out = np.full(flat.shape[0], cap)
-        if self.tree is None:
-            return out.reshape(poses.shape[:-1])
-        d = self._nearest(flat, cap) if d is None else d
-        near = np.isfinite(d)
-        # the nearest point bounds the footprint distance: d - circ <= distance <= d - half
-        out[near] = np.minimum(d[near] - self.half, cap)
-        unsure = np.flatnonzero(near & (d - self.circ < cap))
-        if unsure.size:  # only these poses need the exact square
-            lists = self.tree.query_ball_point(flat[unsure, :2], self.circ + cap)
-            counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=unsure.size)
-            idx = np.fromiter((j for x in lists for j in x), dtype=np.int64,
-                              count=int(counts.sum()))
-            owner = np.repeat(unsure, counts)
-            rel = self.points[idx] - flat[owner, :2]
-            c, s = np.cos(flat[owner, 2]), np.sin(flat[owner, 2])
-            local = np.stack((rel[:, 0] * c + rel[:, 1] * s, rel[:, 1] * c - rel[:, 0] * s), 1)
-            exact = np.full(flat.shape[0], cap)
-            np.minimum.at(exact, owner, square_distance(local, self.half))
-            out[unsure] = exact[unsure]
-        return out.reshape(poses.shape[:-1])
+        flat = np.ascontiguousarray(poses.reshape(-1, 3), dtype=float)
+        d, clear = kernels.footprint_clearance(self.points, flat, self.half, self.circ,
+                                               float(cap))
+        return d.reshape(poses.shape[:-1]), clear.reshape(poses.shape[:-1])
+
+    def clearance(self, poses: np.ndarray, cap: float):
+        """Distance [m] from the footprint at each pose (..., 3) to the nearest point, <= cap."""
+        return self._query(poses, cap)[1]
 
     def now(self, pose: Pose2D) -> float:
         """Footprint clearance [m] at `pose` (capped at 1 m)."""
@@ -138,28 +104,19 @@ class StaticContact:
         than that now, it must not get closer.
         """
         cap = max(margin, DISC_MARGIN) + 0.01
-        if self.tree is None:
+        if self.points.shape[0] == 0:
             return margin, DISC_MARGIN, cap
-        here = np.array([[pose.x, pose.y, pose.theta]])
-        d = self._nearest(here, cap)
-        square = float(self.clearance(here, cap, d)[0])
-        disc = float(min(d[0] - self.circ, cap))
-        return min(margin, square), min(DISC_MARGIN, disc), cap
+        d, square = self._query(np.array([[pose.x, pose.y, pose.theta]]), cap)
+        disc = min(float(d[0]) - self.circ, cap)
+        return min(margin, float(square[0])), min(DISC_MARGIN, disc), cap
 
     def safe(self, poses: np.ndarray, needs: tuple[float, float, float]) -> np.ndarray:
-        """Poses (..., 3) that meet `needs` (from `needs`), with one nearest-point query."""
+        """Poses (..., 3) that meet `needs` (from `needs`)."""
         square, disc, cap = needs
-        if self.tree is None:
+        if self.points.shape[0] == 0:
             return np.ones(poses.shape[:-1], dtype=bool)
-        flat = poses.reshape(-1, 3)
-        d = self._nearest(flat, cap)
-        ok = (self.clearance(flat, cap, d) >= square) & (np.minimum(d - self.circ, cap) >= disc)
-        return ok.reshape(poses.shape[:-1])
-
-
-def _first_contact(hit: np.ndarray) -> np.ndarray:
-    """Index of the first True along the last axis (its length when there is none)."""
-    return np.where(hit.any(axis=-1), np.argmax(hit, axis=-1), hit.shape[-1])
+        d, clear = self._query(poses, cap)
+        return (clear >= square) & (np.minimum(d - self.circ, cap) >= disc)
 
 
 class Evasion(NamedTuple):
@@ -184,31 +141,35 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     """
     dt = float(times[0])
     steps = max(1, min(times.size, int(round(horizon / dt))))
-    nv, nw = levels
-    v_t, w_t = np.meshgrid(np.linspace(0.0, lim.max_v, nv),
-                           np.linspace(-lim.max_omega, lim.max_omega, nw), indexing='ij')
-    extra = [(0.0, 0.0)] + ([(preferred.v, preferred.omega)] if preferred is not None else [])
-    v_t = np.append(v_t.ravel(), [e[0] for e in extra])  # then: stop, the preferred one
-    w_t = np.append(w_t.ravel(), [e[1] for e in extra])
+    v_t, w_t = _fan(levels, lim.max_v, lim.max_omega)  # the fan, then: stop
+    if preferred is not None:  # then: the preferred one
+        v_t, w_t = np.append(v_t, preferred.v), np.append(w_t, preferred.omega)
     poses = rollout(pose, ref, v_t, w_t, lim, dt, steps)
     wall = ~contact.safe(poses, contact.needs(pose, margin))
-    gap = np.full((v_t.size, steps), np.inf)
-    if future.shape[0]:
-        d = poses[:, None, :, :2] - future[None, :, :steps, :]
-        gap = (np.hypot(d[..., 0], d[..., 1]) - radius[None, :, None]).min(axis=1)
-    hit = gap < margin
-    first = np.minimum(_first_contact(wall), _first_contact(hit))
-    berth = np.minimum(gap.min(axis=1), 1.0)
+    first, first_hit, berth = kernels.fan_outcome(
+        poses, np.ascontiguousarray(future[:, :steps], dtype=float), radius.astype(float),
+        wall, float(margin))
     progress = np.hypot(poses[:, -1, 0] - goal[0], poses[:, -1, 1] - goal[1])
     key = first * 1e3 + np.where(first == steps, 10.0 * berth - 0.1 * progress, berth)
     best = int(np.argmax(key))
-    seconds = np.where(first == steps, math.inf, times[np.minimum(first, steps - 1)])
-    stop = nw * nv
+    seconds = math.inf if first[best] == steps else float(times[min(first[best], steps - 1)])
     # the preferred move is judged on moving obstacles only (static ones are the shield's)
-    meets = int(_first_contact(hit[-1]))
+    meets = int(first_hit[-1])
     preferred_ttc = float(times[meets]) if preferred is not None and meets < steps else math.inf
-    return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref), float(seconds[best]),
-                   bool(_first_contact(hit[stop]) < steps), preferred_ttc)
+    return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref), seconds,
+                   bool(first_hit[levels[0] * levels[1]] < steps), preferred_ttc)
+
+
+@functools.lru_cache(maxsize=8)
+def _fan(levels: tuple[int, int], max_v: float, max_omega: float):
+    """The fan's target (v, omega): speeds 0 .. max_v x yaw rates -max .. max, then a stop."""
+    nv, nw = levels
+    v_t, w_t = np.meshgrid(np.linspace(0.0, max_v, nv), np.linspace(-max_omega, max_omega, nw),
+                           indexing='ij')
+    out = np.append(v_t.ravel(), 0.0), np.append(w_t.ravel(), 0.0)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
@@ -224,8 +185,8 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
             reach + margin + 0.05):
         return cmd, False  # nothing within the distance it could still travel
     needs = contact.needs(pose, margin)
-    if contact.tree is None or _stoppable(np.array([cmd.v]), np.array([cmd.omega]), pose,
-                                          ref, lim, contact, needs)[0]:
+    if contact.points.shape[0] == 0 or _stoppable(np.array([cmd.v]), np.array([cmd.omega]),
+                                                  pose, ref, lim, contact, needs)[0]:
         return cmd, False
     dt = lim.control_period
     v = np.linspace(max(ref.v - lim.acc_v * dt, lim.min_v),

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from mld_nav.mld import inputs
+from mld_nav.mld import inputs, kernels
 from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
@@ -49,6 +49,7 @@ class MLDPlanner(Planner):
         self.config = (config or MLDConfig()).replace(**overrides) if overrides else (
             config or MLDConfig())
         self.tracker = ObstacleTracker(self.config)
+        kernels.warm_up()  # compiled (or loaded) here, not at the first scan
         self.goal: Goal | None = None
         self.memory: ScanMemory | None = None
         self._clear_run()
@@ -227,15 +228,17 @@ class MLDPlanner(Planner):
         blocked_memory = self._memory_blocks(centre, goal)
         goal_idx = cfg.n_headings * cfg.speed_levels  # goal heading at top speed
         d_goal = float(np.hypot(*(goal - centre)))
-        sweep = free_distance(static_xy, centre, np.array([goal_heading]),
-                              lim.radius + cfg.safety_margin, d_goal)[0]
-        if (admissible[goal_idx] and sweep >= d_goal - 1e-6 and not blocked_memory
+        if (admissible[goal_idx] and not blocked_memory
+                and free_distance(static_xy, centre, np.array([goal_heading]),
+                                  lim.radius + cfg.safety_margin, d_goal)[0] >= d_goal - 1e-6
                 and not crosses_predictions(cfg, lim, frame, centre, goal)):
             return 'goal_seeking', goal_idx, None
         if blocked_memory:
             self.memory.refresh(t, cfg.replan_period, cfg.memory_hits, cfg.memory_inflation,
                                 cfg.memory_soft)
-            dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)))
+            # only the admissible candidates are ranked (the others' score is inf)
+            dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)),
+                                                np.append(True, admissible))
         else:  # eq. 15 on the closest point of each step (a step may pass the goal)
             dist = np.append(np.hypot(*(centre - goal)),
                              segment_distance(centre, cands.end, goal))

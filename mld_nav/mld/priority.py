@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mld_nav.mld import kernels
 from mld_nav.mld.config import MLDConfig
 
 __all__ = ['CandidateSet', 'free_distance', 'free_distances', 'build_candidates',
@@ -64,48 +65,16 @@ def free_distances(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
 
 def _free_distances(points, origin, headings, radii, reach):
     """`free_distances`, and the cosines and sines of the headings, (h, 1) each."""
-    c, s = np.cos(headings)[:, None], np.sin(headings)[:, None]
+    c, s = np.cos(headings), np.sin(headings)
     if points.shape[0] == 0:
-        return [np.full(headings.shape, reach, dtype=float) for _ in radii], c, s
-    rel = points - origin
-    dist = np.hypot(rel[:, 0], rel[:, 1])
-    radii = [r if np.ndim(r) == 0 else np.broadcast_to(np.asarray(r, dtype=float), dist.shape)
-             for r in radii]
-    keeps = [dist <= reach + r for r in radii]  # the points within reach of each disc
-    near = keeps[0] if len(keeps) == 1 else np.logical_or.reduce(keeps)
-    rel = rel[near]
-    along = rel[None, :, 0] * c + rel[None, :, 1] * s  # (h, n)
-    lateral2 = (rel[None, :, 0] * s - rel[None, :, 1] * c) ** 2
-    d2 = rel[:, 0] ** 2 + rel[:, 1] ** 2
-    ahead = along > 0.0
-    if len(radii) == 1:  # every point left is within reach
-        r = radii[0] if np.ndim(radii[0]) == 0 else radii[0][near]
-        return [_disc_stops(along, lateral2, ahead, d2, True, r * r, reach)], c, s
-    return [_disc_stops(along, lateral2, ahead, d2, k[near], r * r, reach)
-            for r, k in zip(radii, keeps)], c, s
-
-
-def _disc_stops(along, lateral2, ahead, d2, keep, r2, reach):
-    """
-    Free distance per heading of one disc (r2: its squared radius, one or per point) among
-    the points `keep` (True: all). For many headings only the (heading, point) pairs where
-    the point lies ahead within the disc's half-width are evaluated; the others cannot stop
-    it (the minimum is the same).
-    """
-    inside = (d2 < r2) & keep
-    if along.shape[0] <= 4:  # a few headings: every pair, at once
-        stop = np.where(inside, np.where(ahead, 0.0, np.inf), np.where(
-            (lateral2 < r2) & ahead & keep, along - np.sqrt(np.maximum(r2 - lateral2, 0.0)),
-            np.inf))
-        return np.clip(np.min(stop, axis=1, initial=reach), 0.0, reach)
-    hh, pp = np.nonzero((lateral2 < r2) & ahead & (~inside & keep))
-    stop = np.full(along.shape[0], reach, dtype=float)
-    r2 = r2[pp] if np.ndim(r2) else r2
-    np.minimum.at(stop, hh, along[hh, pp] - np.sqrt(np.maximum(r2 - lateral2[hh, pp], 0.0)))
-    # a point already inside the disc blocks only the headings that close in on it
-    if inside.any():
-        stop[ahead[:, inside].any(axis=1)] = 0.0
-    return np.clip(stop, 0.0, reach, out=stop)
+        return [np.full(headings.shape, reach, dtype=float) for _ in radii], c[:, None], s[
+            :, None]
+    rel = np.ascontiguousarray(points - origin, dtype=float)
+    per_disc = np.empty((len(radii), rel.shape[0]))
+    for k, r in enumerate(radii):
+        per_disc[k] = r  # one value or one per point
+    stops = kernels.disc_stops(rel, c, s, per_disc, float(reach))
+    return list(stops), c[:, None], s[:, None]
 
 
 def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_heading: float,
@@ -155,8 +124,8 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
                       limits, turn_in_place: float, future: np.ndarray, radius: np.ndarray,
                       times: np.ndarray) -> np.ndarray:
     """
-    Per candidate and predicted time, min over obstacles of (distance robot <-> obstacle centre
-    - obstacle radius) [m], shape (c, K).
+    Per candidate, min over the predicted times and obstacles of (distance robot <-> obstacle
+    centre - obstacle radius) [m], shape (c,).
 
     The robot's own motion along a candidate: a heading within `turn_in_place` of the current
     one is driven at once; a larger turn first brakes from the current speed `v0` along the
@@ -165,7 +134,7 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
     radius at each predicted time (it grows with the uncertainty of the prediction).
     """
     if future.shape[0] == 0:
-        return np.full((cands.heading.size, times.size), np.inf)
+        return np.full(cands.heading.size, np.inf)
     dphi = np.abs((cands.heading - theta + math.pi) % (2 * math.pi) - math.pi)
     turns = (dphi >= turn_in_place) | (cands.speed == 0.0)
     turn = np.where(turns, dphi / limits.max_omega, 0.0)
@@ -173,17 +142,13 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
     stop = v0 * v0 / (2.0 * a)
     brake = np.minimum(v0 * times - 0.5 * a * times ** 2, stop)
     brake = np.where(times < v0 / a, brake, stop)  # (K,) distance while stopping
-    s = np.clip(cands.speed[:, None] * (times[None, :] - turn[:, None]), 0.0,
-                cands.length[:, None])  # (c, K)
-    back = turns[:, None] * brake[None, :]  # (c, K) braking run along the current heading
-    # robot position (c, K) per axis, then its distance to every obstacle (c, K, m)
-    px = centre[0] + s * np.cos(cands.heading)[:, None] + back * math.cos(theta)
-    py = centre[1] + s * np.sin(cands.heading)[:, None] + back * math.sin(theta)
-    fx = future[:, :, 0].T[None, :, :]  # (1, K, m)
-    fy = future[:, :, 1].T[None, :, :]
-    gap = np.hypot(px[:, :, None] - fx, py[:, :, None] - fy)
-    gap -= radius.T[None, :, :]
-    return gap.min(axis=2)
+    # the robot at each time: s along the candidate (clipped to its step), plus the braking
+    # run along the current heading for the turns; then its gap to every obstacle
+    return kernels.candidate_gaps(
+        centre.astype(float), np.cos(cands.heading), np.sin(cands.heading),
+        cands.speed.astype(float), cands.length.astype(float), turn, turns.astype(float),
+        brake.astype(float), math.cos(theta), math.sin(theta), times.astype(float),
+        np.ascontiguousarray(future, dtype=float), np.ascontiguousarray(radius, dtype=float))
 
 
 def trajectory_penalty(centre: np.ndarray, ends: np.ndarray, future: np.ndarray,
@@ -197,22 +162,9 @@ def trajectory_penalty(centre: np.ndarray, ends: np.ndarray, future: np.ndarray,
     """
     if future.shape[0] == 0:
         return np.zeros(ends.shape[0])
-    pts = future[:, 1::2].reshape(-1, 2)
-    rad = np.repeat(radius, future[:, 1::2].shape[1])
-    sx, sy = (ends - centre).T  # (c,) the stretch N_i -> N_i + step
-    rx = pts[None, :, 0] - ends[:, None, 0]  # (c, p)
-    ry = pts[None, :, 1] - ends[:, None, 1]
-    t = rx * sx[:, None]
-    t += ry * sy[:, None]
-    t /= np.maximum(sx * sx + sy * sy, 1e-12)[:, None]
-    np.clip(t, 0.0, 1.0, out=t)
-    rx -= t * sx[:, None]
-    ry -= t * sy[:, None]
-    rx *= rx
-    ry *= ry
-    rx += ry
-    gap = np.sqrt(rx, out=rx)
-    gap -= rad[None, :]
-    gap -= robot_radius
-    gap = np.maximum(gap.min(axis=1), 0.0)
+    pts = np.ascontiguousarray(future[:, 1::2].reshape(-1, 2), dtype=float)
+    rad = np.repeat(radius, future[:, 1::2].shape[1]).astype(float)
+    gap = kernels.path_gaps(np.asarray(centre, dtype=float), np.ascontiguousarray(ends, float),
+                            pts, rad, float(robot_radius))  # the stretch N_i -> N_i + step
+    gap = np.maximum(gap, 0.0)
     return np.exp(-(gap / sigma) ** 2)

@@ -29,9 +29,8 @@ def evaluate_dynamic(cfg: MLDConfig, lim: RobotLimits, cands: CandidateSet, cent
     speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
     base = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
     radius = base[:, None] + cfg.prediction_growth * speed[:, None] * frame.times[None, :]
-    gaps = dynamic_clearance(cands, centre, theta, v0, lim, cfg.turn_in_place,
+    return dynamic_clearance(cands, centre, theta, v0, lim, cfg.turn_in_place,
                              frame.dyn_future, radius, frame.times)
-    return gaps.min(axis=1)
 
 
 def crosses_predictions(cfg: MLDConfig, lim: RobotLimits, frame, centre: np.ndarray,

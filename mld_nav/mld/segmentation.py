@@ -3,8 +3,9 @@ Segmenting a scan into obstacles (our addition: the paper assumes obstacles are 
 
 Consecutive returns (in beam order) belong to one obstacle unless the gap between them exceeds
 `segment_gap + segment_gap_ratio * r * dtheta * beams_skipped`; on a 360-degree scan the last
-and first beams are neighbours. Each segment is a contiguous slice of the (rotated) point array,
-so all statistics are vectorised with `reduceat`.
+and first beams are neighbours. Each segment is a contiguous slice of the (rotated) point array;
+its centroid is the sum NumPy's `add.reduceat` gives over the slice (the loops are compiled,
+kernels.segment_breaks / segment_stats / surface_chords).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mld_nav.mld import kernels
 from mld_nav.mld.perception import ScanPoints
 
 __all__ = ['Segments', 'segment_scan', 'surface_chords']
@@ -37,40 +39,24 @@ class Segments:
 
 
 def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: int) -> Segments:
-    """Split `points` into segments (see the module docstring)."""
+    """Split `points` into segments (see the module docstring; the loops are compiled)."""
     xy, beam, r = points.xy, points.beam, points.ranges
     n = xy.shape[0]
     if n == 0:
         return _empty()
-    step = np.minimum(np.diff(beam), 3)  # a few dropped beams may sit inside an obstacle
-    jump = np.hypot(*np.diff(xy, axis=0).T)
-    limit = gap + gap_ratio * np.minimum(r[1:], r[:-1]) * points.increment * step
-    breaks = np.flatnonzero(jump > limit) + 1  # index of the first point of a new segment
-    if points.full_circle and n > 1:
-        wrap = np.hypot(*(xy[0] - xy[-1]))
-        skipped = min(beam[0] + round(2 * np.pi / points.increment) - beam[-1], 3)
-        joined = wrap <= gap + gap_ratio * min(r[0], r[-1]) * points.increment * skipped
-        if joined and breaks.size:
-            shift = breaks[0]  # rotate so that the wrap-around segment is contiguous
-            xy, beam, r = (np.roll(a, -shift, axis=0) for a in (xy, beam, r))
-            breaks = np.append(breaks[1:] - shift, 0) if breaks.size > 1 else np.array([], int)
-            breaks = np.sort(breaks[breaks > 0])
+    full_beams = round(2 * np.pi / points.increment) if points.full_circle else 0
+    breaks, shift = kernels.segment_breaks(xy, beam.astype(np.int64), r,
+                                           float(points.increment), int(full_beams), float(gap),
+                                           float(gap_ratio))
+    if shift:  # rotate so that the wrap-around segment is contiguous
+        xy, beam, r = (np.roll(a, -shift, axis=0) for a in (xy, beam, r))
     start = np.concatenate(([0], breaks)).astype(np.int64)
     count = np.diff(np.append(start, n))
-    seg = np.repeat(np.arange(start.size), count)
     keep = count >= min_points
-    new_index = np.cumsum(keep) - 1
-    label = np.where(keep[seg], new_index[seg], -1)
+    label, centroid, radius = kernels.segment_stats(np.ascontiguousarray(xy), start, count, keep)
     start, count = start[keep], count[keep]
     if start.size == 0:
         return _empty(xy, label)
-    # reduceat over kept starts only: dropped points sit between kept slices, so mask them out
-    xy_kept = np.where((label >= 0)[:, None], xy, 0.0)
-    sums = np.add.reduceat(xy_kept, start, axis=0)
-    centroid = sums / count[:, None]
-    d = np.hypot(*(xy - centroid[np.maximum(label, 0)]).T)
-    d = np.where(label >= 0, d, 0.0)
-    radius = np.maximum.reduceat(d, start)
     mid, normal, chord_label = surface_chords(xy, label, points.origin)
     return Segments(xy, label, start, count, centroid, radius, mid, normal, chord_label)
 
@@ -82,21 +68,9 @@ def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
     A point's distance to the line of a chord is exact along that chord's normal, so these
     are the targets of point-to-line alignment (normals face the sensor).
     """
-    if xy.shape[0] < 2:
-        return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-    same = (label[1:] == label[:-1]) & (label[1:] >= 0)
-    a, b = xy[:-1][same], xy[1:][same]
-    mid = 0.5 * (a + b)
-    tangent = b - a
-    nx, ny = -tangent[:, 1], tangent[:, 0]  # the tangent turned by +90 deg
-    norm = np.maximum(np.hypot(nx, ny), 1e-12)
-    normal = np.empty_like(tangent)
-    np.divide(nx, norm, out=normal[:, 0])
-    np.divide(ny, norm, out=normal[:, 1])
     ox, oy = (float(v) for v in origin)
-    flip = normal[:, 0] * (ox - mid[:, 0]) + normal[:, 1] * (oy - mid[:, 1]) < 0.0
-    normal[flip] *= -1.0
-    return mid, normal, label[1:][same]
+    return kernels.surface_chords(np.ascontiguousarray(xy, dtype=float),
+                                  label.astype(np.int64), ox, oy)
 
 
 def _empty(xy=None, label=None) -> Segments:

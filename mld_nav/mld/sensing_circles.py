@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mld_nav.mld import kernels
+
 __all__ = ['CircleReading', 'circle_counts', 'compare_counts']
 
 
@@ -39,21 +41,13 @@ def circle_counts(xy: np.ndarray, centre: tuple[float, float], radii, samples: i
     Sample k of every circle sits at world bearing psi_k = -pi + (k + 0.5) * 2 pi / samples; it
     is inside an obstacle when the nearest point seen in its bearing bin is within R_i.
     """
-    counts = np.zeros((4, 4), dtype=np.int64)
     if xy.shape[0] == 0:
-        return counts
-    dx = xy[:, 0] - centre[0]
-    dy = xy[:, 1] - centre[1]
-    dist = np.hypot(dx, dy)
-    near = dist <= radii[3]
-    if not np.any(near):
-        return counts
-    width = 2.0 * math.pi / samples
-    k = ((np.arctan2(dy[near], dx[near]) + math.pi) // width).astype(np.int64) % samples
-    nearest = np.full(samples, np.inf)
-    np.minimum.at(nearest, k, dist[near])
-    inside = nearest[None, :] <= np.asarray(radii, dtype=float)[:, None]  # (4, samples)
-    return inside.astype(np.int64) @ _area_of_sample(samples)
+        return np.zeros((4, 4), dtype=np.int64)
+    xy = np.ascontiguousarray(xy, dtype=float)
+    bearing = np.arctan2(xy[:, 1] - centre[1], xy[:, 0] - centre[0])
+    return kernels.circle_counts(xy, bearing, float(centre[0]), float(centre[1]),
+                                 np.asarray(radii, dtype=float), int(samples),
+                                 _area_of_sample(samples))
 
 
 @functools.lru_cache(maxsize=8)

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial import cKDTree
 
+from mld_nav.mld import kernels
 from mld_nav.mld.alignment import align_tracks, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
@@ -73,8 +73,8 @@ class ObstacleTracker:
         self._anchor = np.zeros((0, 3))  # centroid [m] and time [s] where that run began
         self._suspect = np.zeros(0, dtype=bool)  # last measurement was rejected as an outlier
         self._coast = np.zeros(0, dtype=np.int64)  # scans coasted while hidden in clutter
-        self._prev: tuple | None = None  # previous scan: points, ids, chord tree, chords, ids
-        self._cur_tree = None
+        self._prev: tuple | None = None  # previous scan: points, ids, chords used, chords, ids
+        self._cur_use = None
         self._t: float | None = None
 
     def update(self, scan: Scan, pose: Pose2D, t: float) -> tuple[TrackedObstacle, ...]:
@@ -96,7 +96,7 @@ class ObstacleTracker:
         self._classify(t)
         self._t = t
         self.frame = self._make_frame(points, seg, rows)
-        self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_tree, seg.chord_mid,
+        self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_use, seg.chord_mid,
                       seg.chord_normal, self._chord_ids(seg, rows))
         return self.frame.tracks
 
@@ -130,7 +130,7 @@ class ObstacleTracker:
         """Align matched tracks to their previous points; Kalman update of the velocity."""
         cfg = self.config
         small = seg.radius <= 0.5 * cfg.max_dynamic_extent
-        self._cur_tree = _chord_tree(seg, small)
+        self._cur_use = _chord_use(seg, small)
         m = self._ids.size
         self._still = np.zeros(m, dtype=bool)
         if self._prev is None or dt <= 0.0 or m == 0 or len(seg) == 0:
@@ -138,10 +138,10 @@ class ObstacleTracker:
         seg_row = np.where(small, rows, -1)
         id_to_row = np.full(self._next_id + 1, -1, dtype=np.int64)
         id_to_row[self._ids] = np.arange(m)
-        p_xy, p_id, p_tree, p_mid, p_nrm, p_cid = self._prev
-        prev = (p_xy, id_to_row[p_id], p_tree, p_mid, p_nrm, id_to_row[p_cid])
+        p_xy, p_id, p_use, p_mid, p_nrm, p_cid = self._prev
+        prev = (p_xy, id_to_row[p_id], p_use, p_mid, p_nrm, id_to_row[p_cid])
         chord_row = seg_row[seg.chord_label] if seg.chord_label.size else seg.chord_label
-        cur = (seg.xy, _per_point(seg, seg_row), self._cur_tree, seg.chord_mid,
+        cur = (seg.xy, _per_point(seg, seg_row), self._cur_use, seg.chord_mid,
                seg.chord_normal, chord_row)
         guess = self._vel * dt
         young = (seg_row >= 0) & (self._age[np.maximum(seg_row, 0)] == 1)
@@ -201,22 +201,14 @@ class ObstacleTracker:
         rows[matched] = np.cumsum(keep)[rows[matched]] - 1
         rows[new] = keep.sum() + np.arange(new.size)
         p0 = (0.5 * self.config.max_obstacle_speed) ** 2 * np.eye(2)
-        self._ids = np.concatenate((self._ids[keep], self._next_id + np.arange(new.size)))
-        self._next_id += new.size
-        self._centre = np.concatenate((self._centre[keep], seg.centroid[new]))
-        self._vel = np.concatenate((self._vel[keep], np.zeros((new.size, 2))))
-        self._cov = np.concatenate((self._cov[keep], np.repeat(p0[None], new.size, axis=0)))
-        self._radius = np.concatenate((self._radius[keep], seg.radius[new]))
-        self._age = np.concatenate((self._age[keep], np.ones(new.size, dtype=np.int64)))
-        self._missed = np.concatenate((self._missed[keep], np.zeros(new.size, dtype=np.int64)))
-        self._dynamic = np.concatenate((self._dynamic[keep], np.zeros(new.size, dtype=bool)))
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
-        self._still = np.concatenate((still[keep], np.zeros(new.size, dtype=bool)))
-        run = np.where(self._still[:keep.sum()], self._still_run[keep] + 1, 0)
-        self._still_run = np.concatenate((run, np.zeros(new.size, dtype=np.int64)))
-        self._anchor = np.concatenate((self._anchor[keep], np.zeros((new.size, 3))))
-        self._suspect = np.concatenate((self._suspect[keep], np.zeros(new.size, dtype=bool)))
-        self._coast = np.concatenate((self._coast[keep], np.zeros(new.size, dtype=np.int64)))
+        (self._ids, self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
+         self._dynamic, self._still, self._still_run, self._anchor, self._suspect,
+         self._coast) = kernels.compact_tracks(
+            keep, self._next_id, seg.centroid[new], seg.radius[new], p0, self._ids,
+            self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
+            self._dynamic, still, self._still_run, self._anchor, self._suspect, self._coast)
+        self._next_id += new.size
 
     def _hide_in_clutter(self, seg: Segments, unseen: np.ndarray) -> np.ndarray:
         """
@@ -238,33 +230,22 @@ class ObstacleTracker:
         return hidden
 
     def _classify(self, t: float) -> None:
-        """Moving / static with hysteresis; walls and unconfirmed tracks are static."""
+        """
+        Moving / static with hysteresis; walls and unconfirmed tracks are static. A moving
+        track has speed > `dynamic_speed`, sigma < `dynamic_confidence` and < speed / 3, three
+        scans or more, and its scans do not agree unmoved; it stays moving while its speed is
+        at least `static_speed`. Slow movers whose scans still overlap are static obstacles,
+        but predicted too. Settled tracks (`still_scans` unmoved scans in a row while their
+        centroid stayed within half the way their velocity says they went) lose that
+        velocity: one the filter cannot shed (a face seen along itself does not constrain
+        it) is overruled (eq. 13's "unchanged"). Compiled: kernels.classify_tracks.
+        """
         cfg = self.config
-        speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
-        settled = self._settled(speed, t)
-        sigma = np.sqrt(np.maximum(self._cov[:, 0, 0], self._cov[:, 1, 1]))
-        small = self._radius <= 0.5 * cfg.max_dynamic_extent
-        moving = ((speed > cfg.dynamic_speed) & (sigma < cfg.dynamic_confidence)
-                  & (speed > 3.0 * sigma) & (self._age >= 3))
-        stay = self._dynamic & (speed >= cfg.static_speed)
-        self._vel[settled] = 0.0
-        self._dynamic = small & ~settled & ((moving & ~self._still) | stay)
-        # slow movers whose scans still overlap are static obstacles, but predicted too
-        self._predicted = self._dynamic | (small & moving & ~settled)
-
-    def _settled(self, speed: np.ndarray, t: float) -> np.ndarray:
-        """
-        Tracks whose scans agreed unmoved `still_scans` times in a row while their centroid
-        stayed within half the way their velocity says they went: a velocity the filter cannot
-        shed (a face seen along itself does not constrain it) is overruled (eq. 13's
-        "unchanged").
-        """
-        start = self._still_run == 1
-        self._anchor[start, :2] = self._centre[start]
-        self._anchor[start, 2] = t
-        moved = np.hypot(*(self._centre - self._anchor[:, :2]).T)
-        return (self._still_run >= self.config.still_scans) & (
-            moved < 0.5 * speed * (t - self._anchor[:, 2]))
+        self._dynamic, self._predicted = kernels.classify_tracks(
+            self._centre, self._vel, self._cov, self._radius, self._age, self._dynamic,
+            self._still, self._still_run, self._anchor, float(t), int(cfg.still_scans),
+            float(0.5 * cfg.max_dynamic_extent),
+            (float(cfg.dynamic_speed), float(cfg.dynamic_confidence), float(cfg.static_speed)))
 
     # -- outputs --
     def _point_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
@@ -299,27 +280,24 @@ class ObstacleTracker:
             return predict_positions(self._centre[dyn], self._vel[dyn], self.times)
         row = rows[seg.chord_label]
         static = (row < 0) | ~self._predicted[np.maximum(row, 0)]
-        mid, normal = seg.chord_mid[static], seg.chord_normal[static]
-        tree = cKDTree(mid) if mid.shape[0] else None
         return predict_with_bounces(self._centre[dyn], self._vel[dyn], self._radius[dyn],
-                                    self.times, tree, mid, normal)
+                                    self.times, seg.chord_mid[static], seg.chord_normal[static])
 
     def _records(self, show: np.ndarray, future: np.ndarray, dyn: np.ndarray) -> tuple:
         """TrackedObstacle records of the tracks `show`, with predicted centres when moving."""
         (cx, cy), (vx, vy) = self._centre.T.tolist(), self._vel.T.tolist()
         ids, radius, moving = self._ids.tolist(), self._radius.tolist(), self._dynamic.tolist()
-        at = dict(zip(dyn.tolist(), future.tolist()))  # predicted track -> [[x, y], ...]
+        fx, fy = future[..., 0].tolist(), future[..., 1].tolist()
+        at = {k: tuple(zip(self._times_list, fx[i], fy[i]))  # predicted: ((t, x, y), ...)
+              for i, k in enumerate(dyn.tolist())}
         return tuple(TrackedObstacle(ids[k], cx[k], cy[k], radius[k], vx[k], vy[k], moving[k],
-                                     tuple((t, *xy) for t, xy in zip(self._times_list, at[k]))
-                                     if k in at else ()) for k in show.tolist())
+                                     at.get(k, ())) for k in show.tolist())
 
-
-def _chord_tree(seg: Segments, small: np.ndarray):
-    """KD-tree over the chord midpoints (chords of large segments are moved far away)."""
+def _chord_use(seg: Segments, small: np.ndarray):
+    """The chords alignment may match (those of small segments; None without chords)."""
     if seg.chord_mid.shape[0] == 0:
         return None
-    mid = np.where(small[seg.chord_label][:, None], seg.chord_mid, 1e9)
-    return cKDTree(mid)
+    return small[seg.chord_label]
 
 
 def _per_point(seg: Segments, per_segment: np.ndarray) -> np.ndarray:

@@ -1,0 +1,74 @@
+"""
+Compiled loops of the planner's hot spots (numba, no fastmath: IEEE arithmetic as NumPy's).
+
+Each kernel mirrors a NumPy (or KD-tree) definition named in its docstring and gives the same
+numbers, bit for bit (test_mld_kernels.py, test_mld_kernels_scan.py and test_mld_fast_paths.py
+check each against its definition): the same operations in the same order, only without the
+temporary arrays and the overhead of many small NumPy calls. sqrt and hypot are the C
+library's, as NumPy's; cos and sin are the C library's too, which the tests check against
+NumPy's (a NumPy built with SIMD versions could differ); exp and atan2 are left to NumPy.
+Nearest-point searches use a grid of cells instead of a KD-tree: the same nearest point (up to
+exact ties) compared by squared distance as the KD-tree does. `warm_up` compiles (or loads
+from numba's cache) every kernel once per process.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mld_nav.mld.kernels.grid import footprint_clearance
+from mld_nav.mld.kernels.motion import (rollout, fan_outcome, disc_stops, candidate_gaps,
+                                        path_gaps, bounce_predictions)
+from mld_nav.mld.kernels.wavefront import (wavefront_state, settle, wavefront_costs, memory_update,
+                                           spread_squares, surface_samples)
+from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
+                                      surface_chords, circle_counts, compact_tracks,
+                                      classify_tracks)
+
+__all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
+           'path_gaps', 'bounce_predictions', 'wavefront_state', 'settle', 'wavefront_costs',
+           'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
+           'segment_breaks', 'segment_stats', 'surface_chords', 'circle_counts', 'compact_tracks',
+           'classify_tracks', 'warm_up']
+
+_warm = False
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every kernel on tiny inputs, once per process."""
+    global _warm
+    if _warm:
+        return
+    _warm = True
+    pts = np.array([[1.0, 0.0], [1.5, 0.5]])
+    footprint_clearance(pts, np.zeros((2, 3)), 0.15, 0.22, 0.1)
+    one = np.ones(1)
+    poses = rollout(np.zeros((1, 3)), one, one, one, one, 0.1, 0.1, 0.1, 2)[0]
+    fan_outcome(poses, np.zeros((1, 2, 2)), one, np.zeros((1, 2), dtype=np.bool_), 0.1)
+    disc_stops(pts, one, one, np.ones((1, 2)), 1.0)
+    candidate_gaps(np.zeros(2), one, one, one, one, one, one, one, 1.0, 0.0, one,
+                   np.zeros((1, 1, 2)), np.ones((1, 1)))
+    settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_),
+           *wavefront_state(np.ones((2, 2)), 0), np.arange(4), 0.7, 1e3)
+    rows = np.zeros(2, dtype=np.int64)
+    scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
+    align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)
+    still_residuals(scan, scan, 1, 0.1)
+    bounce_predictions(pts, pts, one, one, pts, pts)
+    path_gaps(one, pts, pts, np.ones(2), 0.1)
+    segment_breaks(pts, rows, one, 0.1, 0, 0.1, 3.0)
+    segment_stats(pts, rows[:1], np.array([2]), np.ones(1, dtype=np.bool_))
+    surface_chords(pts, rows, 0.0, 0.0)
+    surface_samples(pts, rows, 0.1, 0.6)
+    area = np.zeros((8, 4), dtype=np.int64)
+    area.flags.writeable = False  # as sensing_circles' cached table
+    circle_counts(pts, one[[0, 0]], 0.0, 0.0, np.ones(4), 8, area)
+    spread_squares(rows, rows, 2, 2, 1, 2)
+    wavefront_costs(np.ones((2, 2)), np.zeros((2, 2)), 0.0, 0.35, 1e3)
+    flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts
+    compact_tracks(flag, 2, pts, f1, np.eye(2), i1, f2, f2, np.zeros((2, 2, 2)), f1, i1, i1,
+                   flag, flag, i1, np.zeros((2, 3)), flag, i1)
+    classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, flag, flag, i1, np.zeros((2, 3)),
+                    1.0, 3, 1.25, (0.1, 0.2, 0.05))
+    memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
+                  one, one, 0.3, rows, rows, 2, np.zeros(4, dtype=np.int64))

@@ -1,0 +1,293 @@
+"""
+Scan processing: alignment, segmentation, surface chords, sensing circles, track arrays.
+
+numba kernels; see the package docstring for what they promise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from mld_nav.mld.kernels.grid import _grid, _nearest
+
+__all__ = ['align_icp', 'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
+           'circle_counts', 'compact_tracks', 'classify_tracks']
+
+
+@njit(cache=True)
+def align_icp(prev, cur, shift, anchor, iterations, gate, min_gate, prior):
+    """
+    Symmetric point-to-line ICP of every track at once; `prev`, `cur`: (points, point rows,
+    chord midpoints, chord normals, chord rows, chords used) of the two scans. Returns shift
+    (m, 2) [m] (updated in place), the sums [n0^2, n0 n1, n1^2] (m, 3) of the last iteration's
+    matches (before the prior) and their counts (m,); the displacement between two scans of
+    paper section III.2. Mirrors `alignment.align_tracks`:
+    nearest chord within the gate as its KD-tree query, sums in the order of its bincounts.
+    """
+    m = shift.shape[0]
+    grid_prev = _grid(prev[2], prev[5], max(gate, min_gate) / 3.0)
+    grid_cur = _grid(cur[2], cur[5], max(gate, min_gate) / 3.0)
+    sums = np.zeros((m, 6))
+    for it in range(iterations):
+        g = max(gate * 0.5 ** it, min_gate)
+        sums[:] = 0.0
+        _match_sums(cur[0], cur[1], prev, grid_prev, shift, True, g, sums)
+        _match_sums(prev[0], prev[1], cur, grid_cur, shift, False, g, sums)
+        for r in range(m):
+            a00, a01, a11 = sums[r, 0] + prior, sums[r, 1], sums[r, 2] + prior
+            b0 = sums[r, 3] + prior * (anchor[r, 0] - shift[r, 0])
+            b1 = sums[r, 4] + prior * (anchor[r, 1] - shift[r, 1])
+            det = a00 * a11 - a01 * a01  # closed-form solve of the 2 x 2 system
+            shift[r, 0] += (a11 * b0 - a01 * b1) / det
+            shift[r, 1] += (a00 * b1 - a01 * b0) / det
+    return shift, sums[:, :3].copy(), sums[:, 5].astype(np.int64)
+
+
+@njit(cache=True)
+def _match_sums(xy, row, target, grid, shift, forward, gate, sums):
+    """
+    Add each matched point's n n^T, n e and count to its track's `sums` (m, 6): a point of
+    track r matches when the nearest chord of `target` to it, moved by -shift (forward: the
+    current scan to the previous chords) or +shift, is within `gate` and of track r;
+    e = n . (p_current - p_previous - shift).
+    """
+    mid, normal, chord_row = target[2], target[3], target[4]
+    for p in range(xy.shape[0]):
+        r = row[p]
+        if r < 0:
+            continue
+        sx, sy = (-shift[r, 0], -shift[r, 1]) if forward else (shift[r, 0], shift[r, 1])
+        j = _nearest(grid, mid, xy[p, 0] + sx, xy[p, 1] + sy, gate)
+        if j < 0 or chord_row[j] != r:
+            continue
+        dx, dy = xy[p, 0] - mid[j, 0], xy[p, 1] - mid[j, 1]
+        if not forward:
+            dx, dy = -dx, -dy
+        dx, dy = dx - shift[r, 0], dy - shift[r, 1]
+        n0, n1 = normal[j, 0], normal[j, 1]
+        e = n0 * dx + n1 * dy
+        sums[r, 0] += n0 * n0
+        sums[r, 1] += n0 * n1
+        sums[r, 2] += n1 * n1
+        sums[r, 3] += n0 * e
+        sums[r, 4] += n1 * e
+        sums[r, 5] += 1.0
+
+
+@njit(cache=True)
+def still_residuals(prev, cur, m, gate):
+    """
+    Per track: its current points (m,), how many find a previous chord of their track within
+    `gate` without any shift (m,), and the sum of their squared residuals along the normals
+    (m,): eq. 13's "counts unchanged", per obstacle. Mirrors the matching of
+    `alignment.static_consistency`.
+    """
+    total, found, sq = np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64), np.zeros(m)
+    grid = _grid(prev[2], prev[5], gate)
+    xy, row, mid, normal, chord_row = cur[0], cur[1], prev[2], prev[3], prev[4]
+    for p in range(xy.shape[0]):
+        r = row[p]
+        if r < 0:
+            continue
+        total[r] += 1
+        j = _nearest(grid, mid, xy[p, 0], xy[p, 1], gate)
+        if j < 0 or chord_row[j] != r:
+            continue
+        e = normal[j, 0] * (xy[p, 0] - mid[j, 0]) + normal[j, 1] * (xy[p, 1] - mid[j, 1])
+        found[r] += 1
+        sq[r] += e * e
+    return total, found, sq
+
+
+@njit(cache=True)
+def segment_breaks(xy, beam, r, increment, full_beams, gap, gap_ratio):
+    """
+    Where the scan splits: (first points of the segments after the first, rotation). A gap
+    between consecutive returns splits when longer than gap + gap_ratio r dtheta (beams
+    skipped, at most 3); on a full circle (full_beams > 0 beams) whose last and first returns
+    join, the points are rotated so the wrap-around segment is contiguous. Mirrors the
+    breaks of `segmentation.segment_scan`.
+    """
+    n = xy.shape[0]
+    breaks = np.empty(n, dtype=np.int64)
+    m = 0
+    for k in range(n - 1):
+        jump = math.hypot(xy[k + 1, 0] - xy[k, 0], xy[k + 1, 1] - xy[k, 1])
+        step = min(beam[k + 1] - beam[k], 3)
+        if jump > gap + gap_ratio * min(r[k + 1], r[k]) * increment * step:
+            breaks[m] = k + 1
+            m += 1
+    if full_beams > 0 and n > 1 and m > 0:
+        wrap = math.hypot(xy[0, 0] - xy[-1, 0], xy[0, 1] - xy[-1, 1])
+        skipped = min(beam[0] + full_beams - beam[-1], 3)
+        if wrap <= gap + gap_ratio * min(r[0], r[-1]) * increment * skipped:
+            return breaks[1:m] - breaks[0], breaks[0]
+    return breaks[:m].copy(), 0
+
+
+@njit(cache=True)
+def segment_stats(xy, start, count, keep):
+    """
+    Labels (n,) of the kept segments (-1: dropped), their centroids and radii. A centroid is
+    NumPy's reduceat over the kept starts of the points with the dropped ones zeroed: the
+    first point plus the pairwise sum of the rest of the slice. Mirrors
+    `segmentation.segment_scan`.
+    """
+    n = xy.shape[0]
+    label = np.full(n, -1, dtype=np.int64)
+    firsts = np.empty(start.size, dtype=np.int64)
+    m = 0
+    for s in range(start.size):
+        if keep[s]:
+            firsts[m] = start[s]
+            for p in range(start[s], start[s] + count[s]):
+                label[p] = m
+            m += 1
+    masked = np.where(label[:, None] >= 0, xy, 0.0)
+    centroid, radius, sizes = np.empty((m, 2)), np.zeros(m), count[keep]
+    for g in range(m):
+        lo, hi = firsts[g], firsts[g + 1] if g + 1 < m else n
+        for c in range(2):
+            total = masked[lo, c] if hi - lo == 1 else masked[lo, c] + _pairwise(
+                masked, lo + 1, hi - lo - 1, c)
+            centroid[g, c] = total / sizes[g]
+    for p in range(n):
+        if label[p] >= 0:
+            g = label[p]
+            radius[g] = max(radius[g], math.hypot(xy[p, 0] - centroid[g, 0],
+                                                  xy[p, 1] - centroid[g, 1]))
+    return label, centroid, radius
+
+
+@njit(cache=True)
+def _pairwise(a, lo, n, col):
+    """NumPy's pairwise sum of a[lo:lo + n, col] (8 accumulators, blocks of 128)."""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i, col]
+        return res
+    if n <= 128:
+        acc = a[lo:lo + 8, col].copy()
+        i = 8
+        while i < n - n % 8:
+            for j in range(8):
+                acc[j] += a[lo + i + j, col]
+            i += 8
+        res = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
+        for j in range(i, n):
+            res += a[lo + j, col]
+        return res
+    half = n // 2
+    half -= half % 8
+    return _pairwise(a, lo, half, col) + _pairwise(a, lo + half, n - half, col)
+
+
+@njit(cache=True)
+def surface_chords(xy, label, ox, oy):
+    """
+    Chord midpoints, unit normals toward the sensor (ox, oy) and labels of consecutive
+    points of one segment. Mirrors `segmentation.surface_chords`.
+    """
+    n = xy.shape[0]
+    mid, normal = np.empty((max(n - 1, 0), 2)), np.empty((max(n - 1, 0), 2))
+    chord_label = np.empty(max(n - 1, 0), dtype=np.int64)
+    m = 0
+    for k in range(n - 1):
+        if label[k + 1] != label[k] or label[k + 1] < 0:
+            continue
+        mx, my = 0.5 * (xy[k, 0] + xy[k + 1, 0]), 0.5 * (xy[k, 1] + xy[k + 1, 1])
+        nx, ny = -(xy[k + 1, 1] - xy[k, 1]), xy[k + 1, 0] - xy[k, 0]  # the tangent turned
+        norm = max(math.hypot(nx, ny), 1e-12)
+        nx, ny = nx / norm, ny / norm
+        if nx * (ox - mx) + ny * (oy - my) < 0.0:
+            nx, ny = -nx, -ny
+        mid[m, 0], mid[m, 1], normal[m, 0], normal[m, 1] = mx, my, nx, ny
+        chord_label[m] = label[k + 1]
+        m += 1
+    return mid[:m].copy(), normal[:m].copy(), chord_label[:m].copy()
+
+
+@njit(cache=True)
+def circle_counts(xy, bearing, cx, cy, radii, samples, area):
+    """
+    Eqs. 12-13: N(i, q) (4, 4) of the points xy (their bearings from the centre given, NumPy's
+    arctan2): sample k of every circle is inside an obstacle when the nearest point in its
+    bearing bin is within R_i; `area` (samples, 4) assigns the samples to the areas. Mirrors
+    `sensing_circles.circle_counts`.
+    """
+    width = 2.0 * math.pi / samples
+    nearest = np.full(samples, np.inf)
+    for p in range(xy.shape[0]):
+        dist = math.hypot(xy[p, 0] - cx, xy[p, 1] - cy)
+        if dist <= radii[3]:
+            k = int((bearing[p] + math.pi) // width) % samples
+            nearest[k] = min(nearest[k], dist)
+    counts = np.zeros((4, 4), dtype=np.int64)
+    for i in range(4):
+        for k in range(samples):
+            if nearest[k] <= radii[i]:
+                for q in range(4):
+                    counts[i, q] += area[k, q]
+    return counts
+
+
+@njit(cache=True)
+def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, cov, radius,
+                   age, missed, dynamic, still, still_run, anchor, suspect, coast):
+    """
+    The track arrays with the rows `keep` kept, then one new track per segment (centroid,
+    radius) with the ids from `next_id`, covariance p0 and everything else zero (age 1); a
+    kept track's run of unmoved scans grows by one where it was still, else restarts.
+    Mirrors the concatenations of `ObstacleTracker._spawn_and_prune`.
+    """
+    rows = np.flatnonzero(keep)
+    n, k = rows.size, centroid.shape[0]
+    out = (np.empty(n + k, np.int64), np.empty((n + k, 2)), np.zeros((n + k, 2)),
+           np.empty((n + k, 2, 2)), np.empty(n + k), np.ones(n + k, np.int64),
+           np.zeros(n + k, np.int64), np.zeros(n + k, np.bool_), np.zeros(n + k, np.bool_),
+           np.zeros(n + k, np.int64), np.zeros((n + k, 3)), np.zeros(n + k, np.bool_),
+           np.zeros(n + k, np.int64))
+    for q in range(n):
+        r = rows[q]
+        out[0][q], out[1][q], out[2][q], out[3][q], out[4][q] = (ids[r], centre[r], vel[r],
+                                                                  cov[r], radius[r])
+        out[5][q], out[6][q], out[7][q], out[8][q] = age[r], missed[r], dynamic[r], still[r]
+        out[9][q] = still_run[r] + 1 if still[r] else 0
+        out[10][q], out[11][q], out[12][q] = anchor[r], suspect[r], coast[r]
+    for q in range(k):
+        out[0][n + q], out[1][n + q], out[3][n + q] = next_id + q, centroid[q], p0
+        out[4][n + q] = radius_new[q]
+    return out
+
+
+@njit(cache=True)
+def classify_tracks(centre, vel, cov, radius, age, dynamic, still, still_run, anchor, t,
+                    still_scans, small_radius, speeds):
+    """
+    Moving and predicted flags per track; settled tracks' velocities zeroed and the anchors of
+    runs of unmoved scans that start now set (centre, t), in place. speeds = (dynamic speed,
+    dynamic confidence, static speed). Mirrors `ObstacleTracker._classify` as it was in NumPy.
+    """
+    dynamic_speed, confidence, static_speed = speeds
+    m = centre.shape[0]
+    moving_out, predicted = np.zeros(m, np.bool_), np.zeros(m, np.bool_)
+    for r in range(m):
+        speed = math.hypot(vel[r, 0], vel[r, 1])
+        if still_run[r] == 1:
+            anchor[r, 0], anchor[r, 1], anchor[r, 2] = centre[r, 0], centre[r, 1], t
+        moved = math.hypot(centre[r, 0] - anchor[r, 0], centre[r, 1] - anchor[r, 1])
+        settled = still_run[r] >= still_scans and moved < 0.5 * speed * (t - anchor[r, 2])
+        sigma = math.sqrt(max(cov[r, 0, 0], cov[r, 1, 1]))
+        small = radius[r] <= small_radius
+        moving = (speed > dynamic_speed and sigma < confidence and speed > 3.0 * sigma
+                  and age[r] >= 3)
+        stay = dynamic[r] and speed >= static_speed
+        if settled:
+            vel[r, 0], vel[r, 1] = 0.0, 0.0
+        moving_out[r] = small and not settled and ((moving and not still[r]) or stay)
+        predicted[r] = moving_out[r] or (small and moving and not settled)
+    return moving_out, predicted

@@ -1,0 +1,310 @@
+"""
+The scan memory: occupancy updates and the bucket-queue wavefront (escape.py).
+
+numba kernels; see the package docstring for what they promise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ['wavefront_state', 'settle', 'wavefront_costs', 'memory_update', 'spread_squares',
+           'surface_samples']
+
+
+BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in an overflow)
+
+
+def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> list:
+    """
+    A wavefront search from cell `src` (flat index) over the grid `cost`: see `settle`;
+    `reuse` may give a previous state of the same grid, whose arrays are then reset and reused.
+    """
+    n = cost.size
+    if reuse is None or reuse[0].size != n:
+        reuse = [np.empty(n), np.empty(n, dtype=np.bool_), np.empty(BUCKETS, dtype=np.int64),
+                 (np.empty(8 * n + 64, dtype=np.int64), np.empty(8 * n + 64),
+                  np.empty(8 * n + 64, dtype=np.int64)),  # entries: cell, label, next entry
+                 (np.empty(8 * n + 64, dtype=np.int64), np.empty(8 * n + 64)),  # overflow
+                 np.empty(4, dtype=np.int64), np.empty(2)]
+    dist, done, head, entries, overflow, ints, floats = reuse
+    dist.fill(np.inf)
+    done.fill(False)
+    head.fill(-1)
+    dist[src], head[0] = 0.0, 0
+    entries[0][0], entries[1][0], entries[2][0] = src, 0.0, -1
+    ints[:] = (-1, 1, 0, 0)  # free entry list, entries used, overflow size, bucket
+    floats[:] = (0.0, max(float(cost.min()), 1e-9))  # label of bucket 0, bucket width
+    return [dist, done, head, entries, overflow, ints, floats]
+
+
+@njit(cache=True)
+def settle(cost, blocked, dist, done, head, entries, overflow, ints, floats, targets,
+           diagonal_half, blocked_cost):
+    """
+    Wavefront labels [cells] (priority 1, eq. 15, through the scan memory): Dijkstra over the
+    8-connected grid, resumed until the labels of `targets` (flat indices) are final. An edge
+    costs half its length [cells] x (cost[a] + cost[b]), times `blocked_cost` when the two
+    cells it squeezes between are blocked (its ends; for a diagonal, the other diagonal). The
+    queue is a ring of label buckets as wide as the least cell cost (Dial's); a cell is
+    processed again if its label drops. Any such order gives the labels of scipy's Dijkstra
+    (the definition in test_mld_fast_paths.py): a label is the least sum over the paths from
+    the source (float addition is monotone).
+    State (from `wavefront_state`, updated in place): labels, processed, buckets' first
+    entries, entries (cell, label, next), overflow (cell, label), [free entry, entries used,
+    overflow size, bucket], [label of bucket 0, bucket width]. One loop on purpose: with the
+    relaxation or the queueing in their own functions it ran 2-4x slower (not inlined).
+    """
+    h, w = cost.shape
+    c, wall = cost.ravel(), blocked.ravel()
+    cell, label, after = entries
+    free, used, spill, k = ints[0], ints[1], ints[2], ints[3]
+    base, width = floats[0], floats[1]
+    t = 0
+    while True:
+        # a label is final once every queued label lies in a later bucket (all larger)
+        while t < targets.size and _bucket(dist[targets[t]], base, width) < k:
+            t += 1
+        if t == targets.size:
+            break
+        while k < BUCKETS and head[k] < 0:
+            k += 1
+        if k == BUCKETS:
+            free, used, spill, base = _refill(dist, done, head, entries, overflow, free, used,
+                                              spill, base, width)
+            if spill < 0:
+                spill, k = 0, 0
+                break
+            k = 0
+            continue
+        e = head[k]
+        u, key = cell[e], label[e]
+        head[k], after[e], free = after[e], free, e  # the entry freed
+        if done[u] or key != dist[u]:
+            continue  # a stale entry
+        done[u] = True
+        i, j = u // w, u % w
+        for a in range(max(i - 1, 0), min(i + 2, h)):
+            for b in range(max(j - 1, 0), min(j + 2, w)):
+                v = a * w + b
+                if a != i and b != j:  # a diagonal squeezes between the other two cells
+                    weight = diagonal_half * (c[u] + c[v])
+                    closed = wall[i * w + b] and wall[a * w + j]
+                else:
+                    weight = 0.5 * (c[u] + c[v])
+                    closed = wall[u] and wall[v]
+                if closed:
+                    weight *= blocked_cost
+                d = dist[u] + weight
+                if d < dist[v]:
+                    dist[v], done[v] = d, False
+                    bb = max(_bucket(d, base, width), k)  # queued (inline: it is hot)
+                    if bb >= BUCKETS:
+                        if spill == overflow[0].size:
+                            spill = _drop_stale(dist, done, overflow, spill)
+                        overflow[0][spill], overflow[1][spill] = v, d
+                        spill += 1
+                        continue
+                    if free < 0 and used == cell.size:
+                        free, used = _compact(dist, done, head, entries)
+                    if free >= 0:
+                        e, free = free, after[free]
+                    else:
+                        e, used = used, used + 1
+                    cell[e], label[e], after[e] = v, d, head[bb]
+                    head[bb] = e
+    ints[0], ints[1], ints[2], ints[3] = free, used, spill, k
+    floats[0] = base
+
+
+@njit(cache=True)
+def _bucket(value, base, width):
+    """Bucket index of a label (monotone in the label; inf: never final)."""
+    if value == np.inf:
+        return BUCKETS + 1
+    return min(math.floor((value - base) / width), BUCKETS)
+
+
+@njit(cache=True)
+def _queue(dist, done, head, entries, overflow, free, used, spill, b, v, d):
+    """Queue cell v with label d in bucket b, or in the overflow (`settle` does it inline)."""
+    if b >= BUCKETS:
+        if spill == overflow[0].size:
+            spill = _drop_stale(dist, done, overflow, spill)
+        overflow[0][spill], overflow[1][spill] = v, d
+        return free, used, spill + 1
+    if free < 0 and used == entries[0].size:
+        free, used = _compact(dist, done, head, entries)
+    e = free
+    if e >= 0:
+        free = entries[2][e]
+    else:
+        e, used = used, used + 1
+    entries[0][e], entries[1][e], entries[2][e] = v, d, head[b]
+    head[b] = e
+    return free, used, spill
+
+
+@njit(cache=True)
+def _drop_stale(dist, done, overflow, spill):
+    """Keep only the live overflow entries (at most one per cell); returns their number."""
+    keep = 0
+    for p in range(spill):
+        v, d = overflow[0][p], overflow[1][p]
+        if d == dist[v] and not done[v]:
+            overflow[0][keep], overflow[1][keep] = v, d
+            keep += 1
+    if keep == overflow[0].size:
+        raise ValueError('wavefront overflow full')  # never: live entries <= cells < capacity
+    return keep
+
+
+@njit(cache=True)
+def _compact(dist, done, head, entries):
+    """Rebuild the buckets with their live entries only (at most one per cell): free, used."""
+    cells, labels = np.empty(dist.size, dtype=np.int64), np.empty(dist.size)
+    slots, used = np.empty(dist.size, dtype=np.int64), 0
+    for b in range(BUCKETS):
+        e = head[b]
+        head[b] = -1
+        while e >= 0:
+            v, d = entries[0][e], entries[1][e]
+            if d == dist[v] and not done[v]:
+                cells[used], labels[used], slots[used] = v, d, b
+                used += 1
+            e = entries[2][e]
+    if used == entries[0].size:
+        raise ValueError('wavefront queue full')  # never: live entries <= cells < capacity
+    for e in range(used):
+        entries[0][e], entries[1][e], entries[2][e] = cells[e], labels[e], head[slots[e]]
+        head[slots[e]] = e
+    return -1, used
+
+
+@njit(cache=True)
+def _refill(dist, done, head, entries, overflow, free, used, spill, base, width):
+    """
+    The ring is empty: restart it at the least live overflow label; returns free, used,
+    overflow size (-1: nothing left) and the new label of bucket 0.
+    """
+    keep, low = 0, np.inf
+    for p in range(spill):
+        v, d = overflow[0][p], overflow[1][p]
+        if d == dist[v] and not done[v]:  # live
+            overflow[0][keep], overflow[1][keep] = v, d
+            keep += 1
+            low = min(low, d)
+    if keep == 0:
+        return free, used, -1, base
+    spill = 0
+    for p in range(keep):
+        v, d = overflow[0][p], overflow[1][p]
+        free, used, spill = _queue(dist, done, head, entries, overflow, free, used, spill,
+                                   _bucket(d, low, width), v, d)
+    return free, used, spill, low
+
+
+@njit(cache=True)
+def wavefront_costs(dist, penalty, inflation, soft, blocked_cost):
+    """
+    Per cell (h, w): the cost 1 + penalty + (blocked_cost where the wall distance `dist` [m]
+    is within `inflation`, else 4 min(max((soft - dist) / soft, 0), 1)) and whether it is
+    blocked. Mirrors the costs of `ScanMemory.refresh`.
+    """
+    h, w = dist.shape
+    cost, blocked = np.empty((h, w)), np.empty((h, w), dtype=np.bool_)
+    for i in range(h):
+        for j in range(w):
+            near_wall = min(max((soft - dist[i, j]) / max(soft, 1e-9), 0.0), 1.0) * 4.0
+            blocked[i, j] = dist[i, j] <= inflation
+            cost[i, j] = 1.0 + penalty[i, j] + (blocked_cost if blocked[i, j] else near_wall)
+    return cost, blocked
+
+
+@njit(cache=True)
+def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, back, wall_i,
+                  wall_j, needed, mark):
+    """
+    One scan into the occupancy counts `hits` (h, w), in place: every cell the beams cross at
+    `samples` [m] short of their range minus `back` loses one hit (once per scan), then every
+    wall cell (wall_i, wall_j) gains two (at most 8). Returns whether a touched cell changed
+    sides of `needed` (occupied or not). `mark` (h * w,) int: scratch, 0 outside a call.
+    Mirrors `ScanMemory.update` (its fancy-indexed writes touch each cell once).
+    """
+    h, w = hits.shape
+    flat = hits.ravel()
+    touched = np.empty(mark.size, dtype=np.int64)
+    before = np.empty(mark.size, dtype=np.bool_)
+    n = 0
+    for b in range(ranges.size):
+        for k in range(samples.size):
+            if not samples[k] < ranges[b] - back:
+                break
+            cx = math.floor((sensor[0] + samples[k] * cos_a[b] - origin[0]) / cell)
+            cy = math.floor((sensor[1] + samples[k] * sin_a[b] - origin[1]) / cell)
+            if cx < 0 or cy < 0 or cx >= w or cy >= h or mark[cy * w + cx]:
+                continue
+            c = cy * w + cx
+            mark[c], touched[n], before[n] = 1, c, flat[c] >= needed
+            n += 1
+            flat[c] = max(flat[c] - 1, 0)
+    for q in range(wall_i.size):
+        c = wall_i[q] * w + wall_j[q]
+        if mark[c] == 2:
+            continue
+        if mark[c] == 0:
+            touched[n], before[n] = c, flat[c] >= needed
+            n += 1
+        mark[c] = 2
+        flat[c] = min(flat[c] + 2, 8)
+    changed = False
+    for q in range(n):
+        changed |= before[q] != (flat[touched[q]] >= needed)
+        mark[touched[q]] = 0
+    return changed
+
+
+@njit(cache=True)
+def spread_squares(oi, oj, h, w, k, rmax):
+    """
+    Per cell of an (h, w) grid (flat): the least di^2 + dj^2 <= rmax over the occupied cells
+    (oi, oj) at offset (di, dj), |di|, |dj| <= k (inf beyond). Mirrors the spreading of
+    `escape._wall_distance`.
+    """
+    d2 = np.full(h * w, np.inf)
+    for p in range(oi.size):
+        for di in range(-k, k + 1):
+            for dj in range(-k, k + 1):
+                r2 = di * di + dj * dj
+                a, b = oi[p] + di, oj[p] + dj
+                if r2 <= rmax and 0 <= a < h and 0 <= b < w:
+                    d2[a * w + b] = min(d2[a * w + b], float(r2))
+    return d2
+
+
+@njit(cache=True)
+def surface_samples(xy, label, spacing, max_gap):
+    """
+    The points, then samples a + (i / n) (b - a), i < n = ceil(|b - a| / spacing), along each
+    chord a -> b between consecutive points of one segment no longer than `max_gap`.
+    Mirrors `escape.surface_samples`.
+    """
+    n = xy.shape[0]
+    count = np.zeros(n - 1, dtype=np.int64)
+    for k in range(n - 1):
+        length = math.hypot(xy[k + 1, 0] - xy[k, 0], xy[k + 1, 1] - xy[k, 1])
+        if label[k + 1] == label[k] and label[k + 1] >= 0 and length <= max_gap:
+            count[k] = math.ceil(length / spacing)
+    out = np.empty((n + count.sum(), 2))
+    out[:n] = xy
+    q = n
+    for k in range(n - 1):
+        for i in range(count[k]):
+            f = i / count[k]
+            out[q, 0] = xy[k, 0] + f * (xy[k + 1, 0] - xy[k, 0])
+            out[q, 1] = xy[k, 1] + f * (xy[k + 1, 1] - xy[k, 1])
+            q += 1
+    return out

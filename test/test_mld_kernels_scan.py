@@ -1,0 +1,209 @@
+"""
+The compiled scan-side kernels (segmentation, alignment, scan memory) give the same numbers, bit
+for bit, as the NumPy and KD-tree definitions they replaced; each `plain_*` is one.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from mld_nav.mld.alignment import PRIOR_WEIGHT, align_tracks, static_consistency
+from mld_nav.mld.escape import ScanMemory, surface_samples
+from mld_nav.mld.perception import scan_to_points
+from mld_nav.mld.segmentation import segment_scan, surface_chords
+from mld_nav.types import Pose2D, Scan
+
+
+def plain_chords(xy, label, origin):
+    """Chord midpoints, normals toward the sensor and labels, with NumPy."""
+    same = (label[1:] == label[:-1]) & (label[1:] >= 0)
+    a, b = xy[:-1][same], xy[1:][same]
+    mid, t = 0.5 * (a + b), b - a
+    nx, ny = -t[:, 1], t[:, 0]
+    norm = np.maximum(np.hypot(nx, ny), 1e-12)
+    normal = np.stack((nx / norm, ny / norm), 1)
+    flip = normal[:, 0] * (origin[0] - mid[:, 0]) + normal[:, 1] * (origin[1] - mid[:, 1]) < 0.0
+    normal[flip] *= -1.0
+    return mid, normal, label[1:][same]
+
+
+def plain_segments(points, gap, ratio, min_points):
+    """Breaks, wrap-around rotation, reduceat centroids and radii (the NumPy definition)."""
+    xy, beam, r = points.xy, points.beam, points.ranges
+    n = xy.shape[0]
+    step = np.minimum(np.diff(beam), 3)
+    limit = gap + ratio * np.minimum(r[1:], r[:-1]) * points.increment * step
+    breaks = np.flatnonzero(np.hypot(*np.diff(xy, axis=0).T) > limit) + 1
+    if points.full_circle and breaks.size:
+        skipped = min(beam[0] + round(2 * np.pi / points.increment) - beam[-1], 3)
+        if np.hypot(*(xy[0] - xy[-1])) <= gap + ratio * min(r[0], r[-1]) * (
+                points.increment * skipped):
+            shift = breaks[0]
+            xy = np.roll(xy, -shift, axis=0)
+            breaks = breaks[1:] - shift
+    start = np.concatenate(([0], breaks)).astype(np.int64)
+    count = np.diff(np.append(start, n))
+    keep = count >= min_points
+    seg = np.repeat(np.arange(start.size), count)
+    label = np.where(keep[seg], (np.cumsum(keep) - 1)[seg], -1)
+    start, count = start[keep], count[keep]
+    sums = np.add.reduceat(np.where((label >= 0)[:, None], xy, 0.0), start, axis=0)
+    centroid = sums / count[:, None]
+    d = np.where(label >= 0, np.hypot(*(xy - centroid[np.maximum(label, 0)]).T), 0.0)
+    return xy, label, centroid, np.maximum.reduceat(d, start)
+
+
+def random_scan(rng, beams, fov):
+    """Boxes and walls at random ranges, some beams lost (inf, NaN, too near)."""
+    ranges = np.repeat(rng.uniform(0.5, 5.5, beams // 8 + 1), 8)[:beams]
+    ranges += rng.normal(0.0, 0.01, beams) + np.linspace(0, 0.3, beams)
+    ranges[rng.random(beams) < 0.05] = np.inf
+    ranges[rng.random(beams) < 0.01] = np.nan
+    ranges[rng.random(beams) < 0.02] = 0.01
+    ranges[:5] = ranges[-5:] = 2.0  # an obstacle across the seam of a full circle
+    return Scan(ranges, -fov / 2, fov / beams, 0.05, 6.0)
+
+
+@pytest.mark.parametrize('beams, fov', [(360, 2 * math.pi), (1081, math.radians(270))])
+def test_segments_equal_their_numpy_definition(beams, fov):
+    rng = np.random.default_rng(beams)
+    for k in range(5):
+        points = scan_to_points(random_scan(rng, beams, fov), Pose2D(0.3, -1.0, 0.2 * k), 0.0)
+        seg = segment_scan(points, 0.12, 3.0, 2 + k % 2)
+        xy, label, centroid, radius = plain_segments(points, 0.12, 3.0, 2 + k % 2)
+        for got, want in ((seg.xy, xy), (seg.label, label), (seg.centroid, centroid),
+                          (seg.radius, radius)):
+            assert np.array_equal(got, want)
+        mid, normal, chord_label = plain_chords(xy, label, points.origin)
+        assert np.array_equal(seg.chord_mid, mid) and np.array_equal(seg.chord_normal, normal)
+        assert np.array_equal(seg.chord_label, chord_label)
+
+
+def test_surface_chords_and_samples_equal_their_definitions():
+    rng = np.random.default_rng(3)
+    xy = np.cumsum(rng.normal(0.0, 0.05, (200, 2)), axis=0)
+    label = np.repeat(np.arange(20), 10)
+    label[rng.random(200) < 0.1] = -1
+    for got, want in zip(surface_chords(xy, label, (0.5, -0.5)),
+                         plain_chords(xy, label, (0.5, -0.5))):
+        assert np.array_equal(got, want)
+    same = (label[1:] == label[:-1]) & (label[1:] >= 0)
+    a, b = xy[:-1], xy[1:]
+    length = np.hypot(*(b - a).T)
+    n = np.where(same & (length <= 0.08), np.ceil(length / 0.02).astype(np.int64), 0)
+    k = np.repeat(np.arange(n.size), n)
+    f = (np.arange(k.size) - np.repeat(np.cumsum(n) - n, n)) / np.maximum(n[k], 1)
+    want = np.vstack((xy, a[k] + f[:, None] * (b[k] - a[k])))
+    assert np.array_equal(surface_samples(xy, label, 0.02, 0.08), want)
+
+
+def two_scans(rng, movers=6):
+    """Arcs of movers seen twice (moved, resampled), a wall whose chords are not used."""
+    scans, truth = [], rng.uniform(-0.1, 0.1, (movers, 2))
+    centres, radius = rng.uniform(-3, 3, (movers, 2)), rng.uniform(0.15, 0.4, movers)
+    for shift in (np.zeros((movers, 2)), truth):
+        xy, rows = [], []
+        for o in range(movers):
+            facing = math.atan2(-centres[o, 1], -centres[o, 0])
+            a = facing + np.sort(rng.uniform(-1.2, 1.2, 14))
+            xy.append(centres[o] + shift[o] + radius[o] * np.c_[np.cos(a), np.sin(a)])
+            rows.append(np.full(14, o))
+        xy.append(np.c_[np.linspace(-4, 4, 60), np.full(60, 3.5)])  # the wall
+        rows.append(np.full(60, movers))
+        xy = np.vstack(xy) + rng.normal(0, 0.005, (14 * movers + 60, 2))
+        rows = np.concatenate(rows)
+        mid, normal, chord_rows = plain_chords(xy, rows, (0.0, 0.0))
+        use = chord_rows < movers
+        rows = np.where(rows < movers, rows, -1)
+        chord_rows = np.where(chord_rows < movers, chord_rows, -1)
+        scans.append((xy, rows, use, mid, normal, chord_rows))
+    return scans, truth
+
+
+def plain_align(prev, cur, guess, anchor, iterations, gate, min_gate):
+    """Symmetric point-to-line ICP with KD-trees (unused chords moved far away)."""
+    trees = [cKDTree(np.where(s[2][:, None], s[3], 1e9)) for s in (prev, cur)]
+    m, shift = guess.shape[0], guess.astype(float).copy()
+    for k in range(iterations):
+        g, parts = max(gate * 0.5 ** k, min_gate), []
+        for src, dst, tree, sign in ((cur, prev, trees[0], 1.0), (prev, cur, trees[1], -1.0)):
+            p, r = src[0][src[1] >= 0], src[1][src[1] >= 0]
+            j = tree.query(p - sign * shift[r], distance_upper_bound=g)[1]
+            ok = j < tree.n
+            ok[ok] = dst[5][j[ok]] == r[ok]
+            nrm, diff = dst[4][j[ok]], (p[ok] - dst[3][j[ok]]) * sign - shift[r[ok]]
+            parts.append((nrm, nrm[:, 0] * diff[:, 0] + nrm[:, 1] * diff[:, 1], r[ok]))
+        nrm, e, r = (np.concatenate(x) for x in zip(*parts))
+        a00, a01, a11 = (np.bincount(r, weights=w, minlength=m) for w in (
+            nrm[:, 0] ** 2, nrm[:, 0] * nrm[:, 1], nrm[:, 1] ** 2))
+        a00, a11 = a00 + PRIOR_WEIGHT, a11 + PRIOR_WEIGHT
+        b0 = np.bincount(r, weights=nrm[:, 0] * e, minlength=m) + PRIOR_WEIGHT * (
+            anchor[:, 0] - shift[:, 0])
+        b1 = np.bincount(r, weights=nrm[:, 1] * e, minlength=m) + PRIOR_WEIGHT * (
+            anchor[:, 1] - shift[:, 1])
+        det = a00 * a11 - a01 * a01
+        shift[:, 0] += (a11 * b0 - a01 * b1) / det
+        shift[:, 1] += (a00 * b1 - a01 * b0) / det
+    info = np.stack((np.stack((a00, a01), 1), np.stack((a01, a11), 1)), 1)
+    return shift, info, np.bincount(r, minlength=m)
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_alignment_equals_the_kd_tree_definition(seed):
+    rng = np.random.default_rng(seed)
+    (prev, cur), truth = two_scans(rng)
+    guess = truth + rng.normal(0, 0.05, truth.shape)
+    anchor = truth + rng.normal(0, 0.02, truth.shape)
+    got = align_tracks(prev, cur, guess, anchor, 3, 0.3, 0.05)
+    for a, b in zip(got, plain_align(prev, cur, guess, anchor, 3, 0.3, 0.05)):
+        assert np.array_equal(a, b)
+    assert np.all(got[2] > 10)  # (they do match)
+    # the static test: no shift, current points against the previous chords
+    tree = cKDTree(np.where(prev[2][:, None], prev[3], 1e9))
+    p, r = cur[0][cur[1] >= 0], cur[1][cur[1] >= 0]
+    j = tree.query(p, distance_upper_bound=0.06)[1]
+    ok = j < tree.n
+    ok[ok] = prev[5][j[ok]] == r[ok]
+    e = np.sum(prev[4][j[ok]] * (p[ok] - prev[3][j[ok]]), axis=1)
+    found, total = np.bincount(r[ok], minlength=6), np.bincount(r, minlength=6)
+    rms = np.sqrt(np.bincount(r[ok], weights=e * e, minlength=6) / np.maximum(found, 1))
+    want = (found >= 0.7 * np.maximum(total, 1)) & (rms <= 0.03) & (found >= 3)
+    assert np.array_equal(static_consistency(prev, cur, 6, 0.06, 0.03), want)
+    assert np.array_equal(static_consistency(prev, prev, 6, 0.06, 0.03), np.ones(6, bool))
+
+
+def plain_memory_update(hits, origin, cell, wall_xy, sensor, angles, ranges, needed):
+    """The scan memory's update with fancy indexing (each touched cell written once)."""
+    hits = hits.copy()
+    h, w = hits.shape
+    back = max(3.0 * cell, 0.3)
+    samples = np.arange(cell, ranges.max(initial=0.0) - back, cell)
+    ij = np.floor((wall_xy - origin) / cell).astype(np.int64)
+    ok = (ij[:, 0] >= 0) & (ij[:, 1] >= 0) & (ij[:, 0] < w) & (ij[:, 1] < h)
+    wi, wj = ij[ok, 1], ij[ok, 0]
+    before = hits >= needed
+    beam, k = np.nonzero(samples[None, :] < (ranges[:, None] - back))
+    cx = np.floor((sensor[0] + samples[k] * np.cos(angles)[beam] - origin[0]) / cell)
+    cy = np.floor((sensor[1] + samples[k] * np.sin(angles)[beam] - origin[1]) / cell)
+    ok = (cx >= 0) & (cy >= 0) & (cx < w) & (cy < h)
+    cells = cy[ok].astype(np.int64) * w + cx[ok].astype(np.int64)
+    flat = hits.reshape(-1)
+    flat[cells] = np.maximum(flat[cells] - 1, 0)
+    hits[wi, wj] = np.minimum(hits[wi, wj] + 2, 8)
+    return hits, bool(np.any(before != (hits >= needed)))
+
+
+def test_memory_update_equals_its_definition():
+    rng = np.random.default_rng(4)
+    memory = ScanMemory((0.0, 0.0), (6.0, 4.0), 0.25, 2.0, 40000)
+    for _ in range(6):
+        memory.hits = rng.integers(0, 5, memory.shape).astype(np.int16)
+        memory.dirty = False
+        walls = rng.uniform(-3, 9, (80, 2))
+        angles, ranges = rng.uniform(-4, 4, 120), rng.uniform(0.1, 6.0, 120)
+        want, changed = plain_memory_update(memory.hits, memory.origin, memory.cell, walls,
+                                            (1.0, 0.5), angles, ranges, 2)
+        memory.update(walls, (1.0, 0.5), angles, ranges, 2)
+        assert np.array_equal(memory.hits, want) and memory.dirty == changed
