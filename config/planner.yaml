@@ -11,7 +11,7 @@ planner:
     # robot: the paper profile (0.3 m square, 2 m/s); a TurtleBot3 Burger would be
     # footprint_side 0.18, max_vel_x 0.22, max_vel_theta 2.84
     max_vel_x: 2.0            # [m/s]
-    min_vel_x: 0.0            # [m/s]
+    min_vel_x: 0.0            # [m/s] < 0 lets the evasive manoeuvre back away
     max_vel_theta: 3.0        # [rad/s]
     acc_lim_x: 3.0            # [m/s^2]
     acc_lim_theta: 6.0        # [rad/s^2]

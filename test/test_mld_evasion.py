@@ -103,13 +103,13 @@ def crossing(t0, times, start, velocity):
     return np.stack((start[0] + velocity[0] * t, start[1] + velocity[1] * t), axis=1)[None]
 
 
-def evade_loop(contact, start, velocity, radius, steps=20):
+def evade_loop(contact, start, velocity, radius, steps=20, lim=LIM):
     """The robot evading every step; returns the smallest gap to the obstacle [m]."""
     times = 0.1 * np.arange(1, 21)
     pose, vel, worst = Pose2D(0, 0, 0), Twist2D(), math.inf
     for k in range(steps):
         future = crossing(0.1 * k, times, start, velocity)
-        vel = evasive_command(pose, vel, LIM, contact, future, np.array([radius]),
+        vel = evasive_command(pose, vel, lim, contact, future, np.array([radius]),
                                     times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
         pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
         worst = min(worst, math.hypot(pose.x - future[0, 0, 0], pose.y - future[0, 0, 1])
@@ -130,6 +130,28 @@ def test_evasion_turns_away_from_a_wall_when_the_obstacle_comes_from_behind():
     contact = StaticContact(np.stack((np.full(80, 0.8), np.linspace(-2.0, 2.0, 80)), 1), LIM)
     radius = 0.2 * 1.2 + LIM.radius
     assert evade_loop(contact, (-2.0, 0.0), (1.2, 0.0), radius) >= 0.03
+
+
+@pytest.mark.parametrize('min_v, escapes', [(-0.4, True), (0.0, False)])
+def test_evasion_backs_away_when_pinned_and_the_base_can_reverse(min_v, escapes):
+    # in a corner (a wall 0.6 m ahead, one 0.3 m to the right), an obstacle sweeping across
+    # just in front of the robot at 1 m/s from the left: ahead and left run into it, right is
+    # the wall, and turning round swings a corner into it; only backing off clears it
+    walls = np.vstack((np.stack((np.full(100, 0.6), np.linspace(-1.0, 1.0, 100)), 1),
+                       np.stack((np.linspace(-1.0, 0.6, 80), np.full(80, -0.3)), 1)))
+    contact = StaticContact(walls, LIM)
+    radius = 0.2 + LIM.radius
+    lim, times = RobotLimits(min_v=min_v), 0.1 * np.arange(1, 21)
+    pose, vel, gap, wall_gap = Pose2D(0, 0, 0), Twist2D(), math.inf, math.inf
+    for k in range(25):
+        future = crossing(0.1 * k, times, (0.35, 1.0), (0.0, -1.0))
+        vel = evasive_command(pose, vel, lim, contact, future, np.array([radius]), times,
+                              np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
+        pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
+        gap = min(gap, math.hypot(pose.x - future[0, 0, 0], pose.y - future[0, 0, 1]) - radius)
+        wall_gap = min(wall_gap, contact.now(pose))
+    assert (min(gap, wall_gap) >= 0.03) is escapes, (gap, wall_gap)
+    assert not escapes or pose.x < -0.05  # it got out by backing off
 
 
 def flat_wall_scan(n=360):

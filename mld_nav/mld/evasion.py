@@ -141,7 +141,8 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     """
     dt = float(times[0])
     steps = max(1, min(times.size, int(round(horizon / dt))))
-    v_t, w_t = _fan(levels, lim.max_v, lim.max_omega)  # the fan, then: stop
+    v_t, w_t = _fan(levels, lim.min_v, lim.max_v, lim.max_omega)  # the fan, then: stop
+    stop = v_t.size - 1
     if preferred is not None:  # then: the preferred one
         v_t, w_t = np.append(v_t, preferred.v), np.append(w_t, preferred.omega)
     poses = rollout(pose, ref, v_t, w_t, lim, dt, steps)
@@ -157,15 +158,20 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     meets = int(first_hit[-1])
     preferred_ttc = float(times[meets]) if preferred is not None and meets < steps else math.inf
     return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref), seconds,
-                   bool(first_hit[levels[0] * levels[1]] < steps), preferred_ttc)
+                   bool(first_hit[stop] < steps), preferred_ttc)
 
 
 @functools.lru_cache(maxsize=8)
-def _fan(levels: tuple[int, int], max_v: float, max_omega: float):
-    """The fan's target (v, omega): speeds 0 .. max_v x yaw rates -max .. max, then a stop."""
+def _fan(levels: tuple[int, int], min_v: float, max_v: float, max_omega: float):
+    """
+    The fan's target (v, omega): speeds 0 .. max_v (and full reverse, min_v, on a base that
+    has it) x yaw rates -max .. max, then a stop.
+    """
     nv, nw = levels
-    v_t, w_t = np.meshgrid(np.linspace(0.0, max_v, nv), np.linspace(-max_omega, max_omega, nw),
-                           indexing='ij')
+    speeds = np.linspace(0.0, max_v, nv)
+    if min_v < 0.0:  # backing away is an escape a robot pinned against a wall may still have
+        speeds = np.append(min_v, speeds)
+    v_t, w_t = np.meshgrid(speeds, np.linspace(-max_omega, max_omega, nw), indexing='ij')
     out = np.append(v_t.ravel(), 0.0), np.append(w_t.ravel(), 0.0)
     for a in out:
         a.flags.writeable = False
