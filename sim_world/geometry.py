@@ -12,11 +12,12 @@ import math
 import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
+from shapely.geometry.polygon import orient
 
 from mld_nav.types import Pose2D
 
 __all__ = ['circle', 'regular_polygon', 'rectangle', 'transform', 'translate',
-           'polygon_segments', 'wall_polygons', 'check_polygon', 'square']
+           'oriented', 'polygon_segments', 'wall_polygons', 'check_polygon', 'square']
 
 
 def regular_polygon(sides: int, radius: float, cx: float = 0.0, cy: float = 0.0,
@@ -74,6 +75,21 @@ def _rings(geom):
         raise ValueError(f'expected a Polygon or MultiPolygon, got {geom.geom_type}')
 
 
+def oriented(geom):
+    """
+    `geom` (Polygon or MultiPolygon) with counter-clockwise exteriors and clockwise holes.
+
+    shapely.orient_polygons does this from shapely 2.1; Ubuntu 24.04 (ROS Jazzy from apt) has
+    2.0, so each polygon goes through shapely.geometry.polygon.orient (the same rings, WKB for
+    WKB, on every shape of our scenarios).
+    """
+    if isinstance(geom, Polygon):
+        return orient(geom, 1.0)
+    if isinstance(geom, MultiPolygon):
+        return MultiPolygon([orient(part, 1.0) for part in geom.geoms])
+    raise ValueError(f'expected a Polygon or MultiPolygon, got {geom.geom_type}')
+
+
 def polygon_segments(geoms) -> np.ndarray:
     """
     The boundary segments of one polygon or a sequence of them, oriented.
@@ -86,7 +102,7 @@ def polygon_segments(geoms) -> np.ndarray:
         geoms = [geoms]
     parts = []
     for geom in geoms:
-        for ring in _rings(shapely.orient_polygons(geom)):
+        for ring in _rings(oriented(geom)):
             xy = np.asarray(ring.coords, dtype=np.float64)[:, :2]
             parts.append(np.hstack([xy[:-1], xy[1:]]))
     if not parts:

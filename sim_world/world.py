@@ -21,7 +21,7 @@ from shapely.geometry import Polygon
 from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
 from sim_world.collision import first_collision
 from sim_world.contact import Environment
-from sim_world.geometry import polygon_segments, wall_polygons
+from sim_world.geometry import oriented, polygon_segments, wall_polygons
 from sim_world.lidar import Lidar
 from sim_world.motion import BounceMotion, make_motion
 from sim_world.movers import HORIZON_MIN, Horizon
@@ -80,7 +80,7 @@ class World:
 
     def _build_dynamic(self, spec: WorldSpec) -> None:
         obs = spec.dynamic_obstacles
-        self._dyn_shapes = np.array([shapely.orient_polygons(o.shape) for o in obs],
+        self._dyn_shapes = np.array([oriented(o.shape) for o in obs],
                                     dtype=object)
         self._dyn_local_segs = [polygon_segments(s) for s in self._dyn_shapes]
         self._dyn_seg_counts = np.array([len(s) for s in self._dyn_local_segs], dtype=np.int64)

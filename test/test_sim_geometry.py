@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 import shapely
-from shapely.geometry import Polygon
+from shapely.geometry import MultiPolygon, Polygon
 
 from mld_nav.types import Pose2D
-from sim_world.geometry import (check_polygon, circle, polygon_segments, rectangle,
+from sim_world.geometry import (check_polygon, circle, oriented, polygon_segments, rectangle,
                                 regular_polygon, transform, translate, wall_polygons)
 
 
@@ -43,6 +43,21 @@ def test_segments_are_oriented_with_the_interior_on_the_left():
         outward = np.array([y1 - y0, -(x1 - x0)]) / math.hypot(x1 - x0, y1 - y0)
         assert ring_with_hole.contains(shapely.Point(mid - 0.01 * outward))
         assert not ring_with_hole.contains(shapely.Point(mid + 0.01 * outward))
+
+
+def test_oriented_turns_exteriors_counter_clockwise_and_holes_clockwise():
+    # clockwise exterior, counter-clockwise hole: both the wrong way round
+    wrong = Polygon([(0, 0), (0, 4), (4, 4), (4, 0)], [[(1, 1), (3, 1), (3, 3), (1, 3)]])
+    for geom in (wrong, MultiPolygon([wrong, translate(wrong, 10.0, 0.0)])):
+        parts = geom.geoms if isinstance(geom, MultiPolygon) else [geom]
+        fixed = oriented(geom)
+        assert fixed.equals(geom)
+        for part in (fixed.geoms if isinstance(fixed, MultiPolygon) else [fixed]):
+            assert part.exterior.is_ccw
+            assert all(not ring.is_ccw for ring in part.interiors)
+        assert len(parts) == len(getattr(fixed, 'geoms', [fixed]))
+    with pytest.raises(ValueError, match='Polygon or MultiPolygon'):
+        oriented(shapely.Point(0, 0))
 
 
 def test_walls_frame_the_bounds_from_outside():
