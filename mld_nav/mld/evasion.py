@@ -190,9 +190,9 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
     if clearance(contact.points, np.array([pose.x, pose.y])) - contact.circ > (
             reach + margin + 0.05):
         return cmd, False  # nothing within the distance it could still travel
-    needs = contact.needs(pose, margin)
-    if contact.points.shape[0] == 0 or _stoppable(np.array([cmd.v]), np.array([cmd.omega]),
-                                                  pose, ref, lim, contact, needs)[0]:
+    needs = contact.needs(pose, margin)  # (no points: returned above, clearance is inf)
+    if _stoppable(np.array([cmd.v]), np.array([cmd.omega]), pose, ref, lim, contact,
+                  needs)[0]:
         return cmd, False
     dt = lim.control_period
     v = np.linspace(max(ref.v - lim.acc_v * dt, lim.min_v),

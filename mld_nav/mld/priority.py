@@ -64,17 +64,16 @@ def free_distances(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
 
 
 def _free_distances(points, origin, headings, radii, reach):
-    """`free_distances`, and the cosines and sines of the headings, (h, 1) each."""
+    """`free_distances`, and the cosines and sines of the headings, (h,) each."""
     c, s = np.cos(headings), np.sin(headings)
     if points.shape[0] == 0:
-        return [np.full(headings.shape, reach, dtype=float) for _ in radii], c[:, None], s[
-            :, None]
+        return [np.full(headings.shape, reach, dtype=float) for _ in radii], c, s
     rel = np.ascontiguousarray(points - origin, dtype=float)
     per_disc = np.empty((len(radii), rel.shape[0]))
     for k, r in enumerate(radii):
         per_disc[k] = r  # one value or one per point
     stops = kernels.disc_stops(rel, c, s, per_disc, float(reach))
-    return list(stops), c[:, None], s[:, None]
+    return list(stops), c, s
 
 
 def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_heading: float,
@@ -101,7 +100,7 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
     length = np.minimum(want, np.where(narrow, free_t, free_w))
     static_ok = (length >= min_step) | (speed == 0.0)
     u = np.empty((heading.size, 2))  # unit vectors of the headings
-    u[:-1, 0], u[:-1, 1] = np.repeat(c[:, 0], n), np.repeat(s[:, 0], n)
+    u[:-1, 0], u[:-1, 1] = np.repeat(c, n), np.repeat(s, n)
     u[-1] = np.cos(heading[-1:])[0], np.sin(heading[-1:])[0]
     end = centre + length[:, None] * u
     return CandidateSet(heading, speed.copy(), length, end, narrow, static_ok)

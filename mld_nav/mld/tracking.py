@@ -293,6 +293,7 @@ class ObstacleTracker:
         return tuple(TrackedObstacle(ids[k], cx[k], cy[k], radius[k], vx[k], vy[k], moving[k],
                                      at.get(k, ())) for k in show.tolist())
 
+
 def _chord_use(seg: Segments, small: np.ndarray):
     """The chords alignment may match (those of small segments; None without chords)."""
     if seg.chord_mid.shape[0] == 0:
