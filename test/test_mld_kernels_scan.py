@@ -172,6 +172,27 @@ def test_alignment_equals_the_kd_tree_definition(seed):
     want = (found >= 0.7 * np.maximum(total, 1)) & (rms <= 0.03) & (found >= 3)
     assert np.array_equal(static_consistency(prev, cur, 6, 0.06, 0.03), want)
     assert np.array_equal(static_consistency(prev, prev, 6, 0.06, 0.03), np.ones(6, bool))
+    # with the alignment's shifts: a zero shift explains nothing, so nothing changes
+    assert np.array_equal(static_consistency(prev, cur, 6, 0.06, 0.03, np.zeros((6, 2)), 0.015),
+                          want)
+
+
+def test_a_shift_that_explains_the_scans_vetoes_still():
+    # an arc of a 0.4 m disc seen from below, then moved 4 cm along x (across the line of
+    # sight): unmoved, the residual RMS is within a 3 cm tolerance; the 4 cm shift removes it
+    def disc(cx):
+        a = np.linspace(-2.4, -0.7, 40)
+        xy = np.stack((cx + 0.4 * np.cos(a), 1.2 + 0.4 * np.sin(a)), axis=1)
+        label = np.zeros(40, dtype=np.int64)
+        mid, normal, chord_label = surface_chords(xy, label, (0.0, 0.0))
+        return (xy, label, np.ones(mid.shape[0], bool), mid, normal, chord_label)
+
+    prev, cur = disc(0.0), disc(0.04)
+    assert static_consistency(prev, cur, 1, 0.06, 0.03)[0]  # the count-style test is fooled
+    moved = np.array([[0.04, 0.0]])
+    assert not static_consistency(prev, cur, 1, 0.06, 0.03, moved, 0.015)[0]
+    # the same disc unmoved, with a shift the alignment might report by mistake: still
+    assert static_consistency(prev, prev, 1, 0.06, 0.03, moved, 0.015)[0]
 
 
 def plain_memory_update(hits, origin, cell, wall_xy, sensor, angles, ranges, needed):

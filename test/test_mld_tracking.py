@@ -63,6 +63,20 @@ def test_a_static_circle_stays_static_while_the_robot_drives_and_turns():
     assert flagged == 0
 
 
+def test_a_disc_sliding_past_across_the_line_of_sight_keeps_its_velocity():
+    # a disc moving +x at 0.47 m/s, 1.2 m beside a robot driving -x at 0.9 m/s: its visible
+    # centroid barely moves and unmoved scans stay within tolerance of each other, yet it moves
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(3)
+    for k in range(30):
+        t = 0.1 * k
+        pose = Pose2D(2.0 - 0.9 * t, 0.0, math.pi)
+        (track,) = tracker.update(circle_scan(pose, [(0.47 * t, 1.2, 0.39)], 0.01, rng), pose, t)
+        if k >= 5:
+            assert math.hypot(track.vx - 0.47, track.vy) < 0.1, (k, track)
+            assert track.dynamic
+
+
 def test_time_going_backwards_resets_the_tracks():
     tracker = ObstacleTracker(MLDConfig())
     pose = Pose2D()
@@ -141,7 +155,7 @@ def _run_tracking(seeds=range(10), steps=100):
 
 @pytest.fixture(scope='module')
 def tracking_run():
-    return _run_tracking()
+    return _run_tracking(range(30))
 
 
 def test_velocity_rms_after_three_scans_while_the_robot_drives(tracking_run):

@@ -21,6 +21,7 @@ from mld_nav.mld import kernels
 __all__ = ['align_tracks', 'static_consistency']
 
 PRIOR_WEIGHT = 0.3  # [points] weight of the centroid displacement (fixes unconstrained directions)
+EXPLAINED_RATIO = 0.6  # a shift that cuts the residual RMS below this share is a motion
 
 
 def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray, iterations: int,
@@ -59,17 +60,38 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
     return shift, info, matches
 
 
-def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float):
+def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float,
+                       shift: np.ndarray | None = None, floor: float = 0.0):
     """
     Per track: do the two scans agree without any displacement? (the paper's "counts unchanged
     -> static", per obstacle). True when most current points lie within `tolerance` of the
     previous surface (RMS along the normals) and at least 70 % of them find it within `gate`.
+
+    With the alignment's `shift` (m, 2) [m] it is also False where that shift explains the
+    scans much better than no motion: the residual RMS after the shift is below
+    `EXPLAINED_RATIO` of the one without, which is above `floor` [m] (the noise level). A
+    curved obstacle sliding past along its surface (a disc moving across the line of sight
+    at 0.5 m/s) stays within `tolerance` unmoved, but the shift halves its residual; a
+    static one gains nothing from a shift (ours, beyond the paper's count comparison).
     """
     if m == 0 or prev[2] is None or cur[2] is None:
         return np.zeros(m, dtype=bool)
-    total, found, sq = kernels.still_residuals(_compiled(prev), _compiled(cur), m, float(gate))
+    still, rms = _agree(_compiled(prev), _compiled(cur), m, gate, tolerance)
+    if shift is None:
+        return still
+    xy, rows = cur[0], cur[1]
+    moved_xy = np.where((rows >= 0)[:, None], xy - shift[np.maximum(rows, 0)], xy)
+    fits, rms_moved = _agree(_compiled(prev), _compiled((moved_xy,) + tuple(cur[1:])), m, gate,
+                             np.inf)
+    explained = fits & (rms > floor) & (rms_moved < EXPLAINED_RATIO * rms)
+    return still & ~explained
+
+
+def _agree(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float):
+    """(agrees, residual RMS along the normals [m]) per track of `cur` against `prev`."""
+    total, found, sq = kernels.still_residuals(prev, cur, m, float(gate))
     rms = np.sqrt(sq / np.maximum(found, 1))
-    return (found >= 0.7 * np.maximum(total, 1)) & (rms <= tolerance) & (found >= 3)
+    return (found >= 0.7 * np.maximum(total, 1)) & (rms <= tolerance) & (found >= 3), rms
 
 
 def _compiled(scan: tuple) -> tuple:

@@ -153,7 +153,8 @@ class ObstacleTracker:
         shift, info, matches = align_tracks(prev, cur, guess, anchor, cfg.icp_iterations,
                                             cfg.icp_gate, 3.0 * cfg.range_noise + 0.02)
         sigma = cfg.range_noise * 1.5 + 0.005
-        self._still = static_consistency(prev, cur, m, 3.0 * sigma, 1.5 * sigma)
+        self._still = static_consistency(prev, cur, m, 3.0 * sigma, 1.5 * sigma, shift,
+                                         0.75 * sigma)
         ok = matches >= 4
         if np.any(ok):
             self._kalman_update(ok, shift[ok] / dt, info[ok], dt)
