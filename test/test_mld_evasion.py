@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mld_nav.mld.config import MLDConfig
-from mld_nav.mld.evasion import (StaticContact, evasive_command, rollout, shield,
-                                 square_distance)
+from mld_nav.mld.evasion import (SQUARE_FLOOR, SQUARE_MIN, StaticContact, evasive_command,
+                                 rollout, shield, square_distance)
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Scan, Twist2D
@@ -95,6 +95,41 @@ def test_shield_stops_a_turn_in_place_before_a_corner_swings_into_a_wall():
         assert contact.now(pose) >= 0.015
     assert any(changed)
     assert pose.theta < math.pi / 4  # it never swung the corner past the wall
+
+
+def test_shield_lets_a_robot_stopped_inside_its_margin_turn_until_the_floor():
+    # stopped with its front 4.5 cm from a wall, inside the 5 cm margin: turning in place
+    # swings a front corner closer. The shield lets it turn (it used to allow only a stop,
+    # for good) but never lets the footprint come within SQUARE_FLOOR of the wall
+    points = np.stack((np.full(60, 0.195), np.linspace(-0.6, 0.6, 60)), axis=1)
+    contact = StaticContact(points, LIM)
+    pose, vel = Pose2D(0.0, 0.0, 0.0), Twist2D()
+    assert contact.now(pose) == pytest.approx(0.045, abs=1e-9)
+    cmd, changed = shield(Twist2D(0.0, 0.6), pose, vel, LIM, contact, 0.05)
+    assert not changed and cmd.omega > 0.0
+    turned = []
+    for _ in range(30):
+        vel, _ = shield(Twist2D(0.0, 3.0), pose, vel, LIM, contact, 0.05)
+        pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
+        turned.append(pose.theta)
+        assert contact.now(pose) >= SQUARE_FLOOR - 1e-9
+    assert turned[-1] > 0.1  # it did turn
+
+
+@pytest.mark.parametrize('gap', [0.015, 0.005])
+def test_inside_the_floor_the_bound_is_now_but_never_below_the_minimum(gap):
+    # a wall `gap` from the square's front: a turn that swings a corner closer is refused; at
+    # 5 mm (under SQUARE_MIN) even standing still does not meet the bound (the noisy "now"
+    # cannot walk the bound into the wall), so the shield can only brake
+    points = np.stack((np.full(60, 0.15 + gap), np.linspace(-0.6, 0.6, 60)), axis=1)
+    contact = StaticContact(points, LIM)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    square, _, _ = contact.needs(pose, 0.05)
+    assert square == pytest.approx(max(gap, SQUARE_MIN))
+    cmd, changed = shield(Twist2D(0.0, 0.6), pose, Twist2D(), LIM, contact, 0.05)
+    assert changed and cmd == Twist2D(0.0, 0.0)
+    here = np.array([[pose.x, pose.y, pose.theta]])
+    assert bool(contact.safe(here, contact.needs(pose, 0.05))[0]) == (gap >= SQUARE_MIN)
 
 
 def crossing(t0, times, start, velocity):

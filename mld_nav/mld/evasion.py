@@ -35,6 +35,8 @@ __all__ = ['rollout', 'rollout_from', 'square_distance', 'StaticContact', 'Evasi
 
 
 DISC_MARGIN = 0.01  # [m] clearance of the circumscribed disc the layers keep (free to turn)
+SQUARE_FLOOR = 0.02  # [m] footprint clearance kept inside the margin (twice the range noise)
+SQUARE_MIN = 0.01  # [m] ... and never less, whatever the (noisy) clearance now
 
 
 def rollout(pose: Pose2D, ref: Twist2D, v_target: np.ndarray, w_target: np.ndarray,
@@ -100,15 +102,25 @@ class StaticContact:
         """
         What `safe` asks of a pose, seen from where the robot is: (square clearance, disc
         clearance, query cap) [m]. The square keeps `margin` and the circumscribed disc
-        DISC_MARGIN (so the robot can still turn in place); where the robot is already closer
-        than that now, it must not get closer.
+        DISC_MARGIN (so the robot can still turn in place). Where the disc is already closer
+        than that now, it must not get closer; where the square is, it keeps SQUARE_FLOOR
+        (closer still, it must not get closer, and never below SQUARE_MIN).
+
+        "Never closer than now" for the square too froze robots that had stopped a few
+        millimetres inside the margin with a wall ahead: turning in place swings a corner
+        closer, so every command but a stop failed, for good (7 of the 8 stuck runs of the
+        paper protocol). And "now" is a noisy measurement, the nearest of many scan points
+        (biased low, about 1 cm of noise): a bound reset to it every scan can walk the robot
+        into a wall by the noise alone, hence the fixed SQUARE_MIN under it.
         """
         cap = max(margin, DISC_MARGIN) + 0.01
         if self.points.shape[0] == 0:
             return margin, DISC_MARGIN, cap
         d, square = self._query(np.array([[pose.x, pose.y, pose.theta]]), cap)
         disc = min(float(d[0]) - self.circ, cap)
-        return min(margin, float(square[0])), min(DISC_MARGIN, disc), cap
+        now = float(square[0])
+        square_need = margin if now >= margin else max(min(now, SQUARE_FLOOR), SQUARE_MIN)
+        return square_need, min(DISC_MARGIN, disc), cap
 
     def safe(self, poses: np.ndarray, needs: tuple[float, float, float]) -> np.ndarray:
         """Poses (..., 3) that meet `needs` (from `needs`)."""
