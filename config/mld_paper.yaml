@@ -62,7 +62,7 @@ planner:
     stall_cost: 3.0  # extra cost per cell of a marked place
     replan_period: 1.0  # [s] min time between wavefront updates
     evade_horizon: 1.5  # [s] horizon of the evasive (v, omega) rollouts
-    evade_trigger: 0.6  # [s] chosen move meets an obstacle this soon: evade
+    evade_trigger: 1.0  # [s] chosen move meets an obstacle this soon: evade
     evade_speeds: 5  # speeds in the evasive fan (0 .. max_vel_x)
     evade_turns: 13  # yaw rates in the evasive fan (-max .. max)
     shield_margin: 0.05  # [m] footprint clearance kept when stopping

@@ -6,17 +6,15 @@ The full table (20 seeds, optimality beside the paper's Table 1) is
 
 import pytest
 
+from mld_nav.benchmark.runner import make_jobs, read_results, run_jobs
 from mld_nav.harness import run_episode
-from sim_world.scenario import PAPER_ENVIRONMENTS, load_scenario
+from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
 
 
-# Known failures (issue 3 stays open for them), strict: the suite notices when one is mended.
-KNOWN = {
-    # the escape dithers in a maze corridor a ball keeps crossing: the best heading swings
-    # between two routes from one scan to the next (scores -15 and -0.1), the robot turns in
-    # place for most of a minute and times out (no collision)
-    ('maze_3', 0): 'escape dithers between two routes in a corridor a ball crosses: timeout',
-}
+# Known failures as strict xfails (the suite notices when one is mended). None at present:
+# maze_3 seed 0, a timeout, arrives since evade_trigger is 1.0 s. The paper protocol (seeds
+# 0..99) still has 17 collisions and 5 stuck runs in 2000 (docs/mld.md).
+KNOWN: dict[tuple[str, int], str] = {}
 
 
 def _known(name, seed):
@@ -44,6 +42,22 @@ def _seeds():
 def test_more_seeds(name, seed):
     m = run_episode(load_scenario(name).instantiate(seed), 'mld').metrics
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
+
+
+@pytest.mark.slow
+def test_the_acceptance_set_no_collision_and_99_percent_success(tmp_path):
+    # issue 3's target: all 20 environments x seeds 0..19 with moving obstacles, no collision
+    # and >= 99 % success (the benchmark runner, two workers; mld_closed_loop.py prints it)
+    envs = {n: str(SCENARIO_DIR / f'{n}.yaml') for n in PAPER_ENVIRONMENTS}
+    jobs = make_jobs(envs, ['mld'], list(range(20)), ['dynamic'])
+    run_jobs(jobs, tmp_path / 'runs.jsonl', workers=2, progress=False)
+    records = read_results(tmp_path / 'runs.jsonl')
+    assert len(records) == 400 and not any(r.error for r in records.values())
+    collided = sorted((k.scenario, k.seed) for k, r in records.items() if r.metrics.collisions)
+    failed = sorted((k.scenario, k.seed, r.metrics.reason) for k, r in records.items()
+                    if not r.metrics.success)
+    assert not collided, collided
+    assert len(failed) <= 4, failed
 
 
 def test_same_seed_same_run():

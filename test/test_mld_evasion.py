@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.evasion import (SQUARE_FLOOR, SQUARE_MIN, StaticContact, evasive_command,
-                                 rollout, shield, square_distance)
+                                 held_contact, rollout, shield, square_distance)
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Scan, Twist2D
@@ -158,6 +158,25 @@ def test_evasion_gets_out_of_the_way_of_a_head_on_obstacle():
     radius = 0.2 * 1.2 + LIM.radius
     assert evade_loop(StaticContact(np.zeros((0, 2)), LIM), (2.5, 0.0), (-1.5, 0.0),
                       radius) >= 0.03
+
+
+@pytest.mark.parametrize('cmd, meets', [
+    (Twist2D(2.0, 0.0), True),  # straight at it: contact within the horizon
+    (Twist2D(0.0, 0.0), True),  # standing still: it comes anyway
+    (Twist2D(2.0, 3.0), False),  # turning hard out of its way
+])
+def test_held_contact_is_the_fans_own_verdict_on_the_preferred_command(cmd, meets):
+    # an obstacle 2.5 m ahead coming at 1.5 m/s: the one-command check the planner makes
+    # before it rolls out the fan gives the fan's preferred_ttc, to the time step
+    times = 0.1 * np.arange(1, 21)
+    future = crossing(0.0, times, (2.5, 0.0), (-1.5, 0.0))
+    radius = np.array([0.2 * 1.2 + LIM.radius])
+    contact = StaticContact(np.zeros((0, 2)), LIM)
+    ev = evasive_command(Pose2D(), Twist2D(), LIM, contact, future, radius, times,
+                         np.array([5.0, 0.0]), 1.5, 0.03, (5, 13), preferred=cmd)
+    ttc = held_contact(Pose2D(), Twist2D(), LIM, cmd, future, radius, times, 1.5, 0.03)
+    assert ttc == ev.preferred_ttc
+    assert math.isfinite(ttc) == meets
 
 
 def test_evasion_turns_away_from_a_wall_when_the_obstacle_comes_from_behind():

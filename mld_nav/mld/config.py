@@ -97,7 +97,7 @@ class MLDConfig:
     replan_period: float = _f(1.0, 0.0, 10.0, '[s] min time between wavefront updates')
     # -- evasion and the stopping shield (our addition, evasion.py) --
     evade_horizon: float = _f(1.5, 0.2, 10.0, '[s] horizon of the evasive (v, omega) rollouts')
-    evade_trigger: float = _f(0.6, 0.0, 10.0, '[s] chosen move meets an obstacle this soon: evade')
+    evade_trigger: float = _f(1.0, 0.0, 10.0, '[s] chosen move meets an obstacle this soon: evade')
     evade_speeds: int = _f(5, 2, 20, 'speeds in the evasive fan (0 .. max_vel_x)')
     evade_turns: int = _f(13, 3, 61, 'yaw rates in the evasive fan (-max .. max)')
     shield_margin: float = _f(0.05, 0.0, 0.5, '[m] footprint clearance kept when stopping')

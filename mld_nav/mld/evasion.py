@@ -31,7 +31,7 @@ from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D
 
 __all__ = ['rollout', 'rollout_from', 'square_distance', 'StaticContact', 'Evasion',
-           'evasive_command', 'shield']
+           'evasive_command', 'held_contact', 'shield']
 
 
 DISC_MARGIN = 0.01  # [m] clearance of the circumscribed disc the layers keep (free to turn)
@@ -171,6 +171,23 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     preferred_ttc = float(times[meets]) if preferred is not None and meets < steps else math.inf
     return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref), seconds,
                    bool(first_hit[stop] < steps), preferred_ttc)
+
+
+def held_contact(pose: Pose2D, ref: Twist2D, lim: RobotLimits, cmd: Twist2D,
+                 future: np.ndarray, radius: np.ndarray, times: np.ndarray, horizon: float,
+                 margin: float) -> float:
+    """
+    [s] First predicted contact of `cmd`, held over the horizon, with a moving obstacle (inf:
+    none): `evasive_command`'s `preferred_ttc` for it, without rolling out the whole fan.
+    """
+    dt = float(times[0])
+    steps = max(1, min(times.size, int(round(horizon / dt))))
+    poses = rollout(pose, ref, np.array([cmd.v]), np.array([cmd.omega]), lim, dt, steps)
+    _, first_hit, _ = kernels.fan_outcome(
+        poses, np.ascontiguousarray(future[:, :steps], dtype=float), radius.astype(float),
+        np.zeros((1, steps), dtype=np.bool_), float(margin))
+    meets = int(first_hit[0])
+    return float(times[meets]) if meets < steps else math.inf
 
 
 @functools.lru_cache(maxsize=8)

@@ -21,7 +21,7 @@ from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
-from mld_nav.mld.evasion import StaticContact, evasive_command, shield
+from mld_nav.mld.evasion import StaticContact, evasive_command, held_contact, shield
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, free_distance,
@@ -145,7 +145,8 @@ class MLDPlanner(Planner):
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
         self._prev_heading = heading if speed > 0.0 else self._prev_heading
         cmd = self._command(frame, pose, ref, heading, speed, static_xy, goal_distance)
-        if self._threat_near(frame, pose):
+        if self._threat_near(frame, pose) and self._meets(frame, pose, ref, cmd) < \
+                cfg.evade_trigger:
             # the chosen move, driven on the robot's dynamics, meets a moving obstacle soon:
             # take the evasive manoeuvre if it meets it clearly later (our addition)
             ev = self._evasion(frame, pose, ref, goal, static_xy, preferred=cmd)
@@ -198,6 +199,13 @@ class MLDPlanner(Planner):
             return self._stop(ref, f'no admissible position for {waited:.1f} s',
                               Status.FAILED, debug)
         return self._stop(ref, 'waiting: no admissible position', debug=debug)
+
+    def _meets(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, cmd: Twist2D) -> float:
+        """[s] When `cmd`, held, first meets a moving obstacle (the fan's own test of it)."""
+        cfg, lim = self.config, self.limits
+        radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
+        return held_contact(pose, ref, lim, cmd, frame.dyn_future, radius, frame.times,
+                            cfg.evade_horizon, cfg.min_margin)
 
     def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
                  static_xy: np.ndarray, preferred: Twist2D | None = None):
