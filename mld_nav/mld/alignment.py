@@ -76,13 +76,13 @@ def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: 
     """
     if m == 0 or prev[2] is None or cur[2] is None:
         return np.zeros(m, dtype=bool)
-    still, rms = _agree(_compiled(prev), _compiled(cur), m, gate, tolerance)
+    before, now = _compiled(prev), _compiled(cur)
+    still, rms = _agree(before, now, m, gate, tolerance)
     if shift is None:
         return still
-    xy, rows = cur[0], cur[1]
-    moved_xy = np.where((rows >= 0)[:, None], xy - shift[np.maximum(rows, 0)], xy)
-    fits, rms_moved = _agree(_compiled(prev), _compiled((moved_xy,) + tuple(cur[1:])), m, gate,
-                             np.inf)
+    xy, rows = now[0], now[1]
+    moved = np.where((rows >= 0)[:, None], xy - shift[np.maximum(rows, 0)], xy)
+    fits, rms_moved = _agree(before, (moved,) + now[1:], m, gate, np.inf)
     explained = fits & (rms > floor) & (rms_moved < EXPLAINED_RATIO * rms)
     return still & ~explained
 

@@ -151,26 +151,22 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     and their radii plus the robot's; `margin` [m] is the clearance that counts as contact.
     `preferred`, when given, is rolled out too (held over the horizon) and scored alike.
     """
-    dt = float(times[0])
-    steps = max(1, min(times.size, int(round(horizon / dt))))
+    dt, steps = _horizon(times, horizon)
     v_t, w_t = _fan(levels, lim.min_v, lim.max_v, lim.max_omega)  # the fan, then: stop
     stop = v_t.size - 1
     if preferred is not None:  # then: the preferred one
         v_t, w_t = np.append(v_t, preferred.v), np.append(w_t, preferred.omega)
     poses = rollout(pose, ref, v_t, w_t, lim, dt, steps)
     wall = ~contact.safe(poses, contact.needs(pose, margin))
-    first, first_hit, berth = kernels.fan_outcome(
-        poses, np.ascontiguousarray(future[:, :steps], dtype=float), radius.astype(float),
-        wall, float(margin))
+    first, first_hit, berth = _outcome(poses, future, radius, wall, margin, steps)
     progress = np.hypot(poses[:, -1, 0] - goal[0], poses[:, -1, 1] - goal[1])
     key = first * 1e3 + np.where(first == steps, 10.0 * berth - 0.1 * progress, berth)
     best = int(np.argmax(key))
-    seconds = math.inf if first[best] == steps else float(times[min(first[best], steps - 1)])
     # the preferred move is judged on moving obstacles only (static ones are the shield's)
-    meets = int(first_hit[-1])
-    preferred_ttc = float(times[meets]) if preferred is not None and meets < steps else math.inf
-    return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref), seconds,
-                   bool(first_hit[stop] < steps), preferred_ttc)
+    preferred_ttc = _seconds(times, first_hit[-1], steps) if preferred is not None else math.inf
+    return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref),
+                   _seconds(times, first[best], steps), bool(first_hit[stop] < steps),
+                   preferred_ttc)
 
 
 def held_contact(pose: Pose2D, ref: Twist2D, lim: RobotLimits, cmd: Twist2D,
@@ -180,14 +176,27 @@ def held_contact(pose: Pose2D, ref: Twist2D, lim: RobotLimits, cmd: Twist2D,
     [s] First predicted contact of `cmd`, held over the horizon, with a moving obstacle (inf:
     none): `evasive_command`'s `preferred_ttc` for it, without rolling out the whole fan.
     """
-    dt = float(times[0])
-    steps = max(1, min(times.size, int(round(horizon / dt))))
+    dt, steps = _horizon(times, horizon)
     poses = rollout(pose, ref, np.array([cmd.v]), np.array([cmd.omega]), lim, dt, steps)
-    _, first_hit, _ = kernels.fan_outcome(
-        poses, np.ascontiguousarray(future[:, :steps], dtype=float), radius.astype(float),
-        np.zeros((1, steps), dtype=np.bool_), float(margin))
-    meets = int(first_hit[0])
-    return float(times[meets]) if meets < steps else math.inf
+    no_wall = np.zeros((1, steps), dtype=np.bool_)
+    return _seconds(times, _outcome(poses, future, radius, no_wall, margin, steps)[1][0], steps)
+
+
+def _horizon(times: np.ndarray, horizon: float) -> tuple[float, int]:
+    """The rollouts' period [s] (the prediction step) and their steps over `horizon`."""
+    dt = float(times[0])
+    return dt, max(1, min(times.size, int(round(horizon / dt))))
+
+
+def _outcome(poses, future, radius, wall, margin: float, steps: int):
+    """kernels.fan_outcome over the first `steps` predicted times."""
+    return kernels.fan_outcome(poses, np.ascontiguousarray(future[:, :steps], dtype=float),
+                               radius.astype(float), wall, float(margin))
+
+
+def _seconds(times: np.ndarray, step, steps: int) -> float:
+    """[s] The predicted time of contact step `step` (inf: `steps`, no contact)."""
+    return float(times[step]) if step < steps else math.inf
 
 
 @functools.lru_cache(maxsize=8)

@@ -145,12 +145,14 @@ class MLDPlanner(Planner):
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
         self._prev_heading = heading if speed > 0.0 else self._prev_heading
         cmd = self._command(frame, pose, ref, heading, speed, static_xy, goal_distance)
-        if self._threat_near(frame, pose) and self._meets(frame, pose, ref, cmd) < \
-                cfg.evade_trigger:
+        meets = self._meets(frame, pose, ref, cmd) if self._threat_near(frame, pose) else \
+            math.inf
+        if meets < cfg.evade_trigger:
             # the chosen move, driven on the robot's dynamics, meets a moving obstacle soon:
-            # take the evasive manoeuvre if it meets it clearly later (our addition)
+            # take the evasive manoeuvre if it meets it clearly later (our addition; the fan
+            # is rolled out only now, its verdict on `cmd` is `meets`)
             ev = self._evasion(frame, pose, ref, goal, static_xy, preferred=cmd)
-            if ev.preferred_ttc < cfg.evade_trigger and ev.ttc > ev.preferred_ttc + 0.3:
+            if ev.ttc > meets + 0.3:
                 return Decision(self._shielded(ev.cmd, frame, pose, ref, cfg.min_margin),
                                 Status.RUNNING, 'evading: the chosen move meets an obstacle',
                                 dataclasses.replace(debug, mode='evade'))
@@ -202,18 +204,22 @@ class MLDPlanner(Planner):
 
     def _meets(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, cmd: Twist2D) -> float:
         """[s] When `cmd`, held, first meets a moving obstacle (the fan's own test of it)."""
-        cfg, lim = self.config, self.limits
-        radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
-        return held_contact(pose, ref, lim, cmd, frame.dyn_future, radius, frame.times,
-                            cfg.evade_horizon, cfg.min_margin)
+        cfg = self.config
+        return held_contact(pose, ref, self.limits, cmd, frame.dyn_future,
+                            self._contact_radius(frame), frame.times, cfg.evade_horizon,
+                            cfg.min_margin)
+
+    def _contact_radius(self, frame: TrackFrame) -> np.ndarray:
+        """[m] Moving obstacles' radii (inflated) plus the robot's, as the fan sees them."""
+        return frame.dyn_radius * self.config.obstacle_inflation + self.limits.radius
 
     def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
                  static_xy: np.ndarray, preferred: Twist2D | None = None):
         """The evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
-        radius = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
         return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
-                               radius, frame.times, goal, cfg.evade_horizon, cfg.min_margin,
+                               self._contact_radius(frame), frame.times, goal,
+                               cfg.evade_horizon, cfg.min_margin,
                                (cfg.evade_speeds, cfg.evade_turns), preferred)
 
     def _command(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, heading: float,
