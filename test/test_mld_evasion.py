@@ -97,6 +97,19 @@ def test_shield_stops_a_turn_in_place_before_a_corner_swings_into_a_wall():
     assert pose.theta < math.pi / 4  # it never swung the corner past the wall
 
 
+def test_when_no_command_keeps_the_margin_the_shield_keeps_the_turn_that_clears():
+    # at 2 m/s in a hard right turn, a wall 0.65 m ahead: no command keeps the 5 cm margin,
+    # and the hardest brake (which also releases the turn) would run the corner into it
+    contact = StaticContact(np.stack((np.full(200, 0.65), np.linspace(-2.0, 1.0, 200)), 1), LIM)
+    pose, vel = Pose2D(0.0, 0.0, 0.0), Twist2D(2.0, -3.0)
+    cmd, changed = shield(vel, pose, vel, LIM, contact, 0.05)
+    assert changed and cmd == Twist2D(1.7, -3.0)  # brakes, holds the turn
+    for _ in range(15):
+        vel, _ = shield(Twist2D(2.0, -1.0), pose, vel, LIM, contact, 0.05)
+        pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
+        assert contact.now(pose) > 0.0  # the corner never reaches the wall
+
+
 def test_shield_lets_a_robot_stopped_inside_its_margin_turn_until_the_floor():
     # stopped with its front 4.5 cm from a wall, inside the 5 cm margin: turning in place
     # swings a front corner closer. The shield lets it turn (it used to allow only a stop,

@@ -221,13 +221,15 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     assert np.array_equal(vel, want_vel) and np.array_equal(anchor, want_anchor)
     assert settled.any() and want_dynamic.any()
     keep, new = rng.random(m) < 0.7, rng.uniform(-3, 3, (5, 2))
+    suspect = np.where(still[:, None], vel, np.nan)  # the last odd measurement, NaN for none
     out = kernels.compact_tracks(keep, 100, new, np.full(5, 0.3), 0.25 * np.eye(2),
                                  np.arange(m), centre, vel, cov, radius, age, age, dynamic,
-                                 still, run, anchor, still, age)
+                                 still, run, anchor, suspect, age)
     p0 = np.repeat(0.25 * np.eye(2)[None], 5, axis=0)
     for got, kept, added in zip(out, (np.arange(m), centre, vel, cov, radius, age, age, dynamic,
-                                      still, np.where(still, run + 1, 0), anchor, still, age),
+                                      still, np.where(still, run + 1, 0), anchor, suspect, age),
                                 (100 + np.arange(5), new, np.zeros((5, 2)), p0, np.full(5, 0.3),
                                  np.ones(5), np.zeros(5), np.zeros(5), np.zeros(5),
-                                 np.zeros(5), np.zeros((5, 3)), np.zeros(5), np.zeros(5))):
-        assert np.array_equal(got, np.concatenate((kept[keep], added)))
+                                 np.zeros(5), np.zeros((5, 3)), np.full((5, 2), np.nan),
+                                 np.zeros(5))):
+        assert np.array_equal(got, np.concatenate((kept[keep], added)), equal_nan=True)

@@ -89,3 +89,26 @@ def test_segments_split_at_gaps_and_join_across_the_wrap():
     assert sorted(seg.count.tolist()) == [10, 10, 10]
     centroids = {tuple(np.round(c, 1)) for c in seg.centroid}
     assert (-2.0, 0.0) in centroids
+
+
+def test_an_end_hidden_by_a_nearer_object_is_not_the_obstacles_own():
+    ranges = np.full(360, np.inf)
+    ranges[100:110] = 3.0  # far object, its beams 110.. hidden by the near one
+    ranges[110:120] = 1.0  # near object: both its ends are its own silhouette
+    ranges[200:210] = 2.0  # alone: both ends free
+    ranges[210:213] = 2.05  # touches it without being nearer: still one free end each
+    seg = segment_scan(scan_to_points(full_scan(ranges), Pose2D(), 0.0), 0.12, 3.0, 2)
+    free = {round(float(np.hypot(*c)), 1): tuple(f) for c, f in zip(seg.centroid, seg.end_free)}
+    assert free[3.0] == (True, False)
+    assert free[1.0] == (True, True)
+    assert all(free[k] == (True, True) for k in free if k not in (1.0, 3.0))
+
+
+def test_on_a_partial_scan_the_ends_at_the_field_of_view_are_hidden():
+    ranges = np.full(181, np.inf)
+    ranges[0:6] = 2.0  # cut by the first beam
+    ranges[90:96] = 2.0
+    scan = Scan(ranges, -math.pi / 2, math.pi / 180, 0.05, 6.0)
+    seg = segment_scan(scan_to_points(scan, Pose2D(), 0.0), 0.12, 3.0, 2)
+    by_start = dict(zip(seg.start.tolist(), seg.end_free.tolist()))
+    assert by_start == {0: [False, True], 6: [True, True]}

@@ -77,6 +77,58 @@ def test_a_disc_sliding_past_across_the_line_of_sight_keeps_its_velocity():
             assert track.dynamic
 
 
+def test_a_disc_coming_out_from_behind_a_nearer_one_is_measured_by_its_free_end():
+    # the robot stands still; a disc crosses 3.5 m away behind a static one 1.5 m away. While
+    # it comes into view its centroid slides at about half its speed; its far end does not
+    errors = []
+    for vy in (1.0, -1.0, 0.5, -0.5, 1.5, -1.5):
+        for seed in range(3):
+            tracker = ObstacleTracker(MLDConfig())
+            rng = np.random.default_rng(seed)
+            age = {}
+            for k in range(30):
+                t = 0.1 * k
+                scan = circle_scan(Pose2D(), [(1.5, 0.0, 0.3), (3.5, vy * (t - 0.2), 0.3)],
+                                   0.01, rng)
+                for trk in tracker.update(scan, Pose2D(), t):
+                    if trk.x > 2.5:
+                        age[trk.id] = age.get(trk.id, 0) + 1
+                        if 3 <= age[trk.id] <= 8:
+                            errors.append(math.hypot(trk.vx, trk.vy - vy))
+    assert len(errors) == 108
+    assert math.sqrt(np.mean(np.square(errors))) < 0.11  # 0.136 from the centroid
+
+
+def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(6)
+    for k in range(8):
+        tracker.update(circle_scan(Pose2D(), [(2.0 + 0.1 * k, 1.0, 0.3)], 0.01, rng),
+                       Pose2D(), 0.1 * k)
+    (row,) = np.flatnonzero(tracker._age >= 8)
+    ok = np.zeros(tracker._ids.size, dtype=bool)
+    ok[row] = True
+    info = np.array([20.0 * np.eye(2)])
+    none = np.full((ok.size, 2), np.nan)
+    before = tracker._vel[row].copy()
+    assert before == pytest.approx([1.0, 0.0], abs=0.1)
+
+    def update(z, pending):
+        tracker._suspect = np.full((ok.size, 2), np.nan)
+        tracker._kalman_update(ok, np.array([z]), info, 0.1, pending)
+        return tracker._vel[row].copy(), tracker._suspect[row].copy()
+
+    vel, suspect = update([-1.0, 0.0], none)  # odd: skipped, kept
+    assert vel == pytest.approx(before) and suspect == pytest.approx([-1.0, 0.0])
+    pending = none.copy()
+    pending[row] = [0.0, 1.0]
+    vel, suspect = update([-1.0, 0.0], pending)  # odd again, but not like the last: skipped
+    assert vel == pytest.approx(before) and suspect == pytest.approx([-1.0, 0.0])
+    pending[row] = [-1.02, 0.03]
+    vel, suspect = update([-1.0, 0.0], pending)  # the same manoeuvre twice: accepted
+    assert vel == pytest.approx([-1.0, 0.0], abs=0.02) and np.isnan(suspect).all()
+
+
 def test_time_going_backwards_resets_the_tracks():
     tracker = ObstacleTracker(MLDConfig())
     pose = Pose2D()
@@ -155,7 +207,7 @@ def _run_tracking(seeds=range(10), steps=100):
 
 @pytest.fixture(scope='module')
 def tracking_run():
-    return _run_tracking(range(30))
+    return _run_tracking(range(100))
 
 
 def test_velocity_rms_after_three_scans_while_the_robot_drives(tracking_run):

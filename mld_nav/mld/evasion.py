@@ -13,7 +13,7 @@ rather than on the straight candidate steps of eq. 14:
 - `shield`: every command, whatever layer chose it, must leave the robot able to stop without
   its square footprint touching a static scan point (one period of the command, then full
   braking with the turn held or released). A command that fails is replaced by the nearest one
-  that passes, or by the hardest brake.
+  that passes, or, when none does, by the one whose stop keeps the most clearance.
 """
 
 from __future__ import annotations
@@ -220,7 +220,8 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
            contact: StaticContact, margin: float) -> tuple[Twist2D, bool]:
     """
     `cmd` if the robot can still stop clear of static points after it, else the nearest
-    command that can (or the hardest brake). Returns (command, whether it was replaced).
+    command that can, or, when none can, the one whose stop keeps the most clearance (not the
+    hardest brake, which releases the turn). Returns (command, whether it was replaced).
     """
     cmd = limit(cmd.v, cmd.omega, lim, ref)  # what the base will do with it
     speed = max(abs(cmd.v), abs(ref.v))
@@ -239,8 +240,9 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
                     min(ref.omega + lim.acc_omega * dt, lim.max_omega), 9)
     vv, ww = (a.ravel() for a in np.meshgrid(v, w, indexing='ij'))
     ok = _stoppable(vv, ww, pose, ref, lim, contact, needs)
-    if not ok.any():
-        return limit(0.0, 0.0, lim, ref), True
+    if not ok.any():  # none keeps the margin: the one whose stop keeps the most clearance
+        best = int(np.argmax(_stop_clearance(vv, ww, pose, ref, lim, contact)))
+        return limit(float(vv[best]), float(ww[best]), lim, ref), True
     cost = np.abs(vv - cmd.v) + 0.2 * np.abs(ww - cmd.omega)
     best = int(np.argmin(np.where(ok, cost, np.inf)))
     return limit(float(vv[best]), float(ww[best]), lim, ref), True
@@ -249,15 +251,38 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
 def _stoppable(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
                contact: StaticContact, needs: tuple[float, float, float]) -> np.ndarray:
     """Per command: one period of it, then a full stop (turn held or released) stays clear."""
+    first, after = _stops(v, w, pose, ref, lim)
+    ok = contact.safe(first, needs)
+    clear = np.all(contact.safe(after, needs), axis=1)
+    return ok & (clear[:v.size] | clear[v.size:])
+
+
+def _stop_clearance(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D,
+                    lim: RobotLimits, contact: StaticContact) -> np.ndarray:
+    """
+    [m] Per command: the footprint's least clearance over one period of it and the better of
+    its two full stops (turn held or released), capped at 1 m: what the shield maximises when
+    no command keeps the margin. Braking with the turn released is not always the safest
+    stop: a robot in a hard turn beside an obstacle may clear it only by holding the turn.
+    """
+    first, after = _stops(v, w, pose, ref, lim)
+    near = contact.clearance(first, 1.0)
+    stop = np.min(contact.clearance(after, 1.0), axis=1)
+    return np.minimum(near, np.maximum(stop[:v.size], stop[v.size:]))
+
+
+def _stops(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D, lim: RobotLimits):
+    """
+    Poses after one period of each command (s, 3), and of the full stops that follow it
+    (2 s, steps, 3): first with the turn held, then with it released.
+    """
     dt = lim.control_period
     start = np.tile([pose.x, pose.y, pose.theta], (v.size, 1))
     first, v1, w1 = rollout_from(start, np.full(v.size, ref.v), np.full(v.size, ref.omega),
                                  v, w, lim, dt, 1)
     steps = max(1, int(math.ceil(float(np.max(np.abs(v1))) / max(lim.acc_v * dt, 1e-9))) + 1)
-    ok = contact.safe(first[:, 0], needs)
     two = np.concatenate((first[:, 0], first[:, 0]))
     after = rollout_from(two, np.concatenate((v1, v1)), np.concatenate((w1, w1)),
                          np.zeros(two.shape[0]), np.concatenate((w1, np.zeros_like(w1))),
                          lim, dt, steps)[0]
-    clear = np.all(contact.safe(after, needs), axis=1)
-    return ok & (clear[:v.size] | clear[v.size:])
+    return first[:, 0], after

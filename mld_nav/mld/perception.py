@@ -31,6 +31,7 @@ class ScanPoints:
     free_angles: np.ndarray  # [rad] odometry-frame angles of every finite/max-range beam
     free_ranges: np.ndarray  # [m] free distance along those beams
     t: float  # [s]
+    beams: int = 0  # beams in the scan (returns or not)
 
     def __len__(self) -> int:
         return int(self.ranges.size)
@@ -73,4 +74,5 @@ def scan_to_points(scan: Scan, pose: Pose2D, t: float) -> ScanPoints:
     xy[:, 0] = sensor.x + rv * np.cos(a)
     xy[:, 1] = sensor.y + rv * np.sin(a)
     full = inc * n >= 2.0 * math.pi - 1e-6
-    return ScanPoints(xy, rv, idx, inc, full, (sensor.x, sensor.y), angles[usable], free_r, t)
+    return ScanPoints(xy, rv, idx, inc, full, (sensor.x, sensor.y), angles[usable], free_r, t,
+                      n)

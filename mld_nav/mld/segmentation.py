@@ -33,6 +33,7 @@ class Segments:
     chord_mid: np.ndarray  # [m] (c, 2) midpoints of consecutive points of one segment
     chord_normal: np.ndarray  # (c, 2) unit normals of those chords (towards the sensor)
     chord_label: np.ndarray  # (c,) segment of each chord
+    end_free: np.ndarray  # (m, 2) bool: first / last point is the obstacle's own silhouette
 
     def __len__(self) -> int:
         return int(self.count.size)
@@ -58,7 +59,39 @@ def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: i
     if start.size == 0:
         return _empty(xy, label)
     mid, normal, chord_label = surface_chords(xy, label, points.origin)
-    return Segments(xy, label, start, count, centroid, radius, mid, normal, chord_label)
+    end_free = silhouette_ends(beam, r, start, count, int(full_beams), points.beams)
+    return Segments(xy, label, start, count, centroid, radius, mid, normal, chord_label,
+                    end_free)
+
+
+def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: np.ndarray,
+                    full_beams: int, beams: int, margin: float = 0.1) -> np.ndarray:
+    """
+    (m, 2) bool: whether the first / last point of each segment is where the obstacle itself
+    ends, not where something nearer hides it. An end is hidden when the neighbouring return
+    (the point before the first, after the last) is on an adjacent beam (at most two beams
+    away) and more than `margin` [m] nearer; an end on the first or last of the `beams` of a
+    scan that is not a full circle is hidden too (the obstacle may go on outside the field of
+    view). `beam`, `r`: beam index and range of each point, in the segments' order. The tracker
+    measures a half-hidden obstacle's motion by its free end, not by its centroid, which
+    slides as the hidden part comes into view (ours).
+    """
+    n = r.size
+    first, last = start, start + count - 1
+    ends = np.stack((first, last), axis=1)
+    other = np.stack((first - 1, last + 1), axis=1)
+    if full_beams:
+        other %= n  # (a segment that is the whole circle has neighbours: itself, no gap)
+        gap = np.abs(beam[ends] - beam[other]) % full_beams
+        gap = np.minimum(gap, full_beams - gap)
+        outside = np.zeros(ends.shape, dtype=bool)
+    else:
+        outside = (beam[ends] == 0) | (beam[ends] == beams - 1)
+        none = (other < 0) | (other >= n)  # no return before the first or after the last
+        other = np.clip(other, 0, n - 1)
+        gap = np.where(none, 0, np.abs(beam[ends] - beam[other]))
+    hidden = (gap >= 1) & (gap <= 2) & (r[other] < r[ends] - margin)
+    return ~(hidden | outside)
 
 
 def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
@@ -78,4 +111,4 @@ def _empty(xy=None, label=None) -> Segments:
     zi = np.zeros(0, dtype=np.int64)
     xy = z2 if xy is None else xy
     label = zi if label is None else label
-    return Segments(xy, label, zi, zi, z2, np.zeros(0), z2, z2, zi)
+    return Segments(xy, label, zi, zi, z2, np.zeros(0), z2, z2, zi, np.zeros((0, 2), bool))

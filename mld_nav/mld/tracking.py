@@ -4,8 +4,10 @@ ObstacleTracker: segment, associate and estimate each obstacle's velocity (our a
 The paper records obstacle positions in two successive iterations and takes the difference
 (section III.2). We generalise it: every scan is segmented into obstacles, segments are
 associated with tracks (nearest predicted centroid, optimal assignment), each track's
-displacement is measured by aligning its points (alignment.py) and a constant-velocity Kalman
-filter over all scans of the track gives the velocity and its uncertainty. The robot's own
+displacement is measured by aligning its points (alignment.py), with the displacement seen (of
+the centroid, or of a half-hidden obstacle's free end: segmentation.silhouette_ends) as the
+prior for the directions its shape leaves open, and a constant-velocity Kalman filter over all
+scans of the track gives the velocity and its uncertainty. The robot's own
 motion is removed because all points live in the odometry frame (the earlier scan is, in
 effect, transformed by the odometry delta). A track is *moving* once its speed is above
 `dynamic_speed` with sigma below `dynamic_confidence`, and stays moving until its speed falls
@@ -28,6 +30,9 @@ from mld_nav.mld.segmentation import Segments, segment_scan
 from mld_nav.types import Pose2D, Scan, TrackedObstacle
 
 __all__ = ['ObstacleTracker', 'TrackFrame']
+
+REALIGN_GAP = 0.1  # [m] the alignment starts from the seen displacement when the prediction
+# is further than this from it (ICP keeps its start along the directions a shape leaves open)
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,9 +76,12 @@ class ObstacleTracker:
         self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
         self._still_run = np.zeros(0, dtype=np.int64)  # consecutive scans it did so
         self._anchor = np.zeros((0, 3))  # centroid [m] and time [s] where that run began
-        self._suspect = np.zeros(0, dtype=bool)  # last measurement was rejected as an outlier
-        self._coast = np.zeros(0, dtype=np.int64)  # scans coasted while hidden in clutter
+        self._suspect = np.zeros((0, 2))  # [m/s] the last scan's velocity measurement when it
+        # was rejected as an outlier, else NaN
+        self._coast = np.zeros(0, dtype=np.int64)  # scans coasted hidden in clutter since the
+        # track's last measurement
         self._prev: tuple | None = None  # previous scan: points, ids, chords used, chords, ids
+        self._prev_ends: tuple | None = None  # its segments' track ids, end points, free ends
         self._cur_use = None
         self._t: float | None = None
 
@@ -98,6 +106,10 @@ class ObstacleTracker:
         self.frame = self._make_frame(points, seg, rows)
         self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_use, seg.chord_mid,
                       seg.chord_normal, self._chord_ids(seg, rows))
+        ends = np.stack((seg.start, seg.start + seg.count - 1), axis=1)
+        self._prev_ends = (np.where(rows >= 0, self._ids[np.maximum(rows, 0)], -1)
+                           if self._ids.size else np.full(len(seg), -1, dtype=np.int64),
+                           seg.xy[ends] if len(seg) else np.zeros((0, 2, 2)), seg.end_free)
         return self.frame.tracks
 
     # -- filter steps --
@@ -133,6 +145,7 @@ class ObstacleTracker:
         self._cur_use = _chord_use(seg, small)
         m = self._ids.size
         self._still = np.zeros(m, dtype=bool)
+        pending, self._suspect = self._suspect, np.full((m, 2), np.nan)
         if self._prev is None or dt <= 0.0 or m == 0 or len(seg) == 0:
             return
         seg_row = np.where(small, rows, -1)
@@ -144,12 +157,15 @@ class ObstacleTracker:
         cur = (seg.xy, _per_point(seg, seg_row), self._cur_use, seg.chord_mid,
                seg.chord_normal, chord_row)
         guess = self._vel * dt
-        young = (seg_row >= 0) & (self._age[np.maximum(seg_row, 0)] == 1)
-        guess[seg_row[young]] = seg.centroid[young] - self._centre[seg_row[young]]
         anchor = guess.copy()
-        matched = seg_row >= 0
+        matched = np.flatnonzero(seg_row >= 0)
         before = self._centre - self._vel * dt  # centroids measured in the previous scan
-        anchor[seg_row[matched]] = seg.centroid[matched] - before[seg_row[matched]]
+        anchor[seg_row[matched]] = self._displacement(seg, matched, seg_row[matched], before,
+                                                      id_to_row)
+        young = self._age[seg_row[matched]] == 1
+        guess[seg_row[matched[young]]] = anchor[seg_row[matched[young]]]
+        far = np.hypot(*(anchor - guess).T) > REALIGN_GAP
+        guess[far] = anchor[far]  # a manoeuvre or a bad state: align from what was seen
         shift, info, matches = align_tracks(prev, cur, guess, anchor, cfg.icp_iterations,
                                             cfg.icp_gate, 3.0 * cfg.range_noise + 0.02)
         sigma = cfg.range_noise * 1.5 + 0.005
@@ -157,30 +173,65 @@ class ObstacleTracker:
                                          0.75 * sigma)
         ok = matches >= 4
         if np.any(ok):
-            self._kalman_update(ok, shift[ok] / dt, info[ok], dt)
+            self._kalman_update(ok, shift[ok] / dt, info[ok], dt, pending)
 
-    def _kalman_update(self, ok: np.ndarray, z: np.ndarray, info: np.ndarray, dt: float):
-        """Velocity update with measurement covariance from the alignment's information."""
+    def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
+                      before: np.ndarray, id_to_row: np.ndarray) -> np.ndarray:
+        """
+        The centroid displacement of the segments `segs` since the previous scan (their track
+        rows `rows`, previous centroids `before`), or, where an end was hidden in either scan
+        (segmentation.silhouette_ends) and at least one was not, the mean displacement of the
+        ends free in both: the alignment's prior along the directions a shape leaves open.
+        """
+        out = seg.centroid[segs] - before[rows]
+        p_row, p_end, p_free = self._prev_ends
+        p_row = id_to_row[p_row]  # (an id of -1 maps to -1: the last entry is no track's)
+        at = np.full(self._ids.size, -1, dtype=np.int64)
+        at[p_row[p_row >= 0]] = np.flatnonzero(p_row >= 0)
+        prev = at[rows]
+        ends = np.stack((seg.start[segs], seg.start[segs] + seg.count[segs] - 1), axis=1)
+        free = seg.end_free[segs] & (prev >= 0)[:, None]
+        free &= p_free[np.maximum(prev, 0)]
+        partial = free.any(axis=1) & ~free.all(axis=1)
+        if np.any(partial):
+            step = seg.xy[ends[partial]] - p_end[prev[partial]]  # (k, 2 ends, 2)
+            use = free[partial][:, :, None]
+            out[partial] = (step * use).sum(axis=1) / use.sum(axis=1)
+        return out
+
+    def _kalman_update(self, ok: np.ndarray, z: np.ndarray, info: np.ndarray, dt: float,
+                       pending: np.ndarray):
+        """
+        Velocity update with measurement covariance from the alignment's information.
+
+        A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
+        as *suspect*. It is a manoeuvre (a bounce), and the filter restarts from it, when the
+        next scan's measurement agrees with it (`pending`: the last scan's suspect measurement
+        per track, NaN for none; a scan without a measurement forgets it), or when the track
+        has just come back from hiding in clutter (`_hide_in_clutter`): it merged with a
+        surface, which is where obstacles bounce. A single odd one is an occlusion or a bad
+        match.
+        """
         cfg = self.config
         sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
         meas_cov = sigma2 / dt ** 2 * np.linalg.inv(info)
         cov = self._cov[ok]
-        innov = z - self._vel[ok]
+        vel = self._vel[ok]
         s_inv = np.linalg.inv(cov + meas_cov)
-        nis = np.einsum('ki,kij,kj->k', innov, s_inv, innov)
-        # a measurement the constant-velocity model cannot explain is a manoeuvre (a bounce)
-        # only when the next one agrees; a single one is an occlusion or a bad match: skipped
-        odd = nis > 25.0
-        suspect = self._suspect[ok]
-        accept = ~odd | suspect
-        reset = odd & suspect
-        if np.any(reset):
-            cov = np.where(reset[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
+        odd = _nis(z - vel, s_inv) > 25.0
+        last_odd = pending[ok]
+        pair_inv = np.linalg.inv(2.0 * meas_cov + (cfg.accel_noise * dt) ** 2 * np.eye(2)[None])
+        agrees = odd & ~np.isnan(last_odd[:, 0])
+        agrees[agrees] = _nis(z[agrees] - last_odd[agrees], pair_inv[agrees]) <= 25.0
+        agrees |= odd & (self._coast[ok] > 0)  # back from hiding in clutter: maybe bounced
+        self._coast[ok] = 0
+        if np.any(agrees):
+            cov = np.where(agrees[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
             s_inv = np.linalg.inv(cov + meas_cov)
         gain = cov @ s_inv
-        gain = np.where(accept[:, None, None], gain, 0.0)
-        self._suspect[ok] = odd & ~suspect
-        self._vel[ok] = self._vel[ok] + np.einsum('kij,kj->ki', gain, innov)
+        gain = np.where((~odd | agrees)[:, None, None], gain, 0.0)
+        self._suspect[ok] = np.where((odd & ~agrees)[:, None], z, np.nan)
+        self._vel[ok] = vel + np.einsum('kij,kj->ki', gain, z - vel)
         self._cov[ok] = (np.eye(2)[None] - gain) @ cov
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
         cap = np.minimum(1.0, cfg.max_obstacle_speed / np.maximum(speed, 1e-9))
@@ -215,10 +266,10 @@ class ObstacleTracker:
         """
         A moving track that vanished while scan points remain where it is predicted has merged
         with another segment (a wall it passes): it keeps coasting on its prediction, for at
-        most `track_max_coast` scans, instead of being dropped after `track_max_missed`.
+        most `track_max_coast` scans until it is measured again, instead of being dropped
+        after `track_max_missed`.
         """
         rows = np.flatnonzero(unseen & self._dynamic)
-        self._coast[~unseen] = 0
         hidden = np.zeros(unseen.size, dtype=bool)
         if rows.size == 0 or seg.xy.shape[0] == 0:
             return hidden
@@ -293,6 +344,11 @@ class ObstacleTracker:
               for i, k in enumerate(dyn.tolist())}
         return tuple(TrackedObstacle(ids[k], cx[k], cy[k], radius[k], vx[k], vy[k], moving[k],
                                      at.get(k, ())) for k in show.tolist())
+
+
+def _nis(innovation: np.ndarray, s_inv: np.ndarray) -> np.ndarray:
+    """Normalised innovation squared per row: innovation^T S^-1 innovation."""
+    return np.einsum('ki,kij,kj->k', innovation, s_inv, innovation)
 
 
 def _chord_use(seg: Segments, small: np.ndarray):

@@ -241,7 +241,8 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
     """
     The track arrays with the rows `keep` kept, then one new track per segment (centroid,
     radius) with the ids from `next_id`, covariance p0 and everything else zero (age 1); a
-    kept track's run of unmoved scans grows by one where it was still, else restarts.
+    kept track's run of unmoved scans grows by one where it was still, else restarts; a new
+    track has no suspect measurement (NaN).
     Mirrors the concatenations of `ObstacleTracker._spawn_and_prune`.
     """
     rows = np.flatnonzero(keep)
@@ -249,7 +250,7 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
     out = (np.empty(n + k, np.int64), np.empty((n + k, 2)), np.zeros((n + k, 2)),
            np.empty((n + k, 2, 2)), np.empty(n + k), np.ones(n + k, np.int64),
            np.zeros(n + k, np.int64), np.zeros(n + k, np.bool_), np.zeros(n + k, np.bool_),
-           np.zeros(n + k, np.int64), np.zeros((n + k, 3)), np.zeros(n + k, np.bool_),
+           np.zeros(n + k, np.int64), np.zeros((n + k, 3)), np.full((n + k, 2), np.nan),
            np.zeros(n + k, np.int64))
     for q in range(n):
         r = rows[q]
