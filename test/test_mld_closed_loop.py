@@ -13,7 +13,7 @@ from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
 
 # Known failures as strict xfails (the suite notices when one is mended). None at present:
 # maze_3 seed 0, a timeout, arrives since evade_trigger is 1.0 s. The paper protocol (seeds
-# 0..99) still has 17 collisions and 5 stuck runs in 2000 (docs/mld.md).
+# 0..99) still has 22 collisions and 3 stuck runs in 2000 (docs/mld.md).
 KNOWN: dict[tuple[str, int], str] = {}
 
 

@@ -99,9 +99,10 @@ def test_an_end_hidden_by_a_nearer_object_is_not_the_obstacles_own():
     ranges[210:213] = 2.05  # touches it without being nearer: still one free end each
     seg = segment_scan(scan_to_points(full_scan(ranges), Pose2D(), 0.0), 0.12, 3.0, 2)
     free = {round(float(np.hypot(*c)), 1): tuple(f) for c, f in zip(seg.centroid, seg.end_free)}
+    assert set(free) == {1.0, 2.0, 3.0}  # the 2.0 and 2.05 m returns are one segment
     assert free[3.0] == (True, False)
     assert free[1.0] == (True, True)
-    assert all(free[k] == (True, True) for k in free if k not in (1.0, 3.0))
+    assert free[2.0] == (True, True)
 
 
 def test_on_a_partial_scan_the_ends_at_the_field_of_view_are_hidden():

@@ -230,7 +230,7 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
             reach + margin + 0.05):
         return cmd, False  # nothing within the distance it could still travel
     needs = contact.needs(pose, margin)  # (no points: returned above, clearance is inf)
-    if _stoppable(np.array([cmd.v]), np.array([cmd.omega]), pose, ref, lim, contact,
+    if _stoppable(_stops(np.array([cmd.v]), np.array([cmd.omega]), pose, ref, lim), contact,
                   needs)[0]:
         return cmd, False
     dt = lim.control_period
@@ -239,36 +239,38 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
     w = np.linspace(max(ref.omega - lim.acc_omega * dt, -lim.max_omega),
                     min(ref.omega + lim.acc_omega * dt, lim.max_omega), 9)
     vv, ww = (a.ravel() for a in np.meshgrid(v, w, indexing='ij'))
-    ok = _stoppable(vv, ww, pose, ref, lim, contact, needs)
+    stops = _stops(vv, ww, pose, ref, lim)
+    ok = _stoppable(stops, contact, needs)
     if not ok.any():  # none keeps the margin: the one whose stop keeps the most clearance
-        best = int(np.argmax(_stop_clearance(vv, ww, pose, ref, lim, contact)))
+        best = int(np.argmax(_stop_clearance(stops, contact)))
         return limit(float(vv[best]), float(ww[best]), lim, ref), True
     cost = np.abs(vv - cmd.v) + 0.2 * np.abs(ww - cmd.omega)
     best = int(np.argmin(np.where(ok, cost, np.inf)))
     return limit(float(vv[best]), float(ww[best]), lim, ref), True
 
 
-def _stoppable(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
-               contact: StaticContact, needs: tuple[float, float, float]) -> np.ndarray:
-    """Per command: one period of it, then a full stop (turn held or released) stays clear."""
-    first, after = _stops(v, w, pose, ref, lim)
+def _stoppable(stops, contact: StaticContact,
+               needs: tuple[float, float, float]) -> np.ndarray:
+    """Per command (`_stops`): one period of it, then a full stop (turn held or released)
+    stays clear."""
+    first, after = stops
     ok = contact.safe(first, needs)
     clear = np.all(contact.safe(after, needs), axis=1)
-    return ok & (clear[:v.size] | clear[v.size:])
+    return ok & (clear[:ok.size] | clear[ok.size:])
 
 
-def _stop_clearance(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D,
-                    lim: RobotLimits, contact: StaticContact) -> np.ndarray:
+def _stop_clearance(stops, contact: StaticContact) -> np.ndarray:
     """
-    [m] Per command: the footprint's least clearance over one period of it and the better of
-    its two full stops (turn held or released), capped at 1 m: what the shield maximises when
-    no command keeps the margin. Braking with the turn released is not always the safest
-    stop: a robot in a hard turn beside an obstacle may clear it only by holding the turn.
+    [m] Per command (`_stops`): the footprint's least clearance over one period of it and the
+    better of its two full stops (turn held or released), capped at 1 m: what the shield
+    maximises when no command keeps the margin. Braking with the turn released is not always
+    the safest stop: a robot in a hard turn beside an obstacle may clear it only by holding
+    the turn.
     """
-    first, after = _stops(v, w, pose, ref, lim)
+    first, after = stops
     near = contact.clearance(first, 1.0)
     stop = np.min(contact.clearance(after, 1.0), axis=1)
-    return np.minimum(near, np.maximum(stop[:v.size], stop[v.size:]))
+    return np.minimum(near, np.maximum(stop[:near.size], stop[near.size:]))
 
 
 def _stops(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D, lim: RobotLimits):

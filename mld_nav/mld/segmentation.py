@@ -17,7 +17,7 @@ import numpy as np
 from mld_nav.mld import kernels
 from mld_nav.mld.perception import ScanPoints
 
-__all__ = ['Segments', 'segment_scan', 'surface_chords']
+__all__ = ['Segments', 'segment_scan', 'segment_ends', 'silhouette_ends', 'surface_chords']
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,6 +37,10 @@ class Segments:
 
     def __len__(self) -> int:
         return int(self.count.size)
+
+    def ends(self, which=slice(None)) -> np.ndarray:
+        """(m, 2) indices into `xy` of the first and last point of the segments `which`."""
+        return segment_ends(self.start[which], self.count[which])
 
 
 def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: int) -> Segments:
@@ -77,9 +81,8 @@ def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: n
     slides as the hidden part comes into view (ours).
     """
     n = r.size
-    first, last = start, start + count - 1
-    ends = np.stack((first, last), axis=1)
-    other = np.stack((first - 1, last + 1), axis=1)
+    ends = segment_ends(start, count)
+    other = ends + np.array([-1, 1])
     if full_beams:
         other %= n  # (a segment that is the whole circle has neighbours: itself, no gap)
         gap = np.abs(beam[ends] - beam[other]) % full_beams
@@ -92,6 +95,11 @@ def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: n
         gap = np.where(none, 0, np.abs(beam[ends] - beam[other]))
     hidden = (gap >= 1) & (gap <= 2) & (r[other] < r[ends] - margin)
     return ~(hidden | outside)
+
+
+def segment_ends(start: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """(m, 2) indices of the first and last point of the slices (start, count)."""
+    return np.stack((start, start + count - 1), axis=1)
 
 
 def surface_chords(xy: np.ndarray, label: np.ndarray, origin):

@@ -106,10 +106,7 @@ class ObstacleTracker:
         self.frame = self._make_frame(points, seg, rows)
         self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_use, seg.chord_mid,
                       seg.chord_normal, self._chord_ids(seg, rows))
-        ends = np.stack((seg.start, seg.start + seg.count - 1), axis=1)
-        self._prev_ends = (np.where(rows >= 0, self._ids[np.maximum(rows, 0)], -1)
-                           if self._ids.size else np.full(len(seg), -1, dtype=np.int64),
-                           seg.xy[ends] if len(seg) else np.zeros((0, 2, 2)), seg.end_free)
+        self._prev_ends = (self._row_ids(rows), seg.xy[seg.ends()], seg.end_free)
         return self.frame.tracks
 
     # -- filter steps --
@@ -189,7 +186,7 @@ class ObstacleTracker:
         at = np.full(self._ids.size, -1, dtype=np.int64)
         at[p_row[p_row >= 0]] = np.flatnonzero(p_row >= 0)
         prev = at[rows]
-        ends = np.stack((seg.start[segs], seg.start[segs] + seg.count[segs] - 1), axis=1)
+        ends = seg.ends(segs)
         free = seg.end_free[segs] & (prev >= 0)[:, None]
         free &= p_free[np.maximum(prev, 0)]
         partial = free.any(axis=1) & ~free.all(axis=1)
@@ -302,14 +299,16 @@ class ObstacleTracker:
     # -- outputs --
     def _point_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
         """Track id of every point of `seg` (-1 for dropped noise)."""
-        row = _per_point(seg, rows)
-        return np.where(row >= 0, self._ids[np.maximum(row, 0)], -1)
+        return self._row_ids(_per_point(seg, rows))
 
     def _chord_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
         """Track id of every chord of `seg`."""
         if seg.chord_label.size == 0:
             return np.zeros(0, dtype=np.int64)
-        row = rows[seg.chord_label]
+        return self._row_ids(rows[seg.chord_label])
+
+    def _row_ids(self, row: np.ndarray) -> np.ndarray:
+        """Track id of each track row in `row` (-1 stays -1)."""
         return np.where(row >= 0, self._ids[np.maximum(row, 0)], -1)
 
     def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray) -> TrackFrame:
