@@ -13,9 +13,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 __all__ = ['Trajectory', 'RunMetrics', 'compute_metrics', 'path_length', 'heading_change',
-           'rms_jerk', 'time_near', 'rising_edges', 'NEAR_DISTANCE']
+           'rms_jerk', 'time_near', 'rising_edges', 'impact', 'at_rest', 'NEAR_DISTANCE',
+           'REST_V', 'REST_OMEGA']
 
 NEAR_DISTANCE = 0.2  # [m] clearance under which time counts as "near an obstacle"
+REST_V = 0.05  # [m/s] a robot slower than this (and turning slower than REST_OMEGA) is at rest
+REST_OMEGA = 0.1  # [rad/s]
 
 
 @dataclass
@@ -74,6 +77,11 @@ class RunMetrics:
     min_clearance: float = math.inf  # [m]
     time_near: float = 0.0  # [s] with clearance < NEAR_DISTANCE
     collisions: int = 0  # rising edges of contact
+    # the robot's measured velocity at the last sample before its first contact (nan: none):
+    # a collision with the robot at rest (`at_rest`) is a moving obstacle running into a
+    # standing robot; a planner whose collisions all are is "passively safe" (Fraichard)
+    impact_v: float = math.nan  # [m/s]
+    impact_omega: float = math.nan  # [rad/s]
     heading_change: float = 0.0  # [rad] sum |delta heading|
     jerk_rms: float = 0.0  # [m/s^3]
 
@@ -147,6 +155,25 @@ def rising_edges(flags) -> int:
     return int(f[0]) + int(np.count_nonzero(f[1:] & ~f[:-1]))
 
 
+def impact(v, omega, collision) -> tuple[float, float]:
+    """
+    (v [m/s], omega [rad/s]) at the last sample before the first contact, the velocity the
+    robot met the obstacle with (the contact sample itself says 0: the robot has stopped);
+    the first sample's when the run starts in contact; (nan, nan) without a contact.
+    """
+    c = np.asarray(collision, dtype=bool)
+    if not c.any():
+        return math.nan, math.nan
+    i = max(int(np.argmax(c)) - 1, 0)
+    return float(v[i]), float(omega[i])
+
+
+def at_rest(m: RunMetrics) -> bool:
+    """The run collided with the robot at rest (|v| < REST_V and |omega| < REST_OMEGA)."""
+    return (m.collisions > 0 and abs(m.impact_v) < REST_V
+            and abs(m.impact_omega) < REST_OMEGA)
+
+
 def compute_metrics(traj: Trajectory, goal: tuple[float, float], tolerance: float, *,
                     reason: str, optimal_length: float = math.nan,
                     step_times: list[float] | None = None, runtime_total: float = 0.0,
@@ -165,6 +192,7 @@ def compute_metrics(traj: Trajectory, goal: tuple[float, float], tolerance: floa
     success = reason == 'reached' and at_goal and collisions == 0
     length = path_length(x, y)
     steps = list(step_times or [])
+    impact_v, impact_omega = impact(traj.v, traj.omega, traj.collision)
     m = RunMetrics(
         success=success,
         reason=reason,
@@ -180,6 +208,8 @@ def compute_metrics(traj: Trajectory, goal: tuple[float, float], tolerance: floa
         min_clearance=float(np.min(traj.clearance)) if len(traj) else math.inf,
         time_near=time_near(t, traj.clearance),
         collisions=collisions,
+        impact_v=impact_v,
+        impact_omega=impact_omega,
         heading_change=heading_change(traj.theta),
         jerk_rms=rms_jerk(t, traj.v),
         **labels,

@@ -140,15 +140,48 @@ def write_metrics(metrics: RunMetrics, out_dir: str | Path) -> tuple[Path, Path]
     tmp.write_text(json.dumps(row, indent=2) + '\n')
     os.replace(tmp, json_path)
     csv_path = out / METRICS_CSV
-    new = not csv_path.exists() or csv_path.stat().st_size == 0
+    cells = {k: '' if v is None else v for k, v in row.items()}
+    header = _csv_header(csv_path)
+    if header is not None and header != list(row):
+        _rewrite_csv(csv_path, header, cells)
+        return json_path, csv_path
     with csv_path.open('a', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=list(row))
-        if new:
+        if header is None:
             writer.writeheader()
-        writer.writerow({k: '' if v is None else v for k, v in row.items()})
+        writer.writerow(cells)
         f.flush()
         os.fsync(f.fileno())
     return json_path, csv_path
+
+
+def _csv_header(path: Path) -> list[str] | None:
+    """The column names of an existing, non-empty CSV file (None: no such file or empty)."""
+    if not path.exists() or path.stat().st_size == 0:
+        return None
+    with path.open(newline='') as f:
+        return next(csv.reader(f), None)
+
+
+def _rewrite_csv(path: Path, header: list[str], cells: dict) -> None:
+    """
+    Append `cells` to a CSV written with other columns (an older version's metrics): the file
+    is rewritten (atomically) with the old columns, then the new ones, the old rows blank in
+    the new ones and the new row blank in the columns it lacks. Appending under the old header
+    would shift every cell after the first new column.
+    """
+    with path.open(newline='') as f:
+        rows = list(csv.DictReader(f))
+    fields = header + [k for k in cells if k not in header]
+    tmp = path.with_suffix('.csv.tmp')
+    with tmp.open('w', newline='') as f:
+        writer = csv.DictWriter(f, fieldnames=fields, restval='')
+        writer.writeheader()
+        writer.writerows(rows)
+        writer.writerow(cells)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
 
 
 class BagWriter:

@@ -81,6 +81,20 @@ def test_metrics_files_json_and_appended_csv_rows(tmp_path):
         == 'b'
 
 
+def test_a_csv_of_older_columns_keeps_its_rows_aligned_when_a_new_row_is_added(tmp_path):
+    # a metrics.csv written before impact_v / impact_omega existed (and one column fewer)
+    old = [k for k in RunMetrics().to_dict() if k not in ('impact_v', 'impact_omega')]
+    lines = [','.join(old), ','.join('old' if k == 'scenario' else '7' if k == 'collisions'
+                                     else '' for k in old)]
+    (tmp_path / 'metrics.csv').write_text('\n'.join(lines) + '\n')
+    write_metrics(RunMetrics(scenario='new', collisions=1, impact_v=0.5, impact_omega=0.0),
+                  tmp_path)
+    rows = list(csv.DictReader((tmp_path / 'metrics.csv').open()))
+    assert [(r['scenario'], r['collisions'], r['impact_v']) for r in rows] == [
+        ('old', '7', ''), ('new', '1', '0.5')]
+    assert not list(tmp_path.glob('*.tmp'))
+
+
 @pytest.mark.ros
 def test_stopping_the_recorder_mid_run_writes_metrics_and_a_readable_bag(tmp_path):
     rclpy.init()

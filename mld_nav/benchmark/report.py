@@ -76,6 +76,7 @@ def _overall(sums, planner: str, mode: str) -> dict:
         'envs': len(mine), 'runs': runs,
         'success': sum(s.success * s.runs for s in mine) / runs if runs else math.nan,
         'collided': sum(s.collisions for s in mine), 'timeouts': sum(s.timeouts for s in mine),
+        'at_rest': sum(s.collided_at_rest for s in mine),
         'path': _mean(s.path_avg for s in mine), 'optimality': _mean(s.optimality_avg
                                                                     for s in mine),
         'runtime': _mean(s.runtime_avg for s in mine),
@@ -147,7 +148,8 @@ def _versus_paper(sums, planner: str, mode: str) -> list[str]:
                    if math.isfinite(s.optimality_of_means))
     return [
         f'- Failure: ours {fmt(1 - o["success"], 1, True)} over {o["runs"]} runs '
-        f'({o["collided"]} runs with a collision, {o["timeouts"]} timeouts); the paper: 0 %.',
+        f'({o["collided"]} runs with a collision, in {o["at_rest"]} of them with the robot at '
+        f'rest: a moving obstacle ran into it; {o["timeouts"]} timeouts); the paper: 0 %.',
         f'- Optimality (mean of per-environment means): ours {fmt(o["optimality"], 1, True)}, '
         f'the paper\'s abstract {fmt(PAPER_ABSTRACT["optimality"], 2, True)}; ours is at least '
         f'the paper\'s in {beat_opt} of {len(rows)} environments.',
@@ -170,16 +172,17 @@ def _closer(paper: float, arrival: float, runtime: float) -> str:
 
 
 def _comparison_table(sums) -> list[str]:
-    lines = ['| planner | mode | runs | success | collided runs | timeouts | path [m] | '
-             'arrival [s] | runtime/run [s] | optimality | min clearance [m] |',
-             '|---|---|---|---|---|---|---|---|---|---|---|']
+    lines = ['| planner | mode | runs | success | collided runs | of them at rest | timeouts | '
+             'path [m] | arrival [s] | runtime/run [s] | optimality | min clearance [m] |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|']
     for planner in sorted({s.planner for s in sums}):
         for mode in sorted({s.mode for s in sums}):
             o = _overall(sums, planner, mode)
             if not o['runs']:
                 continue
             lines.append(f'| {planner} | {mode} | {o["runs"]} | {fmt(o["success"], 1, True)} | '
-                         f'{o["collided"]} | {o["timeouts"]} | {fmt(o["path"])} | '
+                         f'{o["collided"]} | {o["at_rest"]} | {o["timeouts"]} | '
+                         f'{fmt(o["path"])} | '
                          f'{fmt(o["arrival"], 1)} | {fmt(o["runtime"], 3)} | '
                          f'{fmt(o["optimality"], 1, True)} | {fmt(o["clearance"], 3)} |')
     return lines

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from mld_nav.benchmark.paper_table1 import PAPER_TABLE1, PaperRow
 from mld_nav.benchmark.runner import RunKey, RunRecord
+from mld_nav.metrics import at_rest
 
 __all__ = ['Summary', 'summarise', 'summaries', 'write_table1', 'write_summary', 'table1_rows',
            'fmt']
@@ -34,6 +35,7 @@ class Summary:
     runs: int
     success: float  # fraction of runs
     collisions: int  # runs with at least one collision
+    collided_at_rest: int  # ... of which the robot was at rest (a mover ran into it)
     timeouts: int
     stuck: int
     planner_failed: int
@@ -77,6 +79,7 @@ def summarise(records: list[RunRecord]) -> Summary:
         scenario=k.scenario, category=next((m.category for m in ms if m.category), ''),
         planner=k.planner, mode=k.mode, runs=len(ms), success=len(ok) / len(ms),
         collisions=sum(m.collisions > 0 for m in ms),
+        collided_at_rest=sum(at_rest(m) for m in ms),
         timeouts=sum(m.reason == 'timeout' for m in ms),
         stuck=sum(m.reason == 'stuck' for m in ms),
         planner_failed=sum(m.reason.startswith('planner_failed') for m in ms),
@@ -207,7 +210,8 @@ def write_summary(sums: list[Summary], out: Path) -> None:
     rows = [s.__dict__ for s in sums]
     _write_csv(out / 'summary.csv', rows, SUMMARY_FIELDS)
     cols = [('scenario', 'env'), ('planner', 'planner'), ('mode', 'mode'), ('runs', 'runs'),
-            ('success', 'success'), ('collisions', 'collided'), ('timeouts', 'timeouts'),
+            ('success', 'success'), ('collisions', 'collided'),
+            ('collided_at_rest', 'of them at rest'), ('timeouts', 'timeouts'),
             ('path_avg', 'path [m]'), ('arrival_avg', 'arrival [s]'),
             ('runtime_avg', 'runtime [s]'), ('optimality_avg', 'optimality'),
             ('clearance_min', 'min clearance [m]')]
