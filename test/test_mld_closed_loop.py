@@ -44,17 +44,19 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them): three of the four collisions
-# are a robot stopped within a few cm of a static obstacle, or standing, while it evades, run
-# into by a mover it tracks to 0.05 m/s; the fourth is hit while driving between a static
-# obstacle and a 1.3 m/s mover. On fresh seeds (100-299) the paper protocol collides in 1.2 %
+# The acceptance runs known to fail (issue 3 is open on them). In none of the four collisions
+# is the robot at rest (its impact_v / impact_omega): two are hit while it has all but stopped
+# or turns in place a few cm from a static obstacle, evading a mover it tracks to 0.05 m/s,
+# two while it drives at 0.6 m/s in a hard turn. On fresh seeds (100-299) the paper protocol collides in 1.2 %
 # of runs, so 400 runs without one would be luck (docs/mld.md, "Known weaknesses").
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
     ('concave_4', 19): 'stuck: pinned 3-4 cm from a static obstacle, evading a ball',
-    ('convex_3', 15): 'collision: stopped 7 cm from a static obstacle, evading; a walker hits',
-    ('maze_1', 7): 'collision: stopped 3-8 cm from a wall, evading; hit',
-    ('mix_4', 3): 'collision: standing while evading; a 0.6 m/s mover runs into it',
-    ('mix_4', 7): 'collision: evading between a static obstacle and a 1.3 m/s mover',
+    ('convex_3', 15): 'collision: at 0.05 m/s, turning, 7 cm from a static obstacle; a walker '
+                      'hits',
+    ('maze_1', 7): 'collision: turning in place (2 rad/s) 3-8 cm from a wall; a ball hits',
+    ('mix_4', 3): 'collision: at 0.6 m/s in a hard turn, evading a mover',
+    ('mix_4', 7): 'collision: at 0.6 m/s in a hard turn, between a static obstacle and a '
+                  '1.3 m/s mover',
 }
 
 

@@ -217,9 +217,11 @@ class ObstacleTracker:
         s_inv = np.linalg.inv(cov + meas_cov)
         odd = _nis(z - vel, s_inv) > 25.0
         last_odd = pending[ok]
-        pair_inv = np.linalg.inv(2.0 * meas_cov + (cfg.accel_noise * dt) ** 2 * np.eye(2)[None])
         agrees = odd & ~np.isnan(last_odd[:, 0])
-        agrees[agrees] = _nis(z[agrees] - last_odd[agrees], pair_inv[agrees]) <= 25.0
+        if np.any(agrees):  # (the pair's covariance only where there is a pair to compare)
+            pair_inv = np.linalg.inv(2.0 * meas_cov[agrees]
+                                     + (cfg.accel_noise * dt) ** 2 * np.eye(2)[None])
+            agrees[agrees] = _nis(z[agrees] - last_odd[agrees], pair_inv) <= 25.0
         agrees |= odd & (self._coast[ok] > 0)  # back from hiding in clutter: maybe bounced
         self._coast[ok] = 0
         if np.any(agrees):
