@@ -224,12 +224,14 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     suspect = np.where(still[:, None], vel, np.nan)  # the last odd measurement, NaN for none
     out = kernels.compact_tracks(keep, 100, new, np.full(5, 0.3), 0.25 * np.eye(2),
                                  np.arange(m), centre, vel, cov, radius, age, age, dynamic,
-                                 still, run, anchor, suspect, age)
+                                 still, run, anchor, suspect, age, radius, 7.5)
     p0 = np.repeat(0.25 * np.eye(2)[None], 5, axis=0)
+    assert len(out) == 14
     for got, kept, added in zip(out, (np.arange(m), centre, vel, cov, radius, age, age, dynamic,
-                                      still, np.where(still, run + 1, 0), anchor, suspect, age),
+                                      still, np.where(still, run + 1, 0), anchor, suspect, age,
+                                      radius),
                                 (100 + np.arange(5), new, np.zeros((5, 2)), p0, np.full(5, 0.3),
                                  np.ones(5), np.zeros(5), np.zeros(5), np.zeros(5),
                                  np.zeros(5), np.zeros((5, 3)), np.full((5, 2), np.nan),
-                                 np.zeros(5))):
+                                 np.zeros(5), np.full(5, 7.5))):
         assert np.array_equal(got, np.concatenate((kept[keep], added)), equal_nan=True)

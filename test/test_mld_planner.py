@@ -166,4 +166,5 @@ def test_step_never_raises_and_respects_the_limits(r, inc, amin, x, y, th, v, w,
         d = p.step(scan, Pose2D(x, y, th), ref, t + 0.1 * k)
         assert isinstance(d.status, Status)
         assert within_limits(d.cmd, ref), (d.cmd, ref, d.reason)
+        assert not d.reason.startswith('internal error'), d.reason  # caught, but a bug
         ref = d.cmd

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Point, box
 
+from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, shift_covariance
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.types import Pose2D, Scan, Twist2D
@@ -108,14 +109,14 @@ def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
     (row,) = np.flatnonzero(tracker._age >= 8)
     ok = np.zeros(tracker._ids.size, dtype=bool)
     ok[row] = True
-    info = np.array([20.0 * np.eye(2)])
+    meas_cov = np.array([0.001 * np.eye(2)])  # [m^2/s^2] a good alignment's
     none = np.full((ok.size, 2), np.nan)
     before = tracker._vel[row].copy()
     assert before == pytest.approx([1.0, 0.0], abs=0.1)
 
     def update(z, pending):
         tracker._suspect = np.full((ok.size, 2), np.nan)
-        tracker._kalman_update(ok, np.array([z]), info, 0.1, pending)
+        tracker._kalman_update(ok, np.array([z]), meas_cov, 0.1, pending)
         return tracker._vel[row].copy(), tracker._suspect[row].copy()
 
     vel, suspect = update([-1.0, 0.0], none)  # odd: skipped, kept
@@ -127,6 +128,78 @@ def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
     pending[row] = [-1.02, 0.03]
     vel, suspect = update([-1.0, 0.0], pending)  # the same manoeuvre twice: accepted
     assert vel == pytest.approx([-1.0, 0.0], abs=0.02) and np.isnan(suspect).all()
+
+
+def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measurement_disagrees():
+    """The first match of a segment coming out of clutter restarts the filter (it may have
+    bounced there), but the old velocity stays the alternative: a bad first match costs one
+    scan, not the two it takes two odd measurements to agree."""
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(6)
+    for k in range(8):
+        tracker.update(circle_scan(Pose2D(), [(2.0 + 0.1 * k, 1.0, 0.3)], 0.01, rng),
+                       Pose2D(), 0.1 * k)
+    (row,) = np.flatnonzero(tracker._age >= 8)
+    ok = np.zeros(tracker._ids.size, dtype=bool)
+    ok[row] = True
+    meas_cov = np.array([0.001 * np.eye(2)])
+    before = tracker._vel[row].copy()
+    tracker._coast[row] = 4  # it coasted merged into a wall for four scans
+    tracker._kalman_update(ok, np.array([[0.1, -0.6]]), meas_cov, 0.1,
+                           np.full((ok.size, 2), np.nan))
+    assert tracker._vel[row] == pytest.approx([0.1, -0.6], abs=0.02)  # restarted from it
+    assert tracker._suspect[row] == pytest.approx(before)  # the old velocity kept
+    pending, tracker._suspect = tracker._suspect, np.full((ok.size, 2), np.nan)
+    tracker._kalman_update(ok, np.array([[1.0, 0.02]]), meas_cov, 0.1, pending)
+    assert tracker._vel[row] == pytest.approx([1.0, 0.02], abs=0.02)  # back at once
+
+
+def test_an_obstacle_that_reversed_while_unseen_is_measured_when_seen_again():
+    """A disc at 0.8 m/s unseen for three scans reverses meanwhile; its first scan back has
+    nothing to align with, so its centroid's displacement since it was last seen is the
+    measurement, and the next scan's alignment, agreeing with it, restarts the filter: the
+    velocity points the new way one scan after it is back (without it, two)."""
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(3)
+
+    def y(t):  # [m] along +y at 0.8 m/s, reversed at t = 0.95 s while unseen
+        return -1.0 + 0.8 * min(t, 0.95) - 0.8 * max(t - 0.95, 0.0)
+
+    for k in range(15):
+        t = 0.1 * k
+        circles = [] if k in (10, 11, 12) else [(3.0, y(t), 0.25)]
+        tracks = tracker.update(circle_scan(Pose2D(), circles, 0.01, rng), Pose2D(), t)
+        if k == 9:
+            (track,) = tracks
+            assert track.dynamic and track.vy == pytest.approx(0.8, abs=0.1)
+        if k in (10, 11, 12):
+            assert tracks == ()  # (an empty scan keeps a moving track, unseen)
+    (track,) = tracks
+    assert track.dynamic and track.vy == pytest.approx(-0.8, abs=0.1)
+
+
+def test_a_scan_with_only_stray_points_and_no_track_gives_no_tracks():
+    """A single return (too few points for a segment) with no track alive: no tracks, and no
+    error (it raised IndexError, which the planner turned into a braking stop)."""
+    tracker = ObstacleTracker(MLDConfig())
+    ranges = np.full(360, np.inf)
+    ranges[10] = 2.0
+    for k in range(3):
+        assert tracker.update(Scan(ranges, -math.pi, 2 * math.pi / 360, 0.05, 6.0), Pose2D(),
+                              0.1 * k) == ()
+
+
+def test_the_shift_covariance_along_an_open_direction_is_the_priors():
+    """A flat face seen head-on (every normal along x) constrains the shift along x only;
+    along y the shift is the prior displacement's, whose noise is ANCHOR_NOISE, not the
+    range noise (the old model, range_var / PRIOR_WEIGHT, gave about half this sigma)."""
+    n, var = 30, 2.0 * 0.01 ** 2
+    info = np.array([[[n + PRIOR_WEIGHT, 0.0], [0.0, PRIOR_WEIGHT]]])
+    (cov,) = shift_covariance(info, var)
+    assert cov[1, 1] == pytest.approx(ANCHOR_NOISE ** 2)
+    h = n + PRIOR_WEIGHT  # along x: var * n / h^2 from the points, the prior's w^2 var(a) / h^2
+    assert cov[0, 0] == pytest.approx((var * n + PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2) / h ** 2)
+    assert cov[0, 1] == 0.0
 
 
 def test_time_going_backwards_resets_the_tracks():

@@ -18,10 +18,12 @@ import numpy as np
 
 from mld_nav.mld import kernels
 
-__all__ = ['align_tracks', 'static_consistency']
+__all__ = ['align_tracks', 'shift_covariance', 'static_consistency']
 
 PRIOR_WEIGHT = 0.3  # [points] weight of the centroid displacement (fixes unconstrained directions)
 EXPLAINED_RATIO = 0.6  # a shift that cuts the residual RMS below this share is a motion
+ANCHOR_NOISE = 0.05  # [m] standard deviation of the prior displacement (centroid or free ends:
+# where a segment's ends fall between beams), far larger than a range's
 
 
 def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray, iterations: int,
@@ -58,6 +60,24 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
     info[:, 0, 1] = info[:, 1, 0] = nn[:, 1]
     info[:, 1, 1] = nn[:, 2] + PRIOR_WEIGHT
     return shift, info, matches
+
+
+def shift_covariance(info: np.ndarray, range_var: float) -> np.ndarray:
+    """
+    Covariance [m^2] (k, 2, 2) of the shifts `align_tracks` returned with the information
+    `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the normals.
+
+    The solve is H s = sum n n^T (q - p) + w a with H = N + w I (N = sum n n^T, w the prior's
+    weight, a the prior displacement), so cov(s) = H^-1 (range_var N + w^2 var(a) I) H^-1
+    = range_var H^-1 + (w^2 var(a) - w range_var) H^-2. Along a direction the shape leaves
+    open H is about w and the shift is the prior's, with the prior's noise (ANCHOR_NOISE);
+    taking range_var H^-1 there (as until the sixth session) made a face-on box's
+    measurement along its face look 2-3 times more precise than it is, so the filter
+    rejected good ones as manoeuvres and restarted on bad ones.
+    """
+    h_inv = np.linalg.inv(info)
+    extra = PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2 - PRIOR_WEIGHT * range_var
+    return range_var * h_inv + extra * (h_inv @ h_inv)
 
 
 def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float,

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from mld_nav.mld import kernels
-from mld_nav.mld.alignment import align_tracks, static_consistency
+from mld_nav.mld.alignment import align_tracks, shift_covariance, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
 from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
@@ -33,6 +33,8 @@ __all__ = ['ObstacleTracker', 'TrackFrame']
 
 REALIGN_GAP = 0.1  # [m] the alignment starts from the seen displacement when the prediction
 # is further than this from it (ICP keeps its start along the directions a shape leaves open)
+CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
+# fall between beams), for the velocity of a track seen again after scans unseen
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,6 +82,7 @@ class ObstacleTracker:
         # was rejected as an outlier, else NaN
         self._coast = np.zeros(0, dtype=np.int64)  # scans coasted hidden in clutter since the
         # track's last measurement
+        self._seen = np.zeros(0)  # [s] when the track was last seen (matched to a segment)
         self._prev: tuple | None = None  # previous scan: points, ids, chords used, chords, ids
         self._prev_ends: tuple | None = None  # its segments' track ids, end points, free ends
         self._cur_use = None
@@ -99,8 +102,8 @@ class ObstacleTracker:
         dt = t - self._t if self._t is not None else 0.0
         self._predict(dt)
         rows = self._associate(seg)
-        self._measure(seg, rows, dt)
-        self._spawn_and_prune(seg, rows)
+        self._measure(seg, rows, dt, t)
+        self._spawn_and_prune(seg, rows, t)
         self._classify(t)
         self._t = t
         self.frame = self._make_frame(points, seg, rows)
@@ -135,7 +138,7 @@ class ObstacleTracker:
         rows[si[ok]] = ti[ok]
         return rows
 
-    def _measure(self, seg: Segments, rows: np.ndarray, dt: float) -> None:
+    def _measure(self, seg: Segments, rows: np.ndarray, dt: float, t: float) -> None:
         """Align matched tracks to their previous points; Kalman update of the velocity."""
         cfg = self.config
         small = seg.radius <= 0.5 * cfg.max_dynamic_extent
@@ -169,8 +172,33 @@ class ObstacleTracker:
         self._still = static_consistency(prev, cur, m, 3.0 * sigma, 1.5 * sigma, shift,
                                          0.75 * sigma)
         ok = matches >= 4
+        z = shift / dt
+        sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
+        meas_cov = np.zeros((m, 2, 2))
+        meas_cov[ok] = shift_covariance(info[ok], sigma2) / dt ** 2
+        self._measure_seen_again(seg, matched, seg_row[matched], ok, z, meas_cov, t)
         if np.any(ok):
-            self._kalman_update(ok, shift[ok] / dt, info[ok], dt, pending)
+            self._kalman_update(ok, z[ok], meas_cov[ok], dt, pending)
+
+    def _measure_seen_again(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
+                            ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, t: float):
+        """
+        A track seen again after one or more scans unseen has no points in the previous scan
+        to align; when the segment is whole now (both ends its own silhouette), its velocity
+        is measured by the displacement of its centroid since it was last seen. Without it, an
+        obstacle that bounced while hidden came back with its old velocity, mirrored, until
+        two scans in view had measured it. Fills `ok`, `z` and `meas_cov` in place, for the
+        track rows `rows` of the segments `segs`.
+        """
+        back = (self._missed[rows] >= 1) & ~ok[rows] & seg.end_free[segs].all(axis=1)
+        if not np.any(back):
+            return
+        rows, segs = rows[back], segs[back]
+        gap = t - self._seen[rows]
+        last = self._centre[rows] - self._vel[rows] * gap[:, None]  # the centroid last seen
+        z[rows] = (seg.centroid[segs] - last) / gap[:, None]
+        meas_cov[rows] = (2.0 * CENTROID_NOISE ** 2 / gap ** 2)[:, None, None] * np.eye(2)[None]
+        ok[rows] = True
 
     def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                       before: np.ndarray, id_to_row: np.ndarray) -> np.ndarray:
@@ -188,7 +216,7 @@ class ObstacleTracker:
         prev = at[rows]
         ends = seg.ends(segs)
         free = seg.end_free[segs] & (prev >= 0)[:, None]
-        free &= p_free[np.maximum(prev, 0)]
+        free &= _take(p_free, prev, False)
         partial = free.any(axis=1) & ~free.all(axis=1)
         if np.any(partial):
             step = seg.xy[ends[partial]] - p_end[prev[partial]]  # (k, 2 ends, 2)
@@ -196,7 +224,7 @@ class ObstacleTracker:
             out[partial] = (step * use).sum(axis=1) / use.sum(axis=1)
         return out
 
-    def _kalman_update(self, ok: np.ndarray, z: np.ndarray, info: np.ndarray, dt: float,
+    def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
         """
         Velocity update with measurement covariance from the alignment's information.
@@ -207,11 +235,11 @@ class ObstacleTracker:
         per track, NaN for none; a scan without a measurement forgets it), or when the track
         has just come back from hiding in clutter (`_hide_in_clutter`): it merged with a
         surface, which is where obstacles bounce. A single odd one is an occlusion or a bad
-        match.
+        match. A restart on coming back keeps the old velocity as the suspect one: the first
+        match of a segment coming out of clutter is often a bad one, and when the next
+        measurement agrees with the old velocity the filter restarts from that.
         """
         cfg = self.config
-        sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
-        meas_cov = sigma2 / dt ** 2 * np.linalg.inv(info)
         cov = self._cov[ok]
         vel = self._vel[ok]
         s_inv = np.linalg.inv(cov + meas_cov)
@@ -222,21 +250,23 @@ class ObstacleTracker:
             pair_inv = np.linalg.inv(2.0 * meas_cov[agrees]
                                      + (cfg.accel_noise * dt) ** 2 * np.eye(2)[None])
             agrees[agrees] = _nis(z[agrees] - last_odd[agrees], pair_inv) <= 25.0
-        agrees |= odd & (self._coast[ok] > 0)  # back from hiding in clutter: maybe bounced
+        back = odd & (self._coast[ok] > 0) & ~agrees  # back from hiding in clutter: maybe
+        agrees |= back  # it bounced
         self._coast[ok] = 0
         if np.any(agrees):
             cov = np.where(agrees[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
             s_inv = np.linalg.inv(cov + meas_cov)
         gain = cov @ s_inv
         gain = np.where((~odd | agrees)[:, None, None], gain, 0.0)
-        self._suspect[ok] = np.where((odd & ~agrees)[:, None], z, np.nan)
+        self._suspect[ok] = np.where((odd & ~agrees)[:, None], z, np.where(back[:, None], vel,
+                                                                           np.nan))
         self._vel[ok] = vel + np.einsum('kij,kj->ki', gain, z - vel)
         self._cov[ok] = (np.eye(2)[None] - gain) @ cov
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
         cap = np.minimum(1.0, cfg.max_obstacle_speed / np.maximum(speed, 1e-9))
         self._vel *= cap[:, None]
 
-    def _spawn_and_prune(self, seg: Segments, rows: np.ndarray) -> None:
+    def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float) -> None:
         """Matched tracks take the new centroid; new segments start tracks; stale ones go."""
         matched = rows >= 0
         seen = np.zeros(self._ids.size, dtype=bool)
@@ -246,6 +276,7 @@ class ObstacleTracker:
         self._age[seen] += 1
         self._missed[seen] = 0
         self._missed[~seen] += 1
+        self._seen[seen] = t
         hidden = self._hide_in_clutter(seg, ~seen)
         keep = hidden | (self._missed <= np.where(self._dynamic, self.config.track_max_missed, 0))
         new = np.flatnonzero(~matched)
@@ -255,10 +286,11 @@ class ObstacleTracker:
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
         (self._ids, self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
          self._dynamic, self._still, self._still_run, self._anchor, self._suspect,
-         self._coast) = kernels.compact_tracks(
+         self._coast, self._seen) = kernels.compact_tracks(
             keep, self._next_id, seg.centroid[new], seg.radius[new], p0, self._ids,
             self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
-            self._dynamic, still, self._still_run, self._anchor, self._suspect, self._coast)
+            self._dynamic, still, self._still_run, self._anchor, self._suspect, self._coast,
+            self._seen, float(t))
         self._next_id += new.size
 
     def _hide_in_clutter(self, seg: Segments, unseen: np.ndarray) -> np.ndarray:
@@ -311,14 +343,13 @@ class ObstacleTracker:
 
     def _row_ids(self, row: np.ndarray) -> np.ndarray:
         """Track id of each track row in `row` (-1 stays -1)."""
-        return np.where(row >= 0, self._ids[np.maximum(row, 0)], -1)
+        return _take(self._ids, row, -1)
 
     def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray) -> TrackFrame:
         """Assemble the public view: TrackedObstacle records and planner arrays."""
         row = _per_point(seg, rows)
-        point_dynamic = (row >= 0) & self._dynamic[np.maximum(row, 0)]
-        point_settled = (row >= 0) & ~self._dynamic[np.maximum(row, 0)] & (
-            self._age[np.maximum(row, 0)] >= 3)
+        point_dynamic = _take(self._dynamic, row, False)
+        point_settled = ~_take(self._dynamic, row, True) & (_take(self._age, row, 0) >= 3)
         visible = self._missed == 0  # tracks observed in this scan (coasting ones are only
         # in the planner arrays below)
         dyn = np.flatnonzero(self._predicted)
@@ -357,6 +388,15 @@ def _chord_use(seg: Segments, small: np.ndarray):
     if seg.chord_mid.shape[0] == 0:
         return None
     return small[seg.chord_label]
+
+
+def _take(values: np.ndarray, rows: np.ndarray, missing):
+    """values[rows] where rows >= 0, else `missing` (also when `values` is empty: a scan with
+    only dropped noise points and no track, or a previous scan with no segment)."""
+    if values.shape[0] == 0:
+        return np.full(rows.shape + values.shape[1:], missing, dtype=values.dtype)
+    got = values[np.maximum(rows, 0)]
+    return np.where((rows >= 0).reshape(rows.shape + (1,) * (values.ndim - 1)), got, missing)
 
 
 def _per_point(seg: Segments, per_segment: np.ndarray) -> np.ndarray:

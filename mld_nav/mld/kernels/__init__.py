@@ -67,7 +67,7 @@ def warm_up() -> None:
     wavefront_costs(np.ones((2, 2)), np.zeros((2, 2)), 0.0, 0.35, 1e3)
     flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts
     compact_tracks(flag, 2, pts, f1, np.eye(2), i1, f2, f2, np.zeros((2, 2, 2)), f1, i1, i1,
-                   flag, flag, i1, np.zeros((2, 3)), np.full((2, 2), np.nan), i1)
+                   flag, flag, i1, np.zeros((2, 3)), np.full((2, 2), np.nan), i1, f1, 0.0)
     classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, flag, flag, i1, np.zeros((2, 3)),
                     1.0, 3, 1.25, (0.1, 0.2, 0.05))
     memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,

@@ -237,12 +237,12 @@ def circle_counts(xy, bearing, cx, cy, radii, samples, area):
 
 @njit(cache=True)
 def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, cov, radius,
-                   age, missed, dynamic, still, still_run, anchor, suspect, coast):
+                   age, missed, dynamic, still, still_run, anchor, suspect, coast, seen, t):
     """
     The track arrays with the rows `keep` kept, then one new track per segment (centroid,
     radius) with the ids from `next_id`, covariance p0 and everything else zero (age 1); a
     kept track's run of unmoved scans grows by one where it was still, else restarts; a new
-    track has no suspect measurement (NaN).
+    track has no suspect measurement (NaN) and was last seen (`seen`, [s]) at `t`.
     Mirrors the concatenations of `ObstacleTracker._spawn_and_prune`.
     """
     rows = np.flatnonzero(keep)
@@ -251,14 +251,14 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
            np.empty((n + k, 2, 2)), np.empty(n + k), np.ones(n + k, np.int64),
            np.zeros(n + k, np.int64), np.zeros(n + k, np.bool_), np.zeros(n + k, np.bool_),
            np.zeros(n + k, np.int64), np.zeros((n + k, 3)), np.full((n + k, 2), np.nan),
-           np.zeros(n + k, np.int64))
+           np.zeros(n + k, np.int64), np.full(n + k, t))
     for q in range(n):
         r = rows[q]
         out[0][q], out[1][q], out[2][q], out[3][q], out[4][q] = (ids[r], centre[r], vel[r],
                                                                   cov[r], radius[r])
         out[5][q], out[6][q], out[7][q], out[8][q] = age[r], missed[r], dynamic[r], still[r]
         out[9][q] = still_run[r] + 1 if still[r] else 0
-        out[10][q], out[11][q], out[12][q] = anchor[r], suspect[r], coast[r]
+        out[10][q], out[11][q], out[12][q], out[13][q] = anchor[r], suspect[r], coast[r], seen[r]
     for q in range(k):
         out[0][n + q], out[1][n + q], out[3][n + q] = next_id + q, centroid[q], p0
         out[4][n + q] = radius_new[q]
