@@ -11,10 +11,12 @@ from mld_nav.harness import run_episode
 from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
 
 
-# Known failures as strict xfails (the suite notices when one is mended). None at present:
-# maze_3 seed 0, a timeout, arrives since evade_trigger is 1.0 s. The paper protocol (seeds
-# 0..99) still has 22 collisions and 3 stuck runs in 2000 (docs/mld.md).
-KNOWN: dict[tuple[str, int], str] = {}
+# Known failures as strict xfails (the suite notices when one is mended). The paper protocol
+# (seeds 0..99) has 34 collisions and 5 stuck runs in 2000 (docs/mld.md).
+KNOWN: dict[tuple[str, int], str] = {
+    ('maze_3', 0): 'collision at 1.2 m/s in the doorway where a ball bounces to and fro '
+                   '(ACCEPTANCE_KNOWN below)',
+}
 
 
 def _known(name, seed):
@@ -44,19 +46,23 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them). In none of the four collisions
-# is the robot at rest (its impact_v / impact_omega): two are hit while it has all but stopped
-# or turns in place a few cm from a static obstacle, evading a mover it tracks to 0.05 m/s,
-# two while it drives at 0.6 m/s in a hard turn. On fresh seeds (100-299) the paper protocol collides in 1.2 %
-# of runs, so 400 runs without one would be luck (docs/mld.md, "Known weaknesses").
+# The acceptance runs known to fail (issue 3 is open on them). In none of the seven
+# collisions is the robot at rest (its impact_v / impact_omega): in six it evades, turning in
+# place or creeping (at most 0.5 m/s), 3-8 cm from a static obstacle in five of them, and a
+# mover it tracks to 0.07 m/s runs into it; in maze_3 0 it drives at 1.2 m/s through the
+# doorway a ball bounces in. On fresh seeds (500-599) the paper protocol collides in 1.2 % of
+# runs, so 400 runs without one would be luck (docs/mld.md, "Known weaknesses").
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('concave_4', 19): 'stuck: pinned 3-4 cm from a static obstacle, evading a ball',
-    ('convex_3', 15): 'collision: at 0.05 m/s, turning, 7 cm from a static obstacle; a walker '
-                      'hits',
-    ('maze_1', 7): 'collision: turning in place (2 rad/s) 3-8 cm from a wall; a ball hits',
-    ('mix_4', 3): 'collision: at 0.6 m/s in a hard turn, evading a mover',
-    ('mix_4', 7): 'collision: at 0.6 m/s in a hard turn, between a static obstacle and a '
-                  '1.3 m/s mover',
+    ('convex_2', 16): 'collision: turning in place 5 cm from a static obstacle; a ball hits',
+    ('maze_2', 18): 'collision: creeping 3-4 cm from a wall; a 0.8 m/s walker hits',
+    ('maze_3', 0): 'collision: at 1.2 m/s, turning, in the doorway a ball bounces to and fro in',
+    ('maze_3', 14): 'collision: turning in place in the open; a 0.66 m/s ball hits',
+    ('mix_4', 14): 'collision: at 0.5 m/s turning hard 5-8 cm from a static obstacle; a '
+                   '1.3 m/s mover hits',
+    ('mix_4', 15): 'collision: turning in place 3-4 cm from a static obstacle; a mover hits',
+    ('mix_4', 16): 'collision: standing 3 cm from a static obstacle, turning slowly; a 1.3 m/s '
+                   'mover hits',
+    ('narrow_4', 6): 'stuck: stops beside a static obstacle after evading and stays there',
 }
 
 

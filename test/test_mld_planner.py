@@ -7,6 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mld_nav.mld.command import brake
+from mld_nav.mld.evasion import StaticContact, shield
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.planner_base import RobotLimits, make_planner
 from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
@@ -168,3 +170,33 @@ def test_step_never_raises_and_respects_the_limits(r, inc, amin, x, y, th, v, w,
         assert within_limits(d.cmd, ref), (d.cmd, ref, d.reason)
         assert not d.reason.startswith('internal error'), d.reason  # caught, but a bug
         ref = d.cmd
+
+
+def _scan_of_points(points: np.ndarray, n=360) -> Scan:
+    """A 360-beam scan from the origin (heading 0) that sees `points` (nearest per beam)."""
+    ranges = np.full(n, np.inf)
+    beam = np.floor((np.arctan2(points[:, 1], points[:, 0]) + math.pi) / (2 * math.pi / n))
+    for b, r in zip(beam.astype(int) % n, np.hypot(points[:, 0], points[:, 1])):
+        ranges[b] = min(ranges[b], r)
+    return Scan(ranges, -math.pi, 2 * math.pi / n, 0.05, 6.0)
+
+
+def test_a_stop_while_turning_clear_of_a_wall_keeps_the_turn_it_needs():
+    """Braking with no admissible position goes through the stopping shield: at 2 m/s,
+    turning right (-1 rad/s) beside a wall that closes in from the left, the hardest brake
+    (which also releases the turn) would stop against the wall, the shielded stop keeps
+    turning (mix_4 seed 1 hit a wall this way at 2 m/s until the sixth session)."""
+    xs = np.arange(0.0, 1.6, 0.01)
+    wall = np.stack((xs, 0.45 - 0.5 * xs), axis=1)  # closing in from the left
+    p = planner(goal=(5.0, 0.0))
+    ref = Twist2D(2.0, -1.0)
+    p.step(_scan_of_points(wall), Pose2D(), ref, 0.0)
+    frame = p.tracker.frame
+    contact = StaticContact(frame.segments.xy, LIMITS)
+    hardest = brake(LIMITS, ref)  # what the planner commanded here until the sixth session
+    assert hardest.omega > -0.5
+    assert shield(hardest, Pose2D(), ref, LIMITS, contact, 0.05)[1]  # its stop hits the wall
+    cmd = p._shielded_stop(frame, Pose2D(), ref, 'waiting: no admissible position').cmd
+    assert cmd.omega <= -0.5  # the turn kept
+    assert cmd.v <= ref.v  # still a stop, not a speed-up
+    assert not shield(cmd, Pose2D(), ref, LIMITS, contact, 0.05)[1]  # its stop clears it

@@ -100,7 +100,9 @@ def test_a_disc_coming_out_from_behind_a_nearer_one_is_measured_by_its_free_end(
     assert math.sqrt(np.mean(np.square(errors))) < 0.11  # 0.136 from the centroid
 
 
-def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
+def _converged_track():
+    """A tracker with one track of a disc at 1 m/s seen for 8 scans: (tracker, its row, the
+    `ok` mask selecting it, a good alignment's measurement covariance [m^2/s^2])."""
     tracker = ObstacleTracker(MLDConfig())
     rng = np.random.default_rng(6)
     for k in range(8):
@@ -109,7 +111,11 @@ def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
     (row,) = np.flatnonzero(tracker._age >= 8)
     ok = np.zeros(tracker._ids.size, dtype=bool)
     ok[row] = True
-    meas_cov = np.array([0.001 * np.eye(2)])  # [m^2/s^2] a good alignment's
+    return tracker, row, ok, np.array([0.001 * np.eye(2)])
+
+
+def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
+    tracker, row, ok, meas_cov = _converged_track()
     none = np.full((ok.size, 2), np.nan)
     before = tracker._vel[row].copy()
     assert before == pytest.approx([1.0, 0.0], abs=0.1)
@@ -134,15 +140,7 @@ def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measureme
     """The first match of a segment coming out of clutter restarts the filter (it may have
     bounced there), but the old velocity stays the alternative: a bad first match costs one
     scan, not the two it takes two odd measurements to agree."""
-    tracker = ObstacleTracker(MLDConfig())
-    rng = np.random.default_rng(6)
-    for k in range(8):
-        tracker.update(circle_scan(Pose2D(), [(2.0 + 0.1 * k, 1.0, 0.3)], 0.01, rng),
-                       Pose2D(), 0.1 * k)
-    (row,) = np.flatnonzero(tracker._age >= 8)
-    ok = np.zeros(tracker._ids.size, dtype=bool)
-    ok[row] = True
-    meas_cov = np.array([0.001 * np.eye(2)])
+    tracker, row, ok, meas_cov = _converged_track()
     before = tracker._vel[row].copy()
     tracker._coast[row] = 4  # it coasted merged into a wall for four scans
     tracker._kalman_update(ok, np.array([[0.1, -0.6]]), meas_cov, 0.1,
@@ -176,6 +174,44 @@ def test_an_obstacle_that_reversed_while_unseen_is_measured_when_seen_again():
             assert tracks == ()  # (an empty scan keeps a moving track, unseen)
     (track,) = tracks
     assert track.dynamic and track.vy == pytest.approx(-0.8, abs=0.1)
+
+
+def _velocity_errors(seed: int, name: str, scans: range, near: float) -> list[float]:
+    """Velocity error [m/s] of the track nearest the mover `name` on the `scans` of the
+    velocity fixture's run `seed` (the track must lie within `near` [m] of it)."""
+    world = World(_world(seed))
+    tracker = ObstacleTracker(MLDConfig())
+    errors = []
+    for k in range(scans.stop):
+        tracks = tracker.update(world.scan(), world.pose, world.t)
+        if k in scans:
+            (state,) = [s for s in world.obstacle_states() if s.name == name]
+            track = min(tracks, key=lambda tr: state.polygon.distance(Point(tr.x, tr.y)))
+            assert state.polygon.distance(Point(track.x, track.y)) < near
+            errors.append(math.hypot(track.vx - state.vx, track.vy - state.vy))
+        world.step(Twist2D(1.0, 1.0 / 3.0 + 0.25 * math.sin(0.3 * k)), 0.1)
+    return errors
+
+
+def test_a_far_box_coming_out_from_behind_another_is_measured_by_its_free_end():
+    """Seed 118 of the velocity fixture: a 0.6 x 0.4 m box at 1.9 m/s, 4 m away, comes out
+    from behind another obstacle; the alignment matches too few of its points for three
+    scans, so its track kept its first velocity, zero, until the box was whole (1.87 m/s of
+    error). Half-hidden, it is measured by its free end's displacement: on its second scan
+    in view the estimate is within 0.3 m/s of the truth."""
+    first, second = _velocity_errors(118, 'mover_1', range(27, 29), 0.05)
+    assert first > 1.5  # its first scan: no velocity yet
+    assert second < 0.3
+
+
+def test_a_mover_merging_with_another_obstacle_keeps_its_velocity():
+    """Seed 273 of the velocity fixture: a box at 1.95 m/s, back in view after hiding, merges
+    with another obstacle for two scans (its segment's radius grows 0.34 -> 0.52 -> 0.72 m)
+    and comes out of it. The alignments across the merge read it at 0.7 m/s, and restarted the
+    filter there (1.2 m/s of error for four scans); an extent that changes between the scans
+    makes the alignment that much less sure (`EXTENT_CHANGE`), so the filter keeps its speed."""
+    errors = _velocity_errors(273, 'mover_5', range(35, 41), 0.1)
+    assert max(errors) < 0.3, errors
 
 
 def test_a_scan_with_only_stray_points_and_no_track_gives_no_tracks():

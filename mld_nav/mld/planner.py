@@ -87,6 +87,18 @@ class MLDPlanner(Planner):
               debug: DebugInfo | None = None) -> Decision:
         return Decision(brake(self.limits, ref), status, reason, debug or DebugInfo())
 
+    def _shielded_stop(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, reason: str,
+                       status: Status = Status.RUNNING,
+                       debug: DebugInfo | None = None) -> Decision:
+        """
+        Brake through the stopping shield, when there is a scan to check it against. The
+        hardest brake releases the turn too: a robot turning clear of a wall at speed (an
+        evasion) that found no admissible position braked straight into it (mix_4 seed 1,
+        sixth session, at 2 m/s with the wall in view); the shield keeps the turn it needs.
+        """
+        cmd = self._shielded(brake(self.limits, ref), frame, pose, ref, self.config.shield_margin)
+        return Decision(cmd, status, reason, debug or DebugInfo())
+
     def _step(self, scan: Scan, pose: Pose2D, ref: Twist2D, t: float) -> Decision:
         if self.goal is None:
             return self._stop(ref, 'no goal')
@@ -132,7 +144,7 @@ class MLDPlanner(Planner):
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
-            return self._stop(ref, failed, Status.FAILED, build_debug(
+            return self._shielded_stop(frame, pose, ref, failed, Status.FAILED, build_debug(
                 cfg.speed_levels, 'failed', frame, cands, admissible, None, None))
         mode, best, score = self._choose(cands, admissible, frame, centre, goal, goal_heading,
                                          static_xy, t)
@@ -198,9 +210,11 @@ class MLDPlanner(Planner):
             self._blocked_since = t
         waited = t - self._blocked_since
         if waited >= cfg.fail_after:
-            return self._stop(ref, f'no admissible position for {waited:.1f} s',
-                              Status.FAILED, debug)
-        return self._stop(ref, 'waiting: no admissible position', debug=debug)
+            return self._shielded_stop(frame, pose, ref,
+                                       f'no admissible position for {waited:.1f} s',
+                                       Status.FAILED, debug)
+        return self._shielded_stop(frame, pose, ref, 'waiting: no admissible position',
+                                   debug=debug)
 
     def _meets(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, cmd: Twist2D) -> float:
         """[s] When `cmd`, held, first meets a moving obstacle (the fan's own test of it)."""

@@ -22,7 +22,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from mld_nav.mld import kernels
-from mld_nav.mld.alignment import align_tracks, shift_covariance, static_consistency
+from mld_nav.mld.alignment import (ANCHOR_NOISE, align_tracks, shift_covariance,
+                                   static_consistency)
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
 from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
@@ -33,6 +34,8 @@ __all__ = ['ObstacleTracker', 'TrackFrame']
 
 REALIGN_GAP = 0.1  # [m] the alignment starts from the seen displacement when the prediction
 # is further than this from it (ICP keeps its start along the directions a shape leaves open)
+EXTENT_CHANGE = 0.1  # [m] a change of a segment's radius between two scans that doubles the
+# variance of its alignment (it compares different parts of a surface, or a merge)
 CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
 # fall between beams), for the velocity of a track seen again after scans unseen
 
@@ -176,7 +179,11 @@ class ObstacleTracker:
         sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
         meas_cov = np.zeros((m, 2, 2))
         meas_cov[ok] = shift_covariance(info[ok], sigma2) / dt ** 2
+        meas_cov[seg_row[matched]] *= _extent_factor(seg.radius[matched]
+                                                     - self._radius[seg_row[matched]])
         self._measure_seen_again(seg, matched, seg_row[matched], ok, z, meas_cov, t)
+        self._measure_half_hidden(seg, matched, seg_row[matched], ok, z, meas_cov,
+                                  anchor / dt, dt)
         if np.any(ok):
             self._kalman_update(ok, z[ok], meas_cov[ok], dt, pending)
 
@@ -198,6 +205,25 @@ class ObstacleTracker:
         last = self._centre[rows] - self._vel[rows] * gap[:, None]  # the centroid last seen
         z[rows] = (seg.centroid[segs] - last) / gap[:, None]
         meas_cov[rows] = (2.0 * CENTROID_NOISE ** 2 / gap ** 2)[:, None, None] * np.eye(2)[None]
+        ok[rows] = True
+
+    def _measure_half_hidden(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
+                             ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray,
+                             seen: np.ndarray, dt: float):
+        """
+        A half-hidden track in view in both scans that the alignment could not measure (fewer
+        than 4 matched points: a small or far obstacle coming out from behind a nearer one) is
+        measured by the displacement seen (`seen` [m/s] per track row: its free end's,
+        `_displacement`), with the prior's noise (alignment.ANCHOR_NOISE). Without it such a
+        track kept its first velocity, zero, for scans while its end moved at 1.9 m/s. Fills
+        `ok`, `z` and `meas_cov` in place, for the track rows `rows` of the segments `segs`.
+        """
+        half = ~ok[rows] & (self._missed[rows] == 0) & ~seg.end_free[segs].all(axis=1)
+        if not np.any(half):
+            return
+        rows = rows[half]
+        z[rows] = seen[rows]
+        meas_cov[rows] = (ANCHOR_NOISE / dt) ** 2 * np.eye(2)[None]
         ok[rows] = True
 
     def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
@@ -227,7 +253,9 @@ class ObstacleTracker:
     def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
         """
-        Velocity update with measurement covariance from the alignment's information.
+        Velocity update from the measurements `z` [m/s] of the track rows `ok`, with their
+        covariances `meas_cov` [m^2/s^2] (the alignment's, `alignment.shift_covariance`, or a
+        centroid's, `_measure_seen_again`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
         as *suspect*. It is a manoeuvre (a bounce), and the filter restarts from it, when the
@@ -388,6 +416,17 @@ def _chord_use(seg: Segments, small: np.ndarray):
     if seg.chord_mid.shape[0] == 0:
         return None
     return small[seg.chord_label]
+
+
+def _extent_factor(change: np.ndarray) -> np.ndarray:
+    """
+    Factor (k, 1, 1) on the measurement covariance of an alignment between two scans whose
+    segments' radii differ by `change` [m]: 1 + (change / EXTENT_CHANGE)^2. The alignment
+    assumes it sees the same surface twice; a segment that grew or shrank saw another part of
+    it, or merged with or came out of something else, and its shift is that much less sure
+    (sixth session: the velocity of a merged blob lived on in what came out of it).
+    """
+    return (1.0 + (change / EXTENT_CHANGE) ** 2)[:, None, None]
 
 
 def _take(values: np.ndarray, rows: np.ndarray, missing):
