@@ -50,8 +50,8 @@ def test_more_seeds(name, seed):
 # collisions is the robot at rest (its impact_v / impact_omega): in six it evades, turning in
 # place or creeping (at most 0.5 m/s), 3-8 cm from a static obstacle in five of them, and a
 # mover it tracks to 0.07 m/s runs into it; in maze_3 0 it drives at 1.2 m/s through the
-# doorway a ball bounces in. On fresh seeds (500-599) the paper protocol collides in 1.2 % of
-# runs, so 400 runs without one would be luck (docs/mld.md, "Known weaknesses").
+# doorway a ball bounces in. On fresh seeds (300-599) the paper protocol collides in 1 % of
+# runs (58 of 6000), so 400 runs without one would be luck (docs/mld.md, "Known weaknesses").
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
     ('convex_2', 16): 'collision: turning in place 5 cm from a static obstacle; a ball hits',
     ('maze_2', 18): 'collision: creeping 3-4 cm from a wall; a 0.8 m/s walker hits',
