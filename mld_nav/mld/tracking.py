@@ -162,11 +162,11 @@ class ObstacleTracker:
         guess = self._vel * dt
         anchor = guess.copy()
         matched = np.flatnonzero(seg_row >= 0)
+        track = seg_row[matched]  # the track row of each matched segment
         before = self._centre - self._vel * dt  # centroids measured in the previous scan
-        anchor[seg_row[matched]] = self._displacement(seg, matched, seg_row[matched], before,
-                                                      id_to_row)
-        young = self._age[seg_row[matched]] == 1
-        guess[seg_row[matched[young]]] = anchor[seg_row[matched[young]]]
+        anchor[track] = self._displacement(seg, matched, track, before, id_to_row)
+        young = track[self._age[track] == 1]
+        guess[young] = anchor[young]
         far = np.hypot(*(anchor - guess).T) > REALIGN_GAP
         guess[far] = anchor[far]  # a manoeuvre or a bad state: align from what was seen
         shift, info, matches = align_tracks(prev, cur, guess, anchor, cfg.icp_iterations,
@@ -179,11 +179,9 @@ class ObstacleTracker:
         sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
         meas_cov = np.zeros((m, 2, 2))
         meas_cov[ok] = shift_covariance(info[ok], sigma2) / dt ** 2
-        meas_cov[seg_row[matched]] *= _extent_factor(seg.radius[matched]
-                                                     - self._radius[seg_row[matched]])
-        self._measure_seen_again(seg, matched, seg_row[matched], ok, z, meas_cov, t)
-        self._measure_half_hidden(seg, matched, seg_row[matched], ok, z, meas_cov,
-                                  anchor / dt, dt)
+        meas_cov[track] *= _extent_factor(seg.radius[matched] - self._radius[track])
+        self._measure_seen_again(seg, matched, track, ok, z, meas_cov, t)
+        self._measure_half_hidden(seg, matched, track, ok, z, meas_cov, anchor / dt, dt)
         if np.any(ok):
             self._kalman_update(ok, z[ok], meas_cov[ok], dt, pending)
 
@@ -203,17 +201,16 @@ class ObstacleTracker:
         rows, segs = rows[back], segs[back]
         gap = t - self._seen[rows]
         last = self._centre[rows] - self._vel[rows] * gap[:, None]  # the centroid last seen
-        z[rows] = (seg.centroid[segs] - last) / gap[:, None]
-        meas_cov[rows] = (2.0 * CENTROID_NOISE ** 2 / gap ** 2)[:, None, None] * np.eye(2)[None]
-        ok[rows] = True
+        _use(rows, (seg.centroid[segs] - last) / gap[:, None],
+             2.0 * CENTROID_NOISE ** 2 / gap ** 2, ok, z, meas_cov)
 
     def _measure_half_hidden(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                              ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray,
-                             seen: np.ndarray, dt: float):
+                             seen_velocity: np.ndarray, dt: float):
         """
         A half-hidden track in view in both scans that the alignment could not measure (fewer
         than 4 matched points: a small or far obstacle coming out from behind a nearer one) is
-        measured by the displacement seen (`seen` [m/s] per track row: its free end's,
+        measured by the displacement seen (`seen_velocity` [m/s] per track row: its free end's,
         `_displacement`), with the prior's noise (alignment.ANCHOR_NOISE). Without it such a
         track kept its first velocity, zero, for scans while its end moved at 1.9 m/s. Fills
         `ok`, `z` and `meas_cov` in place, for the track rows `rows` of the segments `segs`.
@@ -222,9 +219,7 @@ class ObstacleTracker:
         if not np.any(half):
             return
         rows = rows[half]
-        z[rows] = seen[rows]
-        meas_cov[rows] = (ANCHOR_NOISE / dt) ** 2 * np.eye(2)[None]
-        ok[rows] = True
+        _use(rows, seen_velocity[rows], (ANCHOR_NOISE / dt) ** 2, ok, z, meas_cov)
 
     def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                       before: np.ndarray, id_to_row: np.ndarray) -> np.ndarray:
@@ -416,6 +411,15 @@ def _chord_use(seg: Segments, small: np.ndarray):
     if seg.chord_mid.shape[0] == 0:
         return None
     return small[seg.chord_label]
+
+
+def _use(rows: np.ndarray, value: np.ndarray, var, ok: np.ndarray, z: np.ndarray,
+         meas_cov: np.ndarray) -> None:
+    """Make `value` [m/s] (k, 2) the measurement of the track rows `rows`, with isotropic
+    variance `var` [m^2/s^2] (scalar or (k,)), in the arrays `ok`, `z`, `meas_cov`."""
+    z[rows] = value
+    meas_cov[rows] = np.asarray(var, dtype=float).reshape(-1, 1, 1) * np.eye(2)[None]
+    ok[rows] = True
 
 
 def _extent_factor(change: np.ndarray) -> np.ndarray:
