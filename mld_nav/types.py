@@ -118,7 +118,9 @@ class TrackedObstacle:
     vx: float = 0.0  # [m/s] estimated velocity
     vy: float = 0.0  # [m/s]
     dynamic: bool = False  # classified as moving
-    # predicted future centroids (t [s] from now, x [m], y [m]) over the planner's horizon
+    # predicted future centres (t [s] from now, x [m], y [m]) over the planner's horizon: of
+    # the obstacle's body, which may lie behind the centroid of the side seen (MLD: docs/mld.md,
+    # departure 23)
     predicted: tuple[tuple[float, float, float], ...] = ()
 
 

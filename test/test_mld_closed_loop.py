@@ -12,11 +12,8 @@ from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
 
 
 # Known failures as strict xfails (the suite notices when one is mended). The paper protocol
-# (seeds 0..99) has 34 collisions and 5 stuck runs in 2000 (docs/mld.md).
-KNOWN: dict[tuple[str, int], str] = {
-    ('maze_3', 0): 'collision at 1.2 m/s in the doorway where a ball bounces to and fro '
-                   '(ACCEPTANCE_KNOWN below)',
-}
+# (seeds 0..99) has 20 collisions and 4 stuck runs in 2000, none on seeds 0-2 (docs/mld.md).
+KNOWN: dict[tuple[str, int], str] = {}
 
 
 def _known(name, seed):
@@ -46,23 +43,20 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them). In none of the seven
-# collisions is the robot at rest (its impact_v / impact_omega): in six it evades, turning in
-# place or creeping (at most 0.5 m/s), 3-8 cm from a static obstacle in five of them, and a
-# mover it tracks to 0.07 m/s runs into it; in maze_3 0 it drives at 1.2 m/s through the
-# doorway a ball bounces in. On fresh seeds (300-599) the paper protocol collides in 1 % of
-# runs (58 of 6000), so 400 runs without one would be luck (docs/mld.md, "Known weaknesses").
+# The acceptance runs known to fail (issue 3 is open on them): three collisions in mix_4, none
+# with the robot at rest (its impact_v / impact_omega), each with a mover that changed course
+# or was misread within the last second: in 5 the tracker had the mover's velocity wrong
+# (0.5 m/s across instead of 0.95 m/s at the robot) until 0.4 s before contact; in 9 and 18
+# the mover turned toward the robot (a bounce, a random walker's turn) 0.3 s and 0.5 s before
+# it. On fresh seeds (300-599) the paper protocol collides in 0.8 % of runs (docs/mld.md,
+# "Known weaknesses"), so 400 runs without one would be luck.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('convex_2', 16): 'collision: turning in place 5 cm from a static obstacle; a ball hits',
-    ('maze_2', 18): 'collision: creeping 3-4 cm from a wall; a 0.8 m/s walker hits',
-    ('maze_3', 0): 'collision: at 1.2 m/s, turning, in the doorway a ball bounces to and fro in',
-    ('maze_3', 14): 'collision: turning in place in the open; a 0.66 m/s ball hits',
-    ('mix_4', 14): 'collision: at 0.5 m/s turning hard 5-8 cm from a static obstacle; a '
-                   '1.3 m/s mover hits',
-    ('mix_4', 15): 'collision: turning in place 3-4 cm from a static obstacle; a mover hits',
-    ('mix_4', 16): 'collision: standing 3 cm from a static obstacle, turning slowly; a 1.3 m/s '
-                   'mover hits',
-    ('narrow_4', 6): 'stuck: stops beside a static obstacle after evading and stays there',
+    ('mix_4', 5): 'collision: creeping at 0.4 m/s; the mover was tracked 1 m/s off until 0.4 s '
+                  'before contact',
+    ('mix_4', 9): 'collision: turning in place 7 cm from a static obstacle; a 1.3 m/s mover '
+                  'bounced toward it 0.3 m away',
+    ('mix_4', 18): 'collision: at 0.6 m/s in the open; a 1 m/s random walker turned toward it '
+                   '1 m away',
 }
 
 

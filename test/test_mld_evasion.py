@@ -259,3 +259,18 @@ def test_evasion_says_whether_stopping_where_it_stands_would_be_hit(velocity, th
                           future, radius, times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13))
     assert got.threatened is threatened
     assert got.preferred_ttc == math.inf
+
+
+@pytest.mark.parametrize('threat_margin, threatened', [(None, False), (0.03, False),
+                                                       (0.15, True)])
+def test_a_stop_an_obstacle_would_pass_by_centimetres_is_a_threat_within_the_margin(
+        threat_margin, threatened):
+    # an obstacle passing the stopped robot 8 cm clear of its padded disc (mix_4 seed 336:
+    # such a robot braked, evaded, braked, and was hit when the obstacle bounced back)
+    times = 0.1 * np.arange(1, 21)
+    radius = 0.2 * 1.2 + LIM.radius
+    future = crossing(0.0, times, (1.5, radius + 0.08), (-1.2, 0.0))
+    got = evasive_command(Pose2D(0, 0, 0), Twist2D(), LIM, StaticContact(np.zeros((0, 2)), LIM),
+                          future, np.array([radius]), times, np.array([5.0, 0.0]), 1.5, 0.03,
+                          (5, 13), threat_margin=threat_margin)
+    assert got.threatened is threatened

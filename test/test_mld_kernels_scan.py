@@ -12,7 +12,7 @@ from scipy.spatial import cKDTree
 from mld_nav.mld.alignment import PRIOR_WEIGHT, align_tracks, static_consistency
 from mld_nav.mld.escape import ScanMemory, surface_samples
 from mld_nav.mld.perception import scan_to_points
-from mld_nav.mld.segmentation import segment_scan, surface_chords
+from mld_nav.mld.segmentation import body_discs, segment_scan, surface_chords
 from mld_nav.types import Pose2D, Scan
 
 
@@ -55,6 +55,22 @@ def plain_segments(points, gap, ratio, min_points):
     return xy, label, centroid, np.maximum.reduceat(d, start)
 
 
+def plain_bodies(seg, which, origin):
+    """Body discs of the segments `which`, with NumPy (segmentation.body_discs)."""
+    centres, radii = [], []
+    for g in which:
+        xy = seg.xy[seg.start[g]:seg.start[g] + seg.count[g]] - origin
+        u = seg.centroid[g] - origin
+        u = u / np.hypot(*u) if np.hypot(*u) > 1e-9 else np.array([1.0, 0.0])
+        depth, lateral = xy @ u, xy @ np.array([-u[1], u[0]])
+        h = 0.5 * (lateral.max() - lateral.min())
+        mid = 0.5 * (lateral.max() + lateral.min())
+        c = origin + u * (depth.min() + h) + np.array([-u[1], u[0]]) * mid
+        centres.append(c)
+        radii.append(max(h, np.hypot(*(xy + origin - c).T).max()))
+    return np.array(centres).reshape(-1, 2), np.array(radii)
+
+
 def random_scan(rng, beams, fov):
     """Boxes and walls at random ranges, some beams lost (inf, NaN, too near)."""
     ranges = np.repeat(rng.uniform(0.5, 5.5, beams // 8 + 1), 8)[:beams]
@@ -79,6 +95,10 @@ def test_segments_equal_their_numpy_definition(beams, fov):
         mid, normal, chord_label = plain_chords(xy, label, points.origin)
         assert np.array_equal(seg.chord_mid, mid) and np.array_equal(seg.chord_normal, normal)
         assert np.array_equal(seg.chord_label, chord_label)
+        which = np.arange(len(seg))[::2]
+        for got, want in zip(body_discs(seg, which, points.origin),
+                             plain_bodies(seg, which, np.array(points.origin))):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
 
 
 def test_surface_chords_and_samples_equal_their_definitions():

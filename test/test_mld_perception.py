@@ -6,7 +6,10 @@ import numpy as np
 import pytest
 
 from mld_nav.mld.perception import scan_problem, scan_to_points
-from mld_nav.mld.segmentation import segment_scan
+from shapely import affinity
+from shapely.geometry import LineString, Point, box
+
+from mld_nav.mld.segmentation import body_discs, segment_scan
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.types import Pose2D, Scan
 
@@ -113,3 +116,29 @@ def test_on_a_partial_scan_the_ends_at_the_field_of_view_are_hidden():
     seg = segment_scan(scan_to_points(scan, Pose2D(), 0.0), 0.12, 3.0, 2)
     by_start = dict(zip(seg.start.tolist(), seg.end_free.tolist()))
     assert by_start == {0: [False, True], 6: [True, True]}
+
+
+def polygon_scan(shape, beams=720):
+    """Ray-cast a shapely polygon from the origin (a 360-degree scan to 6 m)."""
+    ranges = np.full(beams, np.inf)
+    for i, a in enumerate(-math.pi + 2 * math.pi / beams * np.arange(beams)):
+        hit = LineString([(0, 0), (6 * math.cos(a), 6 * math.sin(a))]).intersection(shape)
+        if not hit.is_empty:
+            ranges[i] = Point(0, 0).distance(hit)
+    return Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0)
+
+
+@pytest.mark.parametrize('shape, centre, radius', [
+    (Point(2.0, 1.0).buffer(0.3, 64), (2.0, 1.0), 0.3),  # a disc: its own centre and radius
+    (affinity.rotate(box(2.3, -0.2, 2.7, 0.2), 45), (2.5, 0.0), 0.2 * math.sqrt(2)),  # corner-on
+    (box(2.3, -0.2, 2.7, 0.2), (2.5, 0.0), 0.2 * math.sqrt(2)),  # face-on: through the corners
+])
+def test_a_body_disc_is_centred_behind_the_side_the_scan_sees(shape, centre, radius):
+    seg = segment_scan(scan_to_points(polygon_scan(shape), Pose2D(), 0.0), 0.12, 3.0, 2)
+    assert len(seg) == 1
+    (got,), (r,) = body_discs(seg, np.array([0]), (0.0, 0.0))
+    assert np.hypot(*(got - centre)) < 0.03 and r == pytest.approx(radius, abs=0.03)
+    points = seg.xy[seg.label == 0]
+    assert np.all(np.hypot(*(points - got).T) <= r + 1e-12)  # it holds every point seen
+    # the visible side's centroid, and the disc about it the tracker had used, lie nearer
+    assert np.hypot(*seg.centroid[0]) < np.hypot(*centre) - 0.1

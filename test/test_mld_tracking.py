@@ -48,8 +48,12 @@ def test_constant_velocity_circle_seen_from_a_turning_robot():
     assert (track.vx, track.vy) == pytest.approx((-1.2, 0.5), abs=0.08)
     assert track.dynamic
     assert len(track.predicted) == round(2.0 / 0.1)
-    t_last, x_last, y_last = track.predicted[-1]
-    assert x_last == pytest.approx(track.x + track.vx * t_last)
+    (t_first, x_first, y_first), (t_last, x_last, y_last) = track.predicted[0], track.predicted[-1]
+    assert x_last - x_first == pytest.approx(track.vx * (t_last - t_first))
+    assert y_last - y_first == pytest.approx(track.vy * (t_last - t_first))
+    # from the disc's centre, behind the side seen (departure 23)
+    assert math.hypot(x_first - track.vx * t_first - (3.0 - 0.36), y_first - track.vy * t_first
+                      - 1.15) < 0.05
 
 
 def test_a_static_circle_stays_static_while_the_robot_drives_and_turns():
@@ -76,6 +80,27 @@ def test_a_disc_sliding_past_across_the_line_of_sight_keeps_its_velocity():
         if k >= 5:
             assert math.hypot(track.vx - 0.47, track.vy) < 0.1, (k, track)
             assert track.dynamic
+
+
+def test_a_ball_coming_at_the_robot_is_predicted_as_a_disc_about_its_own_centre():
+    # the scan sees the near side only: the visible points' centroid is about pi R / 4 in
+    # front of the ball's centre, and a disc about it holding them reached some 2 R toward
+    # the robot (maze_3 seed 14: every evasive move read as a contact 0.2 m too soon)
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(5)
+    pose = Pose2D(0.0, 0.0, 0.3)
+    for k in range(8):
+        t = 0.1 * k
+        tracker.update(circle_scan(pose, [(2.5 - 0.66 * t, 0.3, 0.25)], 0.01, rng), pose, t)
+    frame = tracker.frame
+    (centre,), (radius,) = frame.dyn_centre, frame.dyn_radius
+    truth = np.array([2.5 - 0.66 * t, 0.3])
+    assert np.hypot(*(centre - truth)) < 0.05
+    assert radius == pytest.approx(0.25, abs=0.03)
+    assert np.hypot(*(frame.dyn_future[0, 0] - (truth + [-0.066, 0.0]))) < 0.05
+    # the track itself (its record, the filter's state) stays the visible side's centroid
+    (track,) = frame.tracks
+    assert math.hypot(track.x - truth[0], track.y - truth[1]) > 0.15
 
 
 def test_a_disc_coming_out_from_behind_a_nearer_one_is_measured_by_its_free_end():

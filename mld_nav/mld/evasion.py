@@ -136,20 +136,23 @@ class Evasion(NamedTuple):
 
     cmd: Twist2D  # the first step of the best manoeuvre
     ttc: float  # [s] its first predicted contact (inf: none within the horizon)
-    threatened: bool  # stopping where it stands would meet a moving obstacle
+    threatened: bool  # stopping where it stands lets a moving obstacle too near
     preferred_ttc: float  # [s] the `preferred` command's first contact with a moving obstacle
 
 
 def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: StaticContact,
                     future: np.ndarray, radius: np.ndarray, times: np.ndarray,
                     goal: np.ndarray, horizon: float, margin: float, levels: tuple[int, int],
-                    preferred: Twist2D | None = None) -> Evasion:
+                    preferred: Twist2D | None = None,
+                    threat_margin: float | None = None) -> Evasion:
     """
     The (v, omega) of the fan whose first predicted contact comes latest.
 
     `future` (m, K, 2) and `radius` (m,) are the moving obstacles' predicted centres at `times`
     and their radii plus the robot's; `margin` [m] is the clearance that counts as contact.
     `preferred`, when given, is rolled out too (held over the horizon) and scored alike.
+    The robot is `threatened` when stopping where it stands would let a moving obstacle come
+    within `threat_margin` [m] (default, and at least, `margin`).
     """
     dt, steps = _horizon(times, horizon)
     v_t, w_t = _fan(levels, lim.min_v, lim.max_v, lim.max_omega)  # the fan, then: stop
@@ -164,8 +167,9 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     best = int(np.argmax(key))
     # the preferred move is judged on moving obstacles only (static ones are the shield's)
     preferred_ttc = _seconds(times, first_hit[-1], steps) if preferred is not None else math.inf
+    threat = margin if threat_margin is None else max(threat_margin, margin)
     return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref),
-                   _seconds(times, first[best], steps), bool(first_hit[stop] < steps),
+                   _seconds(times, first[best], steps), bool(berth[stop] < threat),
                    preferred_ttc)
 
 

@@ -191,10 +191,14 @@ class MLDPlanner(Planner):
                        goal: np.ndarray, static_xy: np.ndarray, parts) -> Decision:
         """
         Fig. 6 'new position found? no': stop and report failure when it lasts, unless a moving
-        obstacle would reach the stopped robot: then the evasive manoeuvre (our addition).
+        obstacle would come within `dynamic_margin` of the stopped robot: then the evasive
+        manoeuvre (our addition). Until the seventh session the threat was contact within
+        `min_margin`, and a robot that an obstacle would pass by a few centimetres flipped
+        between braking and evading, never fast enough to get away (departure 24).
         """
         cfg = self.config
-        cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal, static_xy)
+        cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal, static_xy,
+                                                threat_margin=cfg.dynamic_margin)
         cands, admissible, score, reading = parts
         if threatened:
             self._blocked_since = None
@@ -228,13 +232,14 @@ class MLDPlanner(Planner):
         return frame.dyn_radius * self.config.obstacle_inflation + self.limits.radius
 
     def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
-                 static_xy: np.ndarray, preferred: Twist2D | None = None):
+                 static_xy: np.ndarray, preferred: Twist2D | None = None,
+                 threat_margin: float | None = None):
         """The evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
         return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
                                self._contact_radius(frame), frame.times, goal,
                                cfg.evade_horizon, cfg.min_margin,
-                               (cfg.evade_speeds, cfg.evade_turns), preferred)
+                               (cfg.evade_speeds, cfg.evade_turns), preferred, threat_margin)
 
     def _command(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, heading: float,
                  speed: float, static_xy, goal_distance: float) -> Twist2D:

@@ -17,7 +17,8 @@ import numpy as np
 from mld_nav.mld import kernels
 from mld_nav.mld.perception import ScanPoints
 
-__all__ = ['Segments', 'segment_scan', 'segment_ends', 'silhouette_ends', 'surface_chords']
+__all__ = ['Segments', 'segment_scan', 'segment_ends', 'silhouette_ends', 'surface_chords',
+           'body_discs']
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,6 +113,27 @@ def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
     ox, oy = (float(v) for v in origin)
     return kernels.surface_chords(np.ascontiguousarray(xy, dtype=float),
                                   label.astype(np.int64), ox, oy)
+
+
+def body_discs(seg: Segments, which: np.ndarray, origin) -> tuple[np.ndarray, np.ndarray]:
+    """
+    The discs the obstacles of the segments `which` most likely fill, seen from `origin`:
+    centres [m] (k, 2) and radii [m] (k,) (ours). A scan sees an obstacle's near side only, so
+    its centroid lies in front of the obstacle's centre: a disc of radius R seen from afar has
+    its visible points' centroid about pi R / 4 nearer, and the smallest disc about that
+    centroid holding them has radius about 1.27 R, so a disc drawn there reaches about 2 R
+    toward the sensor past the obstacle's centre instead of R. The body is taken to be as
+    deep as the visible side is wide: across the line of sight to the centroid, the centre is
+    half the lateral span behind the nearest point, at the middle of the span; the radius is
+    the largest distance from there to a point (never less than the half-span), so the disc
+    still holds every point seen. A disc seen from any side, or a square seen corner-on,
+    gets its own centre and radius; a square seen face-on a disc through its corners.
+    """
+    ox, oy = (float(v) for v in origin)
+    which = np.asarray(which, dtype=np.int64)
+    return kernels.body_discs(np.ascontiguousarray(seg.xy, dtype=float), seg.start[which],
+                              seg.count[which], np.ascontiguousarray(seg.centroid[which]),
+                              ox, oy)
 
 
 def _empty(xy=None, label=None) -> Segments:

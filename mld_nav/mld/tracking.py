@@ -27,7 +27,7 @@ from mld_nav.mld.alignment import (ANCHOR_NOISE, align_tracks, shift_covariance,
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
 from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
-from mld_nav.mld.segmentation import Segments, segment_scan
+from mld_nav.mld.segmentation import Segments, body_discs, segment_scan
 from mld_nav.types import Pose2D, Scan, TrackedObstacle
 
 __all__ = ['ObstacleTracker', 'TrackFrame']
@@ -376,18 +376,48 @@ class ObstacleTracker:
         visible = self._missed == 0  # tracks observed in this scan (coasting ones are only
         # in the planner arrays below)
         dyn = np.flatnonzero(self._predicted)
-        future = self._future(seg, rows, dyn)
+        centre, radius = self._bodies(points, seg, rows, dyn)
+        future = self._future(seg, rows, dyn, centre, radius)
         tracks = self._records(np.flatnonzero(visible), future, dyn)
-        return TrackFrame(points, seg, point_dynamic, point_settled, tracks, self._centre[dyn],
-                          self._vel[dyn], self._radius[dyn], future, self.times)
+        return TrackFrame(points, seg, point_dynamic, point_settled, tracks, centre,
+                          self._vel[dyn], radius, future, self.times)
 
-    def _future(self, seg: Segments, rows: np.ndarray, dyn: np.ndarray) -> np.ndarray:
-        """Predicted centres of the tracks `dyn`, reflected off static surfaces in view."""
+    def _bodies(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray):
+        """
+        Centres [m] (d, 2) and radii [m] (d,) of the predicted tracks `dyn` as the discs of
+        their bodies (departure 23): a moving track in view now is shifted by where its
+        segment's body disc lies from its centroid (`segmentation.body_discs`, behind the
+        visible side) and takes the disc's radius. A track coasting out of view keeps its
+        centroid and the visible side's radius, and so does a slow one predicted though static
+        (a static block whose velocity is noise is one: its body disc, seen from inside a
+        0.7 m gap beside it, closed the gap; mix_1 seeds 3 and 8 stood there to the end).
+        """
+        centre, radius = self._centre[dyn], self._radius[dyn]  # (copies)
+        if dyn.size == 0 or len(seg) == 0:
+            return centre, radius
+        seg_of = np.full(self._ids.size, -1, dtype=np.int64)
+        matched = np.flatnonzero(rows >= 0)
+        seg_of[rows[matched]] = matched
+        s = seg_of[dyn]
+        seen = (s >= 0) & (self._missed[dyn] == 0) & self._dynamic[dyn]
+        if not seen.any():
+            return centre, radius
+        body, body_radius = body_discs(seg, s[seen], points.origin)
+        centre[seen] += body - seg.centroid[s[seen]]
+        radius[seen] = body_radius
+        return centre, radius
+
+    def _future(self, seg: Segments, rows: np.ndarray, dyn: np.ndarray, centre: np.ndarray,
+                radius: np.ndarray) -> np.ndarray:
+        """
+        Predicted centres of the tracks `dyn` (now at `centre`, of `radius`: `_bodies`),
+        reflected off static surfaces in view.
+        """
         if dyn.size == 0 or seg.chord_label.size == 0:
-            return predict_positions(self._centre[dyn], self._vel[dyn], self.times)
+            return predict_positions(centre, self._vel[dyn], self.times)
         row = rows[seg.chord_label]
         static = (row < 0) | ~self._predicted[np.maximum(row, 0)]
-        return predict_with_bounces(self._centre[dyn], self._vel[dyn], self._radius[dyn],
+        return predict_with_bounces(centre, self._vel[dyn], radius,
                                     self.times, seg.chord_mid[static], seg.chord_normal[static])
 
     def _records(self, show: np.ndarray, future: np.ndarray, dyn: np.ndarray) -> tuple:

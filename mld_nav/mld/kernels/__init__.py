@@ -23,13 +23,13 @@ from mld_nav.mld.kernels.wavefront import (wavefront_state, settle, wavefront_co
                                            spread_squares, surface_samples)
 from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
                                       surface_chords, circle_counts, compact_tracks,
-                                      classify_tracks)
+                                      classify_tracks, body_discs)
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'settle', 'wavefront_costs',
            'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
            'segment_breaks', 'segment_stats', 'surface_chords', 'circle_counts', 'compact_tracks',
-           'classify_tracks', 'warm_up']
+           'classify_tracks', 'body_discs', 'warm_up']
 
 _warm = False
 
@@ -59,6 +59,7 @@ def warm_up() -> None:
     segment_breaks(pts, rows, one, 0.1, 0, 0.1, 3.0)
     segment_stats(pts, rows[:1], np.array([2]), np.ones(1, dtype=np.bool_))
     surface_chords(pts, rows, 0.0, 0.0)
+    body_discs(pts, rows[:1], np.array([2]), pts[:1], 0.0, 0.0)
     surface_samples(pts, rows, 0.1, 0.6)
     area = np.zeros((8, 4), dtype=np.int64)
     area.flags.writeable = False  # as sensing_circles' cached table

@@ -292,3 +292,39 @@ def classify_tracks(centre, vel, cov, radius, age, dynamic, still, still_run, an
         moving_out[r] = small and not settled and ((moving and not still[r]) or stay)
         predicted[r] = moving_out[r] or (small and moving and not settled)
     return moving_out, predicted
+
+
+@njit(cache=True)
+def body_discs(xy, start, count, centroid, ox, oy):
+    """
+    Per slice (start, count) of `xy` seen from (ox, oy): the centre (m, 2) and radius (m,) of
+    the disc its obstacle most likely fills. In the frame of the line of sight u to the
+    slice's `centroid` (m, 2), with l the lateral coordinate: half-width h = (max l - min l)
+    / 2, the centre h behind the nearest point (depth along u) at the middle of the lateral
+    span, the radius the largest distance from it to a point, and at least h. Mirrors
+    `test_mld_kernels_scan.plain_bodies` (segmentation.body_discs).
+    """
+    m = start.size
+    centre, radius = np.empty((m, 2)), np.zeros(m)
+    for g in range(m):
+        lo_p, hi_p = start[g], start[g] + count[g]
+        ux, uy = centroid[g, 0] - ox, centroid[g, 1] - oy
+        n = math.hypot(ux, uy)
+        if n > 1e-9:
+            ux, uy = ux / n, uy / n
+        else:
+            ux, uy = 1.0, 0.0
+        near, lo, hi = math.inf, math.inf, -math.inf
+        for p in range(lo_p, hi_p):
+            rx, ry = xy[p, 0] - ox, xy[p, 1] - oy
+            depth, lateral = rx * ux + ry * uy, ry * ux - rx * uy
+            near, lo, hi = min(near, depth), min(lo, lateral), max(hi, lateral)
+        h = 0.5 * (hi - lo)
+        mid = 0.5 * (hi + lo)
+        bx = ox + ux * (near + h) - uy * mid
+        by = oy + uy * (near + h) + ux * mid
+        r = h
+        for p in range(lo_p, hi_p):
+            r = max(r, math.hypot(xy[p, 0] - bx, xy[p, 1] - by))
+        centre[g, 0], centre[g, 1], radius[g] = bx, by, r
+    return centre, radius
