@@ -62,10 +62,11 @@ def plain_bodies(seg, which, origin):
         xy = seg.xy[seg.start[g]:seg.start[g] + seg.count[g]] - origin
         u = seg.centroid[g] - origin
         u = u / np.hypot(*u) if np.hypot(*u) > 1e-9 else np.array([1.0, 0.0])
-        depth, lateral = xy @ u, xy @ np.array([-u[1], u[0]])
+        across = np.array([-u[1], u[0]])
+        depth, lateral = xy @ u, xy @ across
         h = 0.5 * (lateral.max() - lateral.min())
         mid = 0.5 * (lateral.max() + lateral.min())
-        c = origin + u * (depth.min() + h) + np.array([-u[1], u[0]]) * mid
+        c = origin + u * (depth.min() + h) + across * mid
         centres.append(c)
         radii.append(max(h, np.hypot(*(xy + origin - c).T).max()))
     return np.array(centres).reshape(-1, 2), np.array(radii)

@@ -5,13 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from mld_nav.mld.perception import scan_problem, scan_to_points
 from shapely import affinity
-from shapely.geometry import LineString, Point, box
+from shapely.geometry import Point, box
 
+from mld_nav.mld.perception import scan_problem, scan_to_points
 from mld_nav.mld.segmentation import body_discs, segment_scan
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.types import Pose2D, Scan
+from sim_world.geometry import polygon_segments
+from sim_world.lidar import cast_rays
 
 
 def full_scan(ranges, **kw):
@@ -119,12 +121,10 @@ def test_on_a_partial_scan_the_ends_at_the_field_of_view_are_hidden():
 
 
 def polygon_scan(shape, beams=720):
-    """Ray-cast a shapely polygon from the origin (a 360-degree scan to 6 m)."""
-    ranges = np.full(beams, np.inf)
-    for i, a in enumerate(-math.pi + 2 * math.pi / beams * np.arange(beams)):
-        hit = LineString([(0, 0), (6 * math.cos(a), 6 * math.sin(a))]).intersection(shape)
-        if not hit.is_empty:
-            ranges[i] = Point(0, 0).distance(hit)
+    """A noise-free 360-degree scan (to 6 m) of a shapely polygon from the origin, by the
+    simulator's ray caster."""
+    ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments([shape]), beams, -math.pi,
+                       2 * math.pi / beams, 6.0, True)
     return Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0)
 
 

@@ -249,8 +249,8 @@ class ObstacleTracker:
                        pending: np.ndarray):
         """
         Velocity update from the measurements `z` [m/s] of the track rows `ok`, with their
-        covariances `meas_cov` [m^2/s^2] (the alignment's, `alignment.shift_covariance`, or a
-        centroid's, `_measure_seen_again`).
+        covariances `meas_cov` [m^2/s^2] (the alignment's, `alignment.shift_covariance`, a
+        centroid's, `_measure_seen_again`, or a free end's, `_measure_half_hidden`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
         as *suspect*. It is a manoeuvre (a bounce), and the filter restarts from it, when the
