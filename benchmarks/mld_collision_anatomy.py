@@ -33,6 +33,7 @@ import shapely
 
 from mld_nav.harness import run_episode
 from mld_nav.mld import tracking
+from mld_nav.types import wrap_angle
 from sim_world.scenario import PAPER_ENVIRONMENTS, load_scenario
 
 COURSE_CHANGE = 0.35  # [rad] (20 degrees) a change of heading that counts as a turn
@@ -41,7 +42,12 @@ LOOK = 10  # scans (1 s at 10 Hz) ahead
 
 
 def _heading_change(a: float, b: float) -> float:
-    return abs(math.remainder(a - b, 2.0 * math.pi))
+    return abs(wrap_angle(a - b))
+
+
+def _by_name(snapshots) -> list[dict]:
+    """Per snapshot, its obstacles by name."""
+    return [{o.name: o for o in obstacles} for _, obstacles in snapshots]
 
 
 def anatomy(job) -> dict | None:
@@ -60,10 +66,12 @@ def anatomy(job) -> dict | None:
            'robot_speed': float(np.mean(traj.v[max(0, n - 10):n + 1])),
            'static_gap': min((robot.distance(s) for s in spec.static_obstacles),
                              default=math.inf)}
+    if not hit.dynamic:
+        return out
     last = math.atan2(hit.vy, hit.vx)
     for k in range(n, max(-1, n - 30), -1):  # the last 3 s
-        (state,) = [o for o in snaps[k][1] if o.name == hit.name]
-        if hit.dynamic and _heading_change(math.atan2(state.vy, state.vx), last) > COURSE_CHANGE:
+        state = next(o for o in snaps[k][1] if o.name == hit.name)
+        if _heading_change(math.atan2(state.vy, state.vx), last) > COURSE_CHANGE:
             out['turned'] = snaps[n][0] - snaps[k][0]
             out['turned_gap'] = state.polygon.distance(shapely.Point(traj.x[k], traj.y[k]))
             break
@@ -126,6 +134,7 @@ def predictions(args) -> int:
             spec = load_scenario(env).instantiate(seed, dynamic=True)
             snaps = run_episode(spec, 'mld', snapshot_every=1, dynamic=True).snapshots
             at = {round(t, 6): k for k, (t, _) in enumerate(snaps)}
+            named = _by_name(snaps)
             for t, robot, centre, future, surfaces in recorder.frames:
                 k0 = at.get(t)
                 if k0 is None or k0 + LOOK >= len(snaps):
@@ -134,7 +143,7 @@ def predictions(args) -> int:
                 for i in range(centre.shape[0]):
                     if math.hypot(centre[i, 0] - robot[0], centre[i, 1] - robot[1]) > NEAR:
                         continue
-                    truth = _truth(snaps, k0, moving, centre[i])
+                    truth = _truth(named, k0, moving, centre[i])
                     if truth is None:
                         continue
                     xy, heading = truth
@@ -172,8 +181,9 @@ def predictions(args) -> int:
     return 0
 
 
-def _truth(snaps, k0, moving, centre):
-    """The centroids (LOOK + 1, 2) and headings of the moving obstacle nearest `centre`."""
+def _truth(named, k0, moving, centre):
+    """The centroids (LOOK + 1, 2) and headings, from snapshot `k0` on (`named`: `_by_name`),
+    of the moving obstacle nearest `centre` (None when none is within 0.3 m)."""
     if not moving:
         return None
     cs = np.array([[o.polygon.centroid.x, o.polygon.centroid.y] for o in moving])
@@ -184,7 +194,7 @@ def _truth(snaps, k0, moving, centre):
     name = moving[j].name
     xy, heading = [], []
     for k in range(LOOK + 1):
-        (o,) = [q for q in snaps[k0 + k][1] if q.name == name]
+        o = named[k0 + k][name]
         xy.append((o.polygon.centroid.x, o.polygon.centroid.y))
         heading.append(math.atan2(o.vy, o.vx))
     return np.array(xy), heading
