@@ -169,7 +169,33 @@ def test_wavefront_with_small_queues_compacts_to_the_same_field():
     n = cost.size
     # bucket entries for just over the most this search has live at once (93): the stale
     # ones are compacted away (the planner's queues hold 8 per cell, more than ever live)
-    state[3] = tuple(a[:94] for a in state[3])
+    state[4] = tuple(a[:94] for a in state[4])
     kernels.settle(cost, blocked, *state, np.arange(n), 0.5 * math.sqrt(2), BLOCKED_COST)
     plain = plain_field(memory, 2, 0.3, 0.35)
-    assert np.array_equal(state[0].reshape(memory.shape) * memory.cell, plain)
+    assert np.array_equal(state[1].reshape(memory.shape) * memory.cell, plain)
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_aimed_wavefront_gives_dijkstras_labels_and_settles_fewer_cells(seed):
+    # the first query after a refresh aims the search (A*) at a robot far from the goal; the
+    # robot's later queries, 1 m further on and beside walls (blocked cells, labels x 1000),
+    # resume it: every label asked for is the definition's, exactly
+    memory = ScanMemory((0.0, 0.0), (12.0, 9.0), 0.25, 1.0, 40000)
+    rng = np.random.default_rng(seed)
+    memory.hits = np.where(rng.random(memory.shape) < 0.005, 4, 0).astype(np.int16)
+    memory.hits[20:22, 5:40] = 4  # a wall between the robot and the goal
+    memory.hits[:4, :10] = 0  # (the robot's first query is clear of walls)
+    memory.penalty = np.where(rng.random(memory.shape) < 0.05, 3.0, 0.0)
+    memory.dirty = True
+    memory.refresh(0.0, 1.0, 2, 0.3, 0.35)
+    plain = plain_field(memory, 2, 0.3, 0.35)
+    angles = np.linspace(-np.pi, np.pi, 24)
+    for k, robot in enumerate(([1.0, 0.5], [1.8, 1.0], [5.0, 5.25])):
+        xy = np.vstack((robot, np.asarray(robot) + 0.6 * np.c_[np.cos(angles), np.sin(angles)]))
+        i, j, ok = memory.cells(xy)
+        assert ok.all()
+        assert np.array_equal(memory.distance_to_goal(xy), plain[i, j])
+        if k == 0:  # Dijkstra would settle every cell with a lower label than the robot's
+            assert memory._wave[4].sum() < 0.8 * np.sum(plain < plain[i[0], j[0]])
+    assert np.isinf(plain).sum() == 0 and (plain > 500.0).any()  # some labels are a wall's
+    assert np.array_equal(memory.field, plain)

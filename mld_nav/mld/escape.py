@@ -42,7 +42,8 @@ class ScanMemory:
         self.hits = np.zeros(self.shape, dtype=np.int16)
         self.goal = np.asarray(goal, dtype=float)
         self.field_time = -math.inf
-        self._wave: list | None = None  # the wavefront: its costs and the Dijkstra state
+        self._wave: list | None = None  # the wavefront: its costs and the search's state
+        self._aimed = False  # whether the search has its heuristic (the first `_settle`)
         self.dirty = False
         self._occupied_xy = np.zeros((0, 2))
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
@@ -99,13 +100,28 @@ class ScanMemory:
         # Dijkstra from the goal, run only as far as the cells asked for (_settle)
         reuse = self._wave[2:] if self._wave is not None else None
         self._wave = [cost, blocked] + kernels.wavefront_state(cost, src, reuse)
+        self._aimed = False
         self.field_time = t
         self.dirty = False
 
     def _settle(self, flat: np.ndarray) -> np.ndarray:
-        """Wavefront labels [cells] of the cells `flat` (the search resumed as far as needed)."""
+        """
+        Wavefront labels [cells] of the cells `flat` (the search resumed as far as needed).
+        The first call after a refresh aims the search (A*, kernels.settle) at the cells it
+        asks for (the robot and its candidates'): toward the disc around their mean that holds
+        them all, with 0.99 x the least cell cost per cell of distance. The labels are those
+        of Dijkstra's search all the same; it only settles fewer cells (about a third where
+        the robot is far from the goal: ninth session).
+        """
+        if not self._aimed and flat.size:
+            self._aimed = True
+            w = self.shape[1]
+            fi, fj = float(np.mean(flat // w)), float(np.mean(flat % w))
+            reach = float(np.max(np.hypot(flat // w - fi, flat % w - fj)))
+            kernels.wavefront_aim(self._wave[2], w, fi, fj, reach,
+                                  0.99 * float(self._wave[0].min()))
         kernels.settle(*self._wave, flat, 0.5 * math.sqrt(2), BLOCKED_COST)
-        return self._wave[2][flat]
+        return self._wave[3][flat]
 
     @property
     def field(self) -> np.ndarray | None:

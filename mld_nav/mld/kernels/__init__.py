@@ -19,15 +19,16 @@ import numpy as np
 from mld_nav.mld.kernels.grid import footprint_clearance
 from mld_nav.mld.kernels.motion import (rollout, fan_outcome, disc_stops, candidate_gaps,
                                         path_gaps, bounce_predictions)
-from mld_nav.mld.kernels.wavefront import (wavefront_state, settle, wavefront_costs, memory_update,
-                                           spread_squares, surface_samples)
+from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settle,
+                                           wavefront_costs, memory_update, spread_squares,
+                                           surface_samples)
 from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
                                       surface_chords, circle_counts, compact_tracks,
                                       classify_tracks, body_discs)
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
-           'path_gaps', 'bounce_predictions', 'wavefront_state', 'settle', 'wavefront_costs',
-           'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
+           'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
+           'wavefront_costs', 'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
            'segment_breaks', 'segment_stats', 'surface_chords', 'circle_counts', 'compact_tracks',
            'classify_tracks', 'body_discs', 'warm_up']
 
@@ -48,8 +49,9 @@ def warm_up() -> None:
     disc_stops(pts, one, one, np.ones((1, 2)), 1.0)
     candidate_gaps(np.zeros(2), one, one, one, one, one, one, one, 1.0, 0.0, one,
                    np.zeros((1, 1, 2)), np.ones((1, 1)))
-    settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_),
-           *wavefront_state(np.ones((2, 2)), 0), np.arange(4), 0.7, 1e3)
+    wave = wavefront_state(np.ones((2, 2)), 0)
+    wavefront_aim(wave[0], 2, 0.5, 0.5, 0.5, 0.99)
+    settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_), *wave, np.arange(4), 0.7, 1e3)
     rows = np.zeros(2, dtype=np.int64)
     scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)

@@ -11,8 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ['wavefront_state', 'settle', 'wavefront_costs', 'memory_update', 'spread_squares',
-           'surface_samples']
+__all__ = ['wavefront_state', 'wavefront_aim', 'settle', 'wavefront_costs', 'memory_update',
+           'spread_squares', 'surface_samples']
 
 
 BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in an overflow)
@@ -20,42 +20,67 @@ BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in
 
 def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> list:
     """
-    A wavefront search from cell `src` (flat index) over the grid `cost`: see `settle`;
-    `reuse` may give a previous state of the same grid, whose arrays are then reset and reused.
+    A wavefront search from cell `src` (flat index) over the grid `cost`: see `settle`; its
+    heuristic is zero (Dijkstra) until `wavefront_aim` aims it. `reuse` may give a previous
+    state of the same grid, whose arrays are then reset and reused.
     """
     n = cost.size
     if reuse is None or reuse[0].size != n:
-        reuse = [np.empty(n), np.empty(n, dtype=np.bool_), np.empty(BUCKETS, dtype=np.int64),
+        reuse = [np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_), np.empty(BUCKETS, dtype=np.int64),
                  (np.empty(8 * n + 64, dtype=np.int64), np.empty(8 * n + 64),
                   np.empty(8 * n + 64, dtype=np.int64)),  # entries: cell, label, next entry
                  (np.empty(8 * n + 64, dtype=np.int64), np.empty(8 * n + 64)),  # overflow
                  np.empty(4, dtype=np.int64), np.empty(2)]
-    dist, done, head, entries, overflow, ints, floats = reuse
+    heur, dist, done, head, entries, overflow, ints, floats = reuse
+    heur.fill(0.0)
     dist.fill(np.inf)
     done.fill(False)
     head.fill(-1)
     dist[src], head[0] = 0.0, 0
     entries[0][0], entries[1][0], entries[2][0] = src, 0.0, -1
     ints[:] = (-1, 1, 0, 0)  # free entry list, entries used, overflow size, bucket
-    floats[:] = (0.0, max(float(cost.min()), 1e-9))  # label of bucket 0, bucket width
-    return [dist, done, head, entries, overflow, ints, floats]
+    floats[:] = (0.0, max(float(cost.min()), 1e-9))  # key of bucket 0, bucket width
+    # (the source waits in bucket 0 whatever its key: an entry in a bucket before its key's
+    # only delays the targets' verdicts, and the source is the only entry until it is taken)
+    return [heur, dist, done, head, entries, overflow, ints, floats]
 
 
 @njit(cache=True)
-def settle(cost, blocked, dist, done, head, entries, overflow, ints, floats, targets,
+def wavefront_aim(heur, w, fi, fj, reach, lower):
+    """
+    The search's heuristic (`settle`), in place over the flat grid `heur` of width `w`:
+    lower x max(0, distance [cells] to the cell (fi, fj) - reach). With `lower` below the
+    least edge cost per cell of length, it never overestimates what is left of a path to a cell
+    within `reach` of that one, and it is consistent: along an edge it changes by less than the
+    edge costs (by a margin of 1 % when lower = 0.99 x the least cell cost).
+    """
+    for i in range(heur.size // w):
+        di2 = (i - fi) * (i - fi)
+        for j in range(w):
+            heur[i * w + j] = lower * max(math.sqrt(di2 + (j - fj) * (j - fj)) - reach, 0.0)
+
+
+@njit(cache=True)
+def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, floats, targets,
            diagonal_half, blocked_cost):
     """
-    Wavefront labels [cells] (priority 1, eq. 15, through the scan memory): Dijkstra over the
-    8-connected grid, resumed until the labels of `targets` (flat indices) are final. An edge
-    costs half its length [cells] x (cost[a] + cost[b]), times `blocked_cost` when the two
-    cells it squeezes between are blocked (its ends; for a diagonal, the other diagonal). The
-    queue is a ring of label buckets as wide as the least cell cost (Dial's); a cell is
-    processed again if its label drops. Any such order gives the labels of scipy's Dijkstra
+    Wavefront labels [cells] (priority 1, eq. 15, through the scan memory): the least path
+    costs over the 8-connected grid from the source, found as far as the labels of `targets`
+    (flat indices) are final, resumed from where the last call stopped. An edge costs half its
+    length [cells] x (cost[a] + cost[b]), times `blocked_cost` when the two cells it squeezes
+    between are blocked (its ends; for a diagonal, the other diagonal).
+    The search is A*: cells are queued by label + heur (`wavefront_aim`; all zeros is
+    Dijkstra), so that it goes toward where the targets lie (the robot) instead of spreading
+    evenly from the goal. The queue is a ring of key buckets as wide as the least cell cost
+    (Dial's); a cell is processed again if its label drops. A target's label is final once
+    every queued key lies in a later bucket than its own label + heur: a path through a queued
+    cell costs at least that cell's key minus the target's heur (the heuristic is consistent,
+    with a margin far above rounding). Any such order gives the labels of scipy's Dijkstra
     (the definition in test_mld_fast_paths.py): a label is the least sum over the paths from
     the source (float addition is monotone).
     State (from `wavefront_state`, updated in place): labels, processed, buckets' first
     entries, entries (cell, label, next), overflow (cell, label), [free entry, entries used,
-    overflow size, bucket], [label of bucket 0, bucket width]. One loop on purpose: with the
+    overflow size, bucket], [key of bucket 0, bucket width]. One loop on purpose: with the
     relaxation or the queueing in their own functions it ran 2-4x slower (not inlined).
     """
     h, w = cost.shape
@@ -66,15 +91,16 @@ def settle(cost, blocked, dist, done, head, entries, overflow, ints, floats, tar
     t = 0
     while True:
         # a label is final once every queued label lies in a later bucket (all larger)
-        while t < targets.size and _bucket(dist[targets[t]], base, width) < k:
+        while t < targets.size and _bucket(_verdict_key(c, heur, dist, targets[t], width),
+                                           base, width) < k:
             t += 1
         if t == targets.size:
             break
         while k < BUCKETS and head[k] < 0:
             k += 1
         if k == BUCKETS:
-            free, used, spill, base = _refill(dist, done, head, entries, overflow, free, used,
-                                              spill, base, width)
+            free, used, spill, base = _refill(heur, dist, done, head, entries, overflow, free,
+                                              used, spill, base, width)
             if spill < 0:
                 spill, k = 0, 0
                 break
@@ -101,7 +127,7 @@ def settle(cost, blocked, dist, done, head, entries, overflow, ints, floats, tar
                 d = dist[u] + weight
                 if d < dist[v]:
                     dist[v], done[v] = d, False
-                    bb = max(_bucket(d, base, width), k)  # queued (inline: it is hot)
+                    bb = max(_bucket(d + heur[v], base, width), k)  # queued (inline: hot)
                     if bb >= BUCKETS:
                         if spill == overflow[0].size:
                             spill = _drop_stale(dist, done, overflow, spill)
@@ -121,8 +147,22 @@ def settle(cost, blocked, dist, done, head, entries, overflow, ints, floats, tar
 
 
 @njit(cache=True)
+def _verdict_key(c, heur, dist, v, least):
+    """
+    The key the queue must pass for the label of target `v` to be final (`settle`): its label
+    + heur, less what the last edge into it costs at least beyond what the heuristic counts:
+    a path from a queued cell y ends with an edge from a neighbour n, and costs at least
+    (label of y + heur[y]) - heur[v] - 1.5 x `least` (heur changes by at most 0.99 x 1.41 x
+    the least cell cost between n and v) + (least + c[v]) / 2 (the edge). Inside a wall that
+    is about 500: a candidate there is settled as soon as those beside it are, where without
+    it the search went on over the whole grid first (ninth session: 0.8 ms a refresh).
+    """
+    return dist[v] + heur[v] - max(0.5 * (least + c[v]) - 1.5 * least, 0.0)
+
+
+@njit(cache=True)
 def _bucket(value, base, width):
-    """Bucket index of a label (monotone in the label; inf: never final)."""
+    """Bucket index of a key (monotone in the key; inf: never final)."""
     if value == np.inf:
         return BUCKETS + 1
     return min(math.floor((value - base) / width), BUCKETS)
@@ -185,10 +225,10 @@ def _compact(dist, done, head, entries):
 
 
 @njit(cache=True)
-def _refill(dist, done, head, entries, overflow, free, used, spill, base, width):
+def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, width):
     """
-    The ring is empty: restart it at the least live overflow label; returns free, used,
-    overflow size (-1: nothing left) and the new label of bucket 0.
+    The ring is empty: restart it at the least live overflow key; returns free, used,
+    overflow size (-1: nothing left) and the new key of bucket 0.
     """
     keep, low = 0, np.inf
     for p in range(spill):
@@ -196,14 +236,14 @@ def _refill(dist, done, head, entries, overflow, free, used, spill, base, width)
         if d == dist[v] and not done[v]:  # live
             overflow[0][keep], overflow[1][keep] = v, d
             keep += 1
-            low = min(low, d)
+            low = min(low, d + heur[v])
     if keep == 0:
         return free, used, -1, base
     spill = 0
     for p in range(keep):
         v, d = overflow[0][p], overflow[1][p]
         free, used, spill = _queue(dist, done, head, entries, overflow, free, used, spill,
-                                   _bucket(d, low, width), v, d)
+                                   _bucket(d + heur[v], low, width), v, d)
     return free, used, spill, low
 
 
