@@ -235,3 +235,39 @@ def test_track_bookkeeping_equals_its_numpy_definition():
                                  np.zeros(5), np.zeros((5, 3)), np.full((5, 2), np.nan),
                                  np.zeros(5), np.full(5, 7.5))):
         assert np.array_equal(got, np.concatenate((kept[keep], added)), equal_nan=True)
+
+
+def test_end_displacements_equal_their_numpy_definition():
+    from mld_nav.mld import kernels
+    rng = np.random.default_rng(12)
+    n_seg, m, n_prev = 30, 25, 28
+    count = rng.integers(1, 6, n_seg)
+    start = np.concatenate(([0], np.cumsum(count)[:-1]))
+    xy = rng.normal(0, 3, (int(count.sum()), 2))
+    centroid, end_free = rng.normal(0, 3, (n_seg, 2)), rng.random((n_seg, 2)) < 0.7
+    segs = rng.permutation(n_seg)[:20]
+    rows = rng.permutation(m)[:20]
+    before = rng.normal(0, 3, (m, 2))
+    prev_row = np.where(rng.random(n_prev) < 0.8, rng.permutation(n_prev) % m, -1)
+    prev_end, prev_free = rng.normal(0, 3, (n_prev, 2, 2)), rng.random((n_prev, 2)) < 0.7
+    # the NumPy definition (ObstacleTracker._displacement as it was)
+    want = centroid[segs] - before[rows]
+    at = np.full(m, -1, dtype=np.int64)
+    at[prev_row[prev_row >= 0]] = np.flatnonzero(prev_row >= 0)
+    prev = at[rows]
+    ends = np.stack((start[segs], start[segs] + count[segs] - 1), axis=1)
+    free = end_free[segs] & (prev >= 0)[:, None]
+    free &= np.where((prev >= 0)[:, None], prev_free[np.maximum(prev, 0)], False)
+    partial = free.any(axis=1) & ~free.all(axis=1)
+    step = xy[ends[partial]] - prev_end[prev[partial]]
+    use = free[partial][:, :, None]
+    want[partial] = (step * use).sum(axis=1) / use.sum(axis=1)
+    got = kernels.end_displacements(centroid, before, xy, start, count, end_free, segs, rows,
+                                    prev_row, prev_end, prev_free, m)
+    assert partial.sum() >= 3 and (~partial).sum() >= 3
+    assert np.array_equal(got, want)
+    # a previous scan without segments: every prior is the centroid's displacement
+    got = kernels.end_displacements(centroid, before, xy, start, count, end_free, segs, rows,
+                                    np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)),
+                                    np.zeros((0, 2), dtype=bool), m)
+    assert np.array_equal(got, centroid[segs] - before[rows])

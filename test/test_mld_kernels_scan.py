@@ -249,3 +249,53 @@ def test_memory_update_equals_its_definition():
                                             (1.0, 0.5), angles, ranges, 2)
         memory.update(walls, (1.0, 0.5), angles, ranges, 2)
         assert np.array_equal(memory.hits, want) and memory.dirty == changed
+
+
+def plain_silhouette_ends(beam, r, start, count, full_beams, beams, margin=0.1):
+    """segmentation.silhouette_ends as it was in NumPy (the definition)."""
+    n = r.size
+    ends = np.stack((start, start + count - 1), axis=1)
+    other = ends + np.array([-1, 1])
+    if full_beams:
+        other %= n
+        gap = np.abs(beam[ends] - beam[other]) % full_beams
+        gap = np.minimum(gap, full_beams - gap)
+        outside = np.zeros(ends.shape, dtype=bool)
+    else:
+        outside = (beam[ends] == 0) | (beam[ends] == beams - 1)
+        none = (other < 0) | (other >= n)
+        other = np.clip(other, 0, n - 1)
+        gap = np.where(none, 0, np.abs(beam[ends] - beam[other]))
+    hidden = (gap >= 1) & (gap <= 2) & (r[other] < r[ends] - margin)
+    return ~(hidden | outside)
+
+
+@pytest.mark.parametrize('full', [True, False])
+def test_silhouette_ends_equal_their_numpy_definition(full):
+    from mld_nav.mld.segmentation import silhouette_ends
+    rng = np.random.default_rng(5)
+    beams = 360
+    for _ in range(20):
+        beam = np.sort(rng.choice(beams, rng.integers(2, 120), replace=False))
+        r = rng.uniform(0.2, 6.0, beam.size)
+        cut = np.sort(rng.choice(np.arange(1, beam.size), min(8, beam.size - 1), replace=False))
+        start = np.concatenate(([0], cut)).astype(np.int64)
+        count = np.diff(np.append(start, beam.size))
+        keep = rng.random(start.size) < 0.8
+        want = plain_silhouette_ends(beam, r, start[keep], count[keep], beams if full else 0,
+                                     beams)
+        got = silhouette_ends(beam, r, start[keep], count[keep], beams if full else 0, beams)
+        assert np.array_equal(got, want)
+    assert not want.all()  # (some ends were hidden)
+
+
+def test_points_within_equals_the_distance_matrix():
+    from mld_nav.mld import kernels
+    rng = np.random.default_rng(6)
+    centre, xy = rng.uniform(-4, 4, (30, 2)), rng.uniform(-4, 4, (50, 2))
+    reach = rng.uniform(0.1, 1.0, 30)
+    d = np.hypot(xy[None, :, 0] - centre[:, 0, None], xy[None, :, 1] - centre[:, 1, None])
+    want = (d <= reach[:, None]).any(axis=1)
+    assert want.any() and not want.all()
+    assert np.array_equal(kernels.points_within(centre, reach, xy), want)
+    assert not kernels.points_within(centre, reach, np.zeros((0, 2))).any()

@@ -54,8 +54,8 @@ def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: i
     breaks, shift = kernels.segment_breaks(xy, beam.astype(np.int64), r,
                                            float(points.increment), int(full_beams), float(gap),
                                            float(gap_ratio))
-    if shift:  # rotate so that the wrap-around segment is contiguous
-        xy, beam, r = (np.roll(a, -shift, axis=0) for a in (xy, beam, r))
+    if shift:  # rotate so that the wrap-around segment is contiguous (np.roll, cheaper)
+        xy, beam, r = (np.concatenate((a[shift:], a[:shift])) for a in (xy, beam, r))
     start = np.concatenate(([0], breaks)).astype(np.int64)
     count = np.diff(np.append(start, n))
     keep = count >= min_points
@@ -79,28 +79,18 @@ def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: n
     scan that is not a full circle is hidden too (the obstacle may go on outside the field of
     view). `beam`, `r`: beam index and range of each point, in the segments' order. The tracker
     measures a half-hidden obstacle's motion by its free end, not by its centroid, which
-    slides as the hidden part comes into view (ours).
+    slides as the hidden part comes into view (ours). Compiled: kernels.silhouette_flags.
     """
-    n = r.size
-    ends = segment_ends(start, count)
-    other = ends + np.array([-1, 1])
-    if full_beams:
-        other %= n  # (a segment that is the whole circle has neighbours: itself, no gap)
-        gap = np.abs(beam[ends] - beam[other]) % full_beams
-        gap = np.minimum(gap, full_beams - gap)
-        outside = np.zeros(ends.shape, dtype=bool)
-    else:
-        outside = (beam[ends] == 0) | (beam[ends] == beams - 1)
-        none = (other < 0) | (other >= n)  # no return before the first or after the last
-        other = np.clip(other, 0, n - 1)
-        gap = np.where(none, 0, np.abs(beam[ends] - beam[other]))
-    hidden = (gap >= 1) & (gap <= 2) & (r[other] < r[ends] - margin)
-    return ~(hidden | outside)
+    return kernels.silhouette_flags(beam, r, start, count, int(full_beams), int(beams),
+                                    float(margin))
 
 
 def segment_ends(start: np.ndarray, count: np.ndarray) -> np.ndarray:
     """(m, 2) indices of the first and last point of the slices (start, count)."""
-    return np.stack((start, start + count - 1), axis=1)
+    ends = np.empty((start.size, 2), dtype=np.result_type(start, count))
+    ends[:, 0] = start
+    ends[:, 1] = start + count - 1
+    return ends
 
 
 def surface_chords(xy: np.ndarray, label: np.ndarray, origin):

@@ -109,8 +109,9 @@ class ObstacleTracker:
         self._spawn_and_prune(seg, rows, t)
         self._classify(t)
         self._t = t
-        self.frame = self._make_frame(points, seg, rows)
-        self._prev = (seg.xy, self._point_ids(seg, rows), self._cur_use, seg.chord_mid,
+        point_row = _per_point(seg, rows)
+        self.frame = self._make_frame(points, seg, rows, point_row)
+        self._prev = (seg.xy, self._row_ids(point_row), self._cur_use, seg.chord_mid,
                       seg.chord_normal, self._chord_ids(seg, rows))
         self._prev_ends = (self._row_ids(rows), seg.xy[seg.ends()], seg.end_free)
         return self.frame.tracks
@@ -228,22 +229,13 @@ class ObstacleTracker:
         rows `rows`, previous centroids `before`), or, where an end was hidden in either scan
         (segmentation.silhouette_ends) and at least one was not, the mean displacement of the
         ends free in both: the alignment's prior along the directions a shape leaves open.
+        Compiled: kernels.end_displacements (an id of -1 in the previous scan maps to -1: the
+        last entry of `id_to_row` is no track's).
         """
-        out = seg.centroid[segs] - before[rows]
         p_row, p_end, p_free = self._prev_ends
-        p_row = id_to_row[p_row]  # (an id of -1 maps to -1: the last entry is no track's)
-        at = np.full(self._ids.size, -1, dtype=np.int64)
-        at[p_row[p_row >= 0]] = np.flatnonzero(p_row >= 0)
-        prev = at[rows]
-        ends = seg.ends(segs)
-        free = seg.end_free[segs] & (prev >= 0)[:, None]
-        free &= _take(p_free, prev, False)
-        partial = free.any(axis=1) & ~free.all(axis=1)
-        if np.any(partial):
-            step = seg.xy[ends[partial]] - p_end[prev[partial]]  # (k, 2 ends, 2)
-            use = free[partial][:, :, None]
-            out[partial] = (step * use).sum(axis=1) / use.sum(axis=1)
-        return out
+        return kernels.end_displacements(seg.centroid, before, seg.xy, seg.start, seg.count,
+                                         seg.end_free, segs, rows, id_to_row[p_row], p_end,
+                                         p_free, self._ids.size)
 
     def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
@@ -327,9 +319,8 @@ class ObstacleTracker:
         hidden = np.zeros(unseen.size, dtype=bool)
         if rows.size == 0 or seg.xy.shape[0] == 0:
             return hidden
-        d = np.hypot(seg.xy[None, :, 0] - self._centre[rows, 0, None],
-                     seg.xy[None, :, 1] - self._centre[rows, 1, None])
-        supported = (d <= (1.5 * self._radius[rows] + 0.1)[:, None]).any(axis=1)
+        supported = kernels.points_within(self._centre[rows], 1.5 * self._radius[rows] + 0.1,
+                                          seg.xy)
         supported &= self._coast[rows] < self.config.track_max_coast
         self._coast[rows] += 1
         hidden[rows[supported]] = True
@@ -354,10 +345,6 @@ class ObstacleTracker:
             (float(cfg.dynamic_speed), float(cfg.dynamic_confidence), float(cfg.static_speed)))
 
     # -- outputs --
-    def _point_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
-        """Track id of every point of `seg` (-1 for dropped noise)."""
-        return self._row_ids(_per_point(seg, rows))
-
     def _chord_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:
         """Track id of every chord of `seg`."""
         if seg.chord_label.size == 0:
@@ -368,11 +355,13 @@ class ObstacleTracker:
         """Track id of each track row in `row` (-1 stays -1)."""
         return _take(self._ids, row, -1)
 
-    def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray) -> TrackFrame:
-        """Assemble the public view: TrackedObstacle records and planner arrays."""
-        row = _per_point(seg, rows)
+    def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray,
+                    row: np.ndarray) -> TrackFrame:
+        """Assemble the public view: TrackedObstacle records and planner arrays (`row`: the
+        track row of every point, -1 for dropped noise)."""
         point_dynamic = _take(self._dynamic, row, False)
-        point_settled = ~_take(self._dynamic, row, True) & (_take(self._age, row, 0) >= 3)
+        point_settled = ~point_dynamic & (_take(self._age, row, 0) >= 3)  # (a dropped point's
+        # age is 0)
         visible = self._missed == 0  # tracks observed in this scan (coasting ones are only
         # in the planner arrays below)
         dyn = np.flatnonzero(self._predicted)

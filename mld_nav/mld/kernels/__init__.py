@@ -24,13 +24,15 @@ from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settl
                                            surface_samples)
 from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
                                       surface_chords, circle_counts, compact_tracks,
-                                      classify_tracks, body_discs)
+                                      classify_tracks, body_discs, end_displacements,
+                                      points_within, silhouette_flags)
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
            'wavefront_costs', 'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
            'segment_breaks', 'segment_stats', 'surface_chords', 'circle_counts', 'compact_tracks',
-           'classify_tracks', 'body_discs', 'warm_up']
+           'classify_tracks', 'body_discs', 'end_displacements', 'points_within',
+           'silhouette_flags', 'warm_up']
 
 _warm = False
 
@@ -73,5 +75,10 @@ def warm_up() -> None:
                    flag, flag, i1, np.zeros((2, 3)), np.full((2, 2), np.nan), i1, f1, 0.0)
     classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, flag, flag, i1, np.zeros((2, 3)),
                     1.0, 3, 1.25, (0.1, 0.2, 0.05))
+    end_displacements(pts, pts, pts, rows[:1], np.array([2]), np.ones((1, 2), dtype=np.bool_),
+                      rows[:1], rows[:1], rows[:1], np.zeros((1, 2, 2)),
+                      np.ones((1, 2), dtype=np.bool_), 2)
+    points_within(pts, one[[0, 0]], pts)
+    silhouette_flags(rows, one[[0, 0]], rows[:1], np.array([2]), 0, 2, 0.1)
     memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
                   one, one, 0.3, rows, rows, 2, np.zeros(4, dtype=np.int64))

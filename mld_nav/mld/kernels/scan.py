@@ -14,7 +14,8 @@ from numba import njit
 from mld_nav.mld.kernels.grid import _grid, _nearest
 
 __all__ = ['align_icp', 'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
-           'circle_counts', 'compact_tracks', 'classify_tracks']
+           'circle_counts', 'compact_tracks', 'classify_tracks', 'body_discs',
+           'end_displacements', 'points_within', 'silhouette_flags']
 
 
 @njit(cache=True)
@@ -328,3 +329,81 @@ def body_discs(xy, start, count, centroid, ox, oy):
             r = max(r, math.hypot(xy[p, 0] - bx, xy[p, 1] - by))
         centre[g, 0], centre[g, 1], radius[g] = bx, by, r
     return centre, radius
+
+
+@njit(cache=True)
+def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, prev_row,
+                      prev_end, prev_free, tracks):
+    """
+    The alignment's prior per matched segment `segs` (track rows `rows`, previous centroids
+    `before` per track row): the displacement of its centroid, or, where exactly one of its
+    ends is free in both scans, of that end (the previous scan's segments: track rows
+    `prev_row`, -1 for none, end points `prev_end` (p, 2, 2), free ends `prev_free`).
+    Mirrors `ObstacleTracker._displacement` as it was in NumPy (mean over the ends free in
+    both, (s0 u0 + s1 u1) / (u0 + u1), of the segments with one such end and not two).
+    """
+    k = segs.size
+    out = np.empty((k, 2))
+    at = np.full(tracks, -1, np.int64)
+    for q in range(prev_row.size):
+        if prev_row[q] >= 0:
+            at[prev_row[q]] = q
+    for q in range(k):
+        s, r = segs[q], rows[q]
+        out[q, 0] = centroid[s, 0] - before[r, 0]
+        out[q, 1] = centroid[s, 1] - before[r, 1]
+        p = at[r]
+        if p < 0:
+            continue
+        f0, f1 = end_free[s, 0] and prev_free[p, 0], end_free[s, 1] and prev_free[p, 1]
+        if f0 == f1:
+            continue
+        u0, u1 = (1.0 if f0 else 0.0), (1.0 if f1 else 0.0)
+        e0, e1 = start[s], start[s] + count[s] - 1
+        for d in range(2):
+            s0, s1 = xy[e0, d] - prev_end[p, 0, d], xy[e1, d] - prev_end[p, 1, d]
+            out[q, d] = (s0 * u0 + s1 * u1) / (u0 + u1)
+    return out
+
+
+@njit(cache=True)
+def points_within(centre, reach, xy):
+    """
+    Per row of `centre` (k, 2): whether a point of `xy` lies within `reach` [m] (k,) of it,
+    by hypot as NumPy's. Mirrors the support test of `ObstacleTracker._hide_in_clutter`.
+    """
+    k = centre.shape[0]
+    out = np.zeros(k, np.bool_)
+    for q in range(k):
+        for p in range(xy.shape[0]):
+            if math.hypot(xy[p, 0] - centre[q, 0], xy[p, 1] - centre[q, 1]) <= reach[q]:
+                out[q] = True
+                break
+    return out
+
+
+@njit(cache=True)
+def silhouette_flags(beam, r, start, count, full_beams, beams, margin):
+    """
+    (m, 2) bool per segment (start, count): its first / last point is the obstacle's own
+    silhouette. Mirrors `segmentation.silhouette_ends` as it was in NumPy.
+    """
+    n, m = r.size, start.size
+    out = np.empty((m, 2), np.bool_)
+    for s in range(m):
+        for e in range(2):
+            end = start[s] if e == 0 else start[s] + count[s] - 1
+            other = end - 1 if e == 0 else end + 1
+            if full_beams:
+                other %= n
+                gap = abs(beam[end] - beam[other]) % full_beams
+                gap = min(gap, full_beams - gap)
+                outside = False
+            else:
+                outside = beam[end] == 0 or beam[end] == beams - 1
+                none = other < 0 or other >= n
+                other = min(max(other, 0), n - 1)
+                gap = 0 if none else abs(beam[end] - beam[other])
+            hidden = 1 <= gap <= 2 and r[other] < r[end] - margin
+            out[s, e] = not (hidden or outside)
+    return out
