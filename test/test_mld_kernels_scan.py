@@ -299,3 +299,17 @@ def test_points_within_equals_the_distance_matrix():
     assert want.any() and not want.all()
     assert np.array_equal(kernels.points_within(centre, reach, xy), want)
     assert not kernels.points_within(centre, reach, np.zeros((0, 2))).any()
+
+
+def test_association_costs_equal_the_numpy_matrix():
+    from mld_nav.mld import kernels
+    rng = np.random.default_rng(7)
+    centroid, seg_radius = rng.uniform(-3, 3, (12, 2)), rng.uniform(0.05, 1.0, 12)
+    centre, radius = rng.uniform(-3, 3, (9, 2)), rng.uniform(0.05, 1.0, 9)
+    # the NumPy definition (ObstacleTracker._associate as it was)
+    d = np.hypot(*(centroid[:, None, :] - centre[None, :, :]).transpose(2, 0, 1))
+    gate = 0.5 + 0.3 * np.minimum(seg_radius[:, None], radius[None, :])
+    want = np.where(d <= gate, d, 1e6)
+    assert (want < 1e6).any() and (want == 1e6).any()
+    assert np.array_equal(kernels.association_costs(centroid, seg_radius, centre, radius, 0.5),
+                          want)

@@ -36,6 +36,8 @@ REALIGN_GAP = 0.1  # [m] the alignment starts from the seen displacement when th
 # is further than this from it (ICP keeps its start along the directions a shape leaves open)
 EXTENT_CHANGE = 0.1  # [m] a change of a segment's radius between two scans that doubles the
 # variance of its alignment (it compares different parts of a surface, or a merge)
+_EYE = np.eye(2)[None]  # (1, 2, 2) identity, made once (read-only)
+_EYE.flags.writeable = False
 CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
 # fall between beams), for the velocity of a track seen again after scans unseen
 
@@ -121,17 +123,15 @@ class ObstacleTracker:
         """Constant-velocity prediction of centres and covariance growth."""
         self._centre = self._centre + self._vel * dt
         q = (self.config.accel_noise * dt) ** 2
-        self._cov = self._cov + q * np.eye(2)[None]
+        self._cov = self._cov + q * _EYE
 
     def _associate(self, seg: Segments) -> np.ndarray:
         """Track row per segment (-1: new) by optimal assignment on centroid distance."""
         rows = np.full(len(seg), -1, dtype=np.int64)
         if len(seg) == 0 or self._ids.size == 0:
             return rows
-        d = np.hypot(*(seg.centroid[:, None, :] - self._centre[None, :, :]).transpose(2, 0, 1))
-        gate = self.config.association_gate + 0.3 * np.minimum(
-            seg.radius[:, None], self._radius[None, :])
-        cost = np.where(d <= gate, d, 1e6)
+        cost = kernels.association_costs(seg.centroid, seg.radius, self._centre, self._radius,
+                                         float(self.config.association_gate))
         si, ti = linear_sum_assignment(cost)
         ok = cost[si, ti] < 1e6
         # a segment whose extent jumps is a merge or a split, not the same obstacle: new track
@@ -263,20 +263,20 @@ class ObstacleTracker:
         agrees = odd & ~np.isnan(last_odd[:, 0])
         if np.any(agrees):  # (the pair's covariance only where there is a pair to compare)
             pair_inv = np.linalg.inv(2.0 * meas_cov[agrees]
-                                     + (cfg.accel_noise * dt) ** 2 * np.eye(2)[None])
+                                     + (cfg.accel_noise * dt) ** 2 * _EYE)
             agrees[agrees] = _nis(z[agrees] - last_odd[agrees], pair_inv) <= 25.0
         back = odd & (self._coast[ok] > 0) & ~agrees  # back from hiding in clutter: maybe
         agrees |= back  # it bounced
         self._coast[ok] = 0
         if np.any(agrees):
-            cov = np.where(agrees[:, None, None], cov + 1e2 * np.eye(2)[None], cov)
+            cov = np.where(agrees[:, None, None], cov + 1e2 * _EYE, cov)
             s_inv = np.linalg.inv(cov + meas_cov)
         gain = cov @ s_inv
         gain = np.where((~odd | agrees)[:, None, None], gain, 0.0)
         self._suspect[ok] = np.where((odd & ~agrees)[:, None], z, np.where(back[:, None], vel,
                                                                            np.nan))
         self._vel[ok] = vel + np.einsum('kij,kj->ki', gain, z - vel)
-        self._cov[ok] = (np.eye(2)[None] - gain) @ cov
+        self._cov[ok] = (_EYE - gain) @ cov
         speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
         cap = np.minimum(1.0, cfg.max_obstacle_speed / np.maximum(speed, 1e-9))
         self._vel *= cap[:, None]
@@ -437,7 +437,7 @@ def _use(rows: np.ndarray, value: np.ndarray, var, ok: np.ndarray, z: np.ndarray
     """Make `value` [m/s] (k, 2) the measurement of the track rows `rows`, with isotropic
     variance `var` [m^2/s^2] (scalar or (k,)), in the arrays `ok`, `z`, `meas_cov`."""
     z[rows] = value
-    meas_cov[rows] = np.asarray(var, dtype=float).reshape(-1, 1, 1) * np.eye(2)[None]
+    meas_cov[rows] = np.asarray(var, dtype=float).reshape(-1, 1, 1) * _EYE
     ok[rows] = True
 
 

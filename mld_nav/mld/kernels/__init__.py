@@ -25,14 +25,14 @@ from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settl
 from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
                                       surface_chords, circle_counts, compact_tracks,
                                       classify_tracks, body_discs, end_displacements,
-                                      points_within, silhouette_flags)
+                                      points_within, silhouette_flags, association_costs)
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
            'wavefront_costs', 'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
            'segment_breaks', 'segment_stats', 'surface_chords', 'circle_counts', 'compact_tracks',
            'classify_tracks', 'body_discs', 'end_displacements', 'points_within',
-           'silhouette_flags', 'warm_up']
+           'silhouette_flags', 'association_costs', 'warm_up']
 
 _warm = False
 
@@ -79,6 +79,7 @@ def warm_up() -> None:
                       rows[:1], rows[:1], rows[:1], np.zeros((1, 2, 2)),
                       np.ones((1, 2), dtype=np.bool_), 2)
     points_within(pts, one[[0, 0]], pts)
+    association_costs(pts, one[[0, 0]], pts, one[[0, 0]], 0.5)
     silhouette_flags(rows, one[[0, 0]], rows[:1], np.array([2]), 0, 2, 0.1)
     memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
                   one, one, 0.3, rows, rows, 2, np.zeros(4, dtype=np.int64))

@@ -15,7 +15,7 @@ from mld_nav.mld.kernels.grid import _grid, _nearest
 
 __all__ = ['align_icp', 'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
            'circle_counts', 'compact_tracks', 'classify_tracks', 'body_discs',
-           'end_displacements', 'points_within', 'silhouette_flags']
+           'end_displacements', 'points_within', 'silhouette_flags', 'association_costs']
 
 
 @njit(cache=True)
@@ -407,3 +407,21 @@ def silhouette_flags(beam, r, start, count, full_beams, beams, margin):
             hidden = 1 <= gap <= 2 and r[other] < r[end] - margin
             out[s, e] = not (hidden or outside)
     return out
+
+
+@njit(cache=True)
+def association_costs(seg_centroid, seg_radius, centre, radius, gate):
+    """
+    (segments, tracks) cost of pairing each segment with each track: the distance [m]
+    between centroid and predicted centre (hypot), or 1e6 beyond the gate
+    `gate` + 0.3 x the smaller of the two radii. Mirrors `ObstacleTracker._associate`'s
+    NumPy matrix.
+    """
+    n, m = seg_centroid.shape[0], centre.shape[0]
+    cost = np.empty((n, m))
+    for i in range(n):
+        for j in range(m):
+            d = math.hypot(seg_centroid[i, 0] - centre[j, 0], seg_centroid[i, 1] - centre[j, 1])
+            g = gate + 0.3 * min(seg_radius[i], radius[j])
+            cost[i, j] = d if d <= g else 1e6
+    return cost
