@@ -1,6 +1,7 @@
 """`mld_nav benchmark`: bad input names the valid choices; a small run writes every output."""
 
 import csv
+import warnings
 
 import pytest
 
@@ -38,8 +39,20 @@ def small_benchmark(tmp_path_factory):
     argv = ['benchmark', '--planners', 'mld,vfh', '--envs', 'convex_1,concave_1', '--runs', '1',
             '--obstacles', 'both', '--workers', '2', '--time-limit', '10', '--no-progress',
             '--out', str(out)]
-    assert mld_nav_main(argv) == 0  # through the `mld_nav` dispatcher
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter('always')
+        assert mld_nav_main(argv) == 0  # through the `mld_nav` dispatcher
+    (out / 'warnings.txt').write_text('\n'.join(str(w.message) for w in caught))
     return out
+
+
+def test_the_figures_rerun_each_run_with_its_recorded_time_cap(small_benchmark):
+    # concave_1 with MLD takes 16 s, longer than this run's --time-limit 10: the figures'
+    # re-run gave 'reached' against the record's 'timeout' and marked it stale (until the
+    # ninth session), though the code had not changed
+    said = (small_benchmark / 'warnings.txt').read_text()
+    assert 'the re-run for the figure' not in said, said
+    assert 'marked (*)' not in said
 
 
 def test_table1_puts_the_papers_values_beside_ours(small_benchmark):

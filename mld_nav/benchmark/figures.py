@@ -15,6 +15,7 @@ need not carry trajectories.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from pathlib import Path
@@ -40,13 +41,18 @@ def _plt():
     return plt
 
 
-def rerun(path: str, key: RunKey, **kw):
-    """Re-run one benchmark run (same world, seed and planner): (spec, episode, optimal)."""
+def rerun(path: str, key: RunKey, time_cap: float | None = None, **kw):
+    """
+    Re-run one benchmark run (same world, seed, planner and `time_cap` [s], the record's cap
+    on the time limit, as the runner applies it): (spec, episode, optimal).
+    """
     from mld_nav.harness import run_episode
     from sim_world.optimal import optimal_path
     from sim_world.scenario import load_scenario
     scenario = load_scenario(path)
     spec = scenario.instantiate(key.seed, dynamic=key.mode == 'dynamic')
+    if time_cap is not None and time_cap < spec.time_limit:
+        spec = dataclasses.replace(spec, time_limit=float(time_cap))
     length, waypoints = optimal_path(scenario.instantiate(key.seed, dynamic=True),
                                      to_tolerance=True)
     episode = run_episode(spec, key.planner, optimal_length=length,
@@ -108,7 +114,8 @@ def trajectories_figure(out: Path, records, envs: dict[str, str], planner: str,
             ax.axis('off')
         for ax, env in zip(axes.flat, names):
             key = _first_key(records, env, planner, mode)
-            spec, ep, waypoints = rerun(envs[env], key, snapshot_every=5)
+            spec, ep, waypoints = rerun(envs[env], key, records[key].time_cap,
+                                        snapshot_every=5)
             _draw_run(ax, spec, ep, waypoints)
             m = ep.metrics
             stale = _differs(m, records[key].metrics)
@@ -235,7 +242,8 @@ def make_all(out: Path, records: dict[RunKey, RunRecord], sums, envs: dict[str, 
         'summary': lambda: [summary_figure(fig_dir, sums, planner, m)
                             for m in ('dynamic', 'static')],
         'compare': lambda: comparison_figures(fig_dir, sums, envs),
-        'animation': lambda: [animation(fig_dir, envs[animate_env], key)] if key else [],
+        'animation': lambda: ([animation(fig_dir, envs[animate_env], key,
+                                         time_cap=records[key].time_cap)] if key else []),
     }
     pics: dict[str, list[Path]] = {}
     for kind, make in makers.items():
@@ -247,9 +255,10 @@ def make_all(out: Path, records: dict[RunKey, RunRecord], sums, envs: dict[str, 
     return pics
 
 
-def animation(out: Path, path: str, key: RunKey, every: int = 2, max_frames: int = 150) -> Path:
+def animation(out: Path, path: str, key: RunKey, every: int = 2, max_frames: int = 150,
+              time_cap: float | None = None) -> Path:
     """A GIF of one run: obstacles, robot, its path and the predicted obstacle trajectories."""
     from mld_nav.benchmark.animation import write_gif
-    spec, ep, waypoints = rerun(path, key, keep_decisions=True, snapshot_every=1)
+    spec, ep, waypoints = rerun(path, key, time_cap, keep_decisions=True, snapshot_every=1)
     target = out / f'animation_{key.scenario}_{key.planner}.gif'
     return write_gif(target, spec, ep, waypoints, every=every, max_frames=max_frames)
