@@ -15,14 +15,13 @@ need not carry trajectories.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from mld_nav.benchmark.runner import RunKey, RunRecord
+from mld_nav.benchmark.runner import RunKey, RunRecord, capped
 
 __all__ = ['make_all', 'trajectories_figure', 'summary_figure', 'comparison_figures',
            'animation', 'rerun']
@@ -50,9 +49,7 @@ def rerun(path: str, key: RunKey, time_cap: float | None = None, **kw):
     from sim_world.optimal import optimal_path
     from sim_world.scenario import load_scenario
     scenario = load_scenario(path)
-    spec = scenario.instantiate(key.seed, dynamic=key.mode == 'dynamic')
-    if time_cap is not None and time_cap < spec.time_limit:
-        spec = dataclasses.replace(spec, time_limit=float(time_cap))
+    spec = capped(scenario.instantiate(key.seed, dynamic=key.mode == 'dynamic'), time_cap)
     length, waypoints = optimal_path(scenario.instantiate(key.seed, dynamic=True),
                                      to_tolerance=True)
     episode = run_episode(spec, key.planner, optimal_length=length,

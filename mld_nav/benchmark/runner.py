@@ -156,15 +156,21 @@ def run_job(job: Job) -> RunRecord:
         return _run_job(job)
 
 
+def capped(spec, time_cap: float | None):
+    """`spec` with its time limit capped at `time_cap` [s] (None: no cap), as a job runs it."""
+    if time_cap is not None and time_cap < spec.time_limit:
+        return dataclasses.replace(spec, time_limit=float(time_cap))
+    return spec
+
+
 def _run_job(job: Job) -> RunRecord:
     from mld_nav.harness import run_episode
     key = job.key
     timing: dict = {}
     try:
         t0 = time.perf_counter()
-        spec = _scenario(job.path).instantiate(key.seed, dynamic=key.mode == 'dynamic')
-        if job.time_cap is not None and job.time_cap < spec.time_limit:
-            spec = dataclasses.replace(spec, time_limit=float(job.time_cap))
+        spec = capped(_scenario(job.path).instantiate(key.seed, dynamic=key.mode == 'dynamic'),
+                      job.time_cap)
         timing['instantiate'] = time.perf_counter() - t0
         hits = _optimal.cache_info().hits
         optimal, optimal_point, timing['optimal'] = _optimal(job.path, key.seed)

@@ -115,10 +115,10 @@ class ScanMemory:
         """
         if not self._aimed and flat.size:
             self._aimed = True
-            w = self.shape[1]
-            fi, fj = float(np.mean(flat // w)), float(np.mean(flat % w))
-            reach = float(np.max(np.hypot(flat // w - fi, flat % w - fj)))
-            kernels.wavefront_aim(self._wave[2], w, fi, fj, reach,
+            i, j = np.divmod(flat, self.shape[1])
+            fi, fj = float(np.mean(i)), float(np.mean(j))
+            reach = float(np.max(np.hypot(i - fi, j - fj)))
+            kernels.wavefront_aim(self._wave[2], self.shape[1], fi, fj, reach,
                                   0.99 * float(self._wave[0].min()))
         kernels.settle(*self._wave, flat, 0.5 * math.sqrt(2), BLOCKED_COST)
         return self._wave[3][flat]

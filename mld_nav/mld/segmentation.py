@@ -54,7 +54,7 @@ def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: i
     breaks, shift = kernels.segment_breaks(xy, beam.astype(np.int64), r,
                                            float(points.increment), int(full_beams), float(gap),
                                            float(gap_ratio))
-    if shift:  # rotate so that the wrap-around segment is contiguous (np.roll, cheaper)
+    if shift:  # rotate so that the wrap-around segment is contiguous (as np.roll, cheaper)
         xy, beam, r = (np.concatenate((a[shift:], a[:shift])) for a in (xy, beam, r))
     start = np.concatenate(([0], breaks)).astype(np.int64)
     count = np.diff(np.append(start, n))

@@ -36,10 +36,10 @@ REALIGN_GAP = 0.1  # [m] the alignment starts from the seen displacement when th
 # is further than this from it (ICP keeps its start along the directions a shape leaves open)
 EXTENT_CHANGE = 0.1  # [m] a change of a segment's radius between two scans that doubles the
 # variance of its alignment (it compares different parts of a surface, or a merge)
-_EYE = np.eye(2)[None]  # (1, 2, 2) identity, made once (read-only)
-_EYE.flags.writeable = False
 CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
 # fall between beams), for the velocity of a track seen again after scans unseen
+_EYE = np.eye(2)[None]  # (1, 2, 2) identity, made once (read-only)
+_EYE.flags.writeable = False
 
 
 @dataclass(frozen=True, eq=False)

@@ -29,10 +29,11 @@ from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
-           'wavefront_costs', 'memory_update', 'spread_squares', 'surface_samples', 'align_icp', 'still_residuals',
-           'segment_breaks', 'segment_stats', 'surface_chords', 'circle_counts', 'compact_tracks',
-           'classify_tracks', 'body_discs', 'end_displacements', 'points_within',
-           'silhouette_flags', 'association_costs', 'warm_up']
+           'wavefront_costs', 'memory_update', 'spread_squares', 'surface_samples', 'align_icp',
+           'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
+           'circle_counts', 'compact_tracks', 'classify_tracks', 'body_discs',
+           'end_displacements', 'points_within', 'silhouette_flags', 'association_costs',
+           'warm_up']
 
 _warm = False
 

@@ -26,7 +26,8 @@ def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> li
     """
     n = cost.size
     if reuse is None or reuse[0].size != n:
-        reuse = [np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_), np.empty(BUCKETS, dtype=np.int64),
+        reuse = [np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_),
+                 np.empty(BUCKETS, dtype=np.int64),
                  (np.empty(8 * n + 64, dtype=np.int64), np.empty(8 * n + 64),
                   np.empty(8 * n + 64, dtype=np.int64)),  # entries: cell, label, next entry
                  (np.empty(8 * n + 64, dtype=np.int64), np.empty(8 * n + 64)),  # overflow
@@ -90,7 +91,8 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
     base, width = floats[0], floats[1]
     t = 0
     while True:
-        # a label is final once every queued label lies in a later bucket (all larger)
+        # a target's label is final once every queued key lies in a later bucket than its
+        # verdict key (_verdict_key)
         while t < targets.size and _bucket(_verdict_key(c, heur, dist, targets[t], width),
                                            base, width) < k:
             t += 1
