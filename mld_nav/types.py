@@ -1,7 +1,9 @@
 """
 Core types shared by the planners, the simulated world and the adapters.
 
-Small frozen dataclasses with units in comments (DESIGN.md, rule 3). Nothing here imports ROS
+Small frozen dataclasses with units in comments (DESIGN.md, rule 3); the two records a planner
+makes by the dozen every step (TrackedObstacle, Candidate) are named tuples, as immutable and
+about six times cheaper to make (tenth session: 0.07 ms of MLD's step). Nothing here imports ROS
 or any planner: the simulator produces `Scan` and `Pose2D`, the planners consume them and
 answer with a `Decision`, and `msg_adapters` converts them to and from ROS messages.
 """
@@ -11,6 +13,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -107,8 +110,7 @@ class Status(enum.Enum):
     FAILED = 'failed'
 
 
-@dataclass(frozen=True)
-class TrackedObstacle:
+class TrackedObstacle(NamedTuple):
     """One obstacle as a planner perceives it, in the odometry frame."""
 
     id: int
@@ -124,8 +126,7 @@ class TrackedObstacle:
     predicted: tuple[tuple[float, float, float], ...] = ()
 
 
-@dataclass(frozen=True)
-class Candidate:
+class Candidate(NamedTuple):
     """One candidate heading scored by a planner (paper eqs. 14-16)."""
 
     heading: float  # [rad] in the odometry frame

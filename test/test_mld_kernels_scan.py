@@ -289,16 +289,54 @@ def test_silhouette_ends_equal_their_numpy_definition(full):
     assert not want.all()  # (some ends were hidden)
 
 
-def test_points_within_equals_the_distance_matrix():
+def plain_prune(rows, centroid, seg_radius, xy, centre, radius, age, missed, seen, coast,
+                dynamic, t, max_missed, max_coast):
+    """The tracker's bookkeeping before compaction as it was in NumPy (on copies)."""
+    rows, centre, radius, age, missed, seen, coast = (
+        a.copy() for a in (rows, centre, radius, age, missed, seen, coast))
+    matched = rows >= 0
+    is_seen = np.zeros(centre.shape[0], dtype=bool)
+    is_seen[rows[matched]] = True
+    centre[rows[matched]], radius[rows[matched]] = centroid[matched], seg_radius[matched]
+    age[is_seen] += 1
+    missed[is_seen], missed[~is_seen] = 0, missed[~is_seen] + 1
+    seen[is_seen] = t
+    hiding = np.flatnonzero(~is_seen & dynamic & (xy.shape[0] > 0))  # (none in no points)
+    d = np.hypot(xy[None, :, 0] - centre[hiding, 0, None],
+                 xy[None, :, 1] - centre[hiding, 1, None])
+    supported = (d <= (1.5 * radius[hiding] + 0.1)[:, None]).any(axis=1)
+    supported &= coast[hiding] < max_coast
+    coast[hiding] += 1
+    hidden = np.zeros(centre.shape[0], dtype=bool)
+    hidden[hiding[supported]] = True
+    keep = hidden | (missed <= np.where(dynamic, max_missed, 0))
+    new = np.flatnonzero(~matched)
+    rows[matched] = np.cumsum(keep)[rows[matched]] - 1
+    rows[new] = keep.sum() + np.arange(new.size)
+    return keep, new, rows, centre, radius, age, missed, seen, coast
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_prune_tracks_equals_its_numpy_definition(seed):
     from mld_nav.mld import kernels
-    rng = np.random.default_rng(6)
-    centre, xy = rng.uniform(-4, 4, (30, 2)), rng.uniform(-4, 4, (50, 2))
-    reach = rng.uniform(0.1, 1.0, 30)
-    d = np.hypot(xy[None, :, 0] - centre[:, 0, None], xy[None, :, 1] - centre[:, 1, None])
-    want = (d <= reach[:, None]).any(axis=1)
-    assert want.any() and not want.all()
-    assert np.array_equal(kernels.points_within(centre, reach, xy), want)
-    assert not kernels.points_within(centre, reach, np.zeros((0, 2))).any()
+    rng = np.random.default_rng(20 + seed)
+    m, k = 40, 30
+    rows = np.full(k, -1, dtype=np.int64)
+    picked = rng.choice(m, 20, replace=False)
+    rows[rng.choice(k, 20, replace=False)] = picked  # 20 matched segments, 10 new ones
+    centroid, seg_radius = rng.uniform(-4, 4, (k, 2)), rng.uniform(0.1, 0.5, k)
+    xy = rng.uniform(-4, 4, (60 if seed else 0, 2))  # (seed 0: a scan with no points)
+    arrays = (rng.uniform(-4, 4, (m, 2)), rng.uniform(0.1, 0.5, m),
+              rng.integers(1, 9, m), rng.integers(0, 6, m), rng.uniform(0, 9, m),
+              rng.integers(0, 10, m))
+    dynamic = rng.random(m) < 0.6
+    want = plain_prune(rows, centroid, seg_radius, xy, *arrays, dynamic, 9.5, 3, 8)
+    got_rows, got_arrays = rows.copy(), tuple(a.copy() for a in arrays)
+    keep, new = kernels.prune_tracks(got_rows, centroid, seg_radius, xy, *got_arrays, dynamic,
+                                     9.5, 3, 8)
+    for got, exp in zip((keep, new, got_rows) + got_arrays, want):
+        assert np.array_equal(got, exp)
+    assert not keep.all() and keep[~np.isin(np.arange(m), picked)].any()  # both verdicts
 
 
 def test_association_costs_equal_the_numpy_matrix():
@@ -313,3 +351,66 @@ def test_association_costs_equal_the_numpy_matrix():
     assert (want < 1e6).any() and (want == 1e6).any()
     assert np.array_equal(kernels.association_costs(centroid, seg_radius, centre, radius, 0.5),
                           want)
+
+
+def plain_residuals(prev, cur, m, gate, shift):
+    """Per track: points, those finding their track's previous chord within `gate` once moved
+    back by `shift` (KD-tree), and their squared residuals along the normals."""
+    tree = cKDTree(np.where(prev[2][:, None], prev[3], 1e9))
+    p, r = cur[0][cur[1] >= 0], cur[1][cur[1] >= 0]
+    p = p - shift[r]
+    j = tree.query(p, distance_upper_bound=gate)[1]
+    ok = j < tree.n
+    ok[ok] = prev[5][j[ok]] == r[ok]
+    e = np.sum(prev[4][j[ok]] * (p[ok] - prev[3][j[ok]]), axis=1)
+    return (np.bincount(r, minlength=m), np.bincount(r[ok], minlength=m),
+            np.bincount(r[ok], weights=e * e, minlength=m))
+
+
+def test_a_shift_vetoes_still_as_its_two_pass_definition():
+    # static_consistency's second pass (the points moved back by the alignment's shift) in
+    # the same compiled loop as the first: equal to two separate KD-tree passes
+    vetoed = 0
+    for seed in range(8):
+        (prev, cur), truth = two_scans(np.random.default_rng(10 + seed))
+        for shift in (truth, 0.5 * truth, np.zeros_like(truth)):
+            total, found, sq = plain_residuals(prev, cur, 6, 0.06, np.zeros_like(truth))
+            _, found_moved, sq_moved = plain_residuals(prev, cur, 6, 0.06, shift)
+            rms = np.sqrt(sq / np.maximum(found, 1))
+            rms_moved = np.sqrt(sq_moved / np.maximum(found_moved, 1))
+            still = (found >= 0.7 * np.maximum(total, 1)) & (rms <= 0.03) & (found >= 3)
+            fits = (found_moved >= 0.7 * np.maximum(total, 1)) & (found_moved >= 3)
+            explained = fits & (rms > 0.015) & (rms_moved < 0.6 * rms)
+            got = static_consistency(prev, cur, 6, 0.06, 0.03, shift, 0.015)
+            assert np.array_equal(got, still & ~explained)
+            vetoed += int(np.sum(still & explained))
+    assert vetoed >= 2  # (the veto does happen)
+
+
+def plain_line_blocked(hits, needed, origin, cell, a, b, clearance):
+    """Whether any occupied cell's centre is within `clearance` of a-b (every cell, NumPy)."""
+    occ = np.argwhere(hits >= needed)
+    if occ.shape[0] == 0:
+        return False
+    xy = origin + (occ[:, ::-1] + 0.5) * cell
+    ab = b - a
+    t = np.clip(((xy - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return bool(np.any(np.hypot(*(a + t[:, None] * ab - xy).T) < clearance))
+
+
+def test_blocked_line_equals_its_definition_over_every_cell():
+    # the compiled test looks only at the cells near the segment's bounding box; the
+    # definition at all of them: the same verdicts (segments in, across and outside the grid,
+    # of zero length, with large and small clearances)
+    rng = np.random.default_rng(5)
+    memory = ScanMemory((0.0, 0.0), (6.0, 4.0), 0.25, 2.0, 40000)
+    verdicts = []
+    for _ in range(400):
+        memory.hits = (rng.random(memory.shape) < rng.uniform(0.0, 0.02)).astype(np.int16) * 3
+        a = rng.uniform(-4, 10, 2)
+        b = a if rng.random() < 0.1 else rng.uniform(-4, 10, 2)
+        clearance = rng.uniform(0.05, 1.0)
+        want = plain_line_blocked(memory.hits, 2, memory.origin, memory.cell, a, b, clearance)
+        assert memory.blocked_line(a, b, 2, clearance) == want
+        verdicts.append(want)
+    assert 0.2 < np.mean(verdicts) < 0.8  # both verdicts are tested

@@ -62,10 +62,12 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
     return shift, info, matches
 
 
-def shift_covariance(info: np.ndarray, range_var: float) -> np.ndarray:
+def shift_covariance(info: np.ndarray, range_var: float, scale: np.ndarray | None = None,
+                     use: np.ndarray | None = None) -> np.ndarray:
     """
     Covariance [m^2] (k, 2, 2) of the shifts `align_tracks` returned with the information
-    `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the normals.
+    `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the normals; times
+    `scale` (k,) where given (to velocities: 1 / dt^2), zero where `use` (k,) is False.
 
     The solve is H s = sum n n^T (q - p) + w a with H = N + w I (N = sum n n^T, w the prior's
     weight, a the prior displacement), so cov(s) = H^-1 (range_var N + w^2 var(a) I) H^-1
@@ -73,11 +75,15 @@ def shift_covariance(info: np.ndarray, range_var: float) -> np.ndarray:
     open H is about w and the shift is the prior's, with the prior's noise (ANCHOR_NOISE);
     taking range_var H^-1 there (as until the sixth session) made a face-on box's
     measurement along its face look 2-3 times more precise than it is, so the filter
-    rejected good ones as manoeuvres and restarted on bad ones.
+    rejected good ones as manoeuvres and restarted on bad ones. Compiled:
+    kernels.shift_covariances, the 2x2 inverse written out.
     """
-    h_inv = np.linalg.inv(info)
+    k = info.shape[0]
+    scale = np.ones(k) if scale is None else np.ascontiguousarray(scale, dtype=float)
+    use = np.ones(k, dtype=bool) if use is None else np.ascontiguousarray(use, dtype=bool)
     extra = PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2 - PRIOR_WEIGHT * range_var
-    return range_var * h_inv + extra * (h_inv @ h_inv)
+    return kernels.shift_covariances(np.ascontiguousarray(info, dtype=float), use,
+                                     float(range_var), float(extra), scale)
 
 
 def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float,
@@ -96,20 +102,20 @@ def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: 
     """
     if m == 0 or prev[2] is None or cur[2] is None:
         return np.zeros(m, dtype=bool)
-    before, now = _compiled(prev), _compiled(cur)
-    still, rms = _agree(before, now, m, gate, tolerance)
+    moved = np.zeros((m, 2)) if shift is None else np.ascontiguousarray(shift, dtype=float)
+    total, found, sq, found_moved, sq_moved = kernels.still_residuals(
+        _compiled(prev), _compiled(cur), m, float(gate), moved)
+    still, rms = _agree(total, found, sq, tolerance)
     if shift is None:
         return still
-    xy, rows = now[0], now[1]
-    moved = np.where((rows >= 0)[:, None], xy - shift[np.maximum(rows, 0)], xy)
-    fits, rms_moved = _agree(before, (moved,) + now[1:], m, gate, np.inf)
+    fits, rms_moved = _agree(total, found_moved, sq_moved, np.inf)
     explained = fits & (rms > floor) & (rms_moved < EXPLAINED_RATIO * rms)
     return still & ~explained
 
 
-def _agree(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float):
-    """(agrees, residual RMS along the normals [m]) per track of `cur` against `prev`."""
-    total, found, sq = kernels.still_residuals(prev, cur, m, float(gate))
+def _agree(total: np.ndarray, found: np.ndarray, sq: np.ndarray, tolerance: float):
+    """(agrees, residual RMS along the normals [m]) per track, from its points' count
+    `total`, how many found the other scan's surface `found`, their squared residuals' sum."""
     rms = np.sqrt(sq / np.maximum(found, 1))
     return (found >= 0.7 * np.maximum(total, 1)) & (rms <= tolerance) & (found >= 3), rms
 

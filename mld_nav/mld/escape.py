@@ -45,7 +45,6 @@ class ScanMemory:
         self._wave: list | None = None  # the wavefront: its costs and the search's state
         self._aimed = False  # whether the search has its heuristic (the first `_settle`)
         self.dirty = False
-        self._occupied_xy = np.zeros((0, 2))
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
         self._mark = np.zeros(self.hits.size, dtype=np.int64)  # scratch of `update`
 
@@ -71,19 +70,14 @@ class ScanMemory:
             samples.astype(float), float(back), wi[ok], wj[ok], int(hits_needed), self._mark)
         if changed:  # the occupancy can only have changed in the cells touched
             self.dirty = True
-            occ = np.argwhere(self.hits >= hits_needed)
-            self._occupied_xy = self.origin + (occ[:, ::-1] + 0.5) * self.cell
 
     def blocked_line(self, a: np.ndarray, b: np.ndarray, hits_needed: int,
                      clearance: float) -> bool:
-        """True when a remembered wall lies within `clearance` of the segment a-b."""
-        xy = self._occupied_xy
-        if xy.shape[0] == 0:
-            return False
-        ab = b - a
-        t = np.clip(((xy - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
-        d = np.hypot(*(a + t[:, None] * ab - xy).T)
-        return bool(np.any(d < clearance))
+        """True when a remembered wall (the centre of a cell with `hits_needed` hits) lies
+        within `clearance` of the segment a-b [m]. Compiled: kernels.line_blocked."""
+        return bool(kernels.line_blocked(self.hits, int(hits_needed), self.origin,
+                                         float(self.cell), np.asarray(a, dtype=float),
+                                         np.asarray(b, dtype=float), float(clearance)))
 
     def refresh(self, t: float, period: float, hits_needed: int, inflation: float,
                 soft: float) -> None:

@@ -65,6 +65,8 @@ class ObstacleTracker:
         self.config = config or MLDConfig()
         self.times = prediction_times(self.config.prediction_horizon, self.config.prediction_dt)
         self._times_list = self.times.tolist()
+        self._p0 = (0.5 * self.config.max_obstacle_speed) ** 2 * np.eye(2)  # a new track's
+        # velocity covariance [m^2/s^2]
         self.frame: TrackFrame | None = None
         self._next_id = 0  # ids stay unique across resets
         self.reset()
@@ -178,13 +180,13 @@ class ObstacleTracker:
         ok = matches >= 4
         z = shift / dt
         sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
-        meas_cov = np.zeros((m, 2, 2))
-        meas_cov[ok] = shift_covariance(info[ok], sigma2) / dt ** 2
-        meas_cov[track] *= _extent_factor(seg.radius[matched] - self._radius[track])
+        scale = np.full(m, 1.0 / dt ** 2)  # shift to velocity, and a changed extent's doubt
+        scale[track] *= _extent_factor(seg.radius[matched] - self._radius[track])
+        meas_cov = shift_covariance(info, sigma2, scale, ok)
         self._measure_seen_again(seg, matched, track, ok, z, meas_cov, t)
         self._measure_half_hidden(seg, matched, track, ok, z, meas_cov, anchor / dt, dt)
         if np.any(ok):
-            self._kalman_update(ok, z[ok], meas_cov[ok], dt, pending)
+            self._kalman_update(ok, z, meas_cov, dt, pending)
 
     def _measure_seen_again(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                             ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, t: float):
@@ -240,91 +242,53 @@ class ObstacleTracker:
     def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
         """
-        Velocity update from the measurements `z` [m/s] of the track rows `ok`, with their
-        covariances `meas_cov` [m^2/s^2] (the alignment's, `alignment.shift_covariance`, a
-        centroid's, `_measure_seen_again`, or a free end's, `_measure_half_hidden`).
+        Velocity update from the measurements `z` [m/s] (per track row) of the track rows
+        `ok`, with their covariances `meas_cov` [m^2/s^2] (the alignment's,
+        `alignment.shift_covariance`, a centroid's, `_measure_seen_again`, or a free end's,
+        `_measure_half_hidden`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
         as *suspect*. It is a manoeuvre (a bounce), and the filter restarts from it, when the
         next scan's measurement agrees with it (`pending`: the last scan's suspect measurement
         per track, NaN for none; a scan without a measurement forgets it), or when the track
-        has just come back from hiding in clutter (`_hide_in_clutter`): it merged with a
+        has just come back from hiding in clutter (`_spawn_and_prune`): it merged with a
         surface, which is where obstacles bounce. A single odd one is an occlusion or a bad
         match. A restart on coming back keeps the old velocity as the suspect one: the first
         match of a segment coming out of clutter is often a bad one, and when the next
-        measurement agrees with the old velocity the filter restarts from that.
+        measurement agrees with the old velocity the filter restarts from that. Every track's
+        speed is capped at `max_obstacle_speed`. Compiled: kernels.kalman_update, with the 2x2
+        algebra written out.
         """
         cfg = self.config
-        cov = self._cov[ok]
-        vel = self._vel[ok]
-        s_inv = np.linalg.inv(cov + meas_cov)
-        odd = _nis(z - vel, s_inv) > 25.0
-        last_odd = pending[ok]
-        agrees = odd & ~np.isnan(last_odd[:, 0])
-        if np.any(agrees):  # (the pair's covariance only where there is a pair to compare)
-            pair_inv = np.linalg.inv(2.0 * meas_cov[agrees]
-                                     + (cfg.accel_noise * dt) ** 2 * _EYE)
-            agrees[agrees] = _nis(z[agrees] - last_odd[agrees], pair_inv) <= 25.0
-        back = odd & (self._coast[ok] > 0) & ~agrees  # back from hiding in clutter: maybe
-        agrees |= back  # it bounced
-        self._coast[ok] = 0
-        if np.any(agrees):
-            cov = np.where(agrees[:, None, None], cov + 1e2 * _EYE, cov)
-            s_inv = np.linalg.inv(cov + meas_cov)
-        gain = cov @ s_inv
-        gain = np.where((~odd | agrees)[:, None, None], gain, 0.0)
-        self._suspect[ok] = np.where((odd & ~agrees)[:, None], z, np.where(back[:, None], vel,
-                                                                           np.nan))
-        self._vel[ok] = vel + np.einsum('kij,kj->ki', gain, z - vel)
-        self._cov[ok] = (_EYE - gain) @ cov
-        speed = np.hypot(self._vel[:, 0], self._vel[:, 1])
-        cap = np.minimum(1.0, cfg.max_obstacle_speed / np.maximum(speed, 1e-9))
-        self._vel *= cap[:, None]
+        kernels.kalman_update(self._vel, self._cov, self._coast, self._suspect,
+                              np.flatnonzero(ok), z, meas_cov, pending,
+                              float((cfg.accel_noise * dt) ** 2), float(cfg.max_obstacle_speed))
 
     def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float) -> None:
-        """Matched tracks take the new centroid; new segments start tracks; stale ones go."""
-        matched = rows >= 0
-        seen = np.zeros(self._ids.size, dtype=bool)
-        seen[rows[matched]] = True
-        self._centre[rows[matched]] = seg.centroid[matched]
-        self._radius[rows[matched]] = seg.radius[matched]
-        self._age[seen] += 1
-        self._missed[seen] = 0
-        self._missed[~seen] += 1
-        self._seen[seen] = t
-        hidden = self._hide_in_clutter(seg, ~seen)
-        keep = hidden | (self._missed <= np.where(self._dynamic, self.config.track_max_missed, 0))
-        new = np.flatnonzero(~matched)
-        rows[matched] = np.cumsum(keep)[rows[matched]] - 1
-        rows[new] = keep.sum() + np.arange(new.size)
-        p0 = (0.5 * self.config.max_obstacle_speed) ** 2 * np.eye(2)
+        """
+        Matched tracks take the new centroid; new segments start tracks; stale ones go.
+
+        Hiding in clutter: a moving track that vanished while scan points remain where it is
+        predicted (within 1.5 radii + 0.1 m) has merged with another segment (a wall it
+        passes): it keeps coasting on its prediction, for at most `track_max_coast` scans
+        until it is measured again, instead of being dropped after `track_max_missed`.
+        Compiled: kernels.prune_tracks (the bookkeeping, `rows` remapped in place to the
+        compacted rows) and kernels.compact_tracks.
+        """
+        cfg = self.config
+        keep, new = kernels.prune_tracks(
+            rows, seg.centroid, seg.radius, seg.xy, self._centre, self._radius, self._age,
+            self._missed, self._seen, self._coast, self._dynamic, float(t),
+            int(cfg.track_max_missed), int(cfg.track_max_coast))
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
         (self._ids, self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
          self._dynamic, self._still, self._still_run, self._anchor, self._suspect,
          self._coast, self._seen) = kernels.compact_tracks(
-            keep, self._next_id, seg.centroid[new], seg.radius[new], p0, self._ids,
+            keep, self._next_id, seg.centroid[new], seg.radius[new], self._p0, self._ids,
             self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
             self._dynamic, still, self._still_run, self._anchor, self._suspect, self._coast,
             self._seen, float(t))
         self._next_id += new.size
-
-    def _hide_in_clutter(self, seg: Segments, unseen: np.ndarray) -> np.ndarray:
-        """
-        A moving track that vanished while scan points remain where it is predicted has merged
-        with another segment (a wall it passes): it keeps coasting on its prediction, for at
-        most `track_max_coast` scans until it is measured again, instead of being dropped
-        after `track_max_missed`.
-        """
-        rows = np.flatnonzero(unseen & self._dynamic)
-        hidden = np.zeros(unseen.size, dtype=bool)
-        if rows.size == 0 or seg.xy.shape[0] == 0:
-            return hidden
-        supported = kernels.points_within(self._centre[rows], 1.5 * self._radius[rows] + 0.1,
-                                          seg.xy)
-        supported &= self._coast[rows] < self.config.track_max_coast
-        self._coast[rows] += 1
-        hidden[rows[supported]] = True
-        return hidden
 
     def _classify(self, t: float) -> None:
         """
@@ -420,11 +384,6 @@ class ObstacleTracker:
                                      at.get(k, ())) for k in show.tolist())
 
 
-def _nis(innovation: np.ndarray, s_inv: np.ndarray) -> np.ndarray:
-    """Normalised innovation squared per row: innovation^T S^-1 innovation."""
-    return np.einsum('ki,kij,kj->k', innovation, s_inv, innovation)
-
-
 def _chord_use(seg: Segments, small: np.ndarray):
     """The chords alignment may match (those of small segments; None without chords)."""
     if seg.chord_mid.shape[0] == 0:
@@ -443,13 +402,13 @@ def _use(rows: np.ndarray, value: np.ndarray, var, ok: np.ndarray, z: np.ndarray
 
 def _extent_factor(change: np.ndarray) -> np.ndarray:
     """
-    Factor (k, 1, 1) on the measurement covariance of an alignment between two scans whose
+    Factor (k,) on the measurement covariance of an alignment between two scans whose
     segments' radii differ by `change` [m]: 1 + (change / EXTENT_CHANGE)^2. The alignment
     assumes it sees the same surface twice; a segment that grew or shrank saw another part of
     it, or merged with or came out of something else, and its shift is that much less sure
     (sixth session: the velocity of a merged blob lived on in what came out of it).
     """
-    return (1.0 + (change / EXTENT_CHANGE) ** 2)[:, None, None]
+    return 1.0 + (change / EXTENT_CHANGE) ** 2
 
 
 def _take(values: np.ndarray, rows: np.ndarray, missing):

@@ -8,8 +8,10 @@ temporary arrays and the overhead of many small NumPy calls. sqrt and hypot are 
 library's, as NumPy's; cos and sin are the C library's too, which the tests check against
 NumPy's (a NumPy built with SIMD versions could differ); exp and atan2 are left to NumPy.
 Nearest-point searches use a grid of cells instead of a KD-tree: the same nearest point (up to
-exact ties) compared by squared distance as the KD-tree does. `warm_up` compiles (or loads
-from numba's cache) every kernel once per process.
+exact ties) compared by squared distance as the KD-tree does. The velocity filter's kernels
+(filter.py) are the exception: they are the definition, with the 2x2 algebra written out, and
+are tested against LAPACK's forms to rounding. `warm_up` compiles (or loads from numba's
+cache) every kernel once per process.
 """
 
 from __future__ import annotations
@@ -20,19 +22,22 @@ from mld_nav.mld.kernels.grid import footprint_clearance
 from mld_nav.mld.kernels.motion import (rollout, fan_outcome, disc_stops, candidate_gaps,
                                         path_gaps, bounce_predictions)
 from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settle,
-                                           wavefront_costs, memory_update, spread_squares,
-                                           surface_samples)
+                                           wavefront_costs, memory_update, line_blocked,
+                                           spread_squares, surface_samples)
 from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
-                                      surface_chords, circle_counts, compact_tracks,
-                                      classify_tracks, body_discs, end_displacements,
-                                      points_within, silhouette_flags, association_costs)
+                                      surface_chords, circle_counts, prune_tracks,
+                                      compact_tracks, classify_tracks, body_discs,
+                                      end_displacements, silhouette_flags, association_costs)
+from mld_nav.mld.kernels.filter import shift_covariances, kalman_update
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
-           'wavefront_costs', 'memory_update', 'spread_squares', 'surface_samples', 'align_icp',
+           'wavefront_costs', 'memory_update', 'line_blocked', 'spread_squares',
+           'surface_samples', 'align_icp',
            'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
-           'circle_counts', 'compact_tracks', 'classify_tracks', 'body_discs',
-           'end_displacements', 'points_within', 'silhouette_flags', 'association_costs',
+           'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
+           'end_displacements', 'silhouette_flags', 'association_costs',
+           'shift_covariances', 'kalman_update',
            'warm_up']
 
 _warm = False
@@ -58,7 +63,7 @@ def warm_up() -> None:
     rows = np.zeros(2, dtype=np.int64)
     scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)
-    still_residuals(scan, scan, 1, 0.1)
+    still_residuals(scan, scan, 1, 0.1, np.zeros((1, 2)))
     bounce_predictions(pts, pts, one, one, pts, pts)
     path_gaps(one, pts, pts, np.ones(2), 0.1)
     segment_breaks(pts, rows, one, 0.1, 0, 0.1, 3.0)
@@ -70,6 +75,7 @@ def warm_up() -> None:
     area.flags.writeable = False  # as sensing_circles' cached table
     circle_counts(pts, one[[0, 0]], 0.0, 0.0, np.ones(4), 8, area)
     spread_squares(rows, rows, 2, 2, 1, 2)
+    line_blocked(np.zeros((2, 2), dtype=np.int16), 2, np.zeros(2), 0.25, pts[0], pts[1], 0.2)
     wavefront_costs(np.ones((2, 2)), np.zeros((2, 2)), 0.0, 0.35, 1e3)
     flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts
     compact_tracks(flag, 2, pts, f1, np.eye(2), i1, f2, f2, np.zeros((2, 2, 2)), f1, i1, i1,
@@ -79,8 +85,12 @@ def warm_up() -> None:
     end_displacements(pts, pts, pts, rows[:1], np.array([2]), np.ones((1, 2), dtype=np.bool_),
                       rows[:1], rows[:1], rows[:1], np.zeros((1, 2, 2)),
                       np.ones((1, 2), dtype=np.bool_), 2)
-    points_within(pts, one[[0, 0]], pts)
+    prune_tracks(np.array([0, -1]), pts, f1, pts, f2.copy(), f1.copy(), i1.copy(), i1.copy(),
+                 f1.copy(), i1.copy(), flag, 0.0, 3, 8)
     association_costs(pts, one[[0, 0]], pts, one[[0, 0]], 0.5)
+    eye = np.eye(2)[None].repeat(2, axis=0)
+    shift_covariances(eye, flag, 1e-4, 1e-4, f1)
+    kalman_update(f2.copy(), eye.copy(), i1.copy(), f2.copy(), i1, f2, eye, f2, 0.1, 2.0)
     silhouette_flags(rows, one[[0, 0]], rows[:1], np.array([2]), 0, 2, 0.1)
     memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
                   one, one, 0.3, rows, rows, 2, np.zeros(4, dtype=np.int64))

@@ -14,8 +14,8 @@ from numba import njit
 from mld_nav.mld.kernels.grid import _grid, _nearest
 
 __all__ = ['align_icp', 'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
-           'circle_counts', 'compact_tracks', 'classify_tracks', 'body_discs',
-           'end_displacements', 'points_within', 'silhouette_flags', 'association_costs']
+           'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
+           'end_displacements', 'silhouette_flags', 'association_costs']
 
 
 @njit(cache=True)
@@ -79,14 +79,16 @@ def _match_sums(xy, row, target, grid, shift, forward, gate, sums):
 
 
 @njit(cache=True)
-def still_residuals(prev, cur, m, gate):
+def still_residuals(prev, cur, m, gate, shift):
     """
     Per track: its current points (m,), how many find a previous chord of their track within
     `gate` without any shift (m,), and the sum of their squared residuals along the normals
-    (m,): eq. 13's "counts unchanged", per obstacle. Mirrors the matching of
-    `alignment.static_consistency`.
+    (m,): eq. 13's "counts unchanged", per obstacle; then the same two (found, squares) for
+    the current points moved back by their track's `shift` (m, 2). Mirrors the matching of
+    `alignment.static_consistency` (both of its passes).
     """
     total, found, sq = np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64), np.zeros(m)
+    found_moved, sq_moved = np.zeros(m, dtype=np.int64), np.zeros(m)
     grid = _grid(prev[2], prev[5], gate)
     xy, row, mid, normal, chord_row = cur[0], cur[1], prev[2], prev[3], prev[4]
     for p in range(xy.shape[0]):
@@ -94,13 +96,21 @@ def still_residuals(prev, cur, m, gate):
         if r < 0:
             continue
         total[r] += 1
-        j = _nearest(grid, mid, xy[p, 0], xy[p, 1], gate)
-        if j < 0 or chord_row[j] != r:
-            continue
-        e = normal[j, 0] * (xy[p, 0] - mid[j, 0]) + normal[j, 1] * (xy[p, 1] - mid[j, 1])
-        found[r] += 1
-        sq[r] += e * e
-    return total, found, sq
+        for moved in range(2):
+            x, y = xy[p, 0], xy[p, 1]
+            if moved:
+                x, y = x - shift[r, 0], y - shift[r, 1]
+            j = _nearest(grid, mid, x, y, gate)
+            if j < 0 or chord_row[j] != r:
+                continue
+            e = normal[j, 0] * (x - mid[j, 0]) + normal[j, 1] * (y - mid[j, 1])
+            if moved:
+                found_moved[r] += 1
+                sq_moved[r] += e * e
+            else:
+                found[r] += 1
+                sq[r] += e * e
+    return total, found, sq, found_moved, sq_moved
 
 
 @njit(cache=True)
@@ -237,6 +247,55 @@ def circle_counts(xy, bearing, cx, cy, radii, samples, area):
 
 
 @njit(cache=True)
+def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, seen, coast,
+                 dynamic, t, max_missed, max_coast):
+    """
+    The bookkeeping of `ObstacleTracker._spawn_and_prune` before the arrays are compacted, in
+    place: a track matched to segment s (rows[s] >= 0) takes its centroid and radius, grows
+    a scan older, is unmissed and last seen at `t`; the others miss one more scan. A moving
+    track that vanished while points of `xy` lie within 1.5 radii + 0.1 m of its predicted
+    centre is hiding in clutter and kept (at most `max_coast` scans: `coast` counts them);
+    otherwise a track is kept while missed <= `max_missed` (moving) or 0 (static). Returns
+    the kept flags (m,) and the segments that start tracks; `rows` is remapped in place to
+    the compacted rows (new tracks after the kept ones, in segment order).
+    """
+    m, n_seg = centre.shape[0], rows.shape[0]
+    is_seen = np.zeros(m, np.bool_)
+    for s in range(n_seg):
+        r = rows[s]
+        if r >= 0:
+            is_seen[r] = True
+            centre[r, 0], centre[r, 1], radius[r] = centroid[s, 0], centroid[s, 1], \
+                seg_radius[s]
+    keep = np.zeros(m, np.bool_)
+    for r in range(m):
+        if is_seen[r]:
+            age[r] += 1
+            missed[r] = 0
+            seen[r] = t
+        else:
+            missed[r] += 1
+        hidden = False
+        if not is_seen[r] and dynamic[r] and xy.shape[0] > 0:
+            reach = 1.5 * radius[r] + 0.1
+            for p in range(xy.shape[0]):
+                if math.hypot(xy[p, 0] - centre[r, 0], xy[p, 1] - centre[r, 1]) <= reach:
+                    hidden = coast[r] < max_coast
+                    break
+            coast[r] += 1
+        keep[r] = hidden or missed[r] <= (max_missed if dynamic[r] else 0)
+    new_row = np.cumsum(keep) - 1
+    kept = new_row[m - 1] + 1 if m else 0
+    fresh = np.flatnonzero(rows < 0)
+    for s in range(n_seg):
+        if rows[s] >= 0:
+            rows[s] = new_row[rows[s]]
+    for q in range(fresh.size):
+        rows[fresh[q]] = kept + q
+    return keep, fresh
+
+
+@njit(cache=True)
 def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, cov, radius,
                    age, missed, dynamic, still, still_run, anchor, suspect, coast, seen, t):
     """
@@ -363,22 +422,6 @@ def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, 
         for d in range(2):
             s0, s1 = xy[e0, d] - prev_end[p, 0, d], xy[e1, d] - prev_end[p, 1, d]
             out[q, d] = (s0 * u0 + s1 * u1) / (u0 + u1)
-    return out
-
-
-@njit(cache=True)
-def points_within(centre, reach, xy):
-    """
-    Per row of `centre` (k, 2): whether a point of `xy` lies within `reach` [m] (k,) of it,
-    by hypot as NumPy's. Mirrors the support test of `ObstacleTracker._hide_in_clutter`.
-    """
-    k = centre.shape[0]
-    out = np.zeros(k, np.bool_)
-    for q in range(k):
-        for p in range(xy.shape[0]):
-            if math.hypot(xy[p, 0] - centre[q, 0], xy[p, 1] - centre[q, 1]) <= reach[q]:
-                out[q] = True
-                break
     return out
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ['wavefront_state', 'wavefront_aim', 'settle', 'wavefront_costs', 'memory_update',
-           'spread_squares', 'surface_samples']
+           'line_blocked', 'spread_squares', 'surface_samples']
 
 
 BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in an overflow)
@@ -307,6 +307,33 @@ def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, bac
         changed |= before[q] != (flat[touched[q]] >= needed)
         mark[touched[q]] = 0
     return changed
+
+
+@njit(cache=True)
+def line_blocked(hits, needed, origin, cell, a, b, clearance):
+    """
+    Whether the centre of an occupied cell (hits >= needed) of the grid `hits` (h, w) lies
+    within `clearance` [m] of the segment a-b [m]: only the cells of the segment's bounding
+    box grown by `clearance` are looked at. Mirrors `ScanMemory.blocked_line` as it was in
+    NumPy (over every occupied cell's centre), up to the rounding of its products.
+    """
+    h, w = hits.shape
+    abx, aby = b[0] - a[0], b[1] - a[1]
+    den = max(abx * abx + aby * aby, 1e-12)
+    j0 = max(int(math.floor((min(a[0], b[0]) - clearance - origin[0]) / cell)) - 1, 0)
+    j1 = min(int(math.floor((max(a[0], b[0]) + clearance - origin[0]) / cell)) + 1, w - 1)
+    i0 = max(int(math.floor((min(a[1], b[1]) - clearance - origin[1]) / cell)) - 1, 0)
+    i1 = min(int(math.floor((max(a[1], b[1]) + clearance - origin[1]) / cell)) + 1, h - 1)
+    for i in range(i0, i1 + 1):
+        y = origin[1] + (i + 0.5) * cell
+        for j in range(j0, j1 + 1):
+            if hits[i, j] < needed:
+                continue
+            x = origin[0] + (j + 0.5) * cell
+            t = min(max(((x - a[0]) * abx + (y - a[1]) * aby) / den, 0.0), 1.0)
+            if math.hypot(a[0] + t * abx - x, a[1] + t * aby - y) < clearance:
+                return True
+    return False
 
 
 @njit(cache=True)

@@ -1,0 +1,106 @@
+"""
+The tracker's velocity filter: the alignment's measurement covariance and the Kalman update.
+
+numba kernels. Unlike the package's other kernels these are not copies of a NumPy definition:
+they *are* the definition, with every 2x2 inverse and product written out (tenth session).
+Until then the filter used np.linalg.inv (LAPACK's LU) and the batched `@` (OpenBLAS, whose
+kernels use fused multiply-adds on some CPUs and not on others), so its last bits depended on
+the machine's BLAS. The written-out formulas give the same bits on every machine; the tests
+(test_mld_kernels_filter.py) check them against the LAPACK forms to rounding and check the
+gating decisions.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ['shift_covariances', 'kalman_update']
+
+NIS_GATE = 25.0  # normalised innovation squared beyond which a measurement is odd (a
+# manoeuvre or a bad match): chi-square with 2 degrees of freedom, p ~ 4e-6
+RESTART_VARIANCE = 1e2  # [m^2/s^2] added to a restarting track's velocity covariance
+
+
+@njit(cache=True, inline='always')
+def _inverse(a, b, c, d):
+    """Inverse of [[a, b], [c, d]] as (a', b', c', d')."""
+    det = a * d - b * c
+    return d / det, -b / det, -c / det, a / det
+
+
+@njit(cache=True, inline='always')
+def _nis(e0, e1, a, b, c, d):
+    """e^T S^-1 e for the innovation e and S^-1 = [[a, b], [c, d]]."""
+    return e0 * (a * e0 + b * e1) + e1 * (c * e0 + d * e1)
+
+
+@njit(cache=True)
+def shift_covariances(info, use, range_var, extra, scale):
+    """
+    scale[k] (range_var H^-1 + extra H^-2) for each information matrix H = info[k] (k, 2, 2)
+    where `use[k]`, zero elsewhere: `alignment.shift_covariance`'s formula (see there).
+    """
+    k = info.shape[0]
+    out = np.zeros((k, 2, 2))
+    for q in range(k):
+        if not use[q]:
+            continue
+        a, b, c, d = _inverse(info[q, 0, 0], info[q, 0, 1], info[q, 1, 0], info[q, 1, 1])
+        f = scale[q]
+        out[q, 0, 0] = f * (range_var * a + extra * (a * a + b * c))
+        out[q, 0, 1] = f * (range_var * b + extra * (a * b + b * d))
+        out[q, 1, 0] = f * (range_var * c + extra * (c * a + d * c))
+        out[q, 1, 1] = f * (range_var * d + extra * (c * b + d * d))
+    return out
+
+
+@njit(cache=True)
+def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, max_speed):
+    """
+    Velocity update of the track rows `rows` from their measurements `z` (m, 2) [m/s] of
+    covariance `meas_cov` (m, 2, 2) (both per track row; other rows unused), in place on the
+    track arrays `vel`, `cov`, `coast` and `suspect` (see `ObstacleTracker._kalman_update`
+    for the rules). `pending` (m, 2) is the last scan's suspect measurement per track row
+    (NaN: none); `pair_q` [m^2/s^2] the process noise between two scans, in the test that two
+    odd measurements agree; every track's speed is capped at `max_speed` afterwards.
+    """
+    for q in range(rows.shape[0]):
+        r = rows[q]
+        p00, p01, p10, p11 = cov[r, 0, 0], cov[r, 0, 1], cov[r, 1, 0], cov[r, 1, 1]
+        r00, r01, r10, r11 = meas_cov[r, 0, 0], meas_cov[r, 0, 1], meas_cov[r, 1, 0], \
+            meas_cov[r, 1, 1]
+        v0, v1 = vel[r, 0], vel[r, 1]
+        e0, e1 = z[r, 0] - v0, z[r, 1] - v1
+        s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
+        odd = _nis(e0, e1, s[0], s[1], s[2], s[3]) > NIS_GATE
+        agrees = False
+        if odd and not math.isnan(pending[r, 0]):
+            pair = _inverse(2.0 * r00 + pair_q, 2.0 * r01, 2.0 * r10, 2.0 * r11 + pair_q)
+            agrees = _nis(z[r, 0] - pending[r, 0], z[r, 1] - pending[r, 1],
+                          pair[0], pair[1], pair[2], pair[3]) <= NIS_GATE
+        back = odd and coast[r] > 0 and not agrees  # back from hiding in clutter
+        agrees = agrees or back
+        coast[r] = 0
+        if odd and not agrees:
+            suspect[r, 0], suspect[r, 1] = z[r, 0], z[r, 1]
+            continue  # skipped: velocity and covariance as predicted
+        suspect[r, 0], suspect[r, 1] = (v0, v1) if back else (np.nan, np.nan)
+        if agrees:  # a restart from this measurement
+            p00, p11 = p00 + RESTART_VARIANCE, p11 + RESTART_VARIANCE
+            s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
+        g00, g01 = p00 * s[0] + p01 * s[2], p00 * s[1] + p01 * s[3]
+        g10, g11 = p10 * s[0] + p11 * s[2], p10 * s[1] + p11 * s[3]
+        vel[r, 0] = v0 + (g00 * e0 + g01 * e1)
+        vel[r, 1] = v1 + (g10 * e0 + g11 * e1)
+        cov[r, 0, 0] = (1.0 - g00) * p00 - g01 * p10
+        cov[r, 0, 1] = (1.0 - g00) * p01 - g01 * p11
+        cov[r, 1, 0] = -g10 * p00 + (1.0 - g11) * p10
+        cov[r, 1, 1] = -g10 * p01 + (1.0 - g11) * p11
+    for r in range(vel.shape[0]):
+        speed = math.hypot(vel[r, 0], vel[r, 1])
+        if speed > max_speed:
+            cap = max_speed / speed
+            vel[r, 0], vel[r, 1] = vel[r, 0] * cap, vel[r, 1] * cap

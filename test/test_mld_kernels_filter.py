@@ -1,0 +1,153 @@
+"""
+The tracker's velocity filter (kernels.filter): the written-out 2x2 algebra equals the textbook
+Kalman update with LAPACK inverses to rounding, and each gating rule does what it says.
+"""
+
+import numpy as np
+import pytest
+
+from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, shift_covariance
+from mld_nav.mld.kernels import kalman_update, shift_covariances
+
+EYE = np.eye(2)[None]
+
+
+def spd(rng, k, low, high):
+    """k random symmetric positive definite 2x2 matrices with eigenvalues in [low, high]."""
+    angle = rng.uniform(0, np.pi, k)
+    c, s = np.cos(angle), np.sin(angle)
+    rot = np.stack((np.stack((c, -s), 1), np.stack((s, c), 1)), 1)
+    diag = np.zeros((k, 2, 2))
+    diag[:, 0, 0], diag[:, 1, 1] = rng.uniform(low, high, k), rng.uniform(low, high, k)
+    return rot @ diag @ rot.transpose(0, 2, 1)
+
+
+def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, max_speed):
+    """The filter as it was with np.linalg.inv and batched products (the tracker until the
+    tenth session), on copies: returns (vel, cov, coast, suspect)."""
+    vel, cov, coast, suspect = vel.copy(), cov.copy(), coast.copy(), suspect.copy()
+    p, v, zk, rk = cov[ok], vel[ok], z[ok], meas_cov[ok]
+    nis = lambda e, s_inv: np.einsum('ki,kij,kj->k', e, s_inv, e)  # noqa: E731
+    s_inv = np.linalg.inv(p + rk)
+    odd = nis(zk - v, s_inv) > 25.0
+    last = pending[ok]
+    agrees = odd & ~np.isnan(last[:, 0])
+    if np.any(agrees):
+        pair_inv = np.linalg.inv(2.0 * rk[agrees] + pair_q * EYE)
+        agrees[agrees] = nis(zk[agrees] - last[agrees], pair_inv) <= 25.0
+    back = odd & (coast[ok] > 0) & ~agrees
+    agrees |= back
+    coast[ok] = 0
+    p = np.where(agrees[:, None, None], p + 1e2 * EYE, p)
+    gain = p @ np.linalg.inv(p + rk)
+    gain = np.where((~odd | agrees)[:, None, None], gain, 0.0)
+    suspect[ok] = np.where((odd & ~agrees)[:, None], zk, np.where(back[:, None], v, np.nan))
+    vel[ok] = v + np.einsum('kij,kj->ki', gain, zk - v)
+    cov[ok] = (EYE - gain) @ p
+    speed = np.hypot(vel[:, 0], vel[:, 1])
+    vel *= np.minimum(1.0, max_speed / np.maximum(speed, 1e-9))[:, None]
+    return vel, cov, coast, suspect
+
+
+def random_tracks(rng, m):
+    """Track arrays and measurements mixing agreeing, odd, paired and coasting cases."""
+    vel = rng.normal(0, 0.6, (m, 2))
+    cov = spd(rng, m, 1e-4, 0.05)
+    meas_cov = spd(rng, m, 1e-4, 0.02)
+    z = vel + rng.normal(0, 1, (m, 1)) * rng.choice([0.02, 0.3, 1.5], (m, 1)) \
+        * rng.normal(0, 1, (m, 2))
+    pending = np.where(rng.random((m, 1)) < 0.5, z + rng.normal(0, 0.05, (m, 2)), np.nan)
+    coast = rng.integers(0, 3, m) * (rng.random(m) < 0.4)
+    suspect = np.full((m, 2), np.nan)
+    return vel, cov, coast.astype(np.int64), suspect, z, meas_cov, pending
+
+
+@pytest.mark.parametrize('seed', range(5))
+def test_kalman_update_equals_the_textbook_form(seed):
+    rng = np.random.default_rng(seed)
+    vel, cov, coast, suspect, z, meas_cov, pending = random_tracks(rng, 200)
+    ok = rng.random(200) < 0.8
+    want = textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, 4e-3, 1.6)
+    kalman_update(vel, cov, coast, suspect, np.flatnonzero(ok), z, meas_cov, pending, 4e-3,
+                  1.6)
+    for got, exp in zip((vel, cov, coast, suspect), want):
+        assert np.array_equal(np.isnan(got), np.isnan(exp))
+        np.testing.assert_allclose(np.nan_to_num(got), np.nan_to_num(exp), rtol=1e-10,
+                                   atol=1e-12)
+
+
+def one_track(v=(0.5, 0.0), z=(0.52, 0.01), pending=(np.nan, np.nan), coast=0):
+    """A single well-known track (velocity variance 1e-3) and a precise measurement."""
+    return (np.array([v], float), 1e-3 * np.eye(2)[None].copy(), np.array([coast]),
+            np.full((1, 2), np.nan), np.array([z], float), 1e-3 * np.eye(2)[None].copy(),
+            np.array([pending], float))
+
+
+def update(vel, cov, coast, suspect, z, meas_cov, pending, max_speed=2.0):
+    kalman_update(vel, cov, coast, suspect, np.array([0]), z, meas_cov, pending, 1e-3,
+                  max_speed)
+
+
+def test_a_consistent_measurement_is_fused():
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track()
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    np.testing.assert_allclose(vel[0], [0.51, 0.005])  # halfway: equal variances
+    np.testing.assert_allclose(cov[0], 5e-4 * np.eye(2))
+    assert np.all(np.isnan(suspect))
+
+
+def test_a_single_odd_measurement_is_skipped_and_kept_as_suspect():
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0))
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.array_equal(vel[0], [0.5, 0.0]) and np.array_equal(cov[0], 1e-3 * np.eye(2))
+    assert np.array_equal(suspect[0], [-0.5, 0.0])
+
+
+def test_two_agreeing_odd_measurements_restart_the_track():
+    # it bounced: the last scan's odd measurement and this one agree
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0),
+                                                               pending=(-0.49, 0.01))
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.allclose(vel[0], [-0.5, 0.0], atol=2e-3)  # restarted from the measurement
+    assert np.all(np.isnan(suspect)) and 9e-4 < cov[0, 0, 0] < 1e-3
+
+
+def test_two_disagreeing_odd_measurements_are_both_skipped():
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0),
+                                                               pending=(0.5, 0.8))
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.array_equal(vel[0], [0.5, 0.0]) and np.array_equal(suspect[0], [-0.5, 0.0])
+
+
+def test_back_from_clutter_restarts_and_keeps_the_old_velocity_as_suspect():
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0), coast=2)
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.allclose(vel[0], [-0.5, 0.0], atol=2e-3)
+    assert np.array_equal(suspect[0], [0.5, 0.0]) and coast[0] == 0
+
+
+def test_every_track_is_capped_at_the_largest_obstacle_speed():
+    vel = np.array([[3.0, 4.0], [0.3, 0.4], [0.0, -9.0]])  # the last two not updated
+    cov, meas_cov = np.tile(1e-3 * np.eye(2), (3, 1, 1)), np.tile(1e-3 * np.eye(2), (3, 1, 1))
+    kalman_update(vel, cov, np.zeros(3, np.int64), np.full((3, 2), np.nan), np.array([0]),
+                  vel.copy(), meas_cov, np.full((3, 2), np.nan), 1e-3, 1.0)
+    np.testing.assert_allclose(vel, [[0.6, 0.8], [0.3, 0.4], [0.0, -1.0]])
+
+
+def test_shift_covariance_equals_its_inverse_form():
+    rng = np.random.default_rng(3)
+    info = spd(rng, 50, 0.3, 40.0)
+    scale, use = rng.uniform(1, 100, 50), rng.random(50) < 0.7
+    range_var = 2e-4
+    extra = PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2 - PRIOR_WEIGHT * range_var
+    h_inv = np.linalg.inv(info)
+    want = (range_var * h_inv + extra * (h_inv @ h_inv)) * scale[:, None, None]
+    want[~use] = 0.0
+    np.testing.assert_allclose(shift_covariance(info, range_var, scale, use), want, rtol=1e-12,
+                               atol=1e-18)
+    direct = shift_covariances(info, use, range_var, extra, scale)
+    assert np.array_equal(direct, shift_covariance(info, range_var, scale, use))
+    # an open face (info ~ the prior's weight along it): the prior's variance, not the scan's
+    open_face = np.array([[[PRIOR_WEIGHT, 0.0], [0.0, 1e4]]])
+    along = shift_covariance(open_face, range_var)[0, 0, 0]
+    assert along == pytest.approx(ANCHOR_NOISE ** 2, rel=1e-9)
