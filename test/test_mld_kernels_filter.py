@@ -1,13 +1,15 @@
 """
 The tracker's velocity filter (kernels.filter): the written-out 2x2 algebra equals the textbook
-Kalman update with LAPACK inverses to rounding, and each gating rule does what it says.
+Kalman update with LAPACK inverses to rounding, each gating rule does what it says, and the
+measurements fed to it are bit for bit their NumPy definition.
 """
 
 import numpy as np
 import pytest
 
-from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, shift_covariance
-from mld_nav.mld.kernels import kalman_update, shift_covariances
+from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, prior_term, shift_covariance
+from mld_nav.mld.kernels import kalman_update, shift_covariances, velocity_measurements
+from mld_nav.mld.tracking import CENTROID_NOISE, EXTENT_CHANGE
 
 EYE = np.eye(2)[None]
 
@@ -151,3 +153,51 @@ def test_shift_covariance_equals_its_inverse_form():
     open_face = np.array([[[PRIOR_WEIGHT, 0.0], [0.0, 1e4]]])
     along = shift_covariance(open_face, range_var)[0, 0, 0]
     assert along == pytest.approx(ANCHOR_NOISE ** 2, rel=1e-9)
+
+
+def plain_measurements(ok, z, info, range_var, inv_dt2, segs, rows, seg_radius, track_radius,
+                       end_free, missed, seen, centre, vel, centroid, t, seen_velocity, dt):
+    """The tracker's three velocity measurements as they were in NumPy (on copies)."""
+    ok, z = ok.copy(), z.copy()
+    scale = np.full(info.shape[0], inv_dt2)
+    scale[rows] *= 1.0 + ((seg_radius[segs] - track_radius[rows]) / EXTENT_CHANGE) ** 2
+    cov = shift_covariance(info, range_var, scale, ok)
+    whole = end_free[segs].all(axis=1)
+    back = (missed[rows] >= 1) & ~ok[rows] & whole
+    r, s = rows[back], segs[back]
+    gap = t - seen[r]
+    z[r] = (centroid[s] - (centre[r] - vel[r] * gap[:, None])) / gap[:, None]
+    cov[r] = (2.0 * CENTROID_NOISE ** 2 / gap ** 2).reshape(-1, 1, 1) * EYE
+    ok[r] = True
+    half = ~ok[rows] & (missed[rows] == 0) & ~whole
+    r = rows[half]
+    z[r] = seen_velocity[r]
+    cov[r] = (ANCHOR_NOISE / dt) ** 2 * EYE
+    ok[r] = True
+    return ok, z, cov
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_velocity_measurements_equal_their_numpy_definition(seed):
+    # the alignment's (scaled for a changed extent), a seen-again centroid's and a free end's
+    rng = np.random.default_rng(40 + seed)
+    m, k, dt, t = 30, 25, 0.1, 7.0
+    rows = rng.choice(m, k, replace=False)
+    segs = rng.permutation(k + 5)[:k]
+    args = (rng.random(m) < 0.5, rng.normal(0, 1, (m, 2)), spd(rng, m, 0.3, 40.0), 2e-4,
+            1.0 / dt ** 2, segs, rows, rng.uniform(0.1, 0.5, k + 5), rng.uniform(0.1, 0.5, m),
+            rng.random((k + 5, 2)) < 0.6, rng.integers(0, 3, m), t - rng.uniform(0.1, 0.5, m),
+            rng.uniform(-5, 5, (m, 2)), rng.normal(0, 1, (m, 2)), rng.uniform(-5, 5, (k + 5, 2)),
+            t, rng.normal(0, 1, (m, 2)), dt)
+    want = plain_measurements(*args)
+    ok, z = args[0].copy(), args[1].copy()
+    (info, range_var, inv_dt2, segs, rows, seg_radius, track_radius, end_free, missed, seen,
+     centre, vel, centroid, t, seen_velocity, dt) = args[2:]
+    cov = velocity_measurements(ok, z, info, range_var, prior_term(range_var), inv_dt2, segs,
+                                rows, seg_radius, track_radius, EXTENT_CHANGE, end_free,
+                                missed, seen, centre, vel, centroid, t,
+                                2.0 * CENTROID_NOISE ** 2, seen_velocity,
+                                (ANCHOR_NOISE / dt) ** 2)
+    assert np.array_equal(ok, want[0]) and np.array_equal(z, want[1])
+    assert np.array_equal(cov, want[2])
+    assert ok.sum() > args[0].sum()  # (some were measured the other two ways)

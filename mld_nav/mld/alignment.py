@@ -81,9 +81,13 @@ def shift_covariance(info: np.ndarray, range_var: float, scale: np.ndarray | Non
     k = info.shape[0]
     scale = np.ones(k) if scale is None else np.ascontiguousarray(scale, dtype=float)
     use = np.ones(k, dtype=bool) if use is None else np.ascontiguousarray(use, dtype=bool)
-    extra = PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2 - PRIOR_WEIGHT * range_var
     return kernels.shift_covariances(np.ascontiguousarray(info, dtype=float), use,
-                                     float(range_var), float(extra), scale)
+                                     float(range_var), prior_term(range_var), scale)
+
+
+def prior_term(range_var: float) -> float:
+    """w^2 var(a) - w range_var [m^2 points^2]: `shift_covariance`'s second term's factor."""
+    return float(PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2 - PRIOR_WEIGHT * range_var)
 
 
 def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float,

@@ -22,8 +22,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from mld_nav.mld import kernels
-from mld_nav.mld.alignment import (ANCHOR_NOISE, align_tracks, shift_covariance,
-                                   static_consistency)
+from mld_nav.mld.alignment import ANCHOR_NOISE, align_tracks, prior_term, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
 from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
@@ -145,7 +144,27 @@ class ObstacleTracker:
         return rows
 
     def _measure(self, seg: Segments, rows: np.ndarray, dt: float, t: float) -> None:
-        """Align matched tracks to their previous points; Kalman update of the velocity."""
+        """
+        Align matched tracks to their previous points; Kalman update of the velocity. A
+        track's velocity is measured by one of three (kernels.velocity_measurements):
+
+        - The alignment (4 matched points or more), with its shift's covariance
+          (`alignment.shift_covariance`); an alignment between two scans whose segments'
+          radii differ counts for less, its covariance times 1 + (change / EXTENT_CHANGE)^2:
+          the alignment assumes it sees the same surface twice, and a segment that grew or
+          shrank saw another part of it, or merged with or came out of something else (sixth
+          session: the velocity of a merged blob lived on in what came out of it).
+        - Seen again: a track unseen for one or more scans has no points in the previous
+          scan to align; when its segment is whole now (both ends its own silhouette), the
+          displacement of its centroid since it was last seen, over that time, variance
+          2 CENTROID_NOISE^2 / gap^2. Without it, an obstacle that bounced while hidden came
+          back with its old velocity, mirrored, until two scans in view had measured it.
+        - Half-hidden: a track in view in both scans that the alignment could not measure
+          (a small or far obstacle coming out from behind a nearer one) by the displacement
+          seen (its free end's, `_displacement`), with the prior's noise
+          (alignment.ANCHOR_NOISE). Without it such a track kept its first velocity, zero,
+          for scans while its end moved at 1.9 m/s.
+        """
         cfg = self.config
         small = seg.radius <= 0.5 * cfg.max_dynamic_extent
         self._cur_use = _chord_use(seg, small)
@@ -180,49 +199,13 @@ class ObstacleTracker:
         ok = matches >= 4
         z = shift / dt
         sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
-        scale = np.full(m, 1.0 / dt ** 2)  # shift to velocity, and a changed extent's doubt
-        scale[track] *= _extent_factor(seg.radius[matched] - self._radius[track])
-        meas_cov = shift_covariance(info, sigma2, scale, ok)
-        self._measure_seen_again(seg, matched, track, ok, z, meas_cov, t)
-        self._measure_half_hidden(seg, matched, track, ok, z, meas_cov, anchor / dt, dt)
-        if np.any(ok):
+        meas_cov = kernels.velocity_measurements(
+            ok, z, info, sigma2, prior_term(sigma2), 1.0 / dt ** 2, matched, track,
+            seg.radius, self._radius, EXTENT_CHANGE, seg.end_free, self._missed, self._seen,
+            self._centre, self._vel, seg.centroid, float(t), 2.0 * CENTROID_NOISE ** 2,
+            anchor / dt, (ANCHOR_NOISE / dt) ** 2)
+        if ok.any():
             self._kalman_update(ok, z, meas_cov, dt, pending)
-
-    def _measure_seen_again(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
-                            ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, t: float):
-        """
-        A track seen again after one or more scans unseen has no points in the previous scan
-        to align; when the segment is whole now (both ends its own silhouette), its velocity
-        is measured by the displacement of its centroid since it was last seen. Without it, an
-        obstacle that bounced while hidden came back with its old velocity, mirrored, until
-        two scans in view had measured it. Fills `ok`, `z` and `meas_cov` in place, for the
-        track rows `rows` of the segments `segs`.
-        """
-        back = (self._missed[rows] >= 1) & ~ok[rows] & seg.end_free[segs].all(axis=1)
-        if not np.any(back):
-            return
-        rows, segs = rows[back], segs[back]
-        gap = t - self._seen[rows]
-        last = self._centre[rows] - self._vel[rows] * gap[:, None]  # the centroid last seen
-        _use(rows, (seg.centroid[segs] - last) / gap[:, None],
-             2.0 * CENTROID_NOISE ** 2 / gap ** 2, ok, z, meas_cov)
-
-    def _measure_half_hidden(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
-                             ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray,
-                             seen_velocity: np.ndarray, dt: float):
-        """
-        A half-hidden track in view in both scans that the alignment could not measure (fewer
-        than 4 matched points: a small or far obstacle coming out from behind a nearer one) is
-        measured by the displacement seen (`seen_velocity` [m/s] per track row: its free end's,
-        `_displacement`), with the prior's noise (alignment.ANCHOR_NOISE). Without it such a
-        track kept its first velocity, zero, for scans while its end moved at 1.9 m/s. Fills
-        `ok`, `z` and `meas_cov` in place, for the track rows `rows` of the segments `segs`.
-        """
-        half = ~ok[rows] & (self._missed[rows] == 0) & ~seg.end_free[segs].all(axis=1)
-        if not np.any(half):
-            return
-        rows = rows[half]
-        _use(rows, seen_velocity[rows], (ANCHOR_NOISE / dt) ** 2, ok, z, meas_cov)
 
     def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                       before: np.ndarray, id_to_row: np.ndarray) -> np.ndarray:
@@ -244,8 +227,7 @@ class ObstacleTracker:
         """
         Velocity update from the measurements `z` [m/s] (per track row) of the track rows
         `ok`, with their covariances `meas_cov` [m^2/s^2] (the alignment's,
-        `alignment.shift_covariance`, a centroid's, `_measure_seen_again`, or a free end's,
-        `_measure_half_hidden`).
+        `alignment.shift_covariance`, a centroid's or a free end's: `_measure`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
         as *suspect*. It is a manoeuvre (a bounce), and the filter restarts from it, when the
@@ -389,26 +371,6 @@ def _chord_use(seg: Segments, small: np.ndarray):
     if seg.chord_mid.shape[0] == 0:
         return None
     return small[seg.chord_label]
-
-
-def _use(rows: np.ndarray, value: np.ndarray, var, ok: np.ndarray, z: np.ndarray,
-         meas_cov: np.ndarray) -> None:
-    """Make `value` [m/s] (k, 2) the measurement of the track rows `rows`, with isotropic
-    variance `var` [m^2/s^2] (scalar or (k,)), in the arrays `ok`, `z`, `meas_cov`."""
-    z[rows] = value
-    meas_cov[rows] = np.asarray(var, dtype=float).reshape(-1, 1, 1) * _EYE
-    ok[rows] = True
-
-
-def _extent_factor(change: np.ndarray) -> np.ndarray:
-    """
-    Factor (k,) on the measurement covariance of an alignment between two scans whose
-    segments' radii differ by `change` [m]: 1 + (change / EXTENT_CHANGE)^2. The alignment
-    assumes it sees the same surface twice; a segment that grew or shrank saw another part of
-    it, or merged with or came out of something else, and its shift is that much less sure
-    (sixth session: the velocity of a merged blob lived on in what came out of it).
-    """
-    return 1.0 + (change / EXTENT_CHANGE) ** 2
 
 
 def _take(values: np.ndarray, rows: np.ndarray, missing):

@@ -28,7 +28,7 @@ from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks
                                       surface_chords, circle_counts, prune_tracks,
                                       compact_tracks, classify_tracks, body_discs,
                                       end_displacements, silhouette_flags, association_costs)
-from mld_nav.mld.kernels.filter import shift_covariances, kalman_update
+from mld_nav.mld.kernels.filter import shift_covariances, velocity_measurements, kalman_update
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
@@ -37,7 +37,7 @@ __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candi
            'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
            'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
            'end_displacements', 'silhouette_flags', 'association_costs',
-           'shift_covariances', 'kalman_update',
+           'shift_covariances', 'velocity_measurements', 'kalman_update',
            'warm_up']
 
 _warm = False
@@ -91,6 +91,9 @@ def warm_up() -> None:
     eye = np.eye(2)[None].repeat(2, axis=0)
     shift_covariances(eye, flag, 1e-4, 1e-4, f1)
     kalman_update(f2.copy(), eye.copy(), i1.copy(), f2.copy(), i1, f2, eye, f2, 0.1, 2.0)
+    velocity_measurements(flag.copy(), f2.copy(), eye, 1e-4, 1e-4, 100.0, i1, i1, f1, f1, 0.1,
+                          np.ones((2, 2), dtype=np.bool_), i1, f1, f2, f2, f2, 1.0, 5e-3, f2,
+                          0.25)
     silhouette_flags(rows, one[[0, 0]], rows[:1], np.array([2]), 0, 2, 0.1)
     memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
                   one, one, 0.3, rows, rows, 2, np.zeros(4, dtype=np.int64))

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ['shift_covariances', 'kalman_update']
+__all__ = ['shift_covariances', 'velocity_measurements', 'kalman_update']
 
 NIS_GATE = 25.0  # normalised innovation squared beyond which a measurement is odd (a
 # manoeuvre or a bad match): chi-square with 2 degrees of freedom, p ~ 4e-6
@@ -54,6 +54,48 @@ def shift_covariances(info, use, range_var, extra, scale):
         out[q, 0, 1] = f * (range_var * b + extra * (a * b + b * d))
         out[q, 1, 0] = f * (range_var * c + extra * (c * a + d * c))
         out[q, 1, 1] = f * (range_var * d + extra * (c * b + d * d))
+    return out
+
+
+@njit(cache=True)
+def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, seg_radius,
+                          track_radius, extent_change, end_free, missed, seen, centre, vel,
+                          centroid, t, centroid_var2, seen_velocity, anchor_var):
+    """
+    The velocity measurements of `ObstacleTracker._measure` after the alignment, filling `ok`
+    (k,) and `z` (k, 2) [m/s] in place and returning their covariances (k, 2, 2), for the
+    track rows `rows` of the segments `segs`:
+    1. an alignment with 4 or more matches (`ok` on entry, `z` its shift / dt): the shift's
+       covariance (`shift_covariances`, information `info`) times inv_dt2 = 1 / dt^2 and,
+       for a matched track, 1 + (radius change / `extent_change`)^2;
+    2. a track seen again (missed >= 1) whose segment is whole now (both ends free) and that
+       the alignment did not measure: its centroid's displacement since it was last seen
+       (`seen` [s]) over that time, variance `centroid_var2` / gap^2;
+    3. a half-hidden track in view in both scans that neither measured: `seen_velocity` (its
+       free end's displacement / dt), variance `anchor_var`.
+    Mirrors the NumPy form of `ObstacleTracker._measure` as it was, bit for bit.
+    """
+    k = info.shape[0]
+    scale = np.full(k, inv_dt2)
+    for q in range(segs.shape[0]):
+        c = (seg_radius[segs[q]] - track_radius[rows[q]]) / extent_change
+        scale[rows[q]] = scale[rows[q]] * (1.0 + c * c)
+    out = shift_covariances(info, ok, range_var, extra, scale)
+    for q in range(segs.shape[0]):
+        r, s = rows[q], segs[q]
+        whole = end_free[s, 0] and end_free[s, 1]
+        var = -1.0
+        if missed[r] >= 1 and not ok[r] and whole:
+            gap = t - seen[r]
+            for a in range(2):
+                z[r, a] = (centroid[s, a] - (centre[r, a] - vel[r, a] * gap)) / gap
+            var = centroid_var2 / (gap * gap)
+        elif not ok[r] and missed[r] == 0 and not whole:
+            z[r, 0], z[r, 1] = seen_velocity[r, 0], seen_velocity[r, 1]
+            var = anchor_var
+        if var >= 0.0:
+            out[r, 0, 0], out[r, 0, 1], out[r, 1, 0], out[r, 1, 1] = var, 0.0, 0.0, var
+            ok[r] = True
     return out
 
 
