@@ -47,6 +47,8 @@ class ScanMemory:
         self.dirty = False
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
         self._mark = np.zeros(self.hits.size, dtype=np.int64)  # scratch of `update`
+        self._touched = np.empty(self.hits.size, dtype=np.int64)  # (also)
+        self._before = np.empty(self.hits.size, dtype=bool)  # (also)
 
     def cells(self, xy: np.ndarray):
         """Row, column and in-grid mask of points [m]."""
@@ -61,13 +63,13 @@ class ScanMemory:
         step = self.cell
         back = max(3.0 * step, 0.3)  # [m] grazing beams must not erode the wall they skim
         samples = np.arange(step, ranges.max(initial=0.0) - back, step)
-        wi, wj, ok = self.cells(wall_xy)
         self.hits = np.ascontiguousarray(self.hits)
         angles = np.ascontiguousarray(angles, dtype=float)
         changed = kernels.memory_update(
             self.hits, self.origin, float(self.cell), np.asarray(sensor, dtype=float),
             np.cos(angles), np.sin(angles), np.ascontiguousarray(ranges, dtype=float),
-            samples.astype(float), float(back), wi[ok], wj[ok], int(hits_needed), self._mark)
+            samples.astype(float), float(back), np.ascontiguousarray(wall_xy, dtype=float),
+            int(hits_needed), self._mark, self._touched, self._before)
         if changed:  # the occupancy can only have changed in the cells touched
             self.dirty = True
 

@@ -96,4 +96,5 @@ def warm_up() -> None:
                           0.25)
     silhouette_flags(rows, one[[0, 0]], rows[:1], np.array([2]), 0, 2, 0.1)
     memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
-                  one, one, 0.3, rows, rows, 2, np.zeros(4, dtype=np.int64))
+                  one, one, 0.3, pts, 2, np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64),
+                  np.zeros(4, dtype=np.bool_))

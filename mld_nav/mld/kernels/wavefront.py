@@ -267,19 +267,19 @@ def wavefront_costs(dist, penalty, inflation, soft, blocked_cost):
 
 
 @njit(cache=True)
-def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, back, wall_i,
-                  wall_j, needed, mark):
+def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, back, wall_xy,
+                  needed, mark, touched, before):
     """
     One scan into the occupancy counts `hits` (h, w), in place: every cell the beams cross at
     `samples` [m] short of their range minus `back` loses one hit (once per scan), then every
-    wall cell (wall_i, wall_j) gains two (at most 8). Returns whether a touched cell changed
-    sides of `needed` (occupied or not). `mark` (h * w,) int: scratch, 0 outside a call.
-    Mirrors `ScanMemory.update` (its fancy-indexed writes touch each cell once).
+    cell in the grid holding a wall point of `wall_xy` (k, 2) [m] gains two (at most 8).
+    Returns whether a touched cell changed sides of `needed` (occupied or not). `mark`
+    (h * w,) int: scratch, 0 outside a call; `touched` (h * w,) int and `before` (h * w,)
+    bool: scratch. Mirrors `ScanMemory.update` (its fancy-indexed writes touch each cell once,
+    its wall cells `ScanMemory.cells`).
     """
     h, w = hits.shape
     flat = hits.ravel()
-    touched = np.empty(mark.size, dtype=np.int64)
-    before = np.empty(mark.size, dtype=np.bool_)
     n = 0
     for b in range(ranges.size):
         for k in range(samples.size):
@@ -293,8 +293,12 @@ def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, bac
             mark[c], touched[n], before[n] = 1, c, flat[c] >= needed
             n += 1
             flat[c] = max(flat[c] - 1, 0)
-    for q in range(wall_i.size):
-        c = wall_i[q] * w + wall_j[q]
+    for q in range(wall_xy.shape[0]):
+        wj = math.floor((wall_xy[q, 0] - origin[0]) / cell)
+        wi = math.floor((wall_xy[q, 1] - origin[1]) / cell)
+        if wj < 0 or wi < 0 or wj >= w or wi >= h:
+            continue
+        c = wi * w + wj
         if mark[c] == 2:
             continue
         if mark[c] == 0:
