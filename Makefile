@@ -31,7 +31,7 @@ test: $(STAMP)
 ## Speed and memory figures against the budgets in DESIGN.md.
 bench: $(STAMP)
 	$(PY) benchmarks/bench_sim.py
-	$(PY) benchmarks/bench_mld_step.py
+	$(PY) benchmarks/bench_mld_step.py --steps 1500 --repeat 3
 	$(PY) benchmarks/bench_ros_latency.py --seconds 10
 	$(PY) benchmarks/bench_sampling.py --seeds 3
 	$(PY) benchmarks/bench_replay.py --scans 10000,50000 --mld-scans 3000

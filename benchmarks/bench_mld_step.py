@@ -1,13 +1,17 @@
 """
 MLD step time: p50 / p99 for 360 and 1081 beams with 20 moving obstacles in view.
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_mld_step.py [--steps 300]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_mld_step.py [--steps 300] [--repeat 3]
 
 A 16 x 16 m walled world with 20 moving obstacles (circles and boxes, 0.3-1.5 m/s) around the
 robot, a few static ones, the robot driving through it with MLD in closed loop. Only
 planner.step is timed. Budgets (DESIGN.md): p99 <= 2 ms at 360 beams, <= 5 ms at 1081.
 Wall-clock and thread CPU time are both printed: on a shared machine the wall clock includes
 time the process waited for a core, the CPU time does not (the budget verdict uses CPU time).
+On a virtual machine whose host is busy even the CPU time includes time the virtual core was
+not running: with --repeat N the same run (the planner and the world are deterministic) is
+timed N more times and each step's least CPU time is printed too, an estimate of what the
+planner itself needs (for information; the verdict stays on the single run's CPU time).
 """
 
 from __future__ import annotations
@@ -71,6 +75,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     ap.add_argument('--steps', type=int, default=300)
     ap.add_argument('--seed', type=int, default=0)
+    ap.add_argument('--repeat', type=int, default=0,
+                    help='also time the same run this many times: each step\'s least CPU time')
     args = ap.parse_args(argv)
     ok = True
     for beams in (360, 1081):
@@ -83,7 +89,20 @@ def main(argv=None) -> int:
             print(f'{beams:5d} beams, 20 movers, {label} time: step p50 {p50:5.2f} ms  '
                   f'p99 {p99:5.2f} ms  max {t.max():6.2f} ms  (budget p99 <= {budget} ms: '
                   f'{"ok" if p99 <= budget else "OVER"})')
+        if args.repeat > 0:
+            least = least_times(beams, args.steps, args.seed, args.repeat) * 1e3
+            print(f'{beams:5d} beams, 20 movers, least cpu time of {args.repeat} runs: step p50 '
+                  f'{np.percentile(least, 50):5.2f} ms  p99 {np.percentile(least, 99):5.2f} ms  '
+                  f'max {least.max():6.2f} ms  (for information)')
     return 0 if ok else 1
+
+
+def least_times(beams: int, steps: int, seed: int, repeat: int) -> np.ndarray:
+    """Each step's least thread CPU time [s] over `repeat` runs of the same steps."""
+    runs = [measure(beams, steps, seed, time.thread_time) for _ in range(repeat)]
+    if len({len(r) for r in runs}) != 1:
+        raise RuntimeError('the runs timed different numbers of steps: not deterministic')
+    return np.min(np.array(runs), axis=0)
 
 
 if __name__ == '__main__':
