@@ -98,11 +98,9 @@ def main(argv=None) -> int:
 
 
 def least_times(beams: int, steps: int, seed: int, repeat: int) -> np.ndarray:
-    """Each step's least thread CPU time [s] over `repeat` runs of the same steps."""
-    runs = [measure(beams, steps, seed, time.thread_time) for _ in range(repeat)]
-    if len({len(r) for r in runs}) != 1:
-        raise RuntimeError('the runs timed different numbers of steps: not deterministic')
-    return np.min(np.array(runs), axis=0)
+    """Each step's least thread CPU time [s] over `repeat` runs of the same `steps` steps."""
+    return np.min([measure(beams, steps, seed, time.thread_time) for _ in range(repeat)],
+                  axis=0)
 
 
 if __name__ == '__main__':

@@ -145,10 +145,11 @@ def test_shift_covariance_equals_its_inverse_form():
     h_inv = np.linalg.inv(info)
     want = (range_var * h_inv + extra * (h_inv @ h_inv)) * scale[:, None, None]
     want[~use] = 0.0
-    np.testing.assert_allclose(shift_covariance(info, range_var, scale, use), want, rtol=1e-12,
-                               atol=1e-18)
-    direct = shift_covariances(info, use, range_var, extra, scale)
-    assert np.array_equal(direct, shift_covariance(info, range_var, scale, use))
+    got = shift_covariances(info, use, range_var, prior_term(range_var), scale)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-18)
+    # the alignment's own (unscaled, every track): the same numbers divided by the scale
+    unscaled = shift_covariance(info, range_var)
+    assert np.array_equal(unscaled[use] * scale[use, None, None], got[use])
     # an open face (info ~ the prior's weight along it): the prior's variance, not the scan's
     open_face = np.array([[[PRIOR_WEIGHT, 0.0], [0.0, 1e4]]])
     along = shift_covariance(open_face, range_var)[0, 0, 0]
@@ -161,7 +162,7 @@ def plain_measurements(ok, z, info, range_var, inv_dt2, segs, rows, seg_radius, 
     ok, z = ok.copy(), z.copy()
     scale = np.full(info.shape[0], inv_dt2)
     scale[rows] *= 1.0 + ((seg_radius[segs] - track_radius[rows]) / EXTENT_CHANGE) ** 2
-    cov = shift_covariance(info, range_var, scale, ok)
+    cov = shift_covariances(info, ok, range_var, prior_term(range_var), scale)
     whole = end_free[segs].all(axis=1)
     back = (missed[rows] >= 1) & ~ok[rows] & whole
     r, s = rows[back], segs[back]

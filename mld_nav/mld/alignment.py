@@ -62,12 +62,10 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
     return shift, info, matches
 
 
-def shift_covariance(info: np.ndarray, range_var: float, scale: np.ndarray | None = None,
-                     use: np.ndarray | None = None) -> np.ndarray:
+def shift_covariance(info: np.ndarray, range_var: float) -> np.ndarray:
     """
     Covariance [m^2] (k, 2, 2) of the shifts `align_tracks` returned with the information
-    `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the normals; times
-    `scale` (k,) where given (to velocities: 1 / dt^2), zero where `use` (k,) is False.
+    `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the normals.
 
     The solve is H s = sum n n^T (q - p) + w a with H = N + w I (N = sum n n^T, w the prior's
     weight, a the prior displacement), so cov(s) = H^-1 (range_var N + w^2 var(a) I) H^-1
@@ -76,13 +74,13 @@ def shift_covariance(info: np.ndarray, range_var: float, scale: np.ndarray | Non
     taking range_var H^-1 there (as until the sixth session) made a face-on box's
     measurement along its face look 2-3 times more precise than it is, so the filter
     rejected good ones as manoeuvres and restarted on bad ones. Compiled:
-    kernels.shift_covariances, the 2x2 inverse written out.
+    kernels.shift_covariances, the 2x2 inverse written out (the tracker calls it through
+    kernels.velocity_measurements, scaled to velocities).
     """
     k = info.shape[0]
-    scale = np.ones(k) if scale is None else np.ascontiguousarray(scale, dtype=float)
-    use = np.ones(k, dtype=bool) if use is None else np.ascontiguousarray(use, dtype=bool)
-    return kernels.shift_covariances(np.ascontiguousarray(info, dtype=float), use,
-                                     float(range_var), prior_term(range_var), scale)
+    return kernels.shift_covariances(np.ascontiguousarray(info, dtype=float),
+                                     np.ones(k, dtype=bool), float(range_var),
+                                     prior_term(range_var), np.ones(k))
 
 
 def prior_term(range_var: float) -> float:

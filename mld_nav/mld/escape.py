@@ -46,9 +46,10 @@ class ScanMemory:
         self._aimed = False  # whether the search has its heuristic (the first `_settle`)
         self.dirty = False
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
-        self._mark = np.zeros(self.hits.size, dtype=np.int64)  # scratch of `update`
-        self._touched = np.empty(self.hits.size, dtype=np.int64)  # (also)
-        self._before = np.empty(self.hits.size, dtype=bool)  # (also)
+        # scratch of `update`: cells marked, the cells touched and whether each was occupied
+        self._mark = np.zeros(self.hits.size, dtype=np.int64)
+        self._touched = np.empty(self.hits.size, dtype=np.int64)
+        self._before = np.empty(self.hits.size, dtype=bool)
 
     def cells(self, xy: np.ndarray):
         """Row, column and in-grid mask of points [m]."""
