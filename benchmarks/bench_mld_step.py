@@ -12,6 +12,9 @@ On a virtual machine whose host is busy even the CPU time includes time the virt
 not running: with --repeat N the same run (the planner and the world are deterministic) is
 timed N more times and each step's least CPU time is printed too, an estimate of what the
 planner itself needs (for information; the verdict stays on the single run's CPU time).
+The step does not build its debug records (tracks, candidates, the sensing circles'
+reading: mld_nav.mld.debug.Deferred builds them when read, as the planner node does after it
+has published the command); a line for information times the step with them read.
 """
 
 from __future__ import annotations
@@ -52,8 +55,10 @@ def crowd(beams: int, seed: int = 0) -> WorldSpec:
                      seed=seed)
 
 
-def measure(beams: int, steps: int, seed: int, clock=time.perf_counter) -> list[float]:
-    """Step times [s] of one run (restarted at the start when it ends early)."""
+def measure(beams: int, steps: int, seed: int, clock=time.perf_counter,
+            read_debug: bool = False) -> list[float]:
+    """Step times [s] of one run (restarted at the start when it ends early); with
+    `read_debug` each step's time includes building its debug records."""
     times: list[float] = []
     while len(times) < steps:
         spec = crowd(beams, seed)
@@ -64,6 +69,8 @@ def measure(beams: int, steps: int, seed: int, clock=time.perf_counter) -> list[
             scan = world.scan()
             t0 = clock()
             d = planner.step(scan, world.pose, world.velocity, world.t)
+            if read_debug:
+                len(d.debug.tracks), len(d.debug.candidates), len(d.debug.extra)
             times.append(clock() - t0)
             if world.step(d.cmd, 0.1) or d.status.value != 'running':
                 break
@@ -89,6 +96,10 @@ def main(argv=None) -> int:
             print(f'{beams:5d} beams, 20 movers, {label} time: step p50 {p50:5.2f} ms  '
                   f'p99 {p99:5.2f} ms  max {t.max():6.2f} ms  (budget p99 <= {budget} ms: '
                   f'{"ok" if p99 <= budget else "OVER"})')
+        t = np.array(measure(beams, args.steps, args.seed, time.thread_time, True)) * 1e3
+        print(f'{beams:5d} beams, 20 movers, cpu  time with the debug read: step p50 '
+              f'{np.percentile(t, 50):5.2f} ms  p99 {np.percentile(t, 99):5.2f} ms  '
+              f'max {t.max():6.2f} ms  (for information)')
         if args.repeat > 0:
             least = least_times(beams, args.steps, args.seed, args.repeat) * 1e3
             print(f'{beams:5d} beams, 20 movers, least cpu time of {args.repeat} runs: step p50 '

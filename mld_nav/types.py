@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -140,11 +141,12 @@ class DebugInfo:
     """What a planner thinks, for visualisation and for the recorder."""
 
     mode: str = ''  # behaviour in force, e.g. 'goal_seeking', 'priority', 'boundary_following'
-    tracks: tuple[TrackedObstacle, ...] = ()
-    candidates: tuple[Candidate, ...] = ()
+    # tuples, or sequences built when first read (MLD: mld_nav.mld.debug.Deferred)
+    tracks: Sequence[TrackedObstacle] = ()
+    candidates: Sequence[Candidate] = ()
     chosen_heading: float | None = None  # [rad] in the odometry frame
     path: tuple[tuple[float, float], ...] = ()  # planned path (map-based planners) [m]
-    extra: tuple[tuple[str, float], ...] = ()  # named scalars (timings, counters)
+    extra: Sequence[tuple[str, float]] = ()  # named scalars (timings, counters)
 
 
 @dataclass(frozen=True)

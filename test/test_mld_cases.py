@@ -86,3 +86,32 @@ def test_turtlebot3_profile_leaves_a_u_trap_past_a_slow_walker():
     m = run_episode(spec, MLDPlanner(limits_for(spec), config=cfg)).metrics
     assert m.success, m.reason
     assert m.min_clearance >= 0.03
+
+
+def test_debug_read_after_the_run_equals_the_debug_read_at_each_step():
+    """The debug records are built when first read (debug.Deferred), from a snapshot of their
+    step: read after the run they are the ones read while it ran, and the run is the same."""
+    from mld_nav.harness import limits_for
+    from mld_nav.mld.planner import MLDPlanner
+
+    class Eager(MLDPlanner):
+        def step(self, scan, pose, velocity, t):
+            d = super().step(scan, pose, velocity, t)
+            self.read.append((tuple(d.debug.tracks), tuple(d.debug.candidates),
+                              tuple(d.debug.extra)))
+            return d
+
+    spec = CASES['crossing_from_left']
+    eager = Eager(limits_for(spec))
+    eager.read = []
+    now = run_episode(spec, eager)
+    later = run_episode(spec, 'mld', keep_decisions=True)
+    assert later.trajectory == now.trajectory and now.metrics.success
+    read = [(tuple(d.debug.tracks), tuple(d.debug.candidates), tuple(d.debug.extra))
+            for d in later.decisions]
+    assert read == eager.read
+    moving = [t for tracks, _, _ in read for t in tracks if t.dynamic and t.predicted]
+    assert len(moving) > 10 and all(len(t.predicted) > 5 for t in moving)
+    verdicts = {name for _, _, extra in read for name, _ in extra if name.startswith('circ')}
+    assert {'circles_approaching', 'circles_receding'} <= verdicts
+    assert later.decisions[20].debug.tracks == read[20][0]  # compares as the tuple

@@ -37,7 +37,7 @@ def _seeds():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('name, seed', _seeds())
+@pytest.mark.parametrize('name, seed', list(_seeds()))
 def test_more_seeds(name, seed):
     m = run_episode(load_scenario(name).instantiate(seed), 'mld').metrics
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'

@@ -12,7 +12,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from mld_nav.mld.escape import BLOCKED_COST, ScanMemory, _wall_distance
+from mld_nav.mld.escape import BLOCKED_COST, ScanMemory, _wall_costs
 from mld_nav.mld.prediction import predict_with_bounces
 from mld_nav.mld.priority import free_distance, free_distances
 
@@ -56,16 +56,27 @@ def test_free_distance_equals_its_definition(seed):
     assert np.any((wide > 0.0) & (wide < 0.6))  # (the cases are not all trivial)
 
 
-@pytest.mark.parametrize('fill', [0.002, 0.02, 0.2])
-def test_wall_distance_equals_the_distance_transform_within_reach(fill):
+@pytest.mark.parametrize('fill', [0.0, 0.002, 0.02, 0.2, 0.6])
+def test_wall_costs_equal_the_costs_of_the_distance_transform(fill):
     rng = np.random.default_rng(1)
-    occ = rng.random((60, 45)) < fill
-    for cell, reach in ((0.25, 0.35), (0.1, 0.35), (0.3, 0.9), (0.05, 1.0)):
-        exact = ndimage.distance_transform_edt(~occ) * cell
-        fast = _wall_distance(occ, cell, reach)
-        near = exact <= reach
-        assert np.array_equal(fast[near], exact[near])
-        assert np.all(fast[~near] > reach)
+    hits = np.where(rng.random((60, 45)) < fill, 4, rng.integers(0, 2, (60, 45)))
+    hits = hits.astype(np.int16)
+    penalty = np.where(rng.random(hits.shape) < 0.1, 3.0, 0.0)
+    spread = seen_blocked = seen_soft = 0
+    for cell, inflation, soft in ((0.25, 0.0, 0.35), (0.1, 0.2, 0.35), (0.3, 0.0, 0.9),
+                                  (0.05, 0.3, 1.0), (0.25, 0.6, 0.35)):
+        exact = ndimage.distance_transform_edt(hits < 2) * cell if fill else np.full(
+            hits.shape, np.inf)
+        want = (1.0 + penalty + np.where(exact <= inflation, BLOCKED_COST,
+                                         np.clip((soft - exact) / soft, 0.0, 1.0) * 4.0),
+                exact <= inflation)
+        cost, blocked = _wall_costs(hits, 2, penalty, cell, inflation, soft)
+        assert np.array_equal(cost, want[0]) and np.array_equal(blocked, want[1])
+        spread += (max(soft, inflation) / cell) ** 2 * np.count_nonzero(hits >= 2) <= 20000
+        seen_blocked += np.any(blocked)
+        seen_soft += np.any(cost[~blocked] > 1.0 + penalty[~blocked])
+    assert seen_blocked == 5 and seen_soft >= 2 if fill else seen_blocked == seen_soft == 0
+    assert spread >= 2  # the spreading kernel is checked, not only the distance transform
 
 
 def plain_field(memory, hits, inflation, soft):

@@ -16,6 +16,43 @@ from mld_nav.mld.segmentation import body_discs, segment_scan, surface_chords
 from mld_nav.types import Pose2D, Scan
 
 
+def plain_scan_to_points(scan, pose):
+    """Points, ranges, beams, free angles and free ranges of a scan, with NumPy."""
+    r = scan.ranges
+    rmin = max(scan.range_min, 1e-6)
+    sensor = pose.compose(scan.mount)
+    angles = scan.angles + sensor.theta
+    finite = np.isfinite(r)
+    valid = finite & (r >= rmin) & (r < scan.range_max)
+    usable = (finite & (r >= rmin)) | np.isposinf(r)
+    free_r = np.minimum(np.where(np.isposinf(r), scan.range_max, r), scan.range_max)[usable]
+    idx = np.flatnonzero(valid)
+    xy = np.c_[sensor.x + r[idx] * np.cos(angles[idx]), sensor.y + r[idx] * np.sin(angles[idx])]
+    return xy, r[idx], idx, angles[usable], free_r
+
+
+@pytest.mark.parametrize('beams, fov, increment_sign', [(360, 2 * math.pi, 1),
+                                                        (1081, math.radians(270), 1),
+                                                        (720, math.radians(180), -1)])
+def test_scan_points_equal_their_numpy_definition(beams, fov, increment_sign):
+    rng = np.random.default_rng(beams)
+    for k in range(4):
+        ranges = rng.uniform(0.0, 7.0, beams)  # some below range_min, some beyond range_max
+        for value, share in ((np.nan, 0.05), (np.inf, 0.1), (-np.inf, 0.02), (-1.0, 0.02),
+                             (0.0, 0.02), (6.0, 0.02)):
+            ranges[rng.random(beams) < share] = value
+        scan = Scan(ranges, increment_sign * fov / 2, -increment_sign * fov / beams,
+                    0.05 * k, 6.0, mount=Pose2D(0.1 * k, -0.05, math.pi * (k == 3)))
+        pose = Pose2D(*rng.uniform(-5, 5, 2), rng.uniform(-4, 4))
+        points = scan_to_points(scan, pose, 1.0)
+        want = plain_scan_to_points(scan, pose)
+        for got, exp in zip((points.xy, points.ranges, points.beam, points.free_angles,
+                             points.free_ranges), want):
+            assert got.dtype == exp.dtype and np.array_equal(got, exp)
+        assert 0 < points.xy.shape[0] < points.free_angles.size < beams  # (cases not trivial)
+        assert np.any(points.free_ranges == 6.0) and points.beams == beams
+
+
 def plain_chords(xy, label, origin):
     """Chord midpoints, normals toward the sensor and labels, with NumPy."""
     same = (label[1:] == label[:-1]) & (label[1:] >= 0)

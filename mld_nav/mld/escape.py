@@ -87,11 +87,9 @@ class ScanMemory:
         """Recompute the wavefront when the memory changed (at most once per `period`)."""
         if self._wave is not None and (not self.dirty or t - self.field_time < period):
             return
-        occ = self.hits >= hits_needed
-        dist = _wall_distance(occ, self.cell, max(soft, inflation))
         # 1 + penalty + (BLOCKED_COST within the inflated walls, else up to 4 near them)
-        cost, blocked = kernels.wavefront_costs(dist, self.penalty, float(inflation),
-                                                float(soft), BLOCKED_COST)
+        cost, blocked = _wall_costs(self.hits, hits_needed, self.penalty, self.cell, inflation,
+                                    soft)
         gi, gj, ok = self.cells(self.goal[None, :])
         src = int(gi[0] * self.shape[1] + gj[0]) if ok[0] else 0
         # Dijkstra from the goal, run only as far as the cells asked for (_settle)
@@ -157,23 +155,27 @@ class ScanMemory:
         return np.where(np.isfinite(out), out, euclid + 100.0)
 
 
-def _wall_distance(occ: np.ndarray, cell: float, reach: float) -> np.ndarray:
+def _wall_costs(hits: np.ndarray, hits_needed: int, penalty: np.ndarray, cell: float,
+                inflation: float, soft: float) -> tuple[np.ndarray, np.ndarray]:
     """
-    Distance [m] from each cell to the nearest occupied one, where it is at most `reach`
-    (+inf beyond): the values of the Euclidean distance transform, sqrt(di^2 + dj^2) * cell,
-    found by spreading each occupied cell over the disc of offsets within `reach`. Only that
-    range enters the costs, and near sparse walls this is cheaper than the full transform.
+    The wavefront's cell costs and blocked cells (kernels.wavefront_costs) from the distance
+    [m] of each cell to the nearest occupied one (`hits_needed` hits). Only distances up to
+    reach = max(soft, inflation) enter the costs, and near sparse walls spreading each
+    occupied cell over the disc of offsets within reach (kernels.wall_costs, one pass, the
+    values sqrt(di^2 + dj^2) x cell of the Euclidean distance transform) is cheaper than the
+    full transform, which far reach or dense walls use.
     """
-    if not occ.any():
-        return np.full(occ.shape, np.inf)
+    reach = max(soft, inflation)
     limit2 = (reach / cell) ** 2
-    oi, oj = np.nonzero(occ)
-    if limit2 > 16.0 or oi.size * limit2 > 20000.0:  # far reach or dense walls
-        return ndimage.distance_transform_edt(~occ) * cell
+    occupied = hits >= hits_needed
+    count = int(np.count_nonzero(occupied))
+    if count and (limit2 > 16.0 or count * limit2 > 20000.0):  # far reach or dense walls
+        dist = ndimage.distance_transform_edt(~occupied) * cell
+        return kernels.wavefront_costs(dist, penalty, float(inflation), float(soft),
+                                       BLOCKED_COST)
     rmax = int(math.floor(limit2 * (1.0 + 1e-9))) + 1  # every square offset length needed
-    d2 = kernels.spread_squares(np.ascontiguousarray(oi), np.ascontiguousarray(oj), occ.shape[0],
-                                occ.shape[1], math.isqrt(rmax), rmax)
-    return (np.sqrt(d2) * cell).reshape(occ.shape)
+    return kernels.wall_costs(hits, int(hits_needed), penalty, float(cell), math.isqrt(rmax),
+                              rmax, float(inflation), float(soft), BLOCKED_COST)
 
 
 def surface_samples(xy: np.ndarray, label: np.ndarray, spacing: float,

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mld_nav.mld import kernels
 from mld_nav.types import Pose2D, Scan
 
 __all__ = ['ScanPoints', 'scan_problem', 'scan_to_points']
@@ -55,24 +56,18 @@ def scan_problem(scan: Scan) -> str:
 
 
 def scan_to_points(scan: Scan, pose: Pose2D, t: float) -> ScanPoints:
-    """Valid returns of `scan` as odometry-frame points (beam order kept)."""
-    r = scan.ranges
-    n = r.size
+    """
+    Valid returns of `scan` as odometry-frame points (beam order kept). Compiled:
+    kernels.scan_points; its definition, in NumPy, is `plain_scan_to_points` in
+    test_mld_kernels_scan.py.
+    """
+    r = np.ascontiguousarray(scan.ranges, dtype=float)
     inc = abs(scan.angle_increment)
-    rmin = max(scan.range_min, 1e-6)
     sensor = pose.compose(scan.mount)
-    angles = scan.angles + sensor.theta  # odometry frame
-    finite = np.isfinite(r)
-    valid = finite & (r >= rmin) & (r < scan.range_max)
-    # free space along each usable beam: up to the hit, or to range_max for no return
-    usable = (finite & (r >= rmin)) | np.isposinf(r)
-    free_r = np.minimum(np.where(np.isposinf(r), scan.range_max, r), scan.range_max)[usable]
-    idx = np.flatnonzero(valid)
-    a = angles[idx]
-    rv = r[idx]
-    xy = np.empty((idx.size, 2))
-    xy[:, 0] = sensor.x + rv * np.cos(a)
-    xy[:, 1] = sensor.y + rv * np.sin(a)
-    full = inc * n >= 2.0 * math.pi - 1e-6
-    return ScanPoints(xy, rv, idx, inc, full, (sensor.x, sensor.y), angles[usable], free_r, t,
-                      n)
+    xy, rv, idx, free_angles, free_r = kernels.scan_points(
+        r, float(scan.angle_min), float(scan.angle_increment), float(sensor.theta),
+        float(sensor.x), float(sensor.y), float(max(scan.range_min, 1e-6)),
+        float(scan.range_max))
+    full = inc * r.size >= 2.0 * math.pi - 1e-6
+    return ScanPoints(xy, rv, idx, inc, full, (sensor.x, sensor.y), free_angles, free_r, t,
+                      r.size)

@@ -12,6 +12,7 @@ blocked (escape.py) -> new position found? no: failure (stop and say why) -> nav
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -124,7 +125,8 @@ class MLDPlanner(Planner):
         if bad:
             self.tracker.reset()
             return self._stop(ref, f'bad scan: {bad}')
-        frame = self.tracker.update(scan, pose, t) and self.tracker.frame or self.tracker.frame
+        self.tracker.update(scan, pose, t)
+        frame = self.tracker.frame
         return self._decide(frame, pose, ref, t, goal_distance)
 
     # -- the decision layers --
@@ -311,13 +313,14 @@ class MLDPlanner(Planner):
 
     # -- helpers --
     def _circles(self, xy: np.ndarray, centre: np.ndarray):
-        """Eqs. 11-13 on this scan and on the previous one brought into this frame."""
-        cfg = self.config
-        now = circle_counts(xy, tuple(centre), cfg.circle_radii, cfg.circle_samples)
-        before = circle_counts(self._prev_points, tuple(centre), cfg.circle_radii,
-                               cfg.circle_samples)
-        self._prev_points = xy
-        return compare_counts(before, now, cfg.circle_change_tolerance)
+        """
+        Eqs. 11-13 on this scan and on the previous one brought into this frame (both are in
+        the odometry frame), as a CircleReading built when the debug is read (debug.Deferred):
+        the reading does not drive the decisions (docs/mld.md, departure 3).
+        """
+        before, self._prev_points = self._prev_points, xy
+        return functools.partial(_circle_reading, before, xy, (float(centre[0]),
+                                                               float(centre[1])), self.config)
 
     def _remember(self, frame: TrackFrame) -> None:
         """Fold the settled static surfaces of this scan into the memory (escape.py)."""
@@ -352,3 +355,11 @@ class MLDPlanner(Planner):
         if t - self._goal_hidden_since >= cfg.goal_blocked_after:
             return 'goal inside an obstacle'
         return ''
+
+
+def _circle_reading(before: np.ndarray, now: np.ndarray, centre: tuple[float, float],
+                    cfg: MLDConfig):
+    """The sensing circles' counts (eqs. 12-13) at t and t + T, and their verdict."""
+    counts = [circle_counts(xy, centre, cfg.circle_radii, cfg.circle_samples)
+              for xy in (before, now)]
+    return compare_counts(*counts, cfg.circle_change_tolerance)

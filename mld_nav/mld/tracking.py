@@ -16,6 +16,8 @@ below `static_speed` (hysteresis); clusters larger than `max_dynamic_extent` are
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +26,7 @@ from scipy.optimize import linear_sum_assignment
 from mld_nav.mld import kernels
 from mld_nav.mld.alignment import ANCHOR_NOISE, align_tracks, prior_term, static_consistency
 from mld_nav.mld.config import MLDConfig
+from mld_nav.mld.debug import Deferred
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
 from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
 from mld_nav.mld.segmentation import Segments, body_discs, segment_scan
@@ -49,7 +52,7 @@ class TrackFrame:
     segments: Segments
     point_dynamic: np.ndarray  # (n,) bool over segments.xy: point belongs to a moving track
     point_settled: np.ndarray  # (n,) bool: point of a static track seen >= 3 scans
-    tracks: tuple[TrackedObstacle, ...]
+    tracks: Sequence[TrackedObstacle]  # built when read (debug.Deferred)
     dyn_centre: np.ndarray  # [m] (d, 2) tracks whose motion is predicted (moving or slow)
     dyn_velocity: np.ndarray  # [m/s] (d, 2)
     dyn_radius: np.ndarray  # [m] (d,)
@@ -94,7 +97,7 @@ class ObstacleTracker:
         self._cur_use = None
         self._t: float | None = None
 
-    def update(self, scan: Scan, pose: Pose2D, t: float) -> tuple[TrackedObstacle, ...]:
+    def update(self, scan: Scan, pose: Pose2D, t: float) -> Sequence[TrackedObstacle]:
         """Fold one scan into the tracks; returns the tracks in view with their predictions."""
         if scan_problem(scan):
             self.reset()
@@ -313,7 +316,11 @@ class ObstacleTracker:
         dyn = np.flatnonzero(self._predicted)
         centre, radius = self._bodies(points, seg, rows, dyn)
         future = self._future(seg, rows, dyn, centre, radius)
-        tracks = self._records(np.flatnonzero(visible), future, dyn)
+        # the records are built when read (debug.Deferred), from copies of this scan's state
+        state = (self._ids.copy(), self._centre.copy(), self._vel.copy(), self._radius.copy(),
+                 self._dynamic.copy())
+        tracks = Deferred(functools.partial(_records, np.flatnonzero(visible), future, dyn,
+                                            state, self._times_list))
         return TrackFrame(points, seg, point_dynamic, point_settled, tracks, centre,
                           self._vel[dyn], radius, future, self.times)
 
@@ -355,15 +362,18 @@ class ObstacleTracker:
         return predict_with_bounces(centre, self._vel[dyn], radius,
                                     self.times, seg.chord_mid[static], seg.chord_normal[static])
 
-    def _records(self, show: np.ndarray, future: np.ndarray, dyn: np.ndarray) -> tuple:
-        """TrackedObstacle records of the tracks `show`, with predicted centres when moving."""
-        (cx, cy), (vx, vy) = self._centre.T.tolist(), self._vel.T.tolist()
-        ids, radius, moving = self._ids.tolist(), self._radius.tolist(), self._dynamic.tolist()
-        fx, fy = future[..., 0].tolist(), future[..., 1].tolist()
-        at = {k: tuple(zip(self._times_list, fx[i], fy[i]))  # predicted: ((t, x, y), ...)
-              for i, k in enumerate(dyn.tolist())}
-        return tuple(TrackedObstacle(ids[k], cx[k], cy[k], radius[k], vx[k], vy[k], moving[k],
-                                     at.get(k, ())) for k in show.tolist())
+def _records(show: np.ndarray, future: np.ndarray, dyn: np.ndarray, state: tuple,
+             times: list[float]) -> tuple:
+    """TrackedObstacle records of the tracks `show`, with predicted centres when moving
+    (`state`: the tracks' ids, centres, velocities, radii and moving flags)."""
+    ids, (cx, cy), (vx, vy), radius, moving = (
+        state[0].tolist(), state[1].T.tolist(), state[2].T.tolist(), state[3].tolist(),
+        state[4].tolist())
+    fx, fy = future[..., 0].tolist(), future[..., 1].tolist()
+    at = {k: tuple(zip(times, fx[i], fy[i]))  # predicted: ((t, x, y), ...)
+          for i, k in enumerate(dyn.tolist())}
+    return tuple(TrackedObstacle(ids[k], cx[k], cy[k], radius[k], vx[k], vy[k], moving[k],
+                                 at.get(k, ())) for k in show.tolist())
 
 
 def _chord_use(seg: Segments, small: np.ndarray):

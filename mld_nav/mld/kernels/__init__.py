@@ -22,18 +22,19 @@ from mld_nav.mld.kernels.grid import footprint_clearance
 from mld_nav.mld.kernels.motion import (rollout, fan_outcome, disc_stops, candidate_gaps,
                                         path_gaps, bounce_predictions)
 from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settle,
-                                           wavefront_costs, memory_update, line_blocked,
-                                           spread_squares, surface_samples)
-from mld_nav.mld.kernels.scan import (align_icp, still_residuals, segment_breaks, segment_stats,
-                                      surface_chords, circle_counts, prune_tracks,
-                                      compact_tracks, classify_tracks, body_discs,
-                                      end_displacements, silhouette_flags, association_costs)
+                                           wavefront_costs, wall_costs, memory_update,
+                                           line_blocked, surface_samples)
+from mld_nav.mld.kernels.scan import (scan_points, align_icp, still_residuals, segment_breaks,
+                                      segment_stats, surface_chords, circle_counts,
+                                      prune_tracks, compact_tracks, classify_tracks,
+                                      body_discs, end_displacements, silhouette_flags,
+                                      association_costs)
 from mld_nav.mld.kernels.filter import shift_covariances, velocity_measurements, kalman_update
 
 __all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
-           'wavefront_costs', 'memory_update', 'line_blocked', 'spread_squares',
-           'surface_samples', 'align_icp',
+           'wavefront_costs', 'wall_costs', 'memory_update', 'line_blocked',
+           'surface_samples', 'scan_points', 'align_icp',
            'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
            'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
            'end_displacements', 'silhouette_flags', 'association_costs',
@@ -60,6 +61,7 @@ def warm_up() -> None:
     wave = wavefront_state(np.ones((2, 2)), 0)
     wavefront_aim(wave[0], 2, 0.5, 0.5, 0.5, 0.99)
     settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_), *wave, np.arange(4), 0.7, 1e3)
+    scan_points(np.array([1.0, np.inf]), 0.0, 0.1, 0.0, 0.0, 0.0, 0.05, 6.0)
     rows = np.zeros(2, dtype=np.int64)
     scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)
@@ -74,7 +76,8 @@ def warm_up() -> None:
     area = np.zeros((8, 4), dtype=np.int64)
     area.flags.writeable = False  # as sensing_circles' cached table
     circle_counts(pts, one[[0, 0]], 0.0, 0.0, np.ones(4), 8, area)
-    spread_squares(rows, rows, 2, 2, 1, 2)
+    wall_costs(np.full((2, 2), 4, dtype=np.int16), 2, np.zeros((2, 2)), 0.25, 1, 2, 0.0, 0.35,
+               1e3)
     line_blocked(np.zeros((2, 2), dtype=np.int16), 2, np.zeros(2), 0.25, pts[0], pts[1], 0.2)
     wavefront_costs(np.ones((2, 2)), np.zeros((2, 2)), 0.0, 0.35, 1e3)
     flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts

@@ -13,9 +13,46 @@ from numba import njit
 
 from mld_nav.mld.kernels.grid import _grid, _nearest
 
-__all__ = ['align_icp', 'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
-           'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
-           'end_displacements', 'silhouette_flags', 'association_costs']
+__all__ = ['scan_points', 'align_icp', 'still_residuals', 'segment_breaks', 'segment_stats',
+           'surface_chords', 'circle_counts', 'prune_tracks', 'compact_tracks',
+           'classify_tracks', 'body_discs', 'end_displacements', 'silhouette_flags',
+           'association_costs']
+
+
+@njit(cache=True)
+def scan_points(r, angle_min, increment, theta, sx, sy, range_min, range_max):
+    """
+    A scan's returns as points: per beam k its angle (angle_min + increment k) + theta; the
+    beams with a finite range in [range_min, range_max) are points (xy [m] (n, 2) at
+    (sx, sy) + range (cos, sin), their ranges and beam indices); those with a finite range
+    >= range_min or +inf are free space (their angles, and free ranges up to range_max).
+    Mirrors `perception.scan_to_points`.
+    """
+    n = r.size
+    points = free = 0
+    for k in range(n):
+        if math.isfinite(r[k]) and r[k] >= range_min:
+            free += 1
+            points += r[k] < range_max
+        elif r[k] == np.inf:
+            free += 1
+    xy, ranges, beam = np.empty((points, 2)), np.empty(points), np.empty(points, dtype=np.int64)
+    free_angles, free_ranges = np.empty(free), np.empty(free)
+    p = q = 0
+    for k in range(n):
+        finite = math.isfinite(r[k])
+        if not ((finite and r[k] >= range_min) or r[k] == np.inf):
+            continue
+        angle = (angle_min + increment * float(k)) + theta
+        free_angles[q] = angle
+        free_ranges[q] = min(r[k], range_max)  # (+inf: range_max)
+        q += 1
+        if finite and r[k] < range_max:
+            xy[p, 0] = sx + r[k] * math.cos(angle)
+            xy[p, 1] = sy + r[k] * math.sin(angle)
+            ranges[p], beam[p] = r[k], k
+            p += 1
+    return xy, ranges, beam, free_angles, free_ranges
 
 
 @njit(cache=True)

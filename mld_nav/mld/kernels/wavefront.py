@@ -11,8 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ['wavefront_state', 'wavefront_aim', 'settle', 'wavefront_costs', 'memory_update',
-           'line_blocked', 'spread_squares', 'surface_samples']
+__all__ = ['wavefront_state', 'wavefront_aim', 'settle', 'wavefront_costs', 'wall_costs',
+           'memory_update', 'line_blocked', 'surface_samples']
 
 
 BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in an overflow)
@@ -341,21 +341,41 @@ def line_blocked(hits, needed, origin, cell, a, b, clearance):
 
 
 @njit(cache=True)
-def spread_squares(oi, oj, h, w, k, rmax):
+def wall_costs(hits, needed, penalty, cell, k, rmax, inflation, soft, blocked_cost):
     """
-    Per cell of an (h, w) grid (flat): the least di^2 + dj^2 <= rmax over the occupied cells
-    (oi, oj) at offset (di, dj), |di|, |dj| <= k (inf beyond). Mirrors the spreading of
-    `escape._wall_distance`.
+    The wavefront's costs and blocked cells (`wavefront_costs`) of the occupancy `hits` (h, w)
+    (a cell is occupied with `needed` hits or more), from the wall distance within reach: per
+    cell the least di^2 + dj^2 <= rmax over the occupied cells at offset (di, dj),
+    |di|, |dj| <= k, as sqrt(.) x cell (inf beyond, where the costs do not depend on it). In
+    one pass, without the grid-sized temporaries; bit for bit `wavefront_costs` of the
+    distance transform within reach (test_mld_fast_paths.py). Mirrors `escape._wall_costs`.
     """
+    h, w = hits.shape
     d2 = np.full(h * w, np.inf)
-    for p in range(oi.size):
-        for di in range(-k, k + 1):
-            for dj in range(-k, k + 1):
-                r2 = di * di + dj * dj
-                a, b = oi[p] + di, oj[p] + dj
-                if r2 <= rmax and 0 <= a < h and 0 <= b < w:
-                    d2[a * w + b] = min(d2[a * w + b], float(r2))
-    return d2
+    for oi in range(h):
+        for oj in range(w):
+            if hits[oi, oj] < needed:
+                continue
+            for di in range(-k, k + 1):
+                a = oi + di
+                if a < 0 or a >= h:
+                    continue
+                for dj in range(-k, k + 1):
+                    r2 = di * di + dj * dj
+                    b = oj + dj
+                    if r2 <= rmax and 0 <= b < w:
+                        d2[a * w + b] = min(d2[a * w + b], float(r2))
+    cost, blocked = np.empty((h, w)), np.empty((h, w), dtype=np.bool_)
+    for i in range(h):
+        for j in range(w):
+            if d2[i * w + j] == np.inf:  # beyond reach: the formula's value, without it
+                cost[i, j], blocked[i, j] = 1.0 + penalty[i, j], False
+                continue
+            dist = math.sqrt(d2[i * w + j]) * cell
+            near_wall = min(max((soft - dist) / max(soft, 1e-9), 0.0), 1.0) * 4.0
+            blocked[i, j] = dist <= inflation
+            cost[i, j] = 1.0 + penalty[i, j] + (blocked_cost if blocked[i, j] else near_wall)
+    return cost, blocked
 
 
 @njit(cache=True)
