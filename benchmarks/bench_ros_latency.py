@@ -5,7 +5,11 @@ The planner node runs in its own process (`mld_nav.nodes.planner_node:main`, MLD
 so each command carries the stamp of the scan it answers); this process replays scans and
 odometry recorded from a headless run and times each answer. Budgets (DESIGN.md): p99 <= 5 ms
 scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan. Figures are noisy on a
-shared machine: run it on an idle one, and read the medians.
+shared machine: run it on an idle one, and read the medians. "offline step p50" is the
+planner's step on the same scans in this process before the node starts (the recorded run):
+beside it, "step p50" (in the node, with this process and the DDS threads busy on the other
+core) shows what sharing the machine costs (docs/mld.md: on a machine whose two vCPUs share a
+core, about twice the time).
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_ros_latency.py [--seconds 10]
 """
@@ -49,8 +53,10 @@ from sim_world.world import World  # noqa: E402
 BUDGET_P99 = 0.005  # [s]
 
 
-def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int):
-    """(scan, pose, velocity) of a headless MLD run with the lidar changed, n steps."""
+def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int,
+                    step_times: list | None = None):
+    """(scan, pose, velocity) of a headless MLD run with the lidar changed, n steps; the
+    planner's step times [s] (thread CPU time) appended to `step_times` when given."""
     sc = load_scenario(scenario)
     spec = sc.instantiate(0)
     lidar = dataclasses.replace(spec.lidar, beams=beams, fov=fov, angle_min=-fov / 2
@@ -63,7 +69,10 @@ def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int):
     for _ in range(n):
         scan = world.scan()
         out.append((scan, world.pose, world.velocity))
+        t0 = time.thread_time()
         decision = planner.step(scan, world.pose, world.velocity, world.t)
+        if step_times is not None:
+            step_times.append(time.thread_time() - t0)
         if world.step(decision.cmd, 1.0 / rate):
             world = World(spec)
             planner.reset(Goal(*spec.goal, spec.goal_tolerance))
@@ -150,7 +159,9 @@ def watchdog_delay(probe, ex, inputs, rate: float) -> float:
 
 
 def bench(name, scenario, beams, fov, rate, seconds) -> dict:
-    spec, inputs = recorded_inputs(scenario, beams, fov, rate, int(min(seconds * rate, 400)))
+    offline: list[float] = []
+    spec, inputs = recorded_inputs(scenario, beams, fov, rate, int(min(seconds * rate, 400)),
+                                   offline)
     proc = start_planner(rate)
     rclpy.init()
     try:
@@ -175,6 +186,7 @@ def bench(name, scenario, beams, fov, rate, seconds) -> dict:
         proc.terminate()
         proc.wait(timeout=10)
     result['name'] = name
+    result['offline_step_p50'] = float(np.percentile(offline, 50))
     return result
 
 
@@ -187,12 +199,14 @@ def main(argv=None) -> int:
             bench('1081 beams / 270 deg @ 40 Hz', args.scenario, 1081, math.radians(270),
                   40.0, args.seconds)]
     print(f'{"case":<30} {"sent":>5} {"answered":>8} {"p50 ms":>7} {"p99 ms":>7} '
-          f'{"max ms":>7} {"step p50":>8} {"DDS+node p50/p99 ms":>20} {"p50 1st/2nd half":>17}')
+          f'{"max ms":>7} {"step p50":>8} {"DDS+node p50/p99 ms":>20} {"p50 1st/2nd half":>17} '
+          f'{"offline step p50":>16}')
     for r in rows:
         print(f'{r["name"]:<30} {r["sent"]:>5} {r["answered"]:>8} {1e3 * r["p50"]:>7.2f} '
               f'{1e3 * r["p99"]:>7.2f} {1e3 * r["max"]:>7.2f} {1e3 * r["step_p50"]:>8.2f} '
               f'{1e3 * r["overhead_p50"]:>10.2f}/{1e3 * r["overhead_p99"]:<9.2f} '
-              f'{1e3 * r["first_half_p50"]:>8.2f}/{1e3 * r["second_half_p50"]:<8.2f}')
+              f'{1e3 * r["first_half_p50"]:>8.2f}/{1e3 * r["second_half_p50"]:<8.2f} '
+              f'{1e3 * r["offline_step_p50"]:>16.2f}')
     ok = rows[1]['answered'] >= 0.98 * rows[1]['sent'] and \
         rows[1]['second_half_p50'] < 2.0 * rows[1]['first_half_p50'] + 0.005
     for r in rows:
