@@ -183,12 +183,60 @@ def test_dynamic_clearance_equals_its_definition():
     times = 0.1 * np.arange(1, 21)
     future = rng.uniform(-3, 3, (11, 1, 2)) + rng.uniform(-1, 1, (11, 1, 2)) * times[:, None]
     radius = rng.uniform(0.3, 0.6, (11, 1)) + 0.1 * times[None, :]
-    for v0 in (0.0, 0.7):
-        got = dynamic_clearance(cands, centre, 0.4, v0, LIM, cfg.turn_in_place, future, radius,
-                                times)
-        want = plain_dynamic_clearance(cands, centre, 0.4, v0, LIM, cfg.turn_in_place, future,
-                                       radius, times)
+    for theta, v0 in ((0.4, 0.0), (0.4, 0.7), (-3.0, 1.9), (3.1, 0.3)):
+        got = dynamic_clearance(cands, centre, theta, v0, LIM, cfg.turn_in_place, future,
+                                radius, times)
+        want = plain_dynamic_clearance(cands, centre, theta, v0, LIM, cfg.turn_in_place,
+                                       future, radius, times)
         assert np.array_equal(got, want)
+
+
+def plain_candidates(cfg, centre, theta, goal_heading, static_xy, robot_radius, max_v,
+                     goal_gap=np.inf):
+    """Eq. 14's candidates with their static admissibility, with NumPy."""
+    from mld_nav.mld.priority import _candidate_layout, free_distances
+    offsets, levels, speed, want, quarter = _candidate_layout(
+        cfg.n_headings, cfg.speed_levels, max_v, cfg.step_time)
+    headings = np.concatenate((theta + offsets, [goal_heading]))
+    reach = levels[0] * cfg.step_time
+    wide, tight = free_distances(static_xy, centre, headings, (
+        robot_radius + cfg.safety_margin, robot_radius + cfg.min_margin), reach)
+    n = levels.size
+    heading = np.concatenate((np.repeat(headings, n), [theta]))
+    free_w = np.concatenate((np.repeat(wide, n), [reach]))
+    free_t = np.concatenate((np.repeat(tight, n), [reach]))
+    min_step = np.minimum(quarter, max(goal_gap, 0.02))
+    narrow = (free_w < min_step) & (free_t >= min_step)
+    length = np.minimum(want, np.where(narrow, free_t, free_w))
+    static_ok = (length >= min_step) | (speed == 0.0)
+    u = np.empty((heading.size, 2))
+    u[:-1, 0], u[:-1, 1] = np.repeat(np.cos(headings), n), np.repeat(np.sin(headings), n)
+    u[-1] = np.cos(heading[-1:])[0], np.sin(heading[-1:])[0]
+    return heading, length, centre + length[:, None] * u, narrow, static_ok
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_candidates_equal_their_numpy_definition(seed):
+    from mld_nav.mld.config import MLDConfig
+    from mld_nav.mld.priority import build_candidates
+    rng = np.random.default_rng(20 + seed)
+    cfg = MLDConfig()
+    narrow_seen = blocked_seen = 0
+    for k in range(6):
+        centre = rng.uniform(-1, 1, 2)
+        points = centre + rng.uniform(-1.2, 1.2, (rng.integers(0, 200), 2))
+        theta, goal_heading = rng.uniform(-4, 4, 2)
+        gap = (np.inf, 0.05, 0.3, -1.0)[k % 4]
+        cands = build_candidates(cfg, centre, theta, goal_heading, points, LIM.radius,
+                                 LIM.max_v, gap)
+        heading, length, end, narrow, static_ok = plain_candidates(
+            cfg, centre, theta, goal_heading, points, LIM.radius, LIM.max_v, gap)
+        for got, want in ((cands.heading, heading), (cands.length, length), (cands.end, end),
+                          (cands.narrow, narrow), (cands.static_ok, static_ok)):
+            assert got.dtype == want.dtype and np.array_equal(got, want)
+        narrow_seen += narrow.any()
+        blocked_seen += (~static_ok).any()
+    assert narrow_seen and blocked_seen  # (the cases are not all trivial)
 
 
 def test_track_bookkeeping_equals_its_numpy_definition():

@@ -91,18 +91,13 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
     reach = levels[0] * cfg.step_time
     (wide, tight), c, s = _free_distances(static_xy, centre, headings, (
         robot_radius + cfg.safety_margin, robot_radius + cfg.min_margin), reach)
-    n = levels.size
-    heading = np.concatenate((np.repeat(headings, n), [theta]))
-    free_w = np.concatenate((np.repeat(wide, n), [reach]))
-    free_t = np.concatenate((np.repeat(tight, n), [reach]))
-    min_step = np.minimum(quarter, max(goal_gap, 0.02))
-    narrow = (free_w < min_step) & (free_t >= min_step)
-    length = np.minimum(want, np.where(narrow, free_t, free_w))
-    static_ok = (length >= min_step) | (speed == 0.0)
-    u = np.empty((heading.size, 2))  # unit vectors of the headings
-    u[:-1, 0], u[:-1, 1] = np.repeat(c, n), np.repeat(s, n)
-    u[-1] = np.cos(heading[-1:])[0], np.sin(heading[-1:])[0]
-    end = centre + length[:, None] * u
+    # per heading its speeds, then waiting: the step each has (compiled: the NumPy form is
+    # `plain_candidates` in test_mld_kernels.py)
+    wait = np.array([theta])
+    heading, length, end, narrow, static_ok = kernels.candidate_steps(
+        headings, levels.size, float(theta), wide, tight, c, s, float(np.cos(wait)[0]),
+        float(np.sin(wait)[0]), speed, want, quarter, float(goal_gap), float(reach),
+        float(centre[0]), float(centre[1]))
     return CandidateSet(heading, speed.copy(), length, end, narrow, static_ok)
 
 
@@ -134,19 +129,15 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
     """
     if future.shape[0] == 0:
         return np.full(cands.heading.size, np.inf)
-    dphi = np.abs((cands.heading - theta + math.pi) % (2 * math.pi) - math.pi)
-    turns = (dphi >= turn_in_place) | (cands.speed == 0.0)
-    turn = np.where(turns, dphi / limits.max_omega, 0.0)
     a = max(limits.acc_v, 1e-6)
-    stop = v0 * v0 / (2.0 * a)
-    brake = np.minimum(v0 * times - 0.5 * a * times ** 2, stop)
-    brake = np.where(times < v0 / a, brake, stop)  # (K,) distance while stopping
+    turn, turns, brake = kernels.clearance_timing(
+        cands.heading, cands.speed, float(theta), float(turn_in_place), float(limits.max_omega),
+        float(v0), float(a), times)
     # the robot at each time: s along the candidate (clipped to its step), plus the braking
     # run along the current heading for the turns; then its gap to every obstacle
     return kernels.candidate_gaps(
         centre.astype(float), np.cos(cands.heading), np.sin(cands.heading),
-        cands.speed.astype(float), cands.length.astype(float), turn, turns.astype(float),
-        brake.astype(float), math.cos(theta), math.sin(theta), times.astype(float),
+        cands.speed, cands.length, turn, turns, brake, math.cos(theta), math.sin(theta), times,
         np.ascontiguousarray(future, dtype=float), np.ascontiguousarray(radius, dtype=float))
 
 

@@ -19,8 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from mld_nav.mld.kernels.grid import footprint_clearance
-from mld_nav.mld.kernels.motion import (rollout, fan_outcome, disc_stops, candidate_gaps,
-                                        path_gaps, bounce_predictions)
+from mld_nav.mld.kernels.motion import (candidate_steps, clearance_timing, rollout, fan_outcome,
+                                        disc_stops, candidate_gaps, path_gaps,
+                                        bounce_predictions)
 from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settle,
                                            wavefront_costs, wall_costs, memory_update,
                                            line_blocked, surface_samples)
@@ -31,7 +32,8 @@ from mld_nav.mld.kernels.scan import (scan_points, align_icp, still_residuals, s
                                       association_costs)
 from mld_nav.mld.kernels.filter import shift_covariances, velocity_measurements, kalman_update
 
-__all__ = ['footprint_clearance', 'rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps',
+__all__ = ['footprint_clearance', 'candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome',
+           'disc_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
            'wavefront_costs', 'wall_costs', 'memory_update', 'line_blocked',
            'surface_samples', 'scan_points', 'align_icp',
@@ -58,6 +60,13 @@ def warm_up() -> None:
     disc_stops(pts, one, one, np.ones((1, 2)), 1.0)
     candidate_gaps(np.zeros(2), one, one, one, one, one, one, one, 1.0, 0.0, one,
                    np.zeros((1, 1, 2)), np.ones((1, 1)))
+    fixed = one.copy()
+    fixed.flags.writeable = False  # as priority's cached candidate layout
+    three = np.ones(3)
+    three.flags.writeable = False
+    candidate_steps(one, 2, 0.0, one, one, one, one, 1.0, 0.0, three, three, three, 1.0, 1.0,
+                    0.0, 0.0)
+    clearance_timing(one, one, 0.0, 0.5, 3.0, 1.0, 3.0, one)
     wave = wavefront_state(np.ones((2, 2)), 0)
     wavefront_aim(wave[0], 2, 0.5, 0.5, 0.5, 0.99)
     settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_), *wave, np.arange(4), 0.7, 1e3)

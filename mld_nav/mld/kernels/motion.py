@@ -13,8 +13,8 @@ from numba import njit
 
 from mld_nav.mld.kernels.grid import _grid, _nearest
 
-__all__ = ['rollout', 'fan_outcome', 'disc_stops', 'candidate_gaps', 'path_gaps',
-           'bounce_predictions']
+__all__ = ['candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome', 'disc_stops',
+           'candidate_gaps', 'path_gaps', 'bounce_predictions']
 
 
 @njit(cache=True)
@@ -104,6 +104,58 @@ def disc_stops(rel, c, s, radii, reach):
         for h in range(c.size):
             out[d, h] = min(max(out[d, h], 0.0), reach)
     return out
+
+
+@njit(cache=True)
+def candidate_steps(headings, n, theta, wide, tight, cos_h, sin_h, cos_t, sin_t, speed, want,
+                    quarter, goal_gap, reach, cx, cy):
+    """
+    Eq. 14's candidates from their headings' free distances: per heading of `headings` (h,)
+    its `n` speeds, then waiting ('theta', free `reach`); the step available (the wide
+    margin's free distance `wide`, or the tight one's `tight` where only that one leaves the
+    least step, min(quarter, max(goal_gap, 0.02))), whether it is narrow and statically
+    admissible, and its end (cx, cy) + step (cos, sin). Mirrors `priority.build_candidates`.
+    """
+    total = headings.size * n + 1
+    heading, length, end = np.empty(total), np.empty(total), np.empty((total, 2))
+    narrow, static_ok = np.empty(total, dtype=np.bool_), np.empty(total, dtype=np.bool_)
+    gap = max(goal_gap, 0.02)
+    for k in range(total):
+        if k < total - 1:
+            h = k // n
+            head, fw, ft, ux, uy = headings[h], wide[h], tight[h], cos_h[h], sin_h[h]
+        else:
+            head, fw, ft, ux, uy = theta, reach, reach, cos_t, sin_t
+        least = min(quarter[k], gap)
+        narrow[k] = fw < least and ft >= least
+        length[k] = min(want[k], ft if narrow[k] else fw)
+        static_ok[k] = length[k] >= least or speed[k] == 0.0
+        heading[k] = head
+        end[k, 0], end[k, 1] = cx + length[k] * ux, cy + length[k] * uy
+    return heading, length, end, narrow, static_ok
+
+
+@njit(cache=True)
+def clearance_timing(heading, speed, theta, turn_in_place, max_omega, v0, acc, times):
+    """
+    The robot's timing along each candidate for `candidate_gaps`: the time it first turns in
+    place (|heading change| / max_omega, for a change of `turn_in_place` or more and for
+    waiting, else 0), whether it does (1.0 / 0.0), and the braking run from v0 along the
+    current heading at each time (min(v0 t - acc t^2 / 2, v0^2 / (2 acc)), the latter from
+    v0 / acc on). Mirrors `priority.dynamic_clearance`.
+    """
+    turn, turns = np.empty(heading.size), np.empty(heading.size)
+    for c in range(heading.size):
+        dphi = abs((heading[c] - theta + math.pi) % (2 * math.pi) - math.pi)
+        turning = dphi >= turn_in_place or speed[c] == 0.0
+        turn[c] = dphi / max_omega if turning else 0.0
+        turns[c] = 1.0 if turning else 0.0
+    stop = v0 * v0 / (2.0 * acc)
+    brake = np.empty(times.size)
+    for k in range(times.size):
+        run = min(v0 * times[k] - 0.5 * acc * (times[k] * times[k]), stop)
+        brake[k] = run if times[k] < v0 / acc else stop
+    return turn, turns, brake
 
 
 @njit(cache=True)
