@@ -1,7 +1,7 @@
 """
-The compiled kernels (the package mld_nav/mld/kernels/) give the same numbers, bit for bit, as the NumPy
-and KD-tree definitions they replaced (the planner is chaotic: a last-bit difference changes
-whole runs). Each `plain_*` below is such a definition.
+The compiled kernels (the package mld_nav/mld/kernels/) give the same numbers, bit for bit, as
+the NumPy and KD-tree definitions they replaced (the planner is chaotic: a last-bit difference
+changes whole runs). Each `plain_*` below is such a definition.
 """
 
 import math
