@@ -319,3 +319,35 @@ def test_end_displacements_equal_their_numpy_definition():
                                     np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)),
                                     np.zeros((0, 2), dtype=bool), m)
     assert np.array_equal(got, centroid[segs] - before[rows])
+
+
+def test_warm_up_compiles_every_signature_the_planner_uses():
+    """After `warm_up` (the planner's constructor), closed-loop runs through open space, a
+    concave trap (the wavefront) and moving obstacles (the fan) compile nothing more: the
+    first scan does not wait for numba. In a fresh process, so that no earlier test has
+    compiled a signature already."""
+    import os
+    import pathlib
+    import subprocess
+    import sys
+    code = '''
+from mld_nav.mld import kernels
+from mld_nav.mld.planner import MLDPlanner
+from mld_nav.harness import run_episode, limits_for
+from sim_world.scenario import load_scenario
+kernels.warm_up()
+names = [n for n in kernels.__all__ if hasattr(getattr(kernels, n), 'signatures')]
+before = {n: len(getattr(kernels, n).signatures) for n in names}
+for env in ('mix_1', 'concave_2'):
+    spec = load_scenario(env).instantiate(0)
+    run_episode(spec, MLDPlanner(limits_for(spec)))
+print(sorted(n for n in names if len(getattr(kernels, n).signatures) != before[n]))
+print(len(names))
+'''
+    root = pathlib.Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(root)] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=600, check=True, cwd=root, env=env).stdout.split('\n')
+    assert out[0] == '[]', f'compiled at run time: {out[0]}'
+    assert int(out[1]) >= 30  # (the kernels were found)

@@ -60,17 +60,17 @@ def warm_up() -> None:
     disc_stops(pts, one, one, np.ones((1, 2)), 1.0)
     candidate_gaps(np.zeros(2), one, one, one, one, one, one, one, 1.0, 0.0, one,
                    np.zeros((1, 1, 2)), np.ones((1, 1)))
-    fixed = one.copy()
-    fixed.flags.writeable = False  # as priority's cached candidate layout
     three = np.ones(3)
-    three.flags.writeable = False
+    three.flags.writeable = False  # as priority's cached candidate layout
     candidate_steps(one, 2, 0.0, one, one, one, one, 1.0, 0.0, three, three, three, 1.0, 1.0,
                     0.0, 0.0)
     clearance_timing(one, one, 0.0, 0.5, 3.0, 1.0, 3.0, one)
     wave = wavefront_state(np.ones((2, 2)), 0)
     wavefront_aim(wave[0], 2, 0.5, 0.5, 0.5, 0.99)
     settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_), *wave, np.arange(4), 0.7, 1e3)
-    scan_points(np.array([1.0, np.inf]), 0.0, 0.1, 0.0, 0.0, 0.0, 0.05, 6.0)
+    ranges = np.array([1.0, np.inf])
+    ranges.flags.writeable = False  # as a Scan's
+    scan_points(ranges, 0.0, 0.1, 0.0, 0.0, 0.0, 0.05, 6.0)
     rows = np.zeros(2, dtype=np.int64)
     scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)
