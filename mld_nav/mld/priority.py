@@ -93,7 +93,7 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
         robot_radius + cfg.safety_margin, robot_radius + cfg.min_margin), reach)
     # per heading its speeds, then waiting: the step each has (compiled: the NumPy form is
     # `plain_candidates` in test_mld_kernels.py)
-    wait = np.array([theta])
+    wait = np.array([theta])  # (its cos and sin by NumPy, as the headings')
     heading, length, end, narrow, static_ok = kernels.candidate_steps(
         headings, levels.size, float(theta), wide, tight, c, s, float(np.cos(wait)[0]),
         float(np.sin(wait)[0]), speed, want, quarter, float(goal_gap), float(reach),

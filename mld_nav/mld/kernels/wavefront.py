@@ -260,10 +260,17 @@ def wavefront_costs(dist, penalty, inflation, soft, blocked_cost):
     cost, blocked = np.empty((h, w)), np.empty((h, w), dtype=np.bool_)
     for i in range(h):
         for j in range(w):
-            near_wall = min(max((soft - dist[i, j]) / max(soft, 1e-9), 0.0), 1.0) * 4.0
-            blocked[i, j] = dist[i, j] <= inflation
-            cost[i, j] = 1.0 + penalty[i, j] + (blocked_cost if blocked[i, j] else near_wall)
+            cost[i, j], blocked[i, j] = _cell_cost(dist[i, j], penalty[i, j], inflation, soft,
+                                                   blocked_cost)
     return cost, blocked
+
+
+@njit(cache=True, inline='always')
+def _cell_cost(dist, penalty, inflation, soft, blocked_cost):
+    """One cell's (cost, blocked) of `wavefront_costs`, at wall distance `dist` [m]."""
+    blocked = dist <= inflation
+    near_wall = min(max((soft - dist) / max(soft, 1e-9), 0.0), 1.0) * 4.0
+    return 1.0 + penalty + (blocked_cost if blocked else near_wall), blocked
 
 
 @njit(cache=True)
@@ -368,13 +375,8 @@ def wall_costs(hits, needed, penalty, cell, k, rmax, inflation, soft, blocked_co
     cost, blocked = np.empty((h, w)), np.empty((h, w), dtype=np.bool_)
     for i in range(h):
         for j in range(w):
-            if d2[i * w + j] == np.inf:  # beyond reach: the formula's value, without it
-                cost[i, j], blocked[i, j] = 1.0 + penalty[i, j], False
-                continue
-            dist = math.sqrt(d2[i * w + j]) * cell
-            near_wall = min(max((soft - dist) / max(soft, 1e-9), 0.0), 1.0) * 4.0
-            blocked[i, j] = dist <= inflation
-            cost[i, j] = 1.0 + penalty[i, j] + (blocked_cost if blocked[i, j] else near_wall)
+            cost[i, j], blocked[i, j] = _cell_cost(math.sqrt(d2[i * w + j]) * cell,
+                                                   penalty[i, j], inflation, soft, blocked_cost)
     return cost, blocked
 
 
