@@ -1,0 +1,83 @@
+"""benchmarks/mld_oracle.py: the oracle planners see what the world really holds, and no more."""
+
+import importlib.util
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+from mld_nav.harness import run_episode
+from sim_world.scenario import load_scenario
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope='module')
+def oracle():
+    spec = importlib.util.spec_from_file_location('mld_oracle', ROOT / 'benchmarks/mld_oracle.py')
+    module = importlib.util.module_from_spec(spec)
+    sys.modules['mld_oracle'] = module  # its dataclass looks its module up there
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules['mld_oracle']
+
+
+@pytest.fixture(scope='module')
+def mix_4_seed_9():
+    """An acceptance run MLD loses: a 1.3 m/s obstacle bounces toward it (ACCEPTANCE_KNOWN)."""
+    return load_scenario('mix_4').instantiate(9, dynamic=True)
+
+
+def test_the_tracked_oracle_is_the_shipped_planner(oracle, mix_4_seed_9):
+    shipped = run_episode(mix_4_seed_9, 'mld')
+    tracked = run_episode(mix_4_seed_9, oracle.OraclePlanner(mix_4_seed_9, 'tracked'))
+    assert shipped.metrics.collisions == 1
+    a, b = shipped.trajectory, tracked.trajectory
+    assert (a.t, a.x, a.y, a.theta) == (b.t, b.x, b.y, b.theta)
+
+
+def test_perfect_prediction_avoids_the_collision(oracle):
+    row = oracle.one_run(('mix_4', 9, 'truth_future'))  # one_run checks the twin, every step
+    assert row['success'] and not row['collision']
+
+
+def test_the_twin_check_fails_for_another_world(oracle, mix_4_seed_9):
+    planner = oracle.OraclePlanner(mix_4_seed_9, 'truth_future')
+    episode = run_episode(mix_4_seed_9, planner, snapshot_every=1)
+    planner.twin.check(episode.snapshots)  # its own run: no error
+    other = oracle.OraclePlanner(load_scenario('mix_4').instantiate(10, dynamic=True),
+                                 'truth_future')
+    for t, _ in episode.snapshots[:3]:
+        other.twin.at(t)
+    with pytest.raises(RuntimeError, match='differs'):
+        other.twin.check(episode.snapshots)
+
+
+def test_the_twin_refuses_a_time_it_has_not_stepped_to(oracle, mix_4_seed_9):
+    twin = oracle.Twin(mix_4_seed_9, 20)
+    twin.at(0.0)
+    with pytest.raises(RuntimeError, match='out of step'):
+        twin.at(0.05)
+
+
+def test_an_unknown_oracle_is_refused(oracle, mix_4_seed_9, capsys):
+    with pytest.raises(ValueError, match='unknown oracle'):
+        oracle.OraclePlanner(mix_4_seed_9, 'clairvoyant')
+    with pytest.raises(SystemExit) as exc:
+        oracle.main(['--oracles', 'tracked,clairvoyant'])
+    assert exc.value.code == 2
+    assert "unknown oracle(s) ['clairvoyant']" in capsys.readouterr().err
+
+
+def test_surface_samples_lie_on_the_segments_at_most_a_step_apart(oracle):
+    segs = np.array([[0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 1.0, 0.12], [2.0, 2.0, 1.0, 3.0]])
+    xy, normal = oracle.surface_samples(segs)
+    assert xy.shape == (20 + 3 + 29, 2)  # ceil(1 / 0.05), ceil(0.12 / 0.05), ceil(1.414 / 0.05)
+    np.testing.assert_allclose(xy[:20, 1], 0.0)
+    np.testing.assert_allclose(np.diff(xy[:20, 0]), 0.05)
+    np.testing.assert_allclose(xy[20:23, 0], 1.0)
+    np.testing.assert_allclose(xy[23:].sum(axis=1), 4.0)  # on x + y = 4
+    np.testing.assert_allclose(np.hypot(*normal.T), 1.0)
+    np.testing.assert_allclose(normal[:20], [[0.0, 1.0]] * 20)
+    np.testing.assert_allclose(normal[23:] @ [1.0, -1.0], 0.0, atol=1e-12)  # along (1, 1)
