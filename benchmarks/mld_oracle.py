@@ -3,6 +3,7 @@ Which of MLD's collisions better perception or prediction would have avoided (an
 
     PYTHONPATH=. .venv/bin/python benchmarks/mld_oracle.py
         [--envs mix_4] [--first-seed 0] [--seeds 100] [--workers 2] [--oracles all]
+        [--timelines]
 
 Each run is the protocol's run (`run_episode`, moving obstacles). The planner is MLD, and
 only what its tracker hands to the decision layers differs: the TrackFrame's predicted
@@ -20,6 +21,9 @@ decision layers are the shipped ones. The oracles (`ORACLES`):
   flagged moving: what the tracker's detection and classification miss, alone.
 - `tracked_true_all`: both: only the tracker's false tracks (no obstacle within `MATCH`)
   are left of its errors.
+- `tracked_true_young` / `tracked_true_old`: `tracked_true_all` split by the tracks' age:
+  the first corrects the tracks younger than `YOUNG` scans and adds the missed obstacles,
+  the second corrects only the older tracks.
 - `truth_visible_scan`: the moving obstacles in view with their true states, reflected off
   this scan's static surfaces: a perfect tracker.
 - `truth_visible_lagN` (N = 1, 2, 3): as `truth_visible_scan`, with each obstacle's true
@@ -38,7 +42,10 @@ decision layers are the shipped ones. The oracles (`ORACLES`):
 The simulated obstacles do not react to the robot, so a twin World of the same spec, stepped
 with the same period, has them where the run's world will have them; the run's snapshots
 check that at every step, to the bit. Centres and radii are the polygons' minimum bounding
-circles. docs/mld.md ("What a perfect tracker would change") has the figures.
+circles. `--timelines` adds to each collision the last 20 scans of the obstacle that hit
+(`OraclePlanner.timeline`: whether a predicted track covered it, whether it was in view, and
+how far off its predicted 1 s displacement was). docs/mld.md ("What a perfect tracker would
+change") has the figures.
 """
 
 from __future__ import annotations
@@ -61,11 +68,12 @@ from sim_world.scenario import load_scenario
 from sim_world.world import World
 
 ORACLES = ('tracked', 'tracked_true_velocity', 'tracked_true_state', 'tracked_plus_missed',
-           'tracked_true_all', 'truth_visible_scan', 'truth_visible_lag1',
-           'truth_visible_lag2', 'truth_visible_lag3', 'truth_now_scan', 'truth_now',
-           'truth_now_seen', 'truth_now_map', 'truth_future')
+           'tracked_true_all', 'tracked_true_young', 'tracked_true_old', 'truth_visible_scan',
+           'truth_visible_lag1', 'truth_visible_lag2', 'truth_visible_lag3', 'truth_now_scan',
+           'truth_now', 'truth_now_seen', 'truth_now_map', 'truth_future')
 POINT_TOLERANCE = 0.03  # [m] a scan point this near a moving obstacle's polygon is its point
 MATCH = 0.3  # [m] a track whose centre is this near an obstacle's polygon is that obstacle
+YOUNG = 10  # scans: a track this old or older is old (`tracked_true_young`, `_old`)
 SURFACE_STEP = 0.05  # [m] spacing of the world's surface samples (`truth_now_seen`, `_map`)
 _STILL = Twist2D(0.0, 0.0)  # the twin's robot stands still (the obstacles ignore it)
 
@@ -75,6 +83,7 @@ class Truth:
     """The moving obstacles at one time: polygons (n,), enclosing discs, velocities."""
 
     t: float
+    names: tuple[str, ...]
     polygons: np.ndarray
     centre: np.ndarray  # [m] (n, 2)
     radius: np.ndarray  # [m] (n,)
@@ -86,7 +95,8 @@ class Truth:
         polys = np.array([o.polygon for o in states], dtype=object)
         circle = shapely.minimum_bounding_circle(polys)
         centre = shapely.get_coordinates(shapely.centroid(circle)).reshape(-1, 2)
-        return Truth(world.t, polys, centre, shapely.minimum_bounding_radius(polys),
+        return Truth(world.t, tuple(o.name for o in states), polys, centre,
+                     shapely.minimum_bounding_radius(polys),
                      np.array([(o.vx, o.vy) for o in states]).reshape(-1, 2))
 
 
@@ -143,18 +153,57 @@ class Twin:
 class OraclePlanner(MLDPlanner):
     """MLD whose decision layers get what `oracle` knows (see the module docstring)."""
 
-    def __init__(self, spec, oracle: str):
+    def __init__(self, spec, oracle: str, watch: bool = False):
         if oracle not in ORACLES:
             raise ValueError(f'unknown oracle {oracle!r}; choose from {ORACLES}')
         super().__init__(limits_for(spec), seed=spec.seed)
         self.oracle = oracle
         self.range = spec.lidar.range_max
-        self.twin = Twin(spec, len(self.tracker.times)) if oracle != 'tracked' else None
+        self.twin = Twin(spec, len(self.tracker.times)) if oracle != 'tracked' or watch \
+            else None
+        self.watched = [] if watch else None  # per step, what `timeline` reads
 
     def _decide(self, frame, pose, ref, t, goal_distance):
-        if self.twin is not None:
+        if self.twin is not None and self.oracle != 'tracked':
             frame = self._oracle_frame(frame, pose, t)
+        if self.watched is not None:
+            self._watch(frame, t)
         return super()._decide(frame, pose, ref, t, goal_distance)
+
+    def _watch(self, frame, t):
+        """Record each obstacle's coverage by the frame and its predicted 1 s displacement."""
+        truth, future = self.twin.at(t) if self.oracle == 'tracked' else (
+            self.twin.history[-1], None)
+        if future is None:
+            future = np.stack([b.centre for b in self.twin.buffer[1:self.twin.k + 1]], axis=1)
+        ahead = int(round(1.0 / self.config.prediction_dt)) - 1  # index of t + 1 s
+        in_view = np.zeros(len(truth.polygons), dtype=bool)
+        in_view[shapely.STRtree(truth.polygons).query(
+            shapely.points(frame.segments.xy), predicate='dwithin',
+            distance=POINT_TOLERANCE)[1]] = True
+        track = np.full(len(truth.polygons), -1)
+        error = np.full(len(truth.polygons), np.nan)
+        c = frame.dyn_centre
+        if c.shape[0]:
+            d = shapely.distance(truth.polygons[:, None], shapely.points(c)[None, :])
+            near = d.argmin(axis=1)
+            ok = d[np.arange(len(near)), near] <= MATCH
+            track[ok] = near[ok]
+            moved = frame.dyn_future[near, ahead] - c[near]
+            true = future[:, ahead] - truth.centre
+            error[ok] = np.hypot(*(moved - true)[ok].T)
+        self.watched.append((truth.names, in_view, track, error))
+
+    def timeline(self, name: str, scans: int = 20) -> tuple[str, list[float]]:
+        """The last `scans` of obstacle `name`: P predicted and in view, c predicted unseen,
+        v in view unpredicted, h neither; and the error [m] of its predicted 1 s displacement."""
+        marks, errors = '', []
+        for names, in_view, track, error in self.watched[-scans:]:
+            j = names.index(name)
+            marks += ('P' if in_view[j] else 'c') if track[j] >= 0 else (
+                'v' if in_view[j] else 'h')
+            errors.append(round(float(error[j]), 2))
+        return marks, errors
 
     def _oracle_frame(self, frame, pose, t):
         truth, future = self.twin.at(t)
@@ -211,15 +260,20 @@ class OraclePlanner(MLDPlanner):
         if c.shape[0]:
             idx, dist = tree.query_nearest(shapely.points(c), return_distance=True,
                                            all_matches=False)
-            track, obstacle = idx[0][dist <= MATCH], idx[1][dist <= MATCH]
+            ok = dist <= MATCH
+            if self.oracle in ('tracked_true_young', 'tracked_true_old'):
+                # the tracker's age of each predicted track (its rows in TrackFrame order)
+                age = self.tracker._age[np.flatnonzero(self.tracker._predicted)][idx[0]]
+                ok &= (age < YOUNG) if self.oracle == 'tracked_true_young' else (age >= YOUNG)
+            track, obstacle = idx[0][ok], idx[1][ok]
             covered[shapely.distance(truth.polygons[:, None], shapely.points(c)[None, :]).min(
                 axis=1) <= MATCH] = True
             if self.oracle != 'tracked_plus_missed':
                 v[track] = truth.velocity[obstacle]
-            if self.oracle in ('tracked_true_state', 'tracked_true_all'):
+            if self.oracle not in ('tracked_true_velocity', 'tracked_plus_missed'):
                 c[track], r[track] = truth.centre[obstacle], truth.radius[obstacle]
         point_dynamic = frame.point_dynamic
-        if self.oracle in ('tracked_plus_missed', 'tracked_true_all'):
+        if self.oracle in ('tracked_plus_missed', 'tracked_true_all', 'tracked_true_young'):
             add = np.flatnonzero(in_view & ~covered)
             c, v = np.vstack([c, truth.centre[add]]), np.vstack([v, truth.velocity[add]])
             r = np.concatenate([r, truth.radius[add]])
@@ -238,14 +292,15 @@ class OraclePlanner(MLDPlanner):
 
 
 def one_run(job) -> dict:
-    """One run of (env, seed, oracle): its outcome, and what hit the robot."""
-    env, seed, oracle = job
+    """One run of (env, seed, oracle[, watch]): its outcome, and what hit the robot (with
+    `watch`, the last 20 scans of it: `OraclePlanner.timeline`)."""
+    env, seed, oracle, *watch = job
     spec = load_scenario(env).instantiate(seed, dynamic=True)
     try:
         optimal = optimal_path(spec)[0]
     except Exception:  # noqa: BLE001 - the optimum is a reference, not the run
         optimal = float('nan')
-    planner = OraclePlanner(spec, oracle)
+    planner = OraclePlanner(spec, oracle, watch=bool(watch and watch[0]))
     episode = run_episode(spec, planner, optimal_length=optimal, dynamic=True,
                           snapshot_every=1)
     if planner.twin is not None:
@@ -258,6 +313,9 @@ def one_run(job) -> dict:
         nearest = min(episode.snapshots[-1][1], key=lambda o: o.polygon.distance(spot))
         kinds = {o.name: o.motion.kind for o in spec.dynamic_obstacles}
         hit = f'{nearest.name} ({kinds.get(nearest.name, "static")})'
+        if planner.watched is not None and nearest.name in planner.watched[-1][0]:
+            marks, errors = planner.timeline(nearest.name)
+            hit += f' {marks} {errors[-12:]}'
     return dict(env=env, seed=seed, oracle=oracle, success=bool(m.success), hit=hit,
                 collision=bool(m.collisions), optimality=float(m.optimality))
 
@@ -275,8 +333,9 @@ def summary(rows: list[dict], oracles, envs) -> str:
             success = 100 * len(ok) / len(r)
             out.append(f'{o:22s} {e:10s} {len(r):4d} {success:6.1f} % {len(col):6d} '
                        f'{len(other):9d} {opt:6.1f} %')
-            if col or other:
-                out.append(f'{"":22s} collisions {col}; other failures {other}')
+            out += [f'{"":22s} seed {seed} hit by {hit}' for seed, hit in col]
+            if other:
+                out.append(f'{"":22s} other failures at seeds {other}')
     return '\n'.join(out)
 
 
@@ -287,13 +346,17 @@ def main(argv=None) -> int:
     ap.add_argument('--seeds', type=int, default=100)
     ap.add_argument('--workers', type=int, default=2)
     ap.add_argument('--oracles', default='all', help=f'comma-separated, of {ORACLES}')
+    ap.add_argument('--timelines', action='store_true',
+                    help='with each collision, the last 20 scans of the obstacle that hit: '
+                         'P predicted in view, c predicted unseen, v seen unpredicted, h '
+                         'neither, and the error of its predicted 1 s displacement [m]')
     args = ap.parse_args(argv)
     oracles = list(ORACLES) if args.oracles == 'all' else args.oracles.split(',')
     bad = [o for o in oracles if o not in ORACLES]
     if bad:
         ap.error(f'unknown oracle(s) {bad}; choose from {", ".join(ORACLES)}')
     envs = args.envs.split(',')
-    jobs = [(e, s, o) for o in oracles for e in envs
+    jobs = [(e, s, o, args.timelines) for o in oracles for e in envs
             for s in range(args.first_seed, args.first_seed + args.seeds)]
     from tqdm import tqdm
     with Pool(args.workers) as pool:

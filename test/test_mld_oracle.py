@@ -81,3 +81,17 @@ def test_surface_samples_lie_on_the_segments_at_most_a_step_apart(oracle):
     np.testing.assert_allclose(np.hypot(*normal.T), 1.0)
     np.testing.assert_allclose(normal[:20], [[0.0, 1.0]] * 20)
     np.testing.assert_allclose(normal[23:] @ [1.0, -1.0], 0.0, atol=1e-12)  # along (1, 1)
+
+
+def test_the_timeline_of_the_obstacle_that_hit(oracle):
+    row = oracle.one_run(('mix_4', 9, 'tracked', True))
+    assert row['collision']
+    name, kind, marks, *errors = row['hit'].replace('[', ' ').replace(']', ' ').replace(
+        ',', ' ').split()
+    assert (name, kind) == ('extra_dynamic_14', '(random_walk)')
+    assert len(marks) == 20 and set(marks) <= set('Pcvh')
+    assert marks.endswith('PPPPPPPPPP')  # tracked and predicted for the last second
+    errors = [float(e) for e in errors]
+    assert len(errors) == 12
+    # an error wherever a track covers it, none where it is not predicted
+    assert [e == e for e in errors] == [m in 'Pc' for m in marks[-12:]]
