@@ -150,6 +150,19 @@ class Twin:
                 raise RuntimeError(f'the twin differs from the run at t={t}')
 
 
+class _View:
+    """Which scan points (xy) lie on which moving obstacle of `truth`, once per step."""
+
+    def __init__(self, truth: Truth, xy: np.ndarray):
+        self.tree = shapely.STRtree(truth.polygons)
+        self.on = self.tree.query(shapely.points(xy), predicate='dwithin',
+                                  distance=POINT_TOLERANCE)  # (point rows, obstacle rows)
+        self.on_mover = np.zeros(xy.shape[0], dtype=bool)  # per point
+        self.on_mover[self.on[0]] = True
+        self.in_view = np.zeros(len(truth.polygons), dtype=bool)  # per obstacle
+        self.in_view[self.on[1]] = True
+
+
 class OraclePlanner(MLDPlanner):
     """MLD whose decision layers get what `oracle` knows (see the module docstring)."""
 
@@ -164,23 +177,18 @@ class OraclePlanner(MLDPlanner):
         self.watched = [] if watch else None  # per step, what `timeline` reads
 
     def _decide(self, frame, pose, ref, t, goal_distance):
-        if self.twin is not None and self.oracle != 'tracked':
-            frame = self._oracle_frame(frame, pose, t)
-        if self.watched is not None:
-            self._watch(frame, t)
+        if self.twin is not None:
+            truth, future = self.twin.at(t)
+            view = _View(truth, frame.segments.xy)
+            if self.oracle != 'tracked':
+                frame = self._oracle_frame(frame, pose, truth, future, view)
+            if self.watched is not None:
+                self._watch(frame, truth, future, view)
         return super()._decide(frame, pose, ref, t, goal_distance)
 
-    def _watch(self, frame, t):
+    def _watch(self, frame, truth, future, view):
         """Record each obstacle's coverage by the frame and its predicted 1 s displacement."""
-        truth, future = self.twin.at(t) if self.oracle == 'tracked' else (
-            self.twin.history[-1], None)
-        if future is None:
-            future = np.stack([b.centre for b in self.twin.buffer[1:self.twin.k + 1]], axis=1)
         ahead = int(round(1.0 / self.config.prediction_dt)) - 1  # index of t + 1 s
-        in_view = np.zeros(len(truth.polygons), dtype=bool)
-        in_view[shapely.STRtree(truth.polygons).query(
-            shapely.points(frame.segments.xy), predicate='dwithin',
-            distance=POINT_TOLERANCE)[1]] = True
         track = np.full(len(truth.polygons), -1)
         error = np.full(len(truth.polygons), np.nan)
         c = frame.dyn_centre
@@ -192,7 +200,7 @@ class OraclePlanner(MLDPlanner):
             moved = frame.dyn_future[near, ahead] - c[near]
             true = future[:, ahead] - truth.centre
             error[ok] = np.hypot(*(moved - true)[ok].T)
-        self.watched.append((truth.names, in_view, track, error))
+        self.watched.append((truth.names, view.in_view, track, error))
 
     def timeline(self, name: str, scans: int = 20) -> tuple[str, list[float]]:
         """The last `scans` of obstacle `name`: P predicted and in view, c predicted unseen,
@@ -205,23 +213,16 @@ class OraclePlanner(MLDPlanner):
             errors.append(round(float(error[j]), 2))
         return marks, errors
 
-    def _oracle_frame(self, frame, pose, t):
-        truth, future = self.twin.at(t)
-        tree = shapely.STRtree(truth.polygons)
+    def _oracle_frame(self, frame, pose, truth, future, view):
         seg = frame.segments
-        on = tree.query(shapely.points(seg.xy), predicate='dwithin', distance=POINT_TOLERANCE)
-        on_mover = np.zeros(seg.xy.shape[0], dtype=bool)
-        on_mover[on[0]] = True
-        in_view = np.zeros(len(truth.polygons), dtype=bool)
-        in_view[on[1]] = True
-        self._see_surfaces(seg.xy[~on_mover])
-        surfaces = self._surfaces(seg, tree)
+        if self.oracle == 'truth_now_seen':
+            self._see_surfaces(seg.xy[~view.on_mover])
         if self.oracle.startswith('tracked_'):
-            return self._corrected(frame, truth, tree, on, in_view, surfaces)
+            return self._corrected(frame, truth, view, self._surfaces(seg, view.tree))
         near = np.hypot(*(truth.centre - (pose.x, pose.y)).T) - truth.radius <= self.range
         velocity = truth.velocity
         if self.oracle.startswith('truth_visible'):
-            near &= in_view
+            near &= view.in_view
         if self.oracle.startswith('truth_visible_lag'):
             lag = int(self.oracle.removeprefix('truth_visible_lag'))
             history = self.twin.history
@@ -230,9 +231,10 @@ class OraclePlanner(MLDPlanner):
             future = predict_positions(truth.centre, velocity, frame.times)
         elif self.oracle != 'truth_future':
             future = predict_with_bounces(truth.centre, velocity, truth.radius,
-                                          frame.times, *surfaces)
+                                          frame.times, *self._surfaces(seg, view.tree))
         return dataclasses.replace(
-            frame, point_dynamic=on_mover, point_settled=frame.point_settled & ~on_mover,
+            frame, point_dynamic=view.on_mover,
+            point_settled=frame.point_settled & ~view.on_mover,
             dyn_centre=truth.centre[near], dyn_velocity=velocity[near],
             dyn_radius=truth.radius[near], dyn_future=future[near])
 
@@ -253,32 +255,32 @@ class OraclePlanner(MLDPlanner):
                         distance=POINT_TOLERANCE)[0]] = False
         return seg.chord_mid[keep], seg.chord_normal[keep]
 
-    def _corrected(self, frame, truth, tree, on, in_view, surfaces):
+    def _corrected(self, frame, truth, view, surfaces):
         """The tracker's frame with the corrections of a `tracked_*` oracle."""
         c, v, r = frame.dyn_centre.copy(), frame.dyn_velocity.copy(), frame.dyn_radius.copy()
-        covered = np.zeros(len(truth.polygons), dtype=bool)
+        covered = np.zeros(len(truth.polygons), dtype=bool)  # some track within MATCH
         if c.shape[0]:
-            idx, dist = tree.query_nearest(shapely.points(c), return_distance=True,
-                                           all_matches=False)
+            centres = shapely.points(c)
+            idx, dist = view.tree.query_nearest(centres, return_distance=True,
+                                                all_matches=False)
             ok = dist <= MATCH
             if self.oracle in ('tracked_true_young', 'tracked_true_old'):
                 # the tracker's age of each predicted track (its rows in TrackFrame order)
                 age = self.tracker._age[np.flatnonzero(self.tracker._predicted)][idx[0]]
                 ok &= (age < YOUNG) if self.oracle == 'tracked_true_young' else (age >= YOUNG)
             track, obstacle = idx[0][ok], idx[1][ok]
-            covered[shapely.distance(truth.polygons[:, None], shapely.points(c)[None, :]).min(
-                axis=1) <= MATCH] = True
+            covered[view.tree.query(centres, predicate='dwithin', distance=MATCH)[1]] = True
             if self.oracle != 'tracked_plus_missed':
                 v[track] = truth.velocity[obstacle]
             if self.oracle not in ('tracked_true_velocity', 'tracked_plus_missed'):
                 c[track], r[track] = truth.centre[obstacle], truth.radius[obstacle]
         point_dynamic = frame.point_dynamic
         if self.oracle in ('tracked_plus_missed', 'tracked_true_all', 'tracked_true_young'):
-            add = np.flatnonzero(in_view & ~covered)
+            add = np.flatnonzero(view.in_view & ~covered)
             c, v = np.vstack([c, truth.centre[add]]), np.vstack([v, truth.velocity[add]])
             r = np.concatenate([r, truth.radius[add]])
             point_dynamic = point_dynamic.copy()
-            point_dynamic[on[0][np.isin(on[1], add)]] = True
+            point_dynamic[view.on[0][np.isin(view.on[1], add)]] = True
         if self.oracle == 'tracked_plus_missed':  # the tracker's own predictions kept
             added = predict_with_bounces(c[len(frame.dyn_centre):], v[len(frame.dyn_centre):],
                                          r[len(frame.dyn_centre):], frame.times, *surfaces)
