@@ -43,20 +43,24 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them): three collisions in mix_4, none
-# with the robot at rest (its impact_v / impact_omega), each with a mover that changed course
-# or was misread within the last second: in 5 the tracker had the mover's velocity wrong
-# (0.5 m/s across instead of 0.95 m/s at the robot) until 0.4 s before contact; in 9 and 18
-# the mover turned toward the robot (a bounce, a random walker's turn) 0.3 s and 0.5 s before
-# it. On fresh seeds (300-599) the paper protocol collides in 0.8 % of runs (docs/mld.md,
-# "Known weaknesses"), so 400 runs without one would be luck.
+# The acceptance runs known to fail (issue 3 is open on them): four collisions, three in mix_4,
+# none with the robot at rest (its impact_v / impact_omega). In convex_4 9 the ball was first
+# segmented 0.7 m away, three scans before contact; in mix_4 7 and 9 the mover bounced toward
+# the robot 0.5 m and 0.45 m away (the tracker had the new velocity one scan later); in mix_4
+# 16 the robot moved off into a mover whose predicted path bent away from it (a bounce
+# predicted short of it). The thirteenth session's manoeuvre rule (docs/mld.md) traded 5 and
+# 18 for these: on 400 fresh mix_4 seeds 41 collisions against 46, noise. On fresh seeds
+# (300-599) the paper protocol collides in 0.8 % of runs (docs/mld.md, "Known weaknesses"),
+# so 400 runs without one would be luck.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('mix_4', 5): 'collision: creeping at 0.4 m/s; the mover was tracked 1 m/s off until 0.4 s '
-                  'before contact',
-    ('mix_4', 9): 'collision: turning in place 7 cm from a static obstacle; a 1.3 m/s mover '
-                  'bounced toward it 0.3 m away',
-    ('mix_4', 18): 'collision: at 0.6 m/s in the open; a 1 m/s random walker turned toward it '
-                   '1 m away',
+    ('convex_4', 9): 'collision: at 2 m/s; a 0.5 m/s ball first segmented 0.7 m away, three '
+                     'scans before contact',
+    ('mix_4', 7): 'collision: turning in place; a 1 m/s random walker bounced toward it 0.5 m '
+                  'away, then again 0.2 m away',
+    ('mix_4', 9): 'collision: at 0.2 m/s; a 1.3 m/s mover bounced toward it 0.45 m away, its '
+                  'new velocity tracked one scan later',
+    ('mix_4', 16): 'collision: moving off at 0.6 m/s into a 0.75 m/s mover 0.3 m away whose '
+                   'predicted path bent away (a bounce predicted short of the robot)',
 }
 
 

@@ -269,7 +269,8 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     assert np.array_equal(vel, want_vel) and np.array_equal(anchor, want_anchor)
     assert settled.any() and want_dynamic.any()
     keep, new = rng.random(m) < 0.7, rng.uniform(-3, 3, (5, 2))
-    suspect = np.where(still[:, None], vel, np.nan)  # the last odd measurement, NaN for none
+    # the last odd measurement and its variance, NaN for none
+    suspect = np.where(still[:, None], np.column_stack((vel, radius)), np.nan)
     out = kernels.compact_tracks(keep, 100, new, np.full(5, 0.3), 0.25 * np.eye(2),
                                  np.arange(m), centre, vel, cov, radius, age, age, dynamic,
                                  still, run, anchor, suspect, age, radius, 7.5)
@@ -280,7 +281,7 @@ def test_track_bookkeeping_equals_its_numpy_definition():
                                       radius),
                                 (100 + np.arange(5), new, np.zeros((5, 2)), p0, np.full(5, 0.3),
                                  np.ones(5), np.zeros(5), np.zeros(5), np.zeros(5),
-                                 np.zeros(5), np.zeros((5, 3)), np.full((5, 2), np.nan),
+                                 np.zeros(5), np.zeros((5, 3)), np.full((5, 3), np.nan),
                                  np.zeros(5), np.full(5, 7.5))):
         assert np.array_equal(got, np.concatenate((kept[keep], added)), equal_nan=True)
 

@@ -25,25 +25,37 @@ def spd(rng, k, low, high):
 
 
 def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, max_speed):
-    """The filter as it was with np.linalg.inv and batched products (the tracker until the
-    tenth session), on copies: returns (vel, cov, coast, suspect)."""
+    """The filter with np.linalg.inv, slogdet and batched products (as the tracker had it
+    until the tenth session, with the thirteenth session's manoeuvre rule), on copies:
+    returns (vel, cov, coast, suspect)."""
     vel, cov, coast, suspect = vel.copy(), cov.copy(), coast.copy(), suspect.copy()
     p, v, zk, rk = cov[ok], vel[ok], z[ok], meas_cov[ok]
     nis = lambda e, s_inv: np.einsum('ki,kij,kj->k', e, s_inv, e)  # noqa: E731
-    s_inv = np.linalg.inv(p + rk)
-    odd = nis(zk - v, s_inv) > 25.0
+    s0 = p + rk
+    dev0 = nis(zk - v, np.linalg.inv(s0))
+    odd = dev0 > 25.0
     last = pending[ok]
-    agrees = odd & ~np.isnan(last[:, 0])
-    if np.any(agrees):
-        pair_inv = np.linalg.inv(2.0 * rk[agrees] + pair_q * EYE)
-        agrees[agrees] = nis(zk[agrees] - last[agrees], pair_inv) <= 25.0
-    back = odd & (coast[ok] > 0) & ~agrees
-    agrees |= back
+    has = ~np.isnan(last[:, 0])
+    manoeuvre = np.zeros(odd.shape, dtype=bool)
+    if np.any(has):
+        prior = (np.nan_to_num(last[:, 2]) + pair_q)[:, None, None] * EYE
+        s1 = rk + prior
+        dev1 = nis(zk - np.nan_to_num(last[:, :2]), np.linalg.inv(s1))
+        deviance = dev0 + np.linalg.slogdet(s0)[1] - dev1 - np.linalg.slogdet(s1)[1]
+        manoeuvre = has & (dev0 > 9.0) & (deviance > 9.2)
+    back = odd & (coast[ok] > 0) & ~manoeuvre
     coast[ok] = 0
-    p = np.where(agrees[:, None, None], p + 1e2 * EYE, p)
+    p = np.where(back[:, None, None], p + 1e2 * EYE, p)
+    restart = (np.nan_to_num(last[:, 2]) + pair_q + 0.1)[:, None, None] * EYE
+    p = np.where(manoeuvre[:, None, None], restart, p)
+    v = np.where(manoeuvre[:, None], np.nan_to_num(last[:, :2]), v)
     gain = p @ np.linalg.inv(p + rk)
-    gain = np.where((~odd | agrees)[:, None, None], gain, 0.0)
-    suspect[ok] = np.where((odd & ~agrees)[:, None], zk, np.where(back[:, None], v, np.nan))
+    take = ~odd | manoeuvre | back
+    gain = np.where(take[:, None, None], gain, 0.0)
+    skipped = odd & ~take
+    kept = np.column_stack((zk, np.maximum(rk[:, 0, 0], rk[:, 1, 1])))
+    old = np.column_stack((vel[ok], np.maximum(cov[ok][:, 0, 0], cov[ok][:, 1, 1])))
+    suspect[ok] = np.where(skipped[:, None], kept, np.where(back[:, None], old, np.nan))
     vel[ok] = v + np.einsum('kij,kj->ki', gain, zk - v)
     cov[ok] = (EYE - gain) @ p
     speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -58,9 +70,11 @@ def random_tracks(rng, m):
     meas_cov = spd(rng, m, 1e-4, 0.02)
     z = vel + rng.normal(0, 1, (m, 1)) * rng.choice([0.02, 0.3, 1.5], (m, 1)) \
         * rng.normal(0, 1, (m, 2))
-    pending = np.where(rng.random((m, 1)) < 0.5, z + rng.normal(0, 0.05, (m, 2)), np.nan)
+    pending = np.column_stack((z + rng.normal(0, 1, (m, 1)) * rng.choice([0.05, 0.5], (m, 1))
+                               * rng.normal(0, 1, (m, 2)), rng.uniform(1e-4, 0.02, m)))
+    pending[rng.random(m) < 0.5] = np.nan
     coast = rng.integers(0, 3, m) * (rng.random(m) < 0.4)
-    suspect = np.full((m, 2), np.nan)
+    suspect = np.full((m, 3), np.nan)
     return vel, cov, coast.astype(np.int64), suspect, z, meas_cov, pending
 
 
@@ -78,11 +92,13 @@ def test_kalman_update_equals_the_textbook_form(seed):
                                    atol=1e-12)
 
 
-def one_track(v=(0.5, 0.0), z=(0.52, 0.01), pending=(np.nan, np.nan), coast=0):
-    """A single well-known track (velocity variance 1e-3) and a precise measurement."""
+def one_track(v=(0.5, 0.0), z=(0.52, 0.01), pending=(np.nan, np.nan), coast=0,
+              z_var=1e-3):
+    """A single well-known track (velocity variance 1e-3) and a measurement of variance
+    `z_var`; a pending suspect velocity has variance 1e-3."""
     return (np.array([v], float), 1e-3 * np.eye(2)[None].copy(), np.array([coast]),
-            np.full((1, 2), np.nan), np.array([z], float), 1e-3 * np.eye(2)[None].copy(),
-            np.array([pending], float))
+            np.full((1, 3), np.nan), np.array([z], float), z_var * np.eye(2)[None].copy(),
+            np.array([(*pending, np.nan if np.isnan(pending[0]) else 1e-3)], float))
 
 
 def update(vel, cov, coast, suspect, z, meas_cov, pending, max_speed=2.0):
@@ -102,7 +118,7 @@ def test_a_single_odd_measurement_is_skipped_and_kept_as_suspect():
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0))
     update(vel, cov, coast, suspect, z, meas_cov, pending)
     assert np.array_equal(vel[0], [0.5, 0.0]) and np.array_equal(cov[0], 1e-3 * np.eye(2))
-    assert np.array_equal(suspect[0], [-0.5, 0.0])
+    assert np.array_equal(suspect[0], [-0.5, 0.0, 1e-3])  # (with its variance)
 
 
 def test_two_agreeing_odd_measurements_restart_the_track():
@@ -110,29 +126,57 @@ def test_two_agreeing_odd_measurements_restart_the_track():
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0),
                                                                pending=(-0.49, 0.01))
     update(vel, cov, coast, suspect, z, meas_cov, pending)
-    assert np.allclose(vel[0], [-0.5, 0.0], atol=2e-3)  # restarted from the measurement
+    assert np.allclose(vel[0], [-0.5, 0.0], atol=2e-3)  # restarted, then the measurement
     assert np.all(np.isnan(suspect)) and 9e-4 < cov[0, 0, 0] < 1e-3
 
 
-def test_two_disagreeing_odd_measurements_are_both_skipped():
+def test_a_bounce_across_a_scan_restarts_the_track_at_the_next():
+    # the last scan's measurement straddled the bounce (half the old velocity, half the new):
+    # odd against the track; this one, wholly after it, disagrees with it too, but it is far
+    # nearer the pending velocity than the track's: the manoeuvre is confirmed now
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0),
+                                                               pending=(0.0, 0.0))
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.allclose(vel[0], [-0.5, 0.0], atol=0.01) and np.all(np.isnan(suspect))
+
+
+def test_a_weak_measurement_that_favours_the_pending_manoeuvre_confirms_it():
+    # a sliver of the obstacle (measurement sigma 0.32 m/s) near the pending velocity: not
+    # odd against the track (NIS 12), but explained far better by the manoeuvre; until the
+    # thirteenth session the track took it with a gain of 1 % and forgot the suspect
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.6, 0.0),
+                                                               pending=(-0.5, 0.0), z_var=0.1)
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.allclose(vel[0], [-0.55, 0.0], atol=0.01) and np.all(np.isnan(suspect))
+
+
+def test_a_second_odd_measurement_nearer_the_track_than_the_pending_one_is_skipped():
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0),
                                                                pending=(0.5, 0.8))
     update(vel, cov, coast, suspect, z, meas_cov, pending)
-    assert np.array_equal(vel[0], [0.5, 0.0]) and np.array_equal(suspect[0], [-0.5, 0.0])
+    assert np.array_equal(vel[0], [0.5, 0.0])
+    assert np.array_equal(suspect[0], [-0.5, 0.0, 1e-3])
+
+
+def test_a_measurement_the_track_explains_forgets_the_pending_one():
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(pending=(-0.5, 0.0))
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    np.testing.assert_allclose(vel[0], [0.51, 0.005])
+    assert np.all(np.isnan(suspect))
 
 
 def test_back_from_clutter_restarts_and_keeps_the_old_velocity_as_suspect():
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0), coast=2)
     update(vel, cov, coast, suspect, z, meas_cov, pending)
     assert np.allclose(vel[0], [-0.5, 0.0], atol=2e-3)
-    assert np.array_equal(suspect[0], [0.5, 0.0]) and coast[0] == 0
+    assert np.array_equal(suspect[0], [0.5, 0.0, 1e-3]) and coast[0] == 0
 
 
 def test_every_track_is_capped_at_the_largest_obstacle_speed():
     vel = np.array([[3.0, 4.0], [0.3, 0.4], [0.0, -9.0]])  # the last two not updated
     cov, meas_cov = np.tile(1e-3 * np.eye(2), (3, 1, 1)), np.tile(1e-3 * np.eye(2), (3, 1, 1))
-    kalman_update(vel, cov, np.zeros(3, np.int64), np.full((3, 2), np.nan), np.array([0]),
-                  vel.copy(), meas_cov, np.full((3, 2), np.nan), 1e-3, 1.0)
+    kalman_update(vel, cov, np.zeros(3, np.int64), np.full((3, 3), np.nan), np.array([0]),
+                  vel.copy(), meas_cov, np.full((3, 3), np.nan), 1e-3, 1.0)
     np.testing.assert_allclose(vel, [[0.6, 0.8], [0.3, 0.4], [0.0, -1.0]])
 
 

@@ -139,26 +139,46 @@ def _converged_track():
     return tracker, row, ok, np.array([0.001 * np.eye(2)])
 
 
-def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_agrees():
+def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_favours_it():
     tracker, row, ok, meas_cov = _converged_track()
-    none = np.full((ok.size, 2), np.nan)
+    none = np.full((ok.size, 3), np.nan)
     before = tracker._vel[row].copy()
     assert before == pytest.approx([1.0, 0.0], abs=0.1)
 
     def update(z, pending):
-        tracker._suspect = np.full((ok.size, 2), np.nan)
+        tracker._suspect = np.full((ok.size, 3), np.nan)
         tracker._kalman_update(ok, np.array([z]), meas_cov, 0.1, pending)
         return tracker._vel[row].copy(), tracker._suspect[row].copy()
 
-    vel, suspect = update([-1.0, 0.0], none)  # odd: skipped, kept
-    assert vel == pytest.approx(before) and suspect == pytest.approx([-1.0, 0.0])
+    vel, suspect = update([-1.0, 0.0], none)  # odd: skipped, kept (with its variance)
+    assert vel == pytest.approx(before) and suspect == pytest.approx([-1.0, 0.0, 1e-3])
     pending = none.copy()
-    pending[row] = [0.0, 1.0]
-    vel, suspect = update([-1.0, 0.0], pending)  # odd again, but not like the last: skipped
-    assert vel == pytest.approx(before) and suspect == pytest.approx([-1.0, 0.0])
-    pending[row] = [-1.02, 0.03]
+    pending[row] = [3.0, 3.0, 1e-3]
+    vel, suspect = update([-1.0, 0.0], pending)  # odd again, and further from the last one
+    assert vel == pytest.approx(before) and suspect[:2] == pytest.approx([-1.0, 0.0])
+    pending[row] = [-1.02, 0.03, 1e-3]
     vel, suspect = update([-1.0, 0.0], pending)  # the same manoeuvre twice: accepted
     assert vel == pytest.approx([-1.0, 0.0], abs=0.02) and np.isnan(suspect).all()
+
+
+def test_a_bounce_between_two_scans_is_taken_at_the_next_scan():
+    """A disc at 1 m/s reverses at t = 0.85 s, between the scans at 0.8 and 0.9: the
+    measurement of 0.9 straddles the bounce (about zero) and is odd; the one of 1.0, the first
+    wholly after it, is odd too and disagrees with it, but is far nearer it than the track:
+    the velocity points the new way from the scan at 1.0 (until the thirteenth session, from
+    the scan at 1.1: the two odd ones had to agree)."""
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(8)
+
+    def x(t):
+        return 2.0 + min(t, 0.85) - max(t - 0.85, 0.0)
+
+    for k in range(11):
+        (track,) = tracker.update(circle_scan(Pose2D(), [(x(0.1 * k), 1.0, 0.3)], 0.01, rng),
+                                  Pose2D(), 0.1 * k)
+        if k == 8:
+            assert track.vx == pytest.approx(1.0, abs=0.1)
+    assert track.vx == pytest.approx(-1.0, abs=0.15), track
 
 
 def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measurement_disagrees():
@@ -169,10 +189,10 @@ def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measureme
     before = tracker._vel[row].copy()
     tracker._coast[row] = 4  # it coasted merged into a wall for four scans
     tracker._kalman_update(ok, np.array([[0.1, -0.6]]), meas_cov, 0.1,
-                           np.full((ok.size, 2), np.nan))
+                           np.full((ok.size, 3), np.nan))
     assert tracker._vel[row] == pytest.approx([0.1, -0.6], abs=0.02)  # restarted from it
-    assert tracker._suspect[row] == pytest.approx(before)  # the old velocity kept
-    pending, tracker._suspect = tracker._suspect, np.full((ok.size, 2), np.nan)
+    assert tracker._suspect[row, :2] == pytest.approx(before)  # the old velocity kept
+    pending, tracker._suspect = tracker._suspect, np.full((ok.size, 3), np.nan)
     tracker._kalman_update(ok, np.array([[1.0, 0.02]]), meas_cov, 0.1, pending)
     assert tracker._vel[row] == pytest.approx([1.0, 0.02], abs=0.02)  # back at once
 

@@ -87,7 +87,7 @@ class ObstacleTracker:
         self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
         self._still_run = np.zeros(0, dtype=np.int64)  # consecutive scans it did so
         self._anchor = np.zeros((0, 3))  # centroid [m] and time [s] where that run began
-        self._suspect = np.zeros((0, 2))  # [m/s] the last scan's velocity measurement when it
+        self._suspect = np.zeros((0, 3))  # [m/s] the last scan's velocity measurement when it
         # was rejected as an outlier, else NaN
         self._coast = np.zeros(0, dtype=np.int64)  # scans coasted hidden in clutter since the
         # track's last measurement
@@ -173,7 +173,7 @@ class ObstacleTracker:
         self._cur_use = _chord_use(seg, small)
         m = self._ids.size
         self._still = np.zeros(m, dtype=bool)
-        pending, self._suspect = self._suspect, np.full((m, 2), np.nan)
+        pending, self._suspect = self._suspect, np.full((m, 3), np.nan)
         if self._prev is None or dt <= 0.0 or m == 0 or len(seg) == 0:
             return
         seg_row = np.where(small, rows, -1)
@@ -233,16 +233,28 @@ class ObstacleTracker:
         `alignment.shift_covariance`, a centroid's or a free end's: `_measure`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
-        as *suspect*. It is a manoeuvre (a bounce), and the filter restarts from it, when the
-        next scan's measurement agrees with it (`pending`: the last scan's suspect measurement
-        per track, NaN for none; a scan without a measurement forgets it), or when the track
-        has just come back from hiding in clutter (`_spawn_and_prune`): it merged with a
-        surface, which is where obstacles bounce. A single odd one is an occlusion or a bad
-        match. A restart on coming back keeps the old velocity as the suspect one: the first
-        match of a segment coming out of clutter is often a bad one, and when the next
-        measurement agrees with the old velocity the filter restarts from that. Every track's
-        speed is capped at `max_obstacle_speed`. Compiled: kernels.kalman_update, with the 2x2
-        algebra written out.
+        as *suspect*, with its variance. A single odd one is an occlusion or a bad match; a
+        manoeuvre (a bounce) shows in the next scan too (`pending`: the last scan's suspect
+        velocity and variance per track, NaN for none; a scan without a measurement forgets
+        it). The filter restarts from the pending velocity, with its variance plus
+        MANOEUVRE_VARIANCE (the bounce happened somewhere in its interval, so it blends the
+        old velocity and the new), and then takes this measurement, when this measurement is
+        off the track (NIS > 9) and the manoeuvre explains it better by a likelihood ratio of
+        100 to 1 (thirteenth session; kernels.filter). Until then the rule was "when this
+        measurement agrees with the pending one", and it missed two cases a track's
+        timeline showed: a measurement across the bounce is a blend, so the next one, the
+        first wholly after it, disagrees with it and became the new suspect, a scan later
+        (mix_4 seed 9: three scans on the old velocity); and a weak measurement (a sliver of
+        the obstacle, sigma 0.9 m/s) that agreed with the pending one was not odd against
+        the track either, so the track took it with a gain of 1 % and forgot the suspect.
+
+        A track that has just come back from hiding in clutter (`_spawn_and_prune`) restarts
+        from an odd measurement at once: it merged with a surface, which is where obstacles
+        bounce. That restart keeps the old velocity as the suspect one: the first match of a
+        segment coming out of clutter is often a bad one, and when the next measurement
+        favours the old velocity the filter restarts from that. Every track's speed is capped
+        at `max_obstacle_speed`. Compiled: kernels.kalman_update, with the 2x2 algebra written
+        out.
         """
         cfg = self.config
         kernels.kalman_update(self._vel, self._cov, self._coast, self._suspect,

@@ -91,7 +91,7 @@ def warm_up() -> None:
     wavefront_costs(np.ones((2, 2)), np.zeros((2, 2)), 0.0, 0.35, 1e3)
     flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts
     compact_tracks(flag, 2, pts, f1, np.eye(2), i1, f2, f2, np.zeros((2, 2, 2)), f1, i1, i1,
-                   flag, flag, i1, np.zeros((2, 3)), np.full((2, 2), np.nan), i1, f1, 0.0)
+                   flag, flag, i1, np.zeros((2, 3)), np.full((2, 3), np.nan), i1, f1, 0.0)
     classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, flag, flag, i1, np.zeros((2, 3)),
                     1.0, 3, 1.25, (0.1, 0.2, 0.05))
     end_displacements(pts, pts, pts, rows[:1], np.array([2]), np.ones((1, 2), dtype=np.bool_),
@@ -102,7 +102,8 @@ def warm_up() -> None:
     association_costs(pts, one[[0, 0]], pts, one[[0, 0]], 0.5)
     eye = np.eye(2)[None].repeat(2, axis=0)
     shift_covariances(eye, flag, 1e-4, 1e-4, f1)
-    kalman_update(f2.copy(), eye.copy(), i1.copy(), f2.copy(), i1, f2, eye, f2, 0.1, 2.0)
+    kalman_update(f2.copy(), eye.copy(), i1.copy(), np.ones((2, 3)), i1, f2, eye, np.ones((2, 3)),
+                  0.1, 2.0)
     velocity_measurements(flag.copy(), f2.copy(), eye, 1e-4, 1e-4, 100.0, i1, i1, f1, f1, 0.1,
                           np.ones((2, 2), dtype=np.bool_), i1, f1, f2, f2, f2, 1.0, 5e-3, f2,
                           0.25)

@@ -22,6 +22,12 @@ __all__ = ['shift_covariances', 'velocity_measurements', 'kalman_update']
 NIS_GATE = 25.0  # normalised innovation squared beyond which a measurement is odd (a
 # manoeuvre or a bad match): chi-square with 2 degrees of freedom, p ~ 4e-6
 RESTART_VARIANCE = 1e2  # [m^2/s^2] added to a restarting track's velocity covariance
+MANOEUVRE_NIS = 9.0  # a measurement this far from the track (p ~ 0.011) may confirm a
+# pending manoeuvre...
+MANOEUVRE_DEVIANCE = 9.2  # ... when the manoeuvre explains it this much better (-2 log of
+# the likelihood ratio: 100 to 1)
+MANOEUVRE_VARIANCE = 0.1  # [m^2/s^2] added to the pending velocity a restart starts from: the
+# manoeuvre happened somewhere in its interval, so it is partly the old velocity
 
 
 @njit(cache=True, inline='always')
@@ -99,15 +105,22 @@ def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, se
     return out
 
 
+@njit(cache=True, inline='always')
+def _log_det(a, b, c, d):
+    """log det [[a, b], [c, d]] (positive definite)."""
+    return math.log(a * d - b * c)
+
+
 @njit(cache=True)
 def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, max_speed):
     """
     Velocity update of the track rows `rows` from their measurements `z` (m, 2) [m/s] of
     covariance `meas_cov` (m, 2, 2) (both per track row; other rows unused), in place on the
     track arrays `vel`, `cov`, `coast` and `suspect` (see `ObstacleTracker._kalman_update`
-    for the rules). `pending` (m, 2) is the last scan's suspect measurement per track row
-    (NaN: none); `pair_q` [m^2/s^2] the process noise between two scans, in the test that two
-    odd measurements agree; every track's speed is capped at `max_speed` afterwards.
+    for the rules). `suspect` and `pending` (m, 3) hold a suspect velocity and its variance
+    [m^2/s^2] per track row; `pending` is the last scan's (NaN: none). `pair_q` [m^2/s^2] is
+    the process noise between two scans. Every track's speed is capped at `max_speed`
+    afterwards.
     """
     for q in range(rows.shape[0]):
         r = rows[q]
@@ -115,24 +128,38 @@ def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, 
         r00, r01, r10, r11 = meas_cov[r, 0, 0], meas_cov[r, 0, 1], meas_cov[r, 1, 0], \
             meas_cov[r, 1, 1]
         v0, v1 = vel[r, 0], vel[r, 1]
-        e0, e1 = z[r, 0] - v0, z[r, 1] - v1
         s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
-        odd = _nis(e0, e1, s[0], s[1], s[2], s[3]) > NIS_GATE
-        agrees = False
-        if odd and not math.isnan(pending[r, 0]):
-            pair = _inverse(2.0 * r00 + pair_q, 2.0 * r01, 2.0 * r10, 2.0 * r11 + pair_q)
-            agrees = _nis(z[r, 0] - pending[r, 0], z[r, 1] - pending[r, 1],
-                          pair[0], pair[1], pair[2], pair[3]) <= NIS_GATE
-        back = odd and coast[r] > 0 and not agrees  # back from hiding in clutter
-        agrees = agrees or back
+        nis = _nis(z[r, 0] - v0, z[r, 1] - v1, s[0], s[1], s[2], s[3])
+        odd = nis > NIS_GATE
+        manoeuvre = False
+        if not math.isnan(pending[r, 0]):
+            # the constant-velocity track against a manoeuvre to the pending velocity
+            m00, m11 = r00 + pending[r, 2] + pair_q, r11 + pending[r, 2] + pair_q
+            sm = _inverse(m00, r01, r10, m11)
+            nis_m = _nis(z[r, 0] - pending[r, 0], z[r, 1] - pending[r, 1], sm[0], sm[1],
+                         sm[2], sm[3])
+            deviance = (nis + _log_det(p00 + r00, p01 + r01, p10 + r10, p11 + r11)) - (
+                nis_m + _log_det(m00, r01, r10, m11))
+            manoeuvre = nis > MANOEUVRE_NIS and deviance > MANOEUVRE_DEVIANCE
+        back = odd and coast[r] > 0 and not manoeuvre  # back from hiding in clutter
         coast[r] = 0
-        if odd and not agrees:
+        if odd and not (manoeuvre or back):
             suspect[r, 0], suspect[r, 1] = z[r, 0], z[r, 1]
+            suspect[r, 2] = max(r00, r11)
             continue  # skipped: velocity and covariance as predicted
-        suspect[r, 0], suspect[r, 1] = (v0, v1) if back else (np.nan, np.nan)
-        if agrees:  # a restart from this measurement
+        if back:  # the old velocity becomes the suspect one
+            suspect[r, 0], suspect[r, 1], suspect[r, 2] = v0, v1, max(p00, p11)
+        else:
+            suspect[r, 0], suspect[r, 1], suspect[r, 2] = np.nan, np.nan, np.nan
+        if manoeuvre:  # a restart from the pending velocity, then this measurement
+            v0, v1 = pending[r, 0], pending[r, 1]
+            p00 = pending[r, 2] + pair_q + MANOEUVRE_VARIANCE
+            p01, p10, p11 = 0.0, 0.0, p00
+            s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
+        elif back:  # a restart from this measurement
             p00, p11 = p00 + RESTART_VARIANCE, p11 + RESTART_VARIANCE
             s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
+        e0, e1 = z[r, 0] - v0, z[r, 1] - v1
         g00, g01 = p00 * s[0] + p01 * s[2], p00 * s[1] + p01 * s[3]
         g10, g11 = p10 * s[0] + p11 * s[2], p10 * s[1] + p11 * s[3]
         vel[r, 0] = v0 + (g00 * e0 + g01 * e1)

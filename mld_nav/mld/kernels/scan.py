@@ -347,7 +347,7 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
     out = (np.empty(n + k, np.int64), np.empty((n + k, 2)), np.zeros((n + k, 2)),
            np.empty((n + k, 2, 2)), np.empty(n + k), np.ones(n + k, np.int64),
            np.zeros(n + k, np.int64), np.zeros(n + k, np.bool_), np.zeros(n + k, np.bool_),
-           np.zeros(n + k, np.int64), np.zeros((n + k, 3)), np.full((n + k, 2), np.nan),
+           np.zeros(n + k, np.int64), np.zeros((n + k, 3)), np.full((n + k, 3), np.nan),
            np.zeros(n + k, np.int64), np.full(n + k, t))
     for q in range(n):
         r = rows[q]

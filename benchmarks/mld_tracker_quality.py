@@ -1,0 +1,202 @@
+"""
+How well the tracker predicts the moving obstacles near the robot, on recorded runs.
+
+    PYTHONPATH=. .venv/bin/python benchmarks/mld_tracker_quality.py --record runs.pkl \
+        [--envs mix_4] [--first-seed 0] [--seeds 100]
+    PYTHONPATH=. .venv/bin/python benchmarks/mld_tracker_quality.py --evaluate runs.pkl
+
+A closed-loop collision count is a noisy judge of a tracker change: one collision in seven
+mix_4 runs, and any change moves the robot, so the runs compared are different runs (the
+twelfth session's oracle study, benchmarks/mld_oracle.py, needed 100-200 runs per cell to
+see anything). This script judges the tracker alone on the same inputs. `--record` drives the
+shipped MLD planner through the runs and keeps what its tracker saw at every step (scan, pose,
+time) and where every moving obstacle really was. `--evaluate` feeds those scans to a fresh
+`ObstacleTracker` of the code checked out now and scores its frames against the truth:
+a tracker change is measured on the very scans it would have to read, pair by pair with the
+code it replaces (record once, evaluate in each checkout).
+
+Scored, at every step, for each moving obstacle that is in view (scan points on it), near
+the robot (its polygon within `--near` m) and moving (faster than 0.1 m/s):
+- *unpredicted*: no predicted track's centre is within MATCH of its polygon;
+- for the predicted ones, the error [m] of the predicted 1 s displacement (predicted centre
+  at t + 1 s minus the centre now, against the true one; the truth's centres are minimum
+  enclosing circles, so a constant offset between the two centres cancels), and the
+  velocity error [m/s].
+The obstacles ignore the robot, so the truth at t + 1 s is in the recording (steps without
+1 s of recording after them are not scored). A recording is a pickle: evaluate only the
+ones you made.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pickle
+import sys
+from multiprocessing import Pool
+
+import numpy as np
+import shapely
+from tqdm import tqdm
+
+from mld_nav.harness import limits_for, run_episode
+from mld_nav.mld.planner import MLDPlanner
+from mld_nav.mld.tracking import ObstacleTracker
+from sim_world.scenario import load_scenario
+
+MATCH = 0.3  # [m] a predicted centre this near an obstacle's polygon predicts it (mld_oracle)
+POINT_TOLERANCE = 0.03  # [m] a scan point this near an obstacle's polygon is its point
+MOVING = 0.1  # [m/s] slower obstacles are not scored
+AHEAD = 1.0  # [s] the horizon of the scored displacement
+FORMAT = 1  # recording format version
+
+
+class _Recorder(MLDPlanner):
+    """The shipped planner, keeping what its tracker was given at every step."""
+
+    def __init__(self, spec):
+        super().__init__(limits_for(spec), seed=spec.seed)
+        self.inputs = []
+
+    def step(self, scan, pose, velocity, t):
+        self.inputs.append((scan, pose, float(t)))
+        return super().step(scan, pose, velocity, t)
+
+
+def record_run(job) -> dict:
+    """One closed-loop run (env, seed) of the shipped planner: `record_spec`."""
+    env, seed = job
+    return record_spec(load_scenario(env).instantiate(seed, dynamic=True))
+
+
+def record_spec(spec) -> dict:
+    """One closed-loop run of the shipped planner in `spec`: its tracker's inputs (scan,
+    pose, time per step) and the truth (per time: names, polygons, enclosing-circle centres
+    and velocities of the moving obstacles)."""
+    planner = _Recorder(spec)
+    episode = run_episode(spec, planner, dynamic=True, snapshot_every=1)
+    truth = {}
+    for t, states in episode.snapshots:
+        movers = [o for o in states if o.dynamic]
+        polys = np.array([o.polygon for o in movers], dtype=object)
+        circle = shapely.minimum_bounding_circle(polys)
+        truth[round(t, 6)] = (
+            tuple(o.name for o in movers), polys,
+            shapely.get_coordinates(shapely.centroid(circle)).reshape(-1, 2),
+            np.array([(o.vx, o.vy) for o in movers]).reshape(-1, 2))
+    return dict(env=spec.name, seed=spec.seed, collision=bool(episode.metrics.collisions),
+                dt=1.0 / spec.lidar.rate, inputs=planner.inputs, truth=truth)
+
+
+def score_run(run: dict, near: float) -> dict:
+    """A fresh tracker over the run's inputs, scored against its truth (module docstring)."""
+    tracker = ObstacleTracker()
+    ahead = int(round(AHEAD / run['dt']))
+    k_ahead = int(round(AHEAD / tracker.config.prediction_dt)) - 1  # index of t + 1 s
+    seen = unpredicted = 0
+    disp_err, vel_err = [], []
+    for scan, pose, t in run['inputs']:
+        tracker.update(scan, pose, t)
+        later = run['truth'].get(round(t + ahead * run['dt'], 6))
+        names, polys, centre, velocity = run['truth'][round(t, 6)]
+        if later is None or len(names) == 0:
+            continue
+        frame = tracker.frame
+        robot = shapely.Point(pose.x, pose.y)
+        scored = ((shapely.distance(polys, robot) <= near)
+                  & (np.hypot(*velocity.T) > MOVING))
+        tree = shapely.STRtree(polys)
+        on = tree.query(shapely.points(frame.segments.xy), predicate='dwithin',
+                        distance=POINT_TOLERANCE)[1]
+        in_view = np.zeros(len(names), dtype=bool)
+        in_view[on] = True
+        scored &= in_view
+        if not scored.any():
+            continue
+        future = later[2][[later[0].index(n) for n in names]]  # (the same obstacles, later)
+        rows = np.flatnonzero(scored)
+        seen += rows.size
+        c = frame.dyn_centre
+        if c.shape[0] == 0:
+            unpredicted += rows.size
+            continue
+        d = shapely.distance(polys[rows, None], shapely.points(c)[None, :])
+        track = d.argmin(axis=1)
+        ok = d[np.arange(rows.size), track] <= MATCH
+        unpredicted += int((~ok).sum())
+        rows, track = rows[ok], track[ok]
+        moved = frame.dyn_future[track, k_ahead] - c[track]
+        true = future[rows] - centre[rows]
+        disp_err.extend(np.hypot(*(moved - true).T).tolist())
+        vel_err.extend(np.hypot(*(frame.dyn_velocity[track] - velocity[rows]).T).tolist())
+    return dict(env=run['env'], seed=run['seed'], seen=seen, unpredicted=unpredicted,
+                disp=disp_err, vel=vel_err)
+
+
+def report(scores: list[dict]) -> str:
+    """The pooled figures of `score_run`'s results."""
+    seen = sum(s['seen'] for s in scores)
+    unpredicted = sum(s['unpredicted'] for s in scores)
+    disp = np.array([e for s in scores for e in s['disp']])
+    vel = np.array([e for s in scores for e in s['vel']])
+    if seen == 0 or disp.size == 0:
+        return f'{len(scores)} runs: no moving obstacle in view near the robot'
+    p = np.percentile(disp, [50, 90, 99])
+    return (f'{len(scores)} runs, {seen} obstacle-scans in view near the robot: '
+            f'unpredicted {100.0 * unpredicted / seen:.2f} %\n'
+            f'  predicted 1 s displacement error [m]: mean {disp.mean():.3f}  p50 {p[0]:.3f}  '
+            f'p90 {p[1]:.3f}  p99 {p[2]:.3f}  > 0.5 m {100.0 * np.mean(disp > 0.5):.2f} %\n'
+            f'  velocity error [m/s]: mean {vel.mean():.3f}  RMS '
+            f'{np.sqrt(np.mean(vel ** 2)):.3f}')
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    mode = ap.add_mutually_exclusive_group(required=True)
+    mode.add_argument('--record', metavar='FILE', help='run the shipped planner, save inputs')
+    mode.add_argument('--evaluate', metavar='FILE', help='score this checkout\'s tracker')
+    ap.add_argument('--envs', default='mix_4', help='comma-separated environments')
+    ap.add_argument('--first-seed', type=int, default=0)
+    ap.add_argument('--seeds', type=int, default=100)
+    ap.add_argument('--near', type=float, default=2.0,
+                    help='[m] score obstacles this near the robot')
+    ap.add_argument('--workers', type=int, default=2)
+    args = ap.parse_args(argv)
+    if args.near <= 0.0:
+        ap.error('--near must be positive')
+    if args.record:
+        jobs = [(e, s) for e in args.envs.split(',')
+                for s in range(args.first_seed, args.first_seed + args.seeds)]
+        try:
+            with Pool(args.workers) as pool:
+                runs = list(tqdm(pool.imap(record_run, jobs), total=len(jobs), unit='run'))
+        except FileNotFoundError as exc:
+            print(f'error: {exc}', file=sys.stderr)
+            return 2
+        with open(args.record, 'wb') as f:
+            pickle.dump(dict(format=FORMAT, runs=runs), f)
+        print(f'{len(runs)} runs recorded to {args.record} '
+              f'({sum(r["collision"] for r in runs)} with a collision)')
+        return 0
+    try:
+        with open(args.evaluate, 'rb') as f:
+            data = pickle.load(f)
+    except (OSError, pickle.UnpicklingError, EOFError) as exc:
+        print(f'error: cannot read {args.evaluate}: {exc}', file=sys.stderr)
+        return 2
+    if not isinstance(data, dict) or data.get('format') != FORMAT:
+        print(f'error: {args.evaluate} is not a recording of format {FORMAT}', file=sys.stderr)
+        return 2
+    runs = data['runs']
+    with Pool(args.workers) as pool:
+        scores = list(tqdm(pool.imap(_score, [(r, args.near) for r in runs]), total=len(runs),
+                           unit='run'))
+    print(report(scores))
+    return 0
+
+
+def _score(job) -> dict:
+    return score_run(*job)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
