@@ -91,13 +91,18 @@ class Truth:
 
     @staticmethod
     def of(world: World) -> Truth:
-        states = [o for o in world.obstacle_states() if o.dynamic]
-        polys = np.array([o.polygon for o in states], dtype=object)
+        return Truth.of_states(world.t, world.obstacle_states())
+
+    @staticmethod
+    def of_states(t: float, states) -> Truth:
+        """The moving ones of `states` (World.obstacle_states, or a run's snapshot) at t."""
+        movers = [o for o in states if o.dynamic]
+        polys = np.array([o.polygon for o in movers], dtype=object)
         circle = shapely.minimum_bounding_circle(polys)
         centre = shapely.get_coordinates(shapely.centroid(circle)).reshape(-1, 2)
-        return Truth(world.t, tuple(o.name for o in states), polys, centre,
+        return Truth(t, tuple(o.name for o in movers), polys, centre,
                      shapely.minimum_bounding_radius(polys),
-                     np.array([(o.vx, o.vy) for o in states]).reshape(-1, 2))
+                     np.array([(o.vx, o.vy) for o in movers]).reshape(-1, 2))
 
 
 def surface_samples(segs: np.ndarray):
@@ -150,7 +155,7 @@ class Twin:
                 raise RuntimeError(f'the twin differs from the run at t={t}')
 
 
-class _View:
+class View:
     """Which scan points (xy) lie on which moving obstacle of `truth`, once per step."""
 
     def __init__(self, truth: Truth, xy: np.ndarray):
@@ -179,7 +184,7 @@ class OraclePlanner(MLDPlanner):
     def _decide(self, frame, pose, ref, t, goal_distance):
         if self.twin is not None:
             truth, future = self.twin.at(t)
-            view = _View(truth, frame.segments.xy)
+            view = View(truth, frame.segments.xy)
             if self.oracle != 'tracked':
                 frame = self._oracle_frame(frame, pose, truth, future, view)
             if self.watched is not None:

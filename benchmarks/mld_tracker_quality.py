@@ -41,13 +41,12 @@ from tqdm import tqdm
 from mld_nav.harness import limits_for, run_episode
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.tracking import ObstacleTracker
+from mld_oracle import MATCH, Truth, View  # (benchmarks/: what a track covers, what is seen)
 from sim_world.scenario import load_scenario
 
-MATCH = 0.3  # [m] a predicted centre this near an obstacle's polygon predicts it (mld_oracle)
-POINT_TOLERANCE = 0.03  # [m] a scan point this near an obstacle's polygon is its point
 MOVING = 0.1  # [m/s] slower obstacles are not scored
 AHEAD = 1.0  # [s] the horizon of the scored displacement
-FORMAT = 1  # recording format version
+FORMAT = 2  # recording format version (2: the truth as mld_oracle.Truth)
 
 
 class _Recorder(MLDPlanner):
@@ -70,19 +69,10 @@ def record_run(job) -> dict:
 
 def record_spec(spec) -> dict:
     """One closed-loop run of the shipped planner in `spec`: its tracker's inputs (scan,
-    pose, time per step) and the truth (per time: names, polygons, enclosing-circle centres
-    and velocities of the moving obstacles)."""
+    pose, time per step) and the truth (mld_oracle.Truth per time, rounded to the us)."""
     planner = _Recorder(spec)
     episode = run_episode(spec, planner, dynamic=True, snapshot_every=1)
-    truth = {}
-    for t, states in episode.snapshots:
-        movers = [o for o in states if o.dynamic]
-        polys = np.array([o.polygon for o in movers], dtype=object)
-        circle = shapely.minimum_bounding_circle(polys)
-        truth[round(t, 6)] = (
-            tuple(o.name for o in movers), polys,
-            shapely.get_coordinates(shapely.centroid(circle)).reshape(-1, 2),
-            np.array([(o.vx, o.vy) for o in movers]).reshape(-1, 2))
+    truth = {round(t, 6): Truth.of_states(t, states) for t, states in episode.snapshots}
     return dict(env=spec.name, seed=spec.seed, collision=bool(episode.metrics.collisions),
                 dt=1.0 / spec.lidar.rate, inputs=planner.inputs, truth=truth)
 
@@ -97,37 +87,31 @@ def score_run(run: dict, near: float) -> dict:
     for scan, pose, t in run['inputs']:
         tracker.update(scan, pose, t)
         later = run['truth'].get(round(t + ahead * run['dt'], 6))
-        names, polys, centre, velocity = run['truth'][round(t, 6)]
-        if later is None or len(names) == 0:
+        now = run['truth'][round(t, 6)]
+        if later is None or len(now.names) == 0:
             continue
         frame = tracker.frame
-        robot = shapely.Point(pose.x, pose.y)
-        scored = ((shapely.distance(polys, robot) <= near)
-                  & (np.hypot(*velocity.T) > MOVING))
-        tree = shapely.STRtree(polys)
-        on = tree.query(shapely.points(frame.segments.xy), predicate='dwithin',
-                        distance=POINT_TOLERANCE)[1]
-        in_view = np.zeros(len(names), dtype=bool)
-        in_view[on] = True
-        scored &= in_view
+        scored = ((shapely.distance(now.polygons, shapely.Point(pose.x, pose.y)) <= near)
+                  & (np.hypot(*now.velocity.T) > MOVING)
+                  & View(now, frame.segments.xy).in_view)
         if not scored.any():
             continue
-        future = later[2][[later[0].index(n) for n in names]]  # (the same obstacles, later)
+        future = later.centre[[later.names.index(n) for n in now.names]]  # (same obstacles)
         rows = np.flatnonzero(scored)
         seen += rows.size
         c = frame.dyn_centre
         if c.shape[0] == 0:
             unpredicted += rows.size
             continue
-        d = shapely.distance(polys[rows, None], shapely.points(c)[None, :])
+        d = shapely.distance(now.polygons[rows, None], shapely.points(c)[None, :])
         track = d.argmin(axis=1)
         ok = d[np.arange(rows.size), track] <= MATCH
         unpredicted += int((~ok).sum())
         rows, track = rows[ok], track[ok]
         moved = frame.dyn_future[track, k_ahead] - c[track]
-        true = future[rows] - centre[rows]
+        true = future[rows] - now.centre[rows]
         disp_err.extend(np.hypot(*(moved - true).T).tolist())
-        vel_err.extend(np.hypot(*(frame.dyn_velocity[track] - velocity[rows]).T).tolist())
+        vel_err.extend(np.hypot(*(frame.dyn_velocity[track] - now.velocity[rows]).T).tolist())
     return dict(env=run['env'], seed=run['seed'], seen=seen, unpredicted=unpredicted,
                 disp=disp_err, vel=vel_err)
 

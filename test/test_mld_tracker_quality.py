@@ -1,5 +1,6 @@
 """benchmarks/mld_tracker_quality.py: the tracker scored on recorded scans against the truth."""
 
+import dataclasses
 import importlib.util
 import math
 import pathlib
@@ -18,13 +19,19 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope='module')
 def quality():
+    # run as a script its folder is on the path (it imports mld_oracle from there)
+    sys.path.insert(0, str(ROOT / 'benchmarks'))
     spec = importlib.util.spec_from_file_location('mld_tracker_quality',
                                                   ROOT / 'benchmarks/mld_tracker_quality.py')
     module = importlib.util.module_from_spec(spec)
     sys.modules['mld_tracker_quality'] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules['mld_tracker_quality']
+    try:
+        spec.loader.exec_module(module)
+        yield module
+    finally:
+        del sys.modules['mld_tracker_quality']
+        sys.modules.pop('mld_oracle', None)
+        sys.path.remove(str(ROOT / 'benchmarks'))
 
 
 @pytest.fixture(scope='module')
@@ -51,8 +58,9 @@ def test_the_score_sees_a_wrong_truth(quality, recorded):
     # the same scans against a truth whose ball goes 0.5 m/s faster along x: the tracker's
     # prediction is now 0.5 m off after 1 s
     run = dict(recorded)
-    run['truth'] = {t: (names, polys, centre + [0.5 * t, 0.0], velocity + [0.5, 0.0])
-                    for t, (names, polys, centre, velocity) in recorded['truth'].items()}
+    run['truth'] = {t: dataclasses.replace(truth, centre=truth.centre + [0.5 * t, 0.0],
+                                           velocity=truth.velocity + [0.5, 0.0])
+                    for t, truth in recorded['truth'].items()}
     score = quality.score_run(run, near=4.0)
     assert np.median(score['disp']) == pytest.approx(0.5, abs=0.06)
     assert np.median(score['vel']) == pytest.approx(0.5, abs=0.06)

@@ -87,8 +87,8 @@ class ObstacleTracker:
         self._still = np.zeros(0, dtype=bool)  # this scan agrees with the last, unmoved
         self._still_run = np.zeros(0, dtype=np.int64)  # consecutive scans it did so
         self._anchor = np.zeros((0, 3))  # centroid [m] and time [s] where that run began
-        self._suspect = np.zeros((0, 3))  # [m/s] the last scan's velocity measurement when it
-        # was rejected as an outlier, else NaN
+        self._suspect = np.zeros((0, 3))  # the last scan's velocity measurement [m/s] when it
+        # was rejected as an outlier and its variance [m^2/s^2], else NaN
         self._coast = np.zeros(0, dtype=np.int64)  # scans coasted hidden in clutter since the
         # track's last measurement
         self._seen = np.zeros(0)  # [s] when the track was last seen (matched to a segment)

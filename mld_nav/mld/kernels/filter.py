@@ -155,9 +155,9 @@ def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, 
             v0, v1 = pending[r, 0], pending[r, 1]
             p00 = pending[r, 2] + pair_q + MANOEUVRE_VARIANCE
             p01, p10, p11 = 0.0, 0.0, p00
-            s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
         elif back:  # a restart from this measurement
             p00, p11 = p00 + RESTART_VARIANCE, p11 + RESTART_VARIANCE
+        if manoeuvre or back:
             s = _inverse(p00 + r00, p01 + r01, p10 + r10, p11 + r11)
         e0, e1 = z[r, 0] - v0, z[r, 1] - v1
         g00, g01 = p00 * s[0] + p01 * s[2], p00 * s[1] + p01 * s[3]
