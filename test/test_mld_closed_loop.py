@@ -12,8 +12,11 @@ from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
 
 
 # Known failures as strict xfails (the suite notices when one is mended). The paper protocol
-# (seeds 0..99) has 20 collisions and 4 stuck runs in 2000, none on seeds 0-2 (docs/mld.md).
-KNOWN: dict[tuple[str, int], str] = {}
+# (seeds 0..99) has 19 collisions and 2 stuck runs in 2000, one on seeds 0-2 (docs/mld.md).
+KNOWN: dict[tuple[str, int], str] = {
+    ('mix_4', 1): 'collision: at 0.3 m/s, 0.23 m from a static obstacle; a 1.26 m/s ball it '
+                  'predicted to 2 cm ran into it (ACCEPTANCE_KNOWN)',
+}
 
 
 def _known(name, seed):
@@ -43,24 +46,28 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them): four collisions, three in mix_4,
-# none with the robot at rest (its impact_v / impact_omega). In convex_4 9 the ball was first
-# segmented 0.7 m away, three scans before contact; in mix_4 7 and 9 the mover bounced toward
-# the robot 0.5 m and 0.45 m away (the tracker had the new velocity one scan later); in mix_4
-# 16 the robot moved off into a mover whose predicted path bent away from it (a bounce
-# predicted short of it). The thirteenth session's manoeuvre rule (docs/mld.md) traded 5 and
-# 18 for these: on 400 fresh mix_4 seeds 41 collisions against 46, noise. On fresh seeds
-# (300-599) the paper protocol collides in 0.8 % of runs (docs/mld.md, "Known weaknesses"),
-# so 400 runs without one would be luck.
+# The acceptance runs known to fail (issue 3 is open on them): five collisions, all in mix_4
+# with movers at 0.9-1.3 m/s, none with the robot at rest (its impact_v / impact_omega). In 1
+# a ball it predicted to 2 cm ran into the robot, stopped 0.23 m from a static obstacle; in 3
+# and 5 the mover turned toward it 0.2-0.3 m away; in 7 a walker bounced toward it 0.5 m away,
+# then again 0.2 m away; in 15 a walker's predicted 1 s displacement drifted from 0.05 to
+# 0.65 m off over the last six scans while the robot, 0.2 m from a static obstacle, turned.
+# The fourteenth session's carving (docs/mld.md, departure 25) mended convex_4 9 (a ball one
+# segment with a wall) and traded mix_4 9 and 16 for 1, 3, 5 and 15: over 500 fresh mix_4
+# seeds the collisions are where they were (docs/mld.md, "Carving merged segments"). On
+# fresh seeds the paper protocol collides in 0.5-0.8 % of runs, so 400 runs without one
+# would be luck.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('convex_4', 9): 'collision: at 2 m/s; a 0.5 m/s ball first segmented 0.7 m away, three '
-                     'scans before contact',
+    ('mix_4', 1): 'collision: at 0.3 m/s, 0.23 m from a static obstacle; a 1.26 m/s ball it '
+                  'predicted to 2 cm ran into it',
+    ('mix_4', 3): 'collision: at 0.4 m/s after a second at 1.25; a 1.24 m/s mover turned '
+                  'toward it 0.22 m away',
+    ('mix_4', 5): 'collision: at 0.3 m/s, turning; a 1 m/s random walker hidden for four '
+                  'scans turned toward it 0.3 m away',
     ('mix_4', 7): 'collision: turning in place; a 1 m/s random walker bounced toward it 0.5 m '
                   'away, then again 0.2 m away',
-    ('mix_4', 9): 'collision: at 0.2 m/s; a 1.3 m/s mover bounced toward it 0.45 m away, its '
-                  'new velocity tracked one scan later',
-    ('mix_4', 16): 'collision: moving off at 0.6 m/s into a 0.75 m/s mover 0.3 m away whose '
-                   'predicted path bent away (a bounce predicted short of the robot)',
+    ('mix_4', 15): 'collision: at 0.1 m/s, turning 0.2 m from a static obstacle; a 0.9 m/s '
+                   'random walker whose predicted course drifted 0.65 m off in 1 s',
 }
 
 

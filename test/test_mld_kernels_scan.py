@@ -8,12 +8,16 @@ import math
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
+from shapely.geometry import Point, box
 
 from mld_nav.mld.alignment import PRIOR_WEIGHT, align_tracks, static_consistency
 from mld_nav.mld.escape import ScanMemory, surface_samples
 from mld_nav.mld.perception import scan_to_points
+from mld_nav.mld import segmentation as sg
 from mld_nav.mld.segmentation import body_discs, segment_scan, surface_chords
 from mld_nav.types import Pose2D, Scan
+from sim_world.geometry import polygon_segments
+from sim_world.lidar import cast_rays
 
 
 def plain_scan_to_points(scan, pose):
@@ -451,3 +455,137 @@ def test_blocked_line_equals_its_definition_over_every_cell():
         assert memory.blocked_line(a, b, 2, clearance) == want
         verdicts.append(want)
     assert 0.2 < np.mean(verdicts) < 0.8  # both verdicts are tested
+
+
+def plain_carve_starts(xy, start, count, centroid, radius, centres, radii, min_points, starts):
+    """The NumPy definition of segmentation.carve_starts (kernels.carve_cuts)."""
+    d = np.hypot(centroid[None, :, 0] - centres[:, None, 0],
+                 centroid[None, :, 1] - centres[:, None, 1])
+    near = d <= radius[None, :] + radii[:, None] + sg.CARVE_MARGIN
+    merged = near & (radius[None, :] - radii[:, None] > np.maximum(0.15, 0.5 * radius[None, :]))
+    cuts = []
+    for s in np.flatnonzero(merged.any(axis=0) | (near.sum(axis=0) >= 2)).tolist():
+        a, n = int(start[s]), int(count[s])
+        p = xy[a:a + n]
+        discs = np.flatnonzero(near[:, s])
+        inside = np.hypot(p[None, :, 0] - centres[discs, 0, None],
+                          p[None, :, 1] - centres[discs, 1, None]) \
+            <= (radii[discs] + sg.CARVE_MARGIN)[:, None]  # (discs, points)
+        own = (inside & (inside.sum(axis=0) == 1)).sum(axis=1) >= min_points
+        step = np.hypot(*np.diff(p, axis=0).T)  # step[j]: from point j to j + 1
+        if own.sum() >= 2 and inside[own].any(axis=0).all():
+            cuts += [a + j for j in plain_between_tracks(inside[own], step, min_points)]
+            continue
+        for k in np.flatnonzero(merged[discs, s]).tolist():
+            cuts += [a + j for j in plain_around_track(inside[k], step, min_points)]
+    if not cuts:
+        return starts
+    return np.union1d(starts, np.asarray(cuts, dtype=np.int64))
+
+
+def plain_between_tracks(held: np.ndarray, step: np.ndarray, min_points: int) -> list[int]:
+    """The cuts (first points of the pieces after the first) that part a segment wholly held
+    by the discs `held` (discs, points) between each two discs, ordered along it."""
+    idx = [np.flatnonzero(h) for h in held]
+    spans = sorted((int(i[0]), int(i[-1])) for i in idx)  # first and last point in each
+    cuts, done = [], 0  # `done`: the first point of the piece being cut
+    for (_, last), (first, _) in zip(spans, spans[1:]):
+        lo, hi = max(first - 1, done + min_points - 1), min(last, step.size - min_points)
+        j = plain_widest(step, lo, hi)  # a cut after point j leaves both pieces min_points
+        if j >= 0 and step[j] > sg.CARVE_SEAM * np.median(step):
+            cuts.append(j + 1)
+            done = j + 1
+    return cuts
+
+
+def plain_around_track(inside: np.ndarray, step: np.ndarray, min_points: int) -> list[int]:
+    """The cuts around each run of the points `inside` one disc of a segment, where the outline
+    jumps (see segmentation.carve_starts)."""
+    n = inside.size
+    if inside.all():
+        return []
+    cuts = []
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], inside.view(np.int8), [0]))))
+    for lo, hi in edges.reshape(-1, 2).tolist():  # a run: points [lo, hi) of the segment
+        if hi - lo < min_points:
+            continue
+        spacing = float(np.median(step[lo:hi - 1])) if hi - lo > 1 else 0.0
+        jump = max(sg.CARVE_DEPTH, 2.0 * spacing)
+        first, last = 0, n  # the carved points [first, last)
+        if lo > 0:
+            j = plain_widest(step, lo - 1 - sg.CARVE_REACH, lo - 1 + sg.CARVE_REACH)
+            if j < 0 or step[j] <= jump:
+                continue
+            first = j + 1
+        if hi < n:
+            j = plain_widest(step, max(first, hi - 1 - sg.CARVE_REACH),
+                             hi - 1 + sg.CARVE_REACH)
+            if j < 0 or step[j] <= jump:
+                continue
+            last = j + 1
+        if last - first >= min_points:  # (a remainder under min_points is dropped as noise)
+            cuts += [first] if first else []
+            cuts += [last] if last < n else []
+    return cuts
+
+
+def plain_widest(step: np.ndarray, lo: int, hi: int) -> int:
+    """Index of the widest of `step[lo..hi]` (clipped to the steps there are), -1 if none."""
+    lo, hi = max(lo, 0), min(hi, step.size - 1)
+    return lo + int(np.argmax(step[lo:hi + 1])) if hi >= lo else -1
+
+
+def _carve_cases():
+    """Scans of a few discs and boxes side by side and in front of a wall, seen from the
+    origin, with predicted discs near them (and some anywhere): (segments, centres, radii)."""
+    rng = np.random.default_rng(11)
+    for _ in range(150):
+        shapes = [box(2.6 + rng.uniform(-0.1, 0.4), -1.5, 2.9 + rng.uniform(0, 0.4), 1.5)]
+        for _ in range(rng.integers(1, 4)):
+            x, y, r = rng.uniform(1.5, 2.6), rng.uniform(-1.2, 1.2), rng.uniform(0.08, 0.3)
+            shapes.append(Point(x, y).buffer(r, 32) if rng.random() < 0.6 else
+                          box(x - r, y - r, x + r, y + r))
+        beams = int(rng.choice([360, 720]))
+        ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments(shapes), beams, -math.pi,
+                           2 * math.pi / beams, 6.0, True) + rng.normal(0, 0.01, beams)
+        points = scan_to_points(Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0),
+                                Pose2D(), 0.0)
+        seg = segment_scan(points, 0.12, 3.0, 2)
+        # a disc on each small shape's visible side, a little off, and one anywhere
+        centres, radii = [], []
+        for shape in shapes[1:]:
+            c = np.asarray(shape.centroid.coords[0])
+            centres.append(c - [0.8 * shape.length / (2 * math.pi), 0.0]
+                           + rng.normal(0, 0.05, 2))
+            radii.append(shape.length / (2 * math.pi) * rng.uniform(0.7, 1.2))
+        centres.append(rng.uniform([1.5, -1.5], [3.0, 1.5]))
+        radii.append(rng.uniform(0.05, 0.4))
+        yield seg, np.array(centres), np.array(radii), 2 + int(rng.integers(0, 2))
+
+
+def test_carve_cuts_equal_the_numpy_definition():
+    from mld_nav.mld import kernels
+    cut, both = 0, 0
+    for seg, centres, radii, min_points in _carve_cases():
+        args = (seg.xy, seg.start, seg.count, seg.centroid, seg.radius, centres, radii,
+                min_points, seg.start)
+        want = plain_carve_starts(*args)
+        got = sg.carve_starts(*args)
+        assert np.array_equal(got, want)
+        cut += want.size > seg.start.size
+        got_raw = kernels.carve_cuts(seg.xy, seg.start, seg.count, seg.centroid, seg.radius,
+                                     centres, radii, min_points, sg.CARVE_MARGIN,
+                                     sg.CARVE_DEPTH, sg.CARVE_SEAM, sg.CARVE_REACH)
+        both += got_raw.size >= 2
+    assert cut >= 20 and both >= 3  # the cases carve, some on both sides
+    # and the seam between two tracks side by side (test_mld_perception's case)
+    beams = 360
+    ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments([box(2.05, 0.0, 2.35, 0.5),
+                                                        box(2.0, -0.5, 2.3, 0.0)]),
+                       beams, -math.pi, 2 * math.pi / beams, 6.0, True)
+    seg = segment_scan(scan_to_points(Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0),
+                                      Pose2D(), 0.0), 0.12, 3.0, 2)
+    args = (seg.xy, seg.start, seg.count, seg.centroid, seg.radius,
+            np.array([[2.05, 0.27], [2.0, -0.23]]), np.array([0.25, 0.25]), 2, seg.start)
+    want = plain_carve_starts(*args)
+    assert want.size == 2 and np.array_equal(sg.carve_starts(*args), want)

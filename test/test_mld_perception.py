@@ -142,3 +142,59 @@ def test_a_body_disc_is_centred_behind_the_side_the_scan_sees(shape, centre, rad
     assert np.all(np.hypot(*(points - got).T) <= r + 1e-12)  # it holds every point seen
     # the visible side's centroid, and the disc about it the tracker had used, lie nearer
     assert np.hypot(*seg.centroid[0]) < np.hypot(*centre) - 0.1
+
+
+def _scan_of(shapes, beams=360):
+    ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments(shapes), beams, -math.pi,
+                       2 * math.pi / beams, 6.0, True)
+    return scan_to_points(Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0), Pose2D(), 0.0)
+
+
+BALL = Point(2.0, 0.0).buffer(0.1, 64)
+WALL = box(2.11, -1.5, 2.31, 1.5)  # 1 cm behind the ball: within the segment gap
+
+
+def test_a_ball_just_in_front_of_a_wall_is_carved_out_of_it_by_its_predicted_disc():
+    points = _scan_of([BALL, WALL])
+    on_ball = np.hypot(points.xy[:, 0] - 2.0, points.xy[:, 1]) < 0.1 + 1e-6
+    assert on_ball.sum() >= 5
+    merged = segment_scan(points, 0.12, 3.0, 2)
+    assert len(merged) == 1  # without a disc, one wall with a bump
+    # the track's predicted disc: the visible side's centroid, a few cm off, and its radius
+    seg = segment_scan(points, 0.12, 3.0, 2, (np.array([[1.93, 0.02]]), np.array([0.1])))
+    assert len(seg) == 3
+    ball = [s for s in range(3) if np.hypot(*(seg.centroid[s] - (1.93, 0.0))) < 0.05]
+    (b,) = ball
+    rows = seg.xy[seg.start[b]:seg.start[b] + seg.count[b]]
+    assert np.all(np.hypot(rows[:, 0] - 2.0, rows[:, 1]) < 0.1 + 1e-6)  # all ball
+    assert seg.count[b] == on_ball.sum()  # and all of the ball
+    assert seg.end_free[b].all()  # its ends are its own silhouette
+
+
+def test_a_predicted_disc_on_a_bare_wall_does_not_cut_it():
+    # the obstacle bounced off the wall, its prediction went on into it: the wall stays whole
+    points = _scan_of([WALL])
+    seg = segment_scan(points, 0.12, 3.0, 2, (np.array([[2.11, 0.3]]), np.array([0.1])))
+    assert len(seg) == 1 and seg.count[0] == points.xy.shape[0]
+    # nor is a segment no bigger than the disc's obstacle (the association takes it as is)
+    points = _scan_of([BALL])
+    seg = segment_scan(points, 0.12, 3.0, 2, (np.array([[1.95, 0.05]]), np.array([0.1])))
+    assert len(seg) == 1
+
+
+def test_two_tracked_boxes_side_by_side_are_parted_between_their_discs():
+    # two movers crossing, face-on, side by side, one 5 cm behind the other: one segment
+    # whose outline barely steps (not a jump to carve at), held wholly by their two predicted
+    # discs, is parted at the seam between them
+    left, right = box(2.05, 0.0, 2.35, 0.5), box(2.0, -0.5, 2.3, 0.0)
+    points = _scan_of([left, right])
+    assert len(segment_scan(points, 0.12, 3.0, 2)) == 1
+    discs = (np.array([[2.05, 0.27], [2.0, -0.23]]), np.array([0.25, 0.25]))
+    seg = segment_scan(points, 0.12, 3.0, 2, discs)
+    assert len(seg) == 2
+    for s in range(2):
+        xs = seg.xy[seg.start[s]:seg.start[s] + seg.count[s], 0]  # each one box's face
+        assert np.ptp(xs) < 1e-9
+    assert seg.count.sum() == points.xy.shape[0]
+    # and one disc alone does not cut there: the step is no jump
+    assert len(segment_scan(points, 0.12, 3.0, 2, (discs[0][:1], discs[1][:1]))) == 1

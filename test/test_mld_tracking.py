@@ -10,6 +10,8 @@ from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, shift_covariance
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.types import Pose2D, Scan, Twist2D
+from sim_world.geometry import polygon_segments
+from sim_world.lidar import cast_rays
 from sim_world.spec import (DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec,
                             WorldSpec)
 from sim_world.world import World
@@ -221,9 +223,12 @@ def test_an_obstacle_that_reversed_while_unseen_is_measured_when_seen_again():
     assert track.dynamic and track.vy == pytest.approx(-0.8, abs=0.1)
 
 
-def _velocity_errors(seed: int, name: str, scans: range, near: float) -> list[float]:
+def _velocity_errors(seed: int, name: str, scans: range, near: float,
+                     predicted: bool = False) -> list[float]:
     """Velocity error [m/s] of the track nearest the mover `name` on the `scans` of the
-    velocity fixture's run `seed` (the track must lie within `near` [m] of it)."""
+    velocity fixture's run `seed` (the track must lie within `near` [m] of it): of the tracks
+    seen in the scan (their records), or with `predicted` of the tracks the decision layers
+    predict (the frame's arrays, which hold tracks coasting unseen too)."""
     world = World(_world(seed))
     tracker = ObstacleTracker(MLDConfig())
     errors = []
@@ -231,9 +236,15 @@ def _velocity_errors(seed: int, name: str, scans: range, near: float) -> list[fl
         tracks = tracker.update(world.scan(), world.pose, world.t)
         if k in scans:
             (state,) = [s for s in world.obstacle_states() if s.name == name]
-            track = min(tracks, key=lambda tr: state.polygon.distance(Point(tr.x, tr.y)))
-            assert state.polygon.distance(Point(track.x, track.y)) < near
-            errors.append(math.hypot(track.vx - state.vx, track.vy - state.vy))
+            if predicted:
+                fr = tracker.frame
+                tracks = [(x, y, vx, vy) for (x, y), (vx, vy)
+                          in zip(fr.dyn_centre.tolist(), fr.dyn_velocity.tolist())]
+            else:
+                tracks = [(tr.x, tr.y, tr.vx, tr.vy) for tr in tracks]
+            x, y, vx, vy = min(tracks, key=lambda tr: state.polygon.distance(Point(tr[:2])))
+            assert state.polygon.distance(Point(x, y)) < near, k
+            errors.append(math.hypot(vx - state.vx, vy - state.vy))
         world.step(Twist2D(1.0, 1.0 / 3.0 + 0.25 * math.sin(0.3 * k)), 0.1)
     return errors
 
@@ -254,9 +265,36 @@ def test_a_mover_merging_with_another_obstacle_keeps_its_velocity():
     with another obstacle for two scans (its segment's radius grows 0.34 -> 0.52 -> 0.72 m)
     and comes out of it. The alignments across the merge read it at 0.7 m/s, and restarted the
     filter there (1.2 m/s of error for four scans); an extent that changes between the scans
-    makes the alignment that much less sure (`EXTENT_CHANGE`), so the filter keeps its speed."""
-    errors = _velocity_errors(273, 'mover_5', range(35, 41), 0.1)
+    makes the alignment that much less sure (`EXTENT_CHANGE`), so the filter keeps its speed.
+    Since the fourteenth session's carving the two are parted in the scan (departure 25), and
+    for a scan the blob they still make is a new, static track while the mover's coasts on
+    its prediction: so the test reads what the decisions read, the predicted tracks (the
+    thirteenth session's tracker had the nearest 0.3 m off the mover at scan 37)."""
+    errors = _velocity_errors(273, 'mover_5', range(35, 41), 0.1, predicted=True)
     assert max(errors) < 0.3, errors
+
+
+def test_a_ball_seen_twice_before_it_passes_just_in_front_of_a_wall_is_tracked_along_it():
+    """convex_4 seed 9: a ball seen for two scans, then passing a wall less than the segment
+    gap in front of it, was one segment with the wall for five scans and was taken for
+    moving 0.55 m from the robot, which it hit. Carved out of the wall by its predicted disc
+    (segmentation.carve_starts), it stays one track, moving, with its velocity."""
+    wall = box(2.11, -0.35, 2.31, 2.0)
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        tracker = ObstacleTracker(MLDConfig())
+        for k in range(14):  # at 1 m/s; in the third scan it merges with the wall's end
+            t, y = 0.1 * k, -1.0 + 0.1 * k
+            segs = polygon_segments([Point(2.0, y).buffer(0.1, 64), wall])
+            ranges = cast_rays(0.0, 0.0, 0.0, segs, N_BEAMS, -math.pi, 2 * math.pi / N_BEAMS,
+                               6.0, True) + rng.normal(0.0, 0.01, N_BEAMS)
+            tracks = tracker.update(Scan(ranges, -math.pi, 2 * math.pi / N_BEAMS, 0.05, 6.0),
+                                    Pose2D(), t)
+            if k >= 2:  # (before carving: one static segment with the wall from here on)
+                ball = [trk for trk in tracks if math.hypot(trk.x - 1.93, trk.y - y) < 0.1]
+                assert len(ball) == 1 and ball[0].dynamic, (seed, k)
+                assert (ball[0].vx, ball[0].vy) == pytest.approx((0.0, 1.0), abs=0.15)
+        assert not any(trk.dynamic for trk in tracks if trk.x > 2.05)  # the wall is still
 
 
 def test_a_scan_with_only_stray_points_and_no_track_gives_no_tracks():

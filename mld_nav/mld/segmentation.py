@@ -6,6 +6,13 @@ Consecutive returns (in beam order) belong to one obstacle unless the gap betwee
 and first beams are neighbours. Each segment is a contiguous slice of the (rotated) point array;
 its centroid is the sum NumPy's `add.reduceat` gives over the slice (the loops are compiled,
 kernels.segment_breaks / segment_stats / surface_chords).
+
+Carving (ours, fourteenth session): a small obstacle less than the gap in front of or beside
+a wall, or another obstacle, is one segment with it. The tracker hands `segment_scan` the
+predicted discs of the moving tracks it could lose that way (`carve`); a segment much bigger
+than such a track (one the association would refuse as a merge) is cut around the disc's
+points where the outline jumps, and one held wholly by two tracks' discs is parted at the seam
+between them (`carve_starts`).
 """
 
 from __future__ import annotations
@@ -17,7 +24,13 @@ import numpy as np
 from mld_nav.mld import kernels
 from mld_nav.mld.perception import ScanPoints
 
-__all__ = ['Segments', 'segment_scan', 'segment_ends', 'silhouette_ends', 'surface_chords',
+CARVE_MARGIN = 0.1  # [m] a disc's points lie within the track's radius plus this of its centre
+CARVE_DEPTH = 0.05  # [m] a jump of the outline is wider than this (5 sigma of range noise)
+CARVE_SEAM = 1.5  # and a seam between two tracks this many times the median point spacing
+CARVE_REACH = 2  # points either side of a disc's edge where the cut is looked for
+
+__all__ = ['Segments', 'segment_scan', 'carve_starts', 'CARVE_MARGIN', 'CARVE_DEPTH',
+           'CARVE_SEAM', 'CARVE_REACH', 'segment_ends', 'silhouette_ends', 'surface_chords',
            'body_discs']
 
 
@@ -44,8 +57,13 @@ class Segments:
         return segment_ends(self.start[which], self.count[which])
 
 
-def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: int) -> Segments:
-    """Split `points` into segments (see the module docstring; the loops are compiled)."""
+def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: int,
+                 carve: tuple[np.ndarray, np.ndarray] | None = None) -> Segments:
+    """
+    Split `points` into segments (see the module docstring; the loops are compiled); `carve`:
+    discs (centres [m] (k, 2), radii [m] (k,)) of obstacles to cut out of bigger segments
+    (`carve_starts`).
+    """
     xy, beam, r = points.xy, points.beam, points.ranges
     n = xy.shape[0]
     if n == 0:
@@ -59,6 +77,12 @@ def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: i
     start = np.concatenate(([0], breaks)).astype(np.int64)
     count = np.diff(np.append(start, n))
     keep = count >= min_points
+    if carve is not None and carve[1].size and keep.any():
+        _, centroid, radius = kernels.segment_stats(np.ascontiguousarray(xy), start, count, keep)
+        start = carve_starts(xy, start[keep], count[keep], centroid, radius, *carve, min_points,
+                             start)
+        count = np.diff(np.append(start, n))
+        keep = count >= min_points
     label, centroid, radius = kernels.segment_stats(np.ascontiguousarray(xy), start, count, keep)
     start, count = start[keep], count[keep]
     if start.size == 0:
@@ -67,6 +91,42 @@ def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: i
     end_free = silhouette_ends(beam, r, start, count, int(full_beams), points.beams)
     return Segments(xy, label, start, count, centroid, radius, mid, normal, chord_label,
                     end_free)
+
+
+def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid: np.ndarray,
+                 radius: np.ndarray, centres: np.ndarray, radii: np.ndarray, min_points: int,
+                 starts: np.ndarray) -> np.ndarray:
+    """
+    `starts` (every slice's first point, sorted) with the cuts that carve the discs (`centres`,
+    `radii`: tracks' predicted centroids and radii) out of the segments (`start`, `count`,
+    `centroid`, `radius`) that hold them merged with something else (ours). A disc's points
+    are those of a segment within its radius + CARVE_MARGIN of its centre.
+
+    - A segment whose points all lie in two discs or more, each with points of its own (in
+      no other disc), is that many tracked obstacles side by side (two movers crossing): it
+      is cut between each two, at the widest step between neighbouring points where their
+      discs' points meet or overlap, if that step is a seam (CARVE_SEAM times the segment's
+      median spacing).
+    - Otherwise a segment much bigger than a disc's obstacle, one the association would refuse
+      as a merge (radius more than max(0.15, half its own) over the disc's), is cut around
+      each run of the disc's points where the outline jumps: at each end of the run that is
+      not the segment's, at the widest step between neighbouring points within CARVE_REACH
+      points of the disc's edge, if it is wider than CARVE_DEPTH and than twice the run's
+      median spacing. A ball passing less than the gap in front of or beside a wall stays a
+      ball; a wall where a disc predicted wrongly (the obstacle bounced off it) is not cut,
+      its points evenly spaced.
+
+    A carved piece keeps `min_points` points at least (a remainder with fewer is dropped as
+    noise, as any). `xy`: the points in the segments' order. Compiled: kernels.carve_cuts
+    (its NumPy definition is test_mld_kernels_scan.py's `plain_carve_starts`).
+    """
+    f = np.ascontiguousarray
+    cuts = kernels.carve_cuts(f(xy, dtype=float), f(start, dtype=np.int64),
+                              f(count, dtype=np.int64), f(centroid, dtype=float),
+                              f(radius, dtype=float), f(centres, dtype=float),
+                              f(radii, dtype=float), int(min_points), CARVE_MARGIN, CARVE_DEPTH,
+                              CARVE_SEAM, int(CARVE_REACH))
+    return np.union1d(starts, cuts) if cuts.size else starts
 
 
 def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: np.ndarray,

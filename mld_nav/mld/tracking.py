@@ -40,6 +40,7 @@ EXTENT_CHANGE = 0.1  # [m] a change of a segment's radius between two scans that
 # variance of its alignment (it compares different parts of a surface, or a merge)
 CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
 # fall between beams), for the velocity of a track seen again after scans unseen
+CARVE_YOUNG = 4  # scans: a track this young going faster than `dynamic_speed` is carved out
 _EYE = np.eye(2)[None]  # (1, 2, 2) identity, made once (read-only)
 _EYE.flags.writeable = False
 
@@ -107,9 +108,10 @@ class ObstacleTracker:
         if self._t is not None and not t > self._t:
             self.reset()  # time stood still or went backwards: velocities would be garbage
         cfg = self.config
-        seg = segment_scan(points, cfg.segment_gap, cfg.segment_gap_ratio, cfg.min_cluster_points)
         dt = t - self._t if self._t is not None else 0.0
         self._predict(dt)
+        seg = segment_scan(points, cfg.segment_gap, cfg.segment_gap_ratio, cfg.min_cluster_points,
+                           self._carving())
         rows = self._associate(seg)
         self._measure(seg, rows, dt, t)
         self._spawn_and_prune(seg, rows, t)
@@ -128,6 +130,25 @@ class ObstacleTracker:
         self._centre = self._centre + self._vel * dt
         q = (self.config.accel_noise * dt) ** 2
         self._cov = self._cov + q * _EYE
+
+    def _carving(self) -> tuple[np.ndarray, np.ndarray]:
+        """
+        The predicted discs (centroids, radii) of the tracks to carve out of the segments they
+        merge into (segmentation.carve_starts, departure 25): small tracks measured at least
+        once that are moving, or young (CARVE_YOUNG scans at most: not yet judged) and going
+        faster than `dynamic_speed` (not old static ones: the pieces of a wall a mover parts
+        get velocities from the parting). Without it a ball first
+        seen two scans before it passed beside a wall was one segment with the wall for five
+        scans and was taken for moving 0.55 m from the robot (convex_4 seed 9), and a mover
+        merged with a wall or with another mover coasted on its prediction
+        (`_spawn_and_prune`) instead of being measured.
+        """
+        cfg = self.config
+        fast = np.einsum('ij,ij->i', self._vel, self._vel) > cfg.dynamic_speed ** 2
+        young = (self._age >= 2) & (self._age <= CARVE_YOUNG)
+        rows = np.flatnonzero((self._dynamic | (fast & young))
+                              & (self._radius <= 0.5 * cfg.max_dynamic_extent))
+        return self._centre[rows], self._radius[rows]
 
     def _associate(self, seg: Segments) -> np.ndarray:
         """Track row per segment (-1: new) by optimal assignment on centroid distance."""

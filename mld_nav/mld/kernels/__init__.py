@@ -29,7 +29,7 @@ from mld_nav.mld.kernels.scan import (scan_points, align_icp, still_residuals, s
                                       segment_stats, surface_chords, circle_counts,
                                       prune_tracks, compact_tracks, classify_tracks,
                                       body_discs, end_displacements, silhouette_flags,
-                                      association_costs)
+                                      association_costs, carve_cuts)
 from mld_nav.mld.kernels.filter import shift_covariances, velocity_measurements, kalman_update
 
 __all__ = ['footprint_clearance', 'candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome',
@@ -39,7 +39,7 @@ __all__ = ['footprint_clearance', 'candidate_steps', 'clearance_timing', 'rollou
            'surface_samples', 'scan_points', 'align_icp',
            'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
            'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
-           'end_displacements', 'silhouette_flags', 'association_costs',
+           'end_displacements', 'silhouette_flags', 'association_costs', 'carve_cuts',
            'shift_covariances', 'velocity_measurements', 'kalman_update',
            'warm_up']
 
@@ -100,6 +100,9 @@ def warm_up() -> None:
     prune_tracks(np.array([0, -1]), pts, f1, pts, f2.copy(), f1.copy(), i1.copy(), i1.copy(),
                  f1.copy(), i1.copy(), flag, 0.0, 3, 8)
     association_costs(pts, one[[0, 0]], pts, one[[0, 0]], 0.5)
+    line = np.column_stack((np.full(6, 2.0), np.linspace(-0.5, 0.5, 6)))
+    carve_cuts(line, np.array([0]), np.array([6]), np.array([[2.0, 0.0]]), np.array([0.5]),
+               np.array([[2.0, -0.3], [2.0, 0.3]]), np.array([0.1, 0.1]), 2, 0.1, 0.05, 1.5, 2)
     eye = np.eye(2)[None].repeat(2, axis=0)
     shift_covariances(eye, flag, 1e-4, 1e-4, f1)
     kalman_update(f2.copy(), eye.copy(), i1.copy(), np.ones((2, 3)), i1, f2, eye, np.ones((2, 3)),
