@@ -168,6 +168,18 @@ class View:
         self.in_view[self.on[1]] = True
 
 
+def covering_tracks(polygons: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """Per obstacle polygon, the row of the nearest of the predicted tracks' `centres`
+    (k, 2) when within MATCH of it, else -1."""
+    track = np.full(len(polygons), -1)
+    if centres.shape[0] and len(polygons):
+        d = shapely.distance(polygons[:, None], shapely.points(centres)[None, :])
+        near = d.argmin(axis=1)
+        ok = d[np.arange(near.size), near] <= MATCH
+        track[ok] = near[ok]
+    return track
+
+
 class OraclePlanner(MLDPlanner):
     """MLD whose decision layers get what `oracle` knows (see the module docstring)."""
 
@@ -194,17 +206,12 @@ class OraclePlanner(MLDPlanner):
     def _watch(self, frame, truth, future, view):
         """Record each obstacle's coverage by the frame and its predicted 1 s displacement."""
         ahead = int(round(1.0 / self.config.prediction_dt)) - 1  # index of t + 1 s
-        track = np.full(len(truth.polygons), -1)
+        track = covering_tracks(truth.polygons, frame.dyn_centre)
         error = np.full(len(truth.polygons), np.nan)
-        c = frame.dyn_centre
-        if c.shape[0]:
-            d = shapely.distance(truth.polygons[:, None], shapely.points(c)[None, :])
-            near = d.argmin(axis=1)
-            ok = d[np.arange(len(near)), near] <= MATCH
-            track[ok] = near[ok]
-            moved = frame.dyn_future[near, ahead] - c[near]
-            true = future[:, ahead] - truth.centre
-            error[ok] = np.hypot(*(moved - true)[ok].T)
+        ok = track >= 0
+        moved = frame.dyn_future[track[ok], ahead] - frame.dyn_centre[track[ok]]
+        true = future[ok, ahead] - truth.centre[ok]
+        error[ok] = np.hypot(*(moved - true).T)
         self.watched.append((truth.names, view.in_view, track, error))
 
     def timeline(self, name: str, scans: int = 20) -> tuple[str, list[float]]:

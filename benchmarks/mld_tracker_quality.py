@@ -17,7 +17,7 @@ code it replaces (record once, evaluate in each checkout).
 
 Scored, at every step, for each moving obstacle that is in view (scan points on it), near
 the robot (its polygon within `--near` m) and moving (faster than 0.1 m/s):
-- *unpredicted*: no predicted track's centre is within MATCH of its polygon;
+- *unpredicted*: no predicted track's centre is within mld_oracle.MATCH of its polygon;
 - for the predicted ones, the error [m] of the predicted 1 s displacement (predicted centre
   at t + 1 s minus the centre now, against the true one; the truth's centres are minimum
   enclosing circles, so a constant offset between the two centres cancels), and the
@@ -41,7 +41,8 @@ from tqdm import tqdm
 from mld_nav.harness import limits_for, run_episode
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.tracking import ObstacleTracker
-from mld_oracle import MATCH, Truth, View  # (benchmarks/: what a track covers, what is seen)
+from mld_oracle import Truth, View, covering_tracks  # (benchmarks/: the truth, what is seen,
+# which track covers an obstacle)
 from sim_world.scenario import load_scenario
 
 MOVING = 0.1  # [m/s] slower obstacles are not scored
@@ -99,16 +100,11 @@ def score_run(run: dict, near: float) -> dict:
         future = later.centre[[later.names.index(n) for n in now.names]]  # (same obstacles)
         rows = np.flatnonzero(scored)
         seen += rows.size
-        c = frame.dyn_centre
-        if c.shape[0] == 0:
-            unpredicted += rows.size
-            continue
-        d = shapely.distance(now.polygons[rows, None], shapely.points(c)[None, :])
-        track = d.argmin(axis=1)
-        ok = d[np.arange(rows.size), track] <= MATCH
+        track = covering_tracks(now.polygons[rows], frame.dyn_centre)
+        ok = track >= 0
         unpredicted += int((~ok).sum())
         rows, track = rows[ok], track[ok]
-        moved = frame.dyn_future[track, k_ahead] - c[track]
+        moved = frame.dyn_future[track, k_ahead] - frame.dyn_centre[track]
         true = future[rows] - now.centre[rows]
         disp_err.extend(np.hypot(*(moved - true).T).tolist())
         vel_err.extend(np.hypot(*(frame.dyn_velocity[track] - now.velocity[rows]).T).tolist())

@@ -64,7 +64,8 @@ def test_the_score_sees_a_wrong_truth(quality, recorded):
     score = quality.score_run(run, near=4.0)
     assert np.median(score['disp']) == pytest.approx(0.5, abs=0.06)
     assert np.median(score['vel']) == pytest.approx(0.5, abs=0.06)
-    assert 'unpredicted' in quality.report([score])
+    share = 100.0 * score['unpredicted'] / score['seen']
+    assert f'unpredicted {share:.2f} %' in quality.report([score])
 
 
 def test_a_file_that_is_not_a_recording_is_refused(quality, tmp_path, capsys):

@@ -77,13 +77,15 @@ def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: i
     start = np.concatenate(([0], breaks)).astype(np.int64)
     count = np.diff(np.append(start, n))
     keep = count >= min_points
-    if carve is not None and carve[1].size and keep.any():
-        _, centroid, radius = kernels.segment_stats(np.ascontiguousarray(xy), start, count, keep)
-        start = carve_starts(xy, start[keep], count[keep], centroid, radius, *carve, min_points,
-                             start)
-        count = np.diff(np.append(start, n))
-        keep = count >= min_points
     label, centroid, radius = kernels.segment_stats(np.ascontiguousarray(xy), start, count, keep)
+    if carve is not None and carve[1].size and keep.any():
+        cut = carve_starts(xy, start[keep], count[keep], centroid, radius, *carve, min_points,
+                           start)
+        if cut.size > start.size:  # (most scans cut nothing: their stats stand)
+            start, count = cut, np.diff(np.append(cut, n))
+            keep = count >= min_points
+            label, centroid, radius = kernels.segment_stats(np.ascontiguousarray(xy), start,
+                                                            count, keep)
     start, count = start[keep], count[keep]
     if start.size == 0:
         return _empty(xy, label)

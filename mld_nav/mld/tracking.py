@@ -137,11 +137,11 @@ class ObstacleTracker:
         merge into (segmentation.carve_starts, departure 25): small tracks measured at least
         once that are moving, or young (CARVE_YOUNG scans at most: not yet judged) and going
         faster than `dynamic_speed` (not old static ones: the pieces of a wall a mover parts
-        get velocities from the parting). Without it a ball first
-        seen two scans before it passed beside a wall was one segment with the wall for five
-        scans and was taken for moving 0.55 m from the robot (convex_4 seed 9), and a mover
-        merged with a wall or with another mover coasted on its prediction
-        (`_spawn_and_prune`) instead of being measured.
+        get velocities from the parting). Without it a ball first seen two scans before it
+        passed beside a wall was one segment with the wall for five scans and was taken for
+        moving 0.55 m from the robot (convex_4 seed 9), and a mover merged with a wall or
+        with another mover coasted on its prediction (`_spawn_and_prune`) instead of being
+        measured.
         """
         cfg = self.config
         fast = np.einsum('ij,ij->i', self._vel, self._vel) > cfg.dynamic_speed ** 2

@@ -588,6 +588,8 @@ def _push(cuts, nc, value):
 
 @njit(cache=True)
 def _widest_step(step, lo, hi):
+    """Index of the first widest of step[lo..hi] (clipped to the steps there are), -1 if
+    none."""
     lo, hi = max(lo, 0), min(hi, step.size - 1)
     if hi < lo:
         return -1
@@ -600,7 +602,8 @@ def _widest_step(step, lo, hi):
 
 @njit(cache=True)
 def _cuts_between(inside, owners, step, min_points, seam, a, cuts, nc):
-    """`segmentation._between_tracks` for the discs `owners` (rows of `inside`)."""
+    """The seam cuts between the discs `owners` (rows of `inside`) that hold a segment
+    wholly (`plain_between_tracks` of test_mld_kernels_scan.py)."""
     no = owners.size
     firsts, lasts = np.empty(no, dtype=np.int64), np.empty(no, dtype=np.int64)
     for q in range(no):
@@ -627,7 +630,8 @@ def _cuts_between(inside, owners, step, min_points, seam, a, cuts, nc):
 
 @njit(cache=True)
 def _cuts_around(inside, step, min_points, depth, reach, a, cuts, nc):
-    """`segmentation._around_track` for the points `inside` one disc."""
+    """The cuts around each run of the points `inside` one disc, where the outline jumps
+    (`plain_around_track` of test_mld_kernels_scan.py)."""
     n = inside.size
     if inside.all():
         return cuts, nc
