@@ -30,6 +30,7 @@ planner:
     dynamic_speed: 0.15  # [m/s] speed above which a track is moving
     static_speed: 0.08  # [m/s] speed below which a moving track stops
     dynamic_confidence: 0.1  # [m/s] max velocity sigma to call moving
+    young_speed: 0.3  # [m/s] a track seen twice this fast is predicted (0: off)
     max_dynamic_extent: 2.5  # [m] larger clusters are static (walls)
     still_scans: 5  # scans agreeing unmoved in a row that make a track static
     track_max_missed: 3  # scans a track coasts unseen before it is dropped

@@ -12,11 +12,8 @@ from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
 
 
 # Known failures as strict xfails (the suite notices when one is mended). The paper protocol
-# (seeds 0..99) has 19 collisions and 2 stuck runs in 2000, one on seeds 0-2 (docs/mld.md).
-KNOWN: dict[tuple[str, int], str] = {
-    ('mix_4', 1): 'collision: at 0.3 m/s, 0.23 m from a static obstacle; a 1.26 m/s ball it '
-                  'predicted to 2 cm ran into it (ACCEPTANCE_KNOWN)',
-}
+# (seeds 0..99) has 11 collisions and 2 stuck runs in 2000, none on seeds 0-2 (docs/mld.md).
+KNOWN: dict[tuple[str, int], str] = {}  # (env, seed) -> why it fails
 
 
 def _known(name, seed):
@@ -46,28 +43,21 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them): five collisions, all in mix_4
-# with movers at 0.9-1.3 m/s, none with the robot at rest (its impact_v / impact_omega). In 1
-# a ball it predicted to 2 cm ran into the robot, stopped 0.23 m from a static obstacle; in 3
-# and 5 the mover turned toward it 0.2-0.3 m away; in 7 a walker bounced toward it 0.5 m away,
-# then again 0.2 m away; in 15 a walker's predicted 1 s displacement drifted from 0.05 to
-# 0.65 m off over the last six scans while the robot, 0.2 m from a static obstacle, turned.
-# The fourteenth session's carving (docs/mld.md, departure 25) mended convex_4 9 (a ball one
-# segment with a wall) and traded mix_4 9 and 16 for 1, 3, 5 and 15: over 500 fresh mix_4
-# seeds the collisions are where they were (docs/mld.md, "Carving merged segments"). On
-# fresh seeds the paper protocol collides in 0.5-0.8 % of runs, so 400 runs without one
-# would be luck.
+# The acceptance runs known to fail (issue 3 is open on them): two collisions, both in mix_4
+# with random walkers at 0.9-1.3 m/s, none with the robot at rest (its impact_v /
+# impact_omega: in 18 it was turning in place). In 16 the walker's predicted 1 s course jumped
+# by 1-2 m from one scan to the next until the last four scans, when it was predicted within
+# 8 cm and the robot, turning away at 0.6 m/s, still met it; in 18 its predicted course
+# drifted 0.5 m off in 1 s over the last four scans while the robot, 0.24 m from a static
+# obstacle, turned. The fifteenth session's young-track rule (docs/mld.md, departure 26)
+# mended seeds 1, 3, 5, 7 and 15 and traded them for 16 and 18; over 400 fresh mix_4 seeds
+# it had 29 collisions against 32, within the noise. On fresh seeds the paper protocol
+# collides in 0.5-0.8 % of runs, so 400 runs without one would be luck.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('mix_4', 1): 'collision: at 0.3 m/s, 0.23 m from a static obstacle; a 1.26 m/s ball it '
-                  'predicted to 2 cm ran into it',
-    ('mix_4', 3): 'collision: at 0.4 m/s after a second at 1.25; a 1.24 m/s mover turned '
-                  'toward it 0.22 m away',
-    ('mix_4', 5): 'collision: at 0.3 m/s, turning; a 1 m/s random walker hidden for four '
-                  'scans turned toward it 0.3 m away',
-    ('mix_4', 7): 'collision: turning in place; a 1 m/s random walker bounced toward it 0.5 m '
-                  'away, then again 0.2 m away',
-    ('mix_4', 15): 'collision: at 0.1 m/s, turning 0.2 m from a static obstacle; a 0.9 m/s '
-                   'random walker whose predicted course drifted 0.65 m off in 1 s',
+    ('mix_4', 16): 'collision: at 0.6 m/s, turning; a 1.27 m/s random walker whose predicted '
+                   'course jumped 1-2 m from scan to scan until the last four',
+    ('mix_4', 18): 'collision: turning in place 0.24 m from a static obstacle; a 0.88 m/s '
+                   'random walker whose predicted course drifted 0.5 m off in 1 s',
 }
 
 

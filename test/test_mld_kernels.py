@@ -247,8 +247,12 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     vel = rng.uniform(-1, 1, (m, 2)) * (rng.random((m, 1)) < 0.7)
     cov = rng.uniform(0.001, 0.05, (m, 1, 1)) * np.eye(2) + 0.001
     radius, age = rng.uniform(0.1, 2.0, m), rng.integers(1, 6, m)
+    missed = rng.integers(0, 2, m)
     dynamic, still = rng.random(m) < 0.5, rng.random(m) < 0.5
     run, anchor = rng.integers(0, 7, m), np.c_[centre + rng.normal(0, 0.05, (m, 2)), np.ones(m)]
+    # four fast small tracks in their second scan, not yet moving, one of them missed now
+    age[:4], missed[:4], vel[:4], radius[:4], dynamic[:4], still[:4], run[:4] = \
+        2, [0, 0, 0, 1], 0.8, 0.3, False, False, 0
     want_vel, want_anchor = vel.copy(), anchor.copy()
     # the NumPy definition (ObstacleTracker._classify and _settled as they were)
     speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -262,10 +266,13 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     stay = dynamic & (speed >= 0.08)
     want_vel[settled] = 0.0
     want_dynamic = small & ~settled & ((moving & ~still) | stay)
-    want_predicted = want_dynamic | (small & moving & ~settled)
-    got = kernels.classify_tracks(centre, vel, cov, radius, age, dynamic, still, run, anchor, 2.0,
-                                  5, 1.25, (0.15, 0.1, 0.08))
+    # seen in its second scan now, faster than young_speed (0.3) and 3 sigma is predicted
+    young = (age == 2) & (missed == 0) & ~still & (speed > 0.3) & (speed > 3.0 * sigma)
+    want_predicted = want_dynamic | (small & (moving | young) & ~settled)
+    got = kernels.classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, run,
+                                  anchor, 2.0, 5, 1.25, (0.15, 0.1, 0.08, 0.3))
     assert np.array_equal(got[0], want_dynamic) and np.array_equal(got[1], want_predicted)
+    assert np.array_equal(want_predicted[:4] & ~want_dynamic[:4], [True, True, True, False])
     assert np.array_equal(vel, want_vel) and np.array_equal(anchor, want_anchor)
     assert settled.any() and want_dynamic.any()
     keep, new = rng.random(m) < 0.7, rng.uniform(-3, 3, (5, 2))

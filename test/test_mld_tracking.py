@@ -67,7 +67,30 @@ def test_a_static_circle_stays_static_while_the_robot_drives_and_turns():
         tracks = tracker.update(circle_scan(pose, [(5.0, 0.5, 0.4)], 0.01, rng), pose, 0.1 * k)
         flagged += any(t.dynamic for t in tracks)
         assert all(math.hypot(t.vx, t.vy) < 0.2 for t in tracks)
+        assert tracker.frame.dyn_centre.shape[0] == 0, k  # nor predicted (young_speed too)
     assert flagged == 0
+
+
+@pytest.mark.parametrize('young_speed', [0.3, 0.0])
+def test_a_fast_ball_is_predicted_from_its_second_scan(young_speed):
+    """A track seen twice, faster than `young_speed` and than 3 sigma, is predicted at once
+    (the decision layers read the predicted tracks), a scan before it can be called moving
+    (three scans): on mix_4 a quarter of the moving obstacles in view near the robot that the
+    tracker did not predict were such tracks. With the rule off it waits for the third."""
+    tracker = ObstacleTracker(MLDConfig(young_speed=young_speed))
+    rng = np.random.default_rng(4)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    for k in range(3):
+        t = 0.1 * k
+        tracker.update(circle_scan(pose, [(2.5 - 1.2 * t, 0.4, 0.25)], 0.01, rng), pose, t)
+        frame = tracker.frame
+        if k == 0 or (k == 1 and young_speed == 0.0):
+            assert frame.dyn_centre.shape[0] == 0, k
+            continue
+        assert frame.dyn_centre.shape[0] == 1, k
+        assert frame.dyn_velocity[0] == pytest.approx((-1.2, 0.0), abs=0.25), k
+        assert frame.dyn_future[0, 9] - frame.dyn_centre[0] == pytest.approx(
+            frame.dyn_velocity[0] * 1.0)
 
 
 def test_a_disc_sliding_past_across_the_line_of_sight_keeps_its_velocity():

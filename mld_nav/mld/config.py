@@ -61,6 +61,8 @@ class MLDConfig:
     dynamic_speed: float = _f(0.15, 0.01, 5.0, '[m/s] speed above which a track is moving')
     static_speed: float = _f(0.08, 0.0, 5.0, '[m/s] speed below which a moving track stops')
     dynamic_confidence: float = _f(0.1, 0.001, 5.0, '[m/s] max velocity sigma to call moving')
+    young_speed: float = _f(0.3, 0.0, 20.0, '[m/s] a track seen twice this fast is predicted '
+                            '(0: off)')
     max_dynamic_extent: float = _f(2.5, 0.1, 50.0, '[m] larger clusters are static (walls)')
     still_scans: int = _f(5, 1, 100, 'scans agreeing unmoved in a row that make a track static')
     track_max_missed: int = _f(3, 0, 50, 'scans a track coasts unseen before it is dropped')

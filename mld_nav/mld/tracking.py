@@ -321,10 +321,11 @@ class ObstacleTracker:
         """
         cfg = self.config
         self._dynamic, self._predicted = kernels.classify_tracks(
-            self._centre, self._vel, self._cov, self._radius, self._age, self._dynamic,
-            self._still, self._still_run, self._anchor, float(t), int(cfg.still_scans),
-            float(0.5 * cfg.max_dynamic_extent),
-            (float(cfg.dynamic_speed), float(cfg.dynamic_confidence), float(cfg.static_speed)))
+            self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
+            self._dynamic, self._still, self._still_run, self._anchor, float(t),
+            int(cfg.still_scans), float(0.5 * cfg.max_dynamic_extent),
+            (float(cfg.dynamic_speed), float(cfg.dynamic_confidence), float(cfg.static_speed),
+             float(cfg.young_speed)))
 
     # -- outputs --
     def _chord_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:

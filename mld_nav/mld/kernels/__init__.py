@@ -92,8 +92,8 @@ def warm_up() -> None:
     flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts
     compact_tracks(flag, 2, pts, f1, np.eye(2), i1, f2, f2, np.zeros((2, 2, 2)), f1, i1, i1,
                    flag, flag, i1, np.zeros((2, 3)), np.full((2, 3), np.nan), i1, f1, 0.0)
-    classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, flag, flag, i1, np.zeros((2, 3)),
-                    1.0, 3, 1.25, (0.1, 0.2, 0.05))
+    classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, i1, flag, flag, i1,
+                    np.zeros((2, 3)), 1.0, 3, 1.25, (0.1, 0.2, 0.05, 0.3))
     end_displacements(pts, pts, pts, rows[:1], np.array([2]), np.ones((1, 2), dtype=np.bool_),
                       rows[:1], rows[:1], rows[:1], np.zeros((1, 2, 2)),
                       np.ones((1, 2), dtype=np.bool_), 2)

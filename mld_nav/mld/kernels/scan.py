@@ -363,14 +363,16 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
 
 
 @njit(cache=True)
-def classify_tracks(centre, vel, cov, radius, age, dynamic, still, still_run, anchor, t,
-                    still_scans, small_radius, speeds):
+def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor,
+                    t, still_scans, small_radius, speeds):
     """
     Moving and predicted flags per track; settled tracks' velocities zeroed and the anchors of
     runs of unmoved scans that start now set (centre, t), in place. speeds = (dynamic speed,
-    dynamic confidence, static speed). Mirrors `ObstacleTracker._classify` as it was in NumPy.
+    dynamic confidence, static speed, young speed: > 0, a small track seen in its second scan
+    now, faster than this and than 3 sigma, is predicted). Mirrors `ObstacleTracker._classify`
+    (its NumPy definition: test_mld_kernels.test_track_bookkeeping_equals_its_numpy_definition).
     """
-    dynamic_speed, confidence, static_speed = speeds
+    dynamic_speed, confidence, static_speed, young_speed = speeds
     m = centre.shape[0]
     moving_out, predicted = np.zeros(m, np.bool_), np.zeros(m, np.bool_)
     for r in range(m):
@@ -387,7 +389,9 @@ def classify_tracks(centre, vel, cov, radius, age, dynamic, still, still_run, an
         if settled:
             vel[r, 0], vel[r, 1] = 0.0, 0.0
         moving_out[r] = small and not settled and ((moving and not still[r]) or stay)
-        predicted[r] = moving_out[r] or (small and moving and not settled)
+        young = (young_speed > 0.0 and age[r] == 2 and missed[r] == 0 and not still[r]
+                 and speed > young_speed and speed > 3.0 * sigma)
+        predicted[r] = moving_out[r] or (small and (moving or young) and not settled)
     return moving_out, predicted
 
 
