@@ -9,8 +9,9 @@ How MLD's collisions happen, and how well it predicts obstacles that change cour
 `collisions` runs MLD headless (as the protocol does) and, for each run that ends in a
 collision, prints the obstacle that hit, when it last changed course by more than
 `COURSE_CHANGE` (and how far from the robot it was then), the robot's mean speed over the
-last second and its distance to the nearest static obstacle (docs/mld.md, "What the
-collisions have in common").
+last second and its distance to the nearest static obstacle or wall of the bounds
+(docs/mld.md, "What the collisions have in common"; until the fifteenth session the walls
+were left out).
 
 `predictions` compares, at every scan, the predicted centre of each moving track within
 `NEAR` of the robot with where its obstacle really is 0.5 s and 1.0 s later (the truth
@@ -64,8 +65,9 @@ def anatomy(job) -> dict | None:
     out = {'run': f'{env} {seed}', 'hit': hit.name, 'moving': hit.dynamic,
            'speed': math.hypot(hit.vx, hit.vy), 'turned': math.inf, 'turned_gap': math.nan,
            'robot_speed': float(np.mean(traj.v[max(0, n - 10):n + 1])),
-           'static_gap': min((robot.distance(s) for s in spec.static_obstacles),
-                             default=math.inf)}
+           'static_gap': min([robot.distance(s) for s in spec.static_obstacles]
+                             + [shapely.box(*spec.bounds).exterior.distance(robot)])}  # (the
+    # bounds are walled: sim_world.spec.WorldSpec)
     if not hit.dynamic:
         return out
     last = math.atan2(hit.vy, hit.vx)
@@ -89,7 +91,7 @@ def collisions(args) -> int:
         hit = (f'hit by {c["hit"]} at {c["speed"]:.2f} m/s, {what}' if c['moving'] else
                f'ran into the static {c["hit"]}')
         print(f'{c["run"]}: {hit}; robot {c["robot_speed"]:.2f} m/s over the last second, '
-              f'{c["static_gap"]:.2f} m from the nearest static obstacle')
+              f'{c["static_gap"]:.2f} m from the nearest static obstacle or wall')
     turned = sum(c['turned'] <= 1.3 + 1e-6 for c in found)  # (times are multiples of 0.1 s)
     slow = sum(c['robot_speed'] < 0.35 for c in found)
     print(f'{len(found)} collisions in {len(jobs)} runs; the obstacle turned within 1.3 s '
