@@ -32,7 +32,15 @@ def install(tmp_path_factory):
                           str(ws / 'build'), '--install-base', str(ws / 'install')],
                          cwd=ws, env=env, capture_output=True, text=True, timeout=180)
     assert out.returncode == 0, out.stdout + out.stderr
-    return ws / 'install' / 'mld_nav'
+    prefix = ws / 'install' / 'mld_nav'
+    # the first start after an install compiles the kernels into the install's own cache
+    # (about a minute on a 2-core machine, README), once: done here, so that the tests time
+    # the nodes and not numba (the planner's 60 s to its first status was that compile)
+    warm = subprocess.run([sys.executable, '-c', 'from mld_nav.mld import kernels; '
+                           'kernels.warm_up()'], env=installed_env(prefix), cwd=ws,
+                          capture_output=True, text=True, timeout=600)
+    assert warm.returncode == 0, warm.stderr
+    return prefix
 
 
 def installed_env(prefix):
