@@ -62,12 +62,12 @@ def anatomy(job) -> dict | None:
     n = len(snaps) - 1
     robot = shapely.Point(traj.x[n], traj.y[n])
     hit = min(snaps[n][1], key=lambda o: o.polygon.distance(robot))
+    walls = shapely.box(*spec.bounds).exterior  # the bounds are walled (WorldSpec)
     out = {'run': f'{env} {seed}', 'hit': hit.name, 'moving': hit.dynamic,
            'speed': math.hypot(hit.vx, hit.vy), 'turned': math.inf, 'turned_gap': math.nan,
            'robot_speed': float(np.mean(traj.v[max(0, n - 10):n + 1])),
            'static_gap': min([robot.distance(s) for s in spec.static_obstacles]
-                             + [shapely.box(*spec.bounds).exterior.distance(robot)])}  # (the
-    # bounds are walled: sim_world.spec.WorldSpec)
+                             + [walls.distance(robot)])}
     if not hit.dynamic:
         return out
     last = math.atan2(hit.vy, hit.vx)

@@ -75,8 +75,9 @@ def test_a_static_circle_stays_static_while_the_robot_drives_and_turns():
 def test_a_fast_ball_is_predicted_from_its_second_scan(young_speed):
     """A track seen twice, faster than `young_speed` and than 3 sigma, is predicted at once
     (the decision layers read the predicted tracks), a scan before it can be called moving
-    (three scans): on mix_4 a quarter of the moving obstacles in view near the robot that the
-    tracker did not predict were such tracks. With the rule off it waits for the third."""
+    (three scans): on mix_4 a third of the moving obstacles in view near the robot that the
+    tracker did not predict were such tracks (0.89 of 2.78 %). With the rule off it waits for
+    the third."""
     tracker = ObstacleTracker(MLDConfig(young_speed=young_speed))
     rng = np.random.default_rng(4)
     pose = Pose2D(0.0, 0.0, 0.0)
