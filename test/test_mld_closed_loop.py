@@ -43,21 +43,20 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them): two collisions, both in mix_4
-# with random walkers at 0.9-1.3 m/s, none with the robot at rest (its impact_v /
-# impact_omega: in 18 it was turning in place). In 16 the walker's predicted 1 s course jumped
-# by 1-2 m from one scan to the next until the last four scans, when it was predicted within
-# 8 cm and the robot, turning away at 0.6 m/s, still met it; in 18 its predicted course
-# drifted 0.5 m off in 1 s over the last four scans while the robot, 0.24 m from a static
-# obstacle, turned. The fifteenth session's young-track rule (docs/mld.md, departure 26)
-# mended seeds 1, 3, 5, 7 and 15 and traded them for 16 and 18; over 400 fresh mix_4 seeds
-# it had 29 collisions against 32, within the noise. On fresh seeds the paper protocol
-# collides in 0.5-0.8 % of runs, so 400 runs without one would be luck.
+# The acceptance runs known to fail (issue 3 is open on them): two collisions, both in mix_4,
+# neither with the robot at rest (its impact_v / impact_omega). In 7 a 0.99 m/s random walker,
+# hidden until 1.5 s before and predicted over the last 1.4 s, bounced 0.1 s before contact,
+# 0.17 m from the robot, which was turning hard (3 rad/s) at 0.6 m/s; in 11 a 1.35 m/s ball
+# bounced 0.7 s before, 0.7 m away, and its predicted 1 s course was 1.3-2.6 m off in 7 of the
+# last 12 scans while the robot turned in place 0.26 m from a static obstacle. The sixteenth
+# session's turn rule (docs/mld.md, departure 27) mended seeds 16 and 18 and traded them for 7
+# and 11; over 5200 runs it had 88 collisions against 87, the closed loop's noise. On fresh seeds
+# the paper protocol collides in 0.5-0.8 % of runs, so 400 runs without one would be luck.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('mix_4', 16): 'collision: at 0.6 m/s, turning; a 1.27 m/s random walker whose predicted '
-                   'course jumped 1-2 m from scan to scan until the last four',
-    ('mix_4', 18): 'collision: turning in place 0.24 m from a static obstacle; a 0.88 m/s '
-                   'random walker whose predicted course drifted 0.5 m off in 1 s',
+    ('mix_4', 7): 'collision: turning hard at 0.6 m/s; a 0.99 m/s random walker that bounced '
+                  '0.1 s before contact, 0.17 m from the robot',
+    ('mix_4', 11): 'collision: turning in place 0.26 m from a static obstacle; a 1.35 m/s ball '
+                   'that bounced 0.7 s before, its predicted course 1-2.6 m off',
 }
 
 

@@ -9,6 +9,7 @@ import pytest
 
 from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, prior_term, shift_covariance
 from mld_nav.mld.kernels import kalman_update, shift_covariances, velocity_measurements
+from mld_nav.mld.kernels.filter import TURN_COS, TURN_SPEED, TURN_SPEED_RATIO, TURN_VARIANCE
 from mld_nav.mld.tracking import CENTROID_NOISE, EXTENT_CHANGE
 
 EYE = np.eye(2)[None]
@@ -26,8 +27,8 @@ def spd(rng, k, low, high):
 
 def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, max_speed):
     """The filter with np.linalg.inv, slogdet and batched products (as the tracker had it
-    until the tenth session, with the thirteenth session's manoeuvre rule), on copies:
-    returns (vel, cov, coast, suspect)."""
+    until the tenth session, with the thirteenth session's manoeuvre rule and the sixteenth's
+    turn rule), on copies: returns (vel, cov, coast, suspect)."""
     vel, cov, coast, suspect = vel.copy(), cov.copy(), coast.copy(), suspect.copy()
     p, v, zk, rk = cov[ok], vel[ok], z[ok], meas_cov[ok]
     nis = lambda e, s_inv: np.einsum('ki,kij,kj->k', e, s_inv, e)  # noqa: E731
@@ -43,7 +44,12 @@ def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, 
         dev1 = nis(zk - np.nan_to_num(last[:, :2]), np.linalg.inv(s1))
         deviance = dev0 + np.linalg.slogdet(s0)[1] - dev1 - np.linalg.slogdet(s1)[1]
         manoeuvre = has & (dev0 > 9.0) & (deviance > 9.2)
-    back = odd & (coast[ok] > 0) & ~manoeuvre
+    speed, seen = np.hypot(*v.T), np.hypot(*zk.T)
+    turned = ((speed >= TURN_SPEED) & (np.abs(seen - speed) <= TURN_SPEED_RATIO * speed)
+              & (np.einsum('ki,ki->k', v, zk) < TURN_COS * speed * seen)
+              & (np.maximum(rk[:, 0, 0], rk[:, 1, 1]) <= TURN_VARIANCE))
+    back = odd & ((coast[ok] > 0) | turned) & ~manoeuvre
+    coast_before = coast.copy()
     coast[ok] = 0
     p = np.where(back[:, None, None], p + 1e2 * EYE, p)
     restart = (np.nan_to_num(last[:, 2]) + pair_q + 0.1)[:, None, None] * EYE
@@ -56,6 +62,7 @@ def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, 
     kept = np.column_stack((zk, np.maximum(rk[:, 0, 0], rk[:, 1, 1])))
     old = np.column_stack((vel[ok], np.maximum(cov[ok][:, 0, 0], cov[ok][:, 1, 1])))
     suspect[ok] = np.where(skipped[:, None], kept, np.where(back[:, None], old, np.nan))
+    textbook_update.turns = int(np.sum(back & turned & (coast_before[ok] == 0)))
     vel[ok] = v + np.einsum('kij,kj->ki', gain, zk - v)
     cov[ok] = (EYE - gain) @ p
     speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -64,12 +71,19 @@ def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, 
 
 
 def random_tracks(rng, m):
-    """Track arrays and measurements mixing agreeing, odd, paired and coasting cases."""
+    """Track arrays and measurements mixing agreeing, odd, paired, turning (a quarter of
+    them: the velocity turned at about its speed) and coasting cases."""
     vel = rng.normal(0, 0.6, (m, 2))
     cov = spd(rng, m, 1e-4, 0.05)
     meas_cov = spd(rng, m, 1e-4, 0.02)
     z = vel + rng.normal(0, 1, (m, 1)) * rng.choice([0.02, 0.3, 1.5], (m, 1)) \
         * rng.normal(0, 1, (m, 2))
+    turn = rng.random(m) < 0.25
+    angle = rng.uniform(-np.pi, np.pi, m) * turn
+    c, s = np.cos(angle), np.sin(angle)
+    stretch = rng.uniform(0.7, 1.3, m)
+    z[turn] = (stretch[:, None] * np.column_stack((c * vel[:, 0] - s * vel[:, 1],
+                                                   s * vel[:, 0] + c * vel[:, 1])))[turn]
     pending = np.column_stack((z + rng.normal(0, 1, (m, 1)) * rng.choice([0.05, 0.5], (m, 1))
                                * rng.normal(0, 1, (m, 2)), rng.uniform(1e-4, 0.02, m)))
     pending[rng.random(m) < 0.5] = np.nan
@@ -86,6 +100,7 @@ def test_kalman_update_equals_the_textbook_form(seed):
     want = textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, 4e-3, 1.6)
     kalman_update(vel, cov, coast, suspect, np.flatnonzero(ok), z, meas_cov, pending, 4e-3,
                   1.6)
+    assert textbook_update.turns >= 5  # the turn rule restarted some (not only clutter)
     for got, exp in zip((vel, cov, coast, suspect), want):
         assert np.array_equal(np.isnan(got), np.isnan(exp))
         np.testing.assert_allclose(np.nan_to_num(got), np.nan_to_num(exp), rtol=1e-10,
@@ -115,10 +130,36 @@ def test_a_consistent_measurement_is_fused():
 
 
 def test_a_single_odd_measurement_is_skipped_and_kept_as_suspect():
-    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0))
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.2, 0.0))
     update(vel, cov, coast, suspect, z, meas_cov, pending)
     assert np.array_equal(vel[0], [0.5, 0.0]) and np.array_equal(cov[0], 1e-3 * np.eye(2))
-    assert np.array_equal(suspect[0], [-0.5, 0.0, 1e-3])  # (with its variance)
+    assert np.array_equal(suspect[0], [-0.2, 0.0, 1e-3])  # (with its variance)
+
+
+@pytest.mark.parametrize('z', [(0.0, 0.5), (-0.5, 0.0), (0.3, -0.45), (0.0, 0.6)])
+def test_an_odd_measurement_that_turns_the_velocity_at_its_speed_restarts_at_once(z):
+    # a bounce or a turn (sixteenth session): the speed kept within TURN_SPEED_RATIO and the
+    # heading turned by more than 30 degrees; the old velocity stays the alternative (as on
+    # coming back from clutter), so a bad match costs one scan
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=z)
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    np.testing.assert_allclose(vel[0], z[0], atol=2e-3)
+    assert np.array_equal(suspect[0], [0.5, 0.0, 1e-3])
+
+
+@pytest.mark.parametrize('v, z, z_var, why', [
+    ((0.5, 0.0), (0.0, 0.25), 1e-3, 'the speed halved'),
+    ((0.5, 0.0), (0.0, 0.9), 1e-3, 'the speed nearly doubled'),
+    ((0.2, 0.0), (0.0, 0.2), 1e-4, 'a slow track'),
+    ((1.0, 0.0), (0.0, 1.0), 0.05, 'a measurement too weak'),
+    ((1.0, 0.0), (0.85, 0.45), 1e-4, 'a turn under 30 degrees'),
+])
+def test_an_odd_measurement_is_no_turn_unless_it_keeps_the_speed_of_a_fast_track(v, z, z_var,
+                                                                                  why):
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(v=v, z=z, z_var=z_var)
+    update(vel, cov, coast, suspect, z, meas_cov, pending)
+    assert np.array_equal(vel[0], v), why  # skipped, kept as the suspect
+    assert np.array_equal(suspect[0, :2], z[0]), why
 
 
 def test_two_agreeing_odd_measurements_restart_the_track():
@@ -151,11 +192,11 @@ def test_a_weak_measurement_that_favours_the_pending_manoeuvre_confirms_it():
 
 
 def test_a_second_odd_measurement_nearer_the_track_than_the_pending_one_is_skipped():
-    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.5, 0.0),
+    vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.2, 0.0),
                                                                pending=(0.5, 0.8))
     update(vel, cov, coast, suspect, z, meas_cov, pending)
     assert np.array_equal(vel[0], [0.5, 0.0])
-    assert np.array_equal(suspect[0], [-0.5, 0.0, 1e-3])
+    assert np.array_equal(suspect[0], [-0.2, 0.0, 1e-3])
 
 
 def test_a_measurement_the_track_explains_forgets_the_pending_one():

@@ -176,15 +176,16 @@ def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_favours_it
         tracker._kalman_update(ok, np.array([z]), meas_cov, 0.1, pending)
         return tracker._vel[row].copy(), tracker._suspect[row].copy()
 
-    vel, suspect = update([-1.0, 0.0], none)  # odd: skipped, kept (with its variance)
-    assert vel == pytest.approx(before) and suspect == pytest.approx([-1.0, 0.0, 1e-3])
+    # (a measurement that changes the speed: one that keeps it is a turn, taken at once)
+    vel, suspect = update([-0.4, 0.0], none)  # odd: skipped, kept (with its variance)
+    assert vel == pytest.approx(before) and suspect == pytest.approx([-0.4, 0.0, 1e-3])
     pending = none.copy()
     pending[row] = [3.0, 3.0, 1e-3]
-    vel, suspect = update([-1.0, 0.0], pending)  # odd again, and further from the last one
-    assert vel == pytest.approx(before) and suspect[:2] == pytest.approx([-1.0, 0.0])
-    pending[row] = [-1.02, 0.03, 1e-3]
-    vel, suspect = update([-1.0, 0.0], pending)  # the same manoeuvre twice: accepted
-    assert vel == pytest.approx([-1.0, 0.0], abs=0.02) and np.isnan(suspect).all()
+    vel, suspect = update([-0.4, 0.0], pending)  # odd again, and further from the last one
+    assert vel == pytest.approx(before) and suspect[:2] == pytest.approx([-0.4, 0.0])
+    pending[row] = [-0.42, 0.03, 1e-3]
+    vel, suspect = update([-0.4, 0.0], pending)  # the same manoeuvre twice: accepted
+    assert vel == pytest.approx([-0.4, 0.0], abs=0.02) and np.isnan(suspect).all()
 
 
 def test_a_bounce_between_two_scans_is_taken_at_the_next_scan():
@@ -205,6 +206,28 @@ def test_a_bounce_between_two_scans_is_taken_at_the_next_scan():
         if k == 8:
             assert track.vx == pytest.approx(1.0, abs=0.1)
     assert track.vx == pytest.approx(-1.0, abs=0.15), track
+
+
+def test_a_turn_at_the_same_speed_is_taken_at_the_first_scan_after_it():
+    """A disc at 1 m/s turns by 90 degrees at t = 0.8 s, at a scan, keeping its speed (a
+    bounce off a surface the robot does not see): the measurement of 0.9, wholly after the
+    turn, is odd and turns the velocity at about its speed, so the filter restarts from it
+    at once (the turn rule, sixteenth session; before it, the next scan had to confirm it and
+    the velocity pointed the new way only from the scan at 1.0)."""
+    tracker = ObstacleTracker(MLDConfig())
+    rng = np.random.default_rng(8)
+
+    def centre(t):
+        return 2.0 + min(t, 0.8), 1.0 + max(t - 0.8, 0.0)
+
+    for k in range(10):
+        (track,) = tracker.update(circle_scan(Pose2D(), [(*centre(0.1 * k), 0.3)], 0.01, rng),
+                                  Pose2D(), 0.1 * k)
+        if k == 8:
+            assert (track.vx, track.vy) == pytest.approx((1.0, 0.0), abs=0.1)
+    assert (track.vx, track.vy) == pytest.approx((0.0, 1.0), abs=0.15), track
+    assert track.predicted[9][1:] == pytest.approx((centre(0.9)[0], centre(1.9)[1]),
+                                                   abs=0.15)  # its 1 s prediction
 
 
 def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measurement_disagrees():

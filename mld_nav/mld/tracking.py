@@ -271,7 +271,11 @@ class ObstacleTracker:
 
         A track that has just come back from hiding in clutter (`_spawn_and_prune`) restarts
         from an odd measurement at once: it merged with a surface, which is where obstacles
-        bounce. That restart keeps the old velocity as the suspect one: the first match of a
+        bounce. So does a track whose odd measurement turns its velocity at about its speed
+        (a fast track, the speed kept within 30 %, the heading turned by more than 30
+        degrees, measured to 0.2 m/s: kernels.filter.TURN_*, departure 27): a bounce or a
+        turn, which an occlusion's or a bad match's odd measurement rarely looks like. Either
+        restart keeps the old velocity as the suspect one: the first match of a
         segment coming out of clutter is often a bad one, and when the next measurement
         favours the old velocity the filter restarts from that. Every track's speed is capped
         at `max_obstacle_speed`. Compiled: kernels.kalman_update, with the 2x2 algebra written

@@ -28,6 +28,10 @@ MANOEUVRE_DEVIANCE = 9.2  # ... when the manoeuvre explains it this much better 
 # the likelihood ratio: 100 to 1)
 MANOEUVRE_VARIANCE = 0.1  # [m^2/s^2] added to the pending velocity a restart starts from: the
 # manoeuvre happened somewhere in its interval, so it is partly the old velocity
+TURN_SPEED = 0.3  # [m/s] a track at least this fast whose odd measurement keeps its speed...
+TURN_SPEED_RATIO = 0.3  # ... within this share of it...
+TURN_COS = math.cos(math.radians(30.0))  # ... and turns it by more than 30 degrees...
+TURN_VARIANCE = 0.04  # [m^2/s^2] ... measured this well restarts at once (a turn, a bounce)
 
 
 @njit(cache=True, inline='always')
@@ -41,6 +45,14 @@ def _inverse(a, b, c, d):
 def _nis(e0, e1, a, b, c, d):
     """e^T S^-1 e for the innovation e and S^-1 = [[a, b], [c, d]]."""
     return e0 * (a * e0 + b * e1) + e1 * (c * e0 + d * e1)
+
+
+@njit(cache=True, inline='always')
+def _turned(v0, v1, z0, z1, r00, r11):
+    """The measurement (z0, z1) turns the velocity (v0, v1) at about the same speed."""
+    speed, seen = math.hypot(v0, v1), math.hypot(z0, z1)
+    return (speed >= TURN_SPEED and abs(seen - speed) <= TURN_SPEED_RATIO * speed
+            and v0 * z0 + v1 * z1 < TURN_COS * speed * seen and max(r00, r11) <= TURN_VARIANCE)
 
 
 @njit(cache=True)
@@ -141,7 +153,8 @@ def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, 
             deviance = (nis + _log_det(p00 + r00, p01 + r01, p10 + r10, p11 + r11)) - (
                 nis_m + _log_det(m00, r01, r10, m11))
             manoeuvre = nis > MANOEUVRE_NIS and deviance > MANOEUVRE_DEVIANCE
-        back = odd and coast[r] > 0 and not manoeuvre  # back from hiding in clutter
+        back = odd and not manoeuvre and (coast[r] > 0  # back from hiding in clutter
+                                          or _turned(v0, v1, z[r, 0], z[r, 1], r00, r11))
         coast[r] = 0
         if odd and not (manoeuvre or back):
             suspect[r, 0], suspect[r, 1] = z[r, 0], z[r, 1]
