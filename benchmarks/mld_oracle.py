@@ -248,7 +248,8 @@ class OraclePlanner(MLDPlanner):
             frame, point_dynamic=view.on_mover,
             point_settled=frame.point_settled & ~view.on_mover,
             dyn_centre=truth.centre[near], dyn_velocity=velocity[near],
-            dyn_radius=truth.radius[near], dyn_future=future[near])
+            dyn_radius=truth.radius[near], dyn_future=future[near],
+            dyn_age=np.zeros(int(np.count_nonzero(near)), dtype=np.int64))  # (no tracks)
 
     def _see_surfaces(self, static_xy: np.ndarray) -> None:
         seen = self.twin.surface_tree.query(shapely.points(static_xy), predicate='dwithin',
@@ -277,20 +278,20 @@ class OraclePlanner(MLDPlanner):
                                                 all_matches=False)
             ok = dist <= MATCH
             if self.oracle in ('tracked_true_young', 'tracked_true_old'):
-                # the tracker's age of each predicted track (its rows in TrackFrame order)
-                age = self.tracker._age[np.flatnonzero(self.tracker._predicted)][idx[0]]
-                ok &= (age < YOUNG) if self.oracle == 'tracked_true_young' else (age >= YOUNG)
+                young = frame.dyn_age[idx[0]] < YOUNG  # by the tracker's age of each track
+                ok &= young if self.oracle == 'tracked_true_young' else ~young
             track, obstacle = idx[0][ok], idx[1][ok]
             covered[view.tree.query(centres, predicate='dwithin', distance=MATCH)[1]] = True
             if self.oracle != 'tracked_plus_missed':
                 v[track] = truth.velocity[obstacle]
             if self.oracle not in ('tracked_true_velocity', 'tracked_plus_missed'):
                 c[track], r[track] = truth.centre[obstacle], truth.radius[obstacle]
-        point_dynamic = frame.point_dynamic
+        point_dynamic, age = frame.point_dynamic, frame.dyn_age
         if self.oracle in ('tracked_plus_missed', 'tracked_true_all', 'tracked_true_young'):
             add = np.flatnonzero(view.in_view & ~covered)
             c, v = np.vstack([c, truth.centre[add]]), np.vstack([v, truth.velocity[add]])
             r = np.concatenate([r, truth.radius[add]])
+            age = np.concatenate([age, np.zeros(add.size, dtype=np.int64)])  # (no tracks)
             point_dynamic = point_dynamic.copy()
             point_dynamic[view.on[0][np.isin(view.on[1], add)]] = True
         if self.oracle == 'tracked_plus_missed':  # the tracker's own predictions kept
@@ -302,7 +303,7 @@ class OraclePlanner(MLDPlanner):
         return dataclasses.replace(
             frame, point_dynamic=point_dynamic,
             point_settled=frame.point_settled & ~point_dynamic, dyn_centre=c, dyn_velocity=v,
-            dyn_radius=r, dyn_future=future)
+            dyn_radius=r, dyn_future=future, dyn_age=age)
 
 
 def one_run(job) -> dict:

@@ -89,6 +89,7 @@ def test_a_fast_ball_is_predicted_from_its_second_scan(young_speed):
             assert frame.dyn_centre.shape[0] == 0, k
             continue
         assert frame.dyn_centre.shape[0] == 1, k
+        assert frame.dyn_age.tolist() == [k + 1], k  # its age in scans, public on the frame
         assert frame.dyn_velocity[0] == pytest.approx((-1.2, 0.0), abs=0.25), k
         assert frame.dyn_future[0, 9] - frame.dyn_centre[0] == pytest.approx(
             frame.dyn_velocity[0] * 1.0)

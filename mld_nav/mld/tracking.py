@@ -59,6 +59,7 @@ class TrackFrame:
     dyn_radius: np.ndarray  # [m] (d,)
     dyn_future: np.ndarray  # [m] (d, K, 2) predicted centres at `times`
     times: np.ndarray  # [s] (K,)
+    dyn_age: np.ndarray  # (d,) scans since each predicted track was started (its age)
 
 
 class ObstacleTracker:
@@ -360,7 +361,7 @@ class ObstacleTracker:
         tracks = Deferred(functools.partial(_records, np.flatnonzero(visible), future, dyn,
                                             state, self._times_list))
         return TrackFrame(points, seg, point_dynamic, point_settled, tracks, centre,
-                          self._vel[dyn], radius, future, self.times)
+                          self._vel[dyn], radius, future, self.times, self._age[dyn])
 
     def _bodies(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray):
         """
