@@ -275,7 +275,8 @@ class ObstacleTracker:
         bounce. So does a track whose odd measurement turns its velocity at about its speed
         (a fast track, the speed kept within 30 %, the heading turned by more than 30
         degrees, measured to 0.2 m/s: kernels.filter.TURN_*, departure 27): a bounce or a
-        turn, which an occlusion's or a bad match's odd measurement rarely looks like. Either
+        turn, which an occlusion's or a bad match's odd measurement looks like less often
+        (on mix_4 about 3 in 10 of those it restarts on had not turned). Either
         restart keeps the old velocity as the suspect one: the first match of a
         segment coming out of clutter is often a bad one, and when the next measurement
         favours the old velocity the filter restarts from that. Every track's speed is capped
