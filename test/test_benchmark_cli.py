@@ -1,6 +1,7 @@
 """`mld_nav benchmark`: bad input names the valid choices; a small run writes every output."""
 
 import csv
+import json
 import warnings
 
 import pytest
@@ -97,3 +98,24 @@ def test_a_rerun_resumes_and_does_no_new_runs(small_benchmark, capsys):
             '--no-figures', '--out', str(small_benchmark)]
     assert main(argv) == 0
     assert '0 runs in' in capsys.readouterr().out
+
+
+def test_a_rerun_over_runs_of_other_code_warns_and_redoes_them_on_request(tmp_path, capsys):
+    # a planner changed since the runs in runs.jsonl were made: resuming mixed old runs with
+    # new ones in one table, silently, until the sixteenth session
+    argv = ['--planners', 'vfh', '--envs', 'convex_1', '--runs', '2', '--obstacles', 'dynamic',
+            '--workers', '1', '--time-limit', '5', '--no-progress', '--no-figures',
+            '--out', str(tmp_path)]
+    assert main(argv) == 0
+    results = tmp_path / 'runs.jsonl'
+    lines = [json.loads(line) for line in results.read_text().splitlines()]
+    lines[1]['code'] = 'an older one'
+    results.write_text(''.join(json.dumps(line) + '\n' for line in lines))
+    capsys.readouterr()
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert 'warning: 1 of the runs already in' in err and '--rerun-stale' in err
+    assert main(argv + ['--rerun-stale']) == 0
+    captured = capsys.readouterr()
+    assert '1 runs in' in captured.out and 'warning' not in captured.err
+    assert main(argv) == 0 and 'warning' not in capsys.readouterr().err

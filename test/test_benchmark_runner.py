@@ -5,8 +5,8 @@ import warnings
 
 import pytest
 
-from mld_nav.benchmark.runner import (RunKey, RunRecord, make_jobs, read_results, run_job,
-                                      run_jobs)
+from mld_nav.benchmark.runner import (RunKey, RunRecord, code_version, make_jobs, read_results,
+                                      run_job, run_jobs)
 from mld_nav.metrics import RunMetrics
 from sim_world.scenario import scenario_path
 
@@ -97,3 +97,21 @@ def test_a_hung_run_is_abandoned_with_an_error_record(monkeypatch):
     rec = run_job(jobs(seeds=(0,))[0])
     assert time.monotonic() - t0 < 10
     assert 'RunTimeout' in rec.error and 'exceeded 1 s' in rec.error
+
+
+def test_runs_made_by_other_code_are_counted_and_redone_on_request(tmp_path):
+    out = tmp_path / 'runs.jsonl'
+    run_jobs(jobs(seeds=(0, 1)), out, workers=1, progress=False)
+    assert {r.code for r in read_results(out).values()} == {code_version()}
+    # seed 0's run as an older planner (or an older file, with no fingerprint) made it
+    lines = [json.loads(line) for line in out.read_text().splitlines()]
+    lines[0]['code'], lines[0]['metrics']['path_length'] = 'f00dfeedbeef', -1.0
+    out.write_text(''.join(json.dumps(line) + '\n' for line in lines))
+    again = run_jobs(jobs(seeds=(0, 1)), out, workers=1, progress=False)
+    assert (again['before'], again['stale'], again['ran']) == (2, 1, 0)  # kept, counted
+    redo = run_jobs(jobs(seeds=(0, 1)), out, workers=1, progress=False, rerun_stale=True)
+    assert (redo['before'], redo['stale'], redo['ran']) == (1, 0, 1)
+    held = read_results(out)  # the newer line of the key wins; nothing recorded was lost
+    assert held[jobs(seeds=(0,))[0].key].metrics.path_length > 0
+    assert len(out.read_text().splitlines()) == 3
+    assert run_jobs(jobs(seeds=(0, 1)), out, workers=1, progress=False)['stale'] == 0

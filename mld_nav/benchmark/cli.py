@@ -8,6 +8,8 @@ The defaults are the paper's protocol: MLD, the 20 environments, 100 randomised 
         --obstacles both --workers 2 --out results/
 
 Rerunning the same command resumes: the runs already in <out>/runs.jsonl are not redone.
+Runs there that other code made (the planners or the simulator changed since) are kept and
+counted, with a warning on stderr; `--rerun-stale` does them again.
 """
 
 from __future__ import annotations
@@ -116,6 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--no-figures', action='store_true', help='tables and report only')
     p.add_argument('--report-only', action='store_true',
                    help='do no runs: rebuild tables, figures and report from runs.jsonl')
+    p.add_argument('--rerun-stale', action='store_true',
+                   help='redo the runs in runs.jsonl that other code made (see the warning)')
     p.add_argument('--time-limit', type=float, default=None,
                    help='cap every scenario time limit at this many seconds (quick looks)')
     p.add_argument('--animate', default='', help='environment of the GIF (default: the first)')
@@ -146,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.report_only:
         try:
             summary = run_jobs(jobs, out / RESULTS_FILE, workers=args.workers,
-                               progress=not args.no_progress)
+                               progress=not args.no_progress, rerun_stale=args.rerun_stale)
         except KeyboardInterrupt:
             print(f'\ninterrupted: the finished runs are kept in {out / RESULTS_FILE}; '
                   'rerun the same command to resume', file=sys.stderr)
@@ -154,6 +158,12 @@ def main(argv: list[str] | None = None) -> int:
         _log_invocation(out, argv, summary, len(jobs))
         print(f'{summary["ran"]} runs in {summary["elapsed"]:.1f} s on {args.workers} '
               f'workers ({summary["before"]} already done, {summary["errors"]} errors)')
+        if summary.get('stale'):
+            print(f'mld_nav benchmark: warning: {summary["stale"]} of the runs already in '
+                  f'{out / RESULTS_FILE} were made by other code (the planners or the '
+                  'simulator changed since, or the file predates code fingerprints); they '
+                  'are kept and reported with the new ones. Rerun with --rerun-stale to redo '
+                  'them, or use a new --out.', file=sys.stderr)
     extra = planners if args.trajectories == 'all' else \
         [p for p in args.trajectories.split(',') if p in planners]
     return write_outputs(out, jobs, envs, figures=not args.no_figures, animate=args.animate,

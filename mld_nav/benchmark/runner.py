@@ -6,6 +6,11 @@ from the file with the seed, the planner is seeded with it, and nothing else is 
 same run gives the same metrics on any number of worker processes. Every finished run is
 appended at once, as one JSON line, to `runs.jsonl`; a rerun reads the file, skips the runs it
 holds and does only the rest. A line that cannot be read is reported and skipped.
+
+Each record carries the fingerprint of the code that made it (`code_version`: the sources of
+mld_nav and sim_world). A rerun counts the runs it holds that other code made (*stale*: a
+planner changed since, and its old runs would be mixed with new ones in one table) and, with
+`rerun_stale`, does them again; the newer line of a key is the one read.
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import hashlib
 import json
 import multiprocessing
 import signal
@@ -26,9 +32,24 @@ from pathlib import Path
 from mld_nav.metrics import RunMetrics
 
 __all__ = ['RunKey', 'Job', 'RunRecord', 'make_jobs', 'run_job', 'read_results', 'run_jobs',
-           'RESULTS_FILE', 'NONDETERMINISTIC_FIELDS']
+           'RESULTS_FILE', 'NONDETERMINISTIC_FIELDS', 'code_version']
 
 RESULTS_FILE = 'runs.jsonl'
+
+
+@functools.lru_cache(maxsize=1)
+def code_version() -> str:
+    """Fingerprint (12 hex digits) of the Python sources of mld_nav and sim_world, as loaded."""
+    import mld_nav
+    import sim_world
+    digest = hashlib.sha256()
+    for package in (mld_nav, sim_world):
+        root = Path(package.__file__).resolve().parent
+        for source in sorted(root.rglob('*.py')):
+            digest.update(source.relative_to(root.parent).as_posix().encode())
+            digest.update(source.read_bytes())
+    return digest.hexdigest()[:12]
+
 # wall-clock fields: they differ between two executions of the same run
 NONDETERMINISTIC_FIELDS = ('runtime_planner', 'runtime_total', 'step_time_p50', 'step_time_p99')
 
@@ -70,13 +91,15 @@ class RunRecord:
     time_cap: float | None = None  # [s] the job's cap on the time limit, if any
     # [m] optimal length to the goal point (metrics.optimal_length is to the tolerance disc)
     optimal_point: float | None = None
+    code: str = ''  # code_version() of the code that made it ('' in older files: unknown)
 
     def to_json(self) -> str:
         """One JSON line (no trailing newline)."""
         return json.dumps({'key': asdict(self.key), 'path': self.path,
                            'metrics': self.metrics.to_dict(), 'timing': self.timing,
                            'error': self.error, 'time_cap': self.time_cap,
-                           'optimal_point': self.optimal_point}, sort_keys=True)
+                           'optimal_point': self.optimal_point, 'code': self.code},
+                          sort_keys=True)
 
     @staticmethod
     def from_json(line: str) -> RunRecord:
@@ -91,7 +114,7 @@ class RunRecord:
             raise ValueError(f'bad key {data["key"]!r}')
         return RunRecord(key, metrics, data.get('path', ''), data.get('timing') or {},
                          data.get('error') or '', data.get('time_cap'),
-                         data.get('optimal_point'))
+                         data.get('optimal_point'), str(data.get('code') or ''))
 
 
 def make_jobs(envs: dict[str, str], planners: list[str], seeds: list[int],
@@ -184,12 +207,12 @@ def _run_job(job: Job) -> RunRecord:
         timing['planner'] = m.runtime_planner
         m.scenario = key.scenario
         return RunRecord(key, m, job.path, timing, time_cap=job.time_cap,
-                         optimal_point=optimal_point)
+                         optimal_point=optimal_point, code=code_version())
     except Exception as exc:  # noqa: BLE001 - a broken run must not stop the benchmark
         m = RunMetrics(scenario=key.scenario, planner=key.planner, seed=key.seed,
                        dynamic=key.mode == 'dynamic', reason=f'error: {type(exc).__name__}')
         return RunRecord(key, m, job.path, timing, f'{type(exc).__name__}: {exc}',
-                         job.time_cap)
+                         job.time_cap, code=code_version())
 
 
 def read_results(path: Path) -> dict[RunKey, RunRecord]:
@@ -230,19 +253,27 @@ def _progress(total: int, initial: int, enabled: bool):
 
 
 def run_jobs(jobs: list[Job], results: Path, workers: int = 1, progress: bool = True,
-             limit: int | None = None) -> dict:
+             limit: int | None = None, rerun_stale: bool = False) -> dict:
     """
     Do the jobs not yet in `results`, appending each record as soon as it is done.
 
-    `limit` stops after that many new runs (to test interruption). Returns a summary:
-    done before, run now, errors, elapsed [s].
+    A job held in `results` but made by other code (`code_version`, or none recorded) is
+    *stale*: kept and counted, or done again with `rerun_stale`. `limit` stops after that
+    many new runs (to test interruption). Returns a summary: done before, of them stale, run
+    now, errors, elapsed [s].
     """
     done = read_results(results)
-    todo = [j for j in jobs if j.key not in done or done[j.key].time_cap != j.time_cap]
+    here = code_version()
+    kept = [j for j in jobs if j.key in done and done[j.key].time_cap == j.time_cap]
+    stale = {j.key for j in kept if done[j.key].code != here}
+    if rerun_stale:
+        kept = [j for j in kept if j.key not in stale]
+        stale = set()
+    kept_keys = {j.key for j in kept}
+    todo = [j for j in jobs if j.key not in kept_keys]
     if limit is not None:
         todo = todo[:limit]
-    held = len(jobs) - len([j for j in jobs if j.key not in done
-                            or done[j.key].time_cap != j.time_cap])
+    held = len(kept)
     t0 = time.perf_counter()
     errors = 0
     with _open_for_append(results) as f, _progress(held + len(todo), held, progress) as bar:
@@ -251,7 +282,7 @@ def run_jobs(jobs: list[Job], results: Path, workers: int = 1, progress: bool = 
             f.flush()
             errors += bool(rec.error)
             bar.update(1)
-    return {'before': held, 'ran': len(todo), 'errors': errors,
+    return {'before': held, 'stale': len(stale), 'ran': len(todo), 'errors': errors,
             'elapsed': time.perf_counter() - t0, 'workers': workers}
 
 
