@@ -56,7 +56,7 @@ ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
     ('mix_4', 7): 'collision: turning hard at 0.6 m/s; a 0.99 m/s random walker that bounced '
                   '0.1 s before contact, 0.17 m from the robot',
     ('mix_4', 11): 'collision: turning in place 0.26 m from a static obstacle; a 1.35 m/s ball '
-                   'that bounced 0.7 s before, its predicted course 1-2.6 m off',
+                   'that bounced 0.7 s before, its predicted course 1.3-2.6 m off',
 }
 
 

@@ -28,7 +28,8 @@ def spd(rng, k, low, high):
 def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, max_speed):
     """The filter with np.linalg.inv, slogdet and batched products (as the tracker had it
     until the tenth session, with the thirteenth session's manoeuvre rule and the sixteenth's
-    turn rule), on copies: returns (vel, cov, coast, suspect)."""
+    turn rule), on copies: returns (vel, cov, coast, suspect) and how many rows the turn rule
+    restarted (not back from clutter)."""
     vel, cov, coast, suspect = vel.copy(), cov.copy(), coast.copy(), suspect.copy()
     p, v, zk, rk = cov[ok], vel[ok], z[ok], meas_cov[ok]
     nis = lambda e, s_inv: np.einsum('ki,kij,kj->k', e, s_inv, e)  # noqa: E731
@@ -49,7 +50,7 @@ def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, 
               & (np.einsum('ki,ki->k', v, zk) < TURN_COS * speed * seen)
               & (np.maximum(rk[:, 0, 0], rk[:, 1, 1]) <= TURN_VARIANCE))
     back = odd & ((coast[ok] > 0) | turned) & ~manoeuvre
-    coast_before = coast.copy()
+    turns = int(np.sum(back & turned & (coast[ok] == 0)))
     coast[ok] = 0
     p = np.where(back[:, None, None], p + 1e2 * EYE, p)
     restart = (np.nan_to_num(last[:, 2]) + pair_q + 0.1)[:, None, None] * EYE
@@ -62,12 +63,11 @@ def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, 
     kept = np.column_stack((zk, np.maximum(rk[:, 0, 0], rk[:, 1, 1])))
     old = np.column_stack((vel[ok], np.maximum(cov[ok][:, 0, 0], cov[ok][:, 1, 1])))
     suspect[ok] = np.where(skipped[:, None], kept, np.where(back[:, None], old, np.nan))
-    textbook_update.turns = int(np.sum(back & turned & (coast_before[ok] == 0)))
     vel[ok] = v + np.einsum('kij,kj->ki', gain, zk - v)
     cov[ok] = (EYE - gain) @ p
     speed = np.hypot(vel[:, 0], vel[:, 1])
     vel *= np.minimum(1.0, max_speed / np.maximum(speed, 1e-9))[:, None]
-    return vel, cov, coast, suspect
+    return vel, cov, coast, suspect, turns
 
 
 def random_tracks(rng, m):
@@ -97,10 +97,11 @@ def test_kalman_update_equals_the_textbook_form(seed):
     rng = np.random.default_rng(seed)
     vel, cov, coast, suspect, z, meas_cov, pending = random_tracks(rng, 200)
     ok = rng.random(200) < 0.8
-    want = textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, 4e-3, 1.6)
+    *want, turns = textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, 4e-3,
+                                   1.6)
     kalman_update(vel, cov, coast, suspect, np.flatnonzero(ok), z, meas_cov, pending, 4e-3,
                   1.6)
-    assert textbook_update.turns >= 5  # the turn rule restarted some (not only clutter)
+    assert turns >= 5  # the turn rule restarted some (not only clutter)
     for got, exp in zip((vel, cov, coast, suspect), want):
         assert np.array_equal(np.isnan(got), np.isnan(exp))
         np.testing.assert_allclose(np.nan_to_num(got), np.nan_to_num(exp), rtol=1e-10,
