@@ -107,9 +107,9 @@ class _Recorder:
         self._surfaces = np.zeros((0, 2))
         predict = tracking.predict_with_bounces
 
-        def with_surfaces(centre, velocity, radius, times, surface_xy, surface_normal):
+        def with_surfaces(centre, velocity, radius, times, surface_xy):
             self._surfaces = surface_xy
-            return predict(centre, velocity, radius, times, surface_xy, surface_normal)
+            return predict(centre, velocity, radius, times, surface_xy)
 
         update = tracking.ObstacleTracker.update
 

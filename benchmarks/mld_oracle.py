@@ -128,7 +128,7 @@ class Twin:
         self.history = []  # the Truth handed out at each step (for `check`)
         segs = polygon_segments(list(wall_polygons(spec.bounds, spec.wall_thickness))
                                 + list(spec.static_obstacles))
-        self.surface_xy, self.surface_normal = surface_samples(segs)
+        self.surface_xy = surface_samples(segs)[0]  # (points; a disc's normals are its own)
         self.surface_tree = shapely.STRtree(shapely.points(self.surface_xy))
         self.surface_seen = np.zeros(self.surface_xy.shape[0], dtype=bool)
 
@@ -243,7 +243,7 @@ class OraclePlanner(MLDPlanner):
             future = predict_positions(truth.centre, velocity, frame.times)
         elif self.oracle != 'truth_future':
             future = predict_with_bounces(truth.centre, velocity, truth.radius,
-                                          frame.times, *self._surfaces(seg, view.tree))
+                                          frame.times, self._surfaces(seg, view.tree))
         return dataclasses.replace(
             frame, point_dynamic=view.on_mover,
             point_settled=frame.point_settled & ~view.on_mover,
@@ -257,16 +257,16 @@ class OraclePlanner(MLDPlanner):
         self.twin.surface_seen[seen[1]] = True
 
     def _surfaces(self, seg, tree):
-        """The static surfaces (points, normals) the oracle's predictions reflect off."""
+        """The static surface points the oracle's predictions reflect off."""
         tw = self.twin
         if self.oracle == 'truth_now_map':
-            return tw.surface_xy, tw.surface_normal
+            return tw.surface_xy
         if self.oracle == 'truth_now_seen':
-            return tw.surface_xy[tw.surface_seen], tw.surface_normal[tw.surface_seen]
+            return tw.surface_xy[tw.surface_seen]
         keep = np.ones(seg.chord_mid.shape[0], dtype=bool)  # this scan's chords off movers
         keep[tree.query(shapely.points(seg.chord_mid), predicate='dwithin',
                         distance=POINT_TOLERANCE)[0]] = False
-        return seg.chord_mid[keep], seg.chord_normal[keep]
+        return seg.chord_mid[keep]
 
     def _corrected(self, frame, truth, view, surfaces):
         """The tracker's frame with the corrections of a `tracked_*` oracle."""
@@ -296,10 +296,10 @@ class OraclePlanner(MLDPlanner):
             point_dynamic[view.on[0][np.isin(view.on[1], add)]] = True
         if self.oracle == 'tracked_plus_missed':  # the tracker's own predictions kept
             added = predict_with_bounces(c[len(frame.dyn_centre):], v[len(frame.dyn_centre):],
-                                         r[len(frame.dyn_centre):], frame.times, *surfaces)
+                                         r[len(frame.dyn_centre):], frame.times, surfaces)
             future = np.concatenate([frame.dyn_future, added], axis=0)
         else:
-            future = predict_with_bounces(c, v, r, frame.times, *surfaces)
+            future = predict_with_bounces(c, v, r, frame.times, surfaces)
         return dataclasses.replace(
             frame, point_dynamic=point_dynamic,
             point_settled=frame.point_settled & ~point_dynamic, dyn_centre=c, dyn_velocity=v,

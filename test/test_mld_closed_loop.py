@@ -43,29 +43,19 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail (issue 3 is open on them): two collisions, both in mix_4,
-# neither with the robot at rest (its impact_v / impact_omega). In 7 a 0.99 m/s random walker,
-# hidden until 1.5 s before and predicted over the last 1.4 s, bounced 0.1 s before contact,
-# 0.17 m from the robot, which was turning hard (3 rad/s) at 0.6 m/s; in 11 a 1.35 m/s ball
-# bounced 0.7 s before, 0.7 m away, and its predicted 1 s course was 1.3-2.6 m off in 7 of the
-# last 12 scans while the robot turned in place 0.26 m from a static obstacle. The sixteenth
-# session's turn rule (docs/mld.md, departure 27) mended seeds 16 and 18 and traded them for 7
-# and 11; over 5200 runs it had 88 collisions against 87, the closed loop's noise. On fresh seeds
-# the paper protocol collides in 0.5-0.8 % of runs, so 400 runs without one would be luck.
-ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {
-    ('mix_4', 7): 'collision: turning hard at 0.6 m/s; a 0.99 m/s random walker that bounced '
-                  '0.1 s before contact, 0.17 m from the robot',
-    ('mix_4', 11): 'collision: turning in place 0.26 m from a static obstacle; a 1.35 m/s ball '
-                   'that bounced 0.7 s before, its predicted course 1.3-2.6 m off',
-}
+# The acceptance runs known to fail: none since the seventeenth session's surface memory
+# (docs/mld.md, departure 28), which mended mix_4 7 and 11 (bounces near the robot). On fresh
+# seeds the paper protocol still collides in some runs (mix_4 above all), so a change that
+# brings a failure back here may be the closed loop's noise: look at the protocol too.
+ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {}
 
 
 @pytest.mark.slow
 def test_the_acceptance_set_no_collision_and_99_percent_success(tmp_path):
     # issue 3's target: all 20 environments x seeds 0..19 with moving obstacles, no collision
     # and >= 99 % success (the benchmark runner, two workers; mld_closed_loop.py prints it).
-    # It is not met: the runs that fail must be exactly the known ones (a new failure fails
-    # the test, and so does a known one that passes, so the list stays true)
+    # The runs that fail must be exactly the known ones, none now (a new failure fails the
+    # test, and so does a known one that passes, so the list stays true)
     envs = {n: str(SCENARIO_DIR / f'{n}.yaml') for n in PAPER_ENVIRONMENTS}
     jobs = make_jobs(envs, ['mld'], list(range(20)), ['dynamic'])
     run_jobs(jobs, tmp_path / 'runs.jsonl', workers=2, progress=False)

@@ -128,8 +128,9 @@ def test_wavefront_equals_the_undirected_dijkstra_of_its_definition(inflation):
         assert np.array_equal(memory.field, plain)
 
 
-def plain_reflecting(centre, velocity, radius, times, tree, xy, normal):
-    """Time step by time step, every track; reflection at surfaces moved toward."""
+def plain_reflecting(centre, velocity, radius, times, tree, xy):
+    """Time step by time step, every track; reflection at the nearest surface point moved
+    toward, about the line from it to the centre."""
     out = np.empty((centre.shape[0], times.size, 2))
     pos, vel, prev_t = centre.astype(float), velocity.astype(float), 0.0
     for i, t in enumerate(times):
@@ -137,7 +138,8 @@ def plain_reflecting(centre, velocity, radius, times, tree, xy, normal):
         prev_t = t
         dist, j = tree.query(pos, k=1, distance_upper_bound=float(radius.max()) + 0.05)
         for k in np.flatnonzero(np.isfinite(dist) & (dist <= radius + 0.05)):
-            n = normal[j[k]] * (1.0 if np.sum((pos[k] - xy[j[k]]) * normal[j[k]]) >= 0 else -1.0)
+            d = pos[k] - xy[j[k]]
+            n = d / np.sqrt(d[0] * d[0] + d[1] * d[1])
             vn = np.sum(vel[k] * n)
             if vn < 0.0:
                 vel[k] = vel[k] - 2.0 * vn * n
@@ -147,17 +149,16 @@ def plain_reflecting(centre, velocity, radius, times, tree, xy, normal):
 
 def test_bounces_equal_the_step_by_step_prediction():
     rng = np.random.default_rng(3)
-    # a box room of chords (midpoints every 5 cm) with inward normals
+    # a box room of chords (midpoints every 5 cm)
     s = np.arange(0.025, 4.0, 0.05)
     xy = np.concatenate([np.c_[s, 0 * s], np.c_[s, 0 * s + 4], np.c_[0 * s, s],
                          np.c_[0 * s + 4, s]])
-    normal = np.repeat([[0, 1], [0, -1], [1, 0], [-1, 0]], s.size, axis=0).astype(float)
     tree = cKDTree(xy)
     centre = rng.uniform(0.5, 3.5, (12, 2))
     velocity = rng.uniform(-1.5, 1.5, (12, 2))
     radius = rng.uniform(0.15, 0.3, 12)
     times = 0.1 * np.arange(1, 21)
-    fast = predict_with_bounces(centre, velocity, radius, times, xy, normal)
+    fast = predict_with_bounces(centre, velocity, radius, times, xy)
     straight = centre[:, None] + velocity[:, None] * times[None, :, None]
     touching = np.any(tree.query(straight.reshape(-1, 2), distance_upper_bound=0.4)[0].reshape(
         12, -1) <= radius[:, None] + 0.05, axis=1)
@@ -165,7 +166,7 @@ def test_bounces_equal_the_step_by_step_prediction():
     assert np.array_equal(fast[~touching], straight[~touching])
     rows = np.flatnonzero(touching)
     assert np.array_equal(fast[rows], plain_reflecting(centre[rows], velocity[rows], radius[rows],
-                                                       times, tree, xy, normal))
+                                                       times, tree, xy))
     assert np.all((fast > -0.1) & (fast < 4.1))  # nobody leaves the room
 
 

@@ -24,29 +24,31 @@ def oracle():
 
 
 @pytest.fixture(scope='module')
-def mix_4_seed_7():
-    """An acceptance run MLD loses: a 0.99 m/s random walker runs into it (ACCEPTANCE_KNOWN;
-    seed 16 until the sixteenth session's turn rule, seed 7 until the fifteenth session's
-    young-track rule, seed 9 until the fourteenth session's carving mended them)."""
-    return load_scenario('mix_4').instantiate(7, dynamic=True)
+def mix_4_seed_1210():
+    """A run MLD loses: a ball that bounces runs into it, and perfect prediction avoids it.
+    It is outside the acceptance set, where MLD has lost no run since the seventeenth
+    session's surface memory; the fixture was that set's mix_4 seed 7 until then (16 until
+    the sixteenth session's turn rule, 7 until the fifteenth's young-track rule, 9 until the
+    fourteenth's carving)."""
+    return load_scenario('mix_4').instantiate(1210, dynamic=True)
 
 
-def test_the_tracked_oracle_is_the_shipped_planner(oracle, mix_4_seed_7):
-    shipped = run_episode(mix_4_seed_7, 'mld')
-    tracked = run_episode(mix_4_seed_7, oracle.OraclePlanner(mix_4_seed_7, 'tracked'))
+def test_the_tracked_oracle_is_the_shipped_planner(oracle, mix_4_seed_1210):
+    shipped = run_episode(mix_4_seed_1210, 'mld')
+    tracked = run_episode(mix_4_seed_1210, oracle.OraclePlanner(mix_4_seed_1210, 'tracked'))
     assert shipped.metrics.collisions == 1
     a, b = shipped.trajectory, tracked.trajectory
     assert (a.t, a.x, a.y, a.theta) == (b.t, b.x, b.y, b.theta)
 
 
 def test_perfect_prediction_avoids_the_collision(oracle):
-    row = oracle.one_run(('mix_4', 7, 'truth_future'))  # one_run checks the twin, every step
+    row = oracle.one_run(('mix_4', 1210, 'truth_future'))  # one_run checks the twin, every step
     assert row['success'] and not row['collision']
 
 
-def test_the_twin_check_fails_for_another_world(oracle, mix_4_seed_7):
-    planner = oracle.OraclePlanner(mix_4_seed_7, 'truth_future')
-    episode = run_episode(mix_4_seed_7, planner, snapshot_every=1)
+def test_the_twin_check_fails_for_another_world(oracle, mix_4_seed_1210):
+    planner = oracle.OraclePlanner(mix_4_seed_1210, 'truth_future')
+    episode = run_episode(mix_4_seed_1210, planner, snapshot_every=1)
     planner.twin.check(episode.snapshots)  # its own run: no error
     other = oracle.OraclePlanner(load_scenario('mix_4').instantiate(10, dynamic=True),
                                  'truth_future')
@@ -56,16 +58,16 @@ def test_the_twin_check_fails_for_another_world(oracle, mix_4_seed_7):
         other.twin.check(episode.snapshots)
 
 
-def test_the_twin_refuses_a_time_it_has_not_stepped_to(oracle, mix_4_seed_7):
-    twin = oracle.Twin(mix_4_seed_7, 20)
+def test_the_twin_refuses_a_time_it_has_not_stepped_to(oracle, mix_4_seed_1210):
+    twin = oracle.Twin(mix_4_seed_1210, 20)
     twin.at(0.0)
     with pytest.raises(RuntimeError, match='out of step'):
         twin.at(0.05)
 
 
-def test_an_unknown_oracle_is_refused(oracle, mix_4_seed_7, capsys):
+def test_an_unknown_oracle_is_refused(oracle, mix_4_seed_1210, capsys):
     with pytest.raises(ValueError, match='unknown oracle'):
-        oracle.OraclePlanner(mix_4_seed_7, 'clairvoyant')
+        oracle.OraclePlanner(mix_4_seed_1210, 'clairvoyant')
     with pytest.raises(SystemExit) as exc:
         oracle.main(['--oracles', 'tracked,clairvoyant'])
     assert exc.value.code == 2
@@ -86,13 +88,13 @@ def test_surface_samples_lie_on_the_segments_at_most_a_step_apart(oracle):
 
 
 def test_the_timeline_of_the_obstacle_that_hit(oracle):
-    row = oracle.one_run(('mix_4', 7, 'tracked', True))
+    row = oracle.one_run(('mix_4', 1210, 'tracked', True))
     assert row['collision']
     name, kind, marks, *errors = row['hit'].replace('[', ' ').replace(']', ' ').replace(
         ',', ' ').split()
-    assert (name, kind) == ('walker_2', '(random_walk)')
+    assert (name, kind) == ('extra_dynamic_3', '(bounce)')
     assert len(marks) == 20 and set(marks) <= set('Pcvh')
-    assert marks.endswith('PPPPPPPPPP')  # tracked and predicted for the last second
+    assert marks.endswith('hccccPPPPPPPP')  # hidden, predicted unseen, then seen for 0.8 s
     errors = [float(e) for e in errors]
     assert len(errors) == 12
     # an error wherever a track covers it, none where it is not predicted

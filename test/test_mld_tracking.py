@@ -466,13 +466,96 @@ def test_static_obstacles_are_static_in_99_percent_of_frames(tracking_run):
 def test_prediction_reflects_off_a_wall_it_moves_into():
     from mld_nav.mld.prediction import predict_with_bounces, prediction_times
 
-    # a wall x = 2 sampled every 5 cm, normal facing -x; a ball at x = 1 moving +x at 1 m/s
+    # a wall x = 2 sampled every 5 cm; a ball at x = 1 moving +x at 1 m/s
     wall = np.stack((np.full(81, 2.0), np.linspace(-2, 2, 81)), axis=1)
-    normal = np.tile([-1.0, 0.0], (81, 1))
     times = prediction_times(2.0, 0.1)
     future = predict_with_bounces(np.array([[1.0, 0.0]]), np.array([[1.0, 0.5]]),
-                                  np.array([0.2]), times, wall, normal)
+                                  np.array([0.2]), times, wall)
     x = future[0, :, 0]
     assert x.max() <= 2.0 - 0.2 + 0.1 + 1e-9  # never through the wall
     assert x[-1] == pytest.approx(1.0 + 0.8 - 1.2, abs=0.11)  # back out after the bounce
     assert future[0, -1, 1] == pytest.approx(1.0)  # the parallel component is kept
+
+
+def test_prediction_reflects_off_a_corner_about_the_line_to_the_centre():
+    """Departure 28: the reflection's normal is the line from the surface point met to the
+    disc's centre, so a disc that meets a corner off its axis glances off to that side, and
+    one that meets it head-on comes straight back, at its speed either way."""
+    from mld_nav.mld.prediction import predict_with_bounces, prediction_times
+
+    corner = np.array([[2.0, 0.0]])
+    times = prediction_times(2.0, 0.1)
+    for y0, side in ((0.0, 0.0), (0.12, 1.0), (-0.12, -1.0)):
+        future = predict_with_bounces(np.array([[1.0, y0]]), np.array([[1.0, 0.0]]),
+                                      np.array([0.2]), times, corner)[0]
+        assert np.all(np.hypot(*(future - corner).T) >= 0.2 - 1e-9)  # never into the corner
+        step = future[-1] - future[-2]
+        assert np.hypot(*step) == pytest.approx(0.1)  # the speed kept
+        assert step[0] < 0.0  # away from it
+        assert np.sign(round(step[1], 9)) == side  # to the side it met the corner on
+
+
+def _memory_scan(*shapes):
+    """Origin, free angles, free ranges and beam spacing of a 360-beam scan from (0, 0) of
+    `shapes` (6 m where a beam meets none)."""
+    inc = 2 * math.pi / N_BEAMS
+    ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments(list(shapes)), N_BEAMS, -math.pi, inc,
+                       6.0, True)
+    return (0.0, 0.0), -math.pi + inc * np.arange(N_BEAMS), np.minimum(ranges, 6.0), inc
+
+
+def test_the_surface_memory_keeps_the_latest_point_per_cell_until_it_is_stale_or_seen_through():
+    from mld_nav.mld.prediction import MEMORY_CELL, MEMORY_TIME, SurfaceMemory
+
+    memory = SurfaceMemory()
+    # points at the centres of 20 cells of a wall x = 2.05
+    wall = np.stack((np.full(20, 2.05), (np.arange(-10, 10) + 0.5) * MEMORY_CELL), axis=1)
+    face = box(2.0, -1.0, 2.1, 1.0)  # what the beams meet
+    memory.update(wall, 0.0, *_memory_scan(face))
+    assert len(memory) == 20
+    moved = wall + [0.02, -0.03]  # the same cells seen again: the latest point kept
+    memory.update(moved, 0.1, *_memory_scan(face))
+    assert len(memory) == 20
+    assert np.array_equal(memory.xy[np.argsort(memory.xy[:, 1])], moved)
+    # nothing seen now, the beams stop where the wall is: kept until MEMORY_TIME
+    memory.update(np.zeros((0, 2)), MEMORY_TIME - 1.0, *_memory_scan(face))
+    assert len(memory) == 20
+    memory.update(np.zeros((0, 2)), MEMORY_TIME + 1.0, *_memory_scan(face))
+    assert len(memory) == 0
+    # seen through: the beams toward the upper half now run on to 6 m
+    memory.update(wall, 0.0, *_memory_scan(face))
+    memory.update(np.zeros((0, 2)), 0.1, *_memory_scan(box(2.0, -1.0, 2.1, 0.0)))
+    assert len(memory) == 10 and np.all(memory.xy[:, 1] < 0.0)
+    memory.reset()
+    assert len(memory) == 0
+
+
+def test_a_wall_that_stops_returning_still_reflects_a_ball_coming_at_it():
+    """Departure 28: a ball heading for a wall the lidar saw but no longer gets returns from
+    (NaN beams: no sign it has gone) is predicted to bounce off it; a wall the beams now pass
+    through is forgotten and the prediction goes straight on."""
+    wall = box(3.0, -2.0, 3.2, 2.0)
+    inc = 2 * math.pi / N_BEAMS
+    for gone in ('no returns', 'seen through'):
+        tracker = ObstacleTracker(MLDConfig())
+        rng = np.random.default_rng(1)
+        for k in range(16):  # the ball at 1 m/s along y = 1, toward the wall
+            t, x = 0.1 * k, 0.1 * k
+            ball = Point(x, 1.0).buffer(0.15, 64)
+            with_wall = cast_rays(0.0, 0.0, 0.0, polygon_segments([ball, wall]), N_BEAMS,
+                                  -math.pi, inc, 6.0, True)
+            ranges = with_wall
+            if k >= 10:
+                alone = cast_rays(0.0, 0.0, 0.0, polygon_segments([ball]), N_BEAMS, -math.pi,
+                                  inc, 6.0, True)
+                ranges = np.where(alone != with_wall,
+                                  np.nan if gone == 'no returns' else alone, with_wall)
+            ranges = ranges + rng.normal(0.0, 0.01, N_BEAMS)
+            tracker.update(Scan(ranges, -math.pi, inc, 0.05, 6.0), Pose2D(), t)
+        frame = tracker.frame
+        (i,) = np.flatnonzero(np.hypot(*(frame.dyn_centre - [1.5, 1.0]).T) < 0.2)
+        x_2s = frame.dyn_future[i, -1, 0]  # straight on: x = 3.5
+        if gone == 'no returns':
+            assert x_2s == pytest.approx(2.2, abs=0.15)  # back off the wall at 2.85
+        else:
+            assert x_2s == pytest.approx(3.5, abs=0.15)

@@ -4,8 +4,8 @@ Predicting obstacle motion over a horizon (paper section III.2, extended).
 The paper extrapolates the velocity vector ((x_T - x0) / T, (y_T - y0) / T) of an obstacle into
 its future trajectory. We do the same with the filtered velocity (constant-velocity model) and
 carry each obstacle's extent with it, sampled every `dt` up to `horizon`. Our addition: an
-obstacle cannot pass through a static surface the robot sees, so a predicted path that reaches
-one is reflected off it (`predict_with_bounces`).
+obstacle cannot pass through a static surface the robot sees or has seen, so a predicted path
+that reaches one is reflected off it (`predict_with_bounces`, `SurfaceMemory`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,13 @@ import numpy as np
 
 from mld_nav.mld import kernels
 
-__all__ = ['prediction_times', 'predict_positions', 'predict_with_bounces']
+__all__ = ['prediction_times', 'predict_positions', 'predict_with_bounces', 'SurfaceMemory',
+           'MEMORY_TIME', 'MEMORY_CELL', 'SEEN_THROUGH']
+
+MEMORY_TIME = 30.0  # [s] a remembered surface not seen again for this long is forgotten
+MEMORY_CELL = 0.1  # [m] one remembered surface point per cell of this side (the latest)
+SEEN_THROUGH = 0.3  # [m] a beam that reaches this far past a remembered point clears it
+MEMORY_MAX = 20000  # remembered points at most (the oldest go first)
 
 
 def prediction_times(horizon: float, dt: float) -> np.ndarray:
@@ -29,20 +35,63 @@ def predict_positions(centre: np.ndarray, velocity: np.ndarray, times: np.ndarra
 
 
 def predict_with_bounces(centre: np.ndarray, velocity: np.ndarray, radius: np.ndarray,
-                         times: np.ndarray, surface_xy: np.ndarray,
-                         surface_normal: np.ndarray) -> np.ndarray:
+                         times: np.ndarray, surface_xy: np.ndarray) -> np.ndarray:
     """
     Constant-velocity centres [m] (m, K, 2) that reflect off static surfaces.
 
-    `surface_xy` are chord midpoints of static segments with unit normals `surface_normal`;
-    when a predicted centre comes within its radius (+ 5 cm) of a surface (the nearest chord)
-    while moving toward it, its velocity is mirrored about the surface normal. A track whose
-    straight prediction touches no surface keeps it (`predict_positions`); the others are
-    stepped time by time, positions accumulated from the centre (kernels.bounce_predictions).
+    `surface_xy` are points on static surfaces (chord midpoints, every few centimetres); when
+    a predicted centre comes within its radius (+ 5 cm) of one (the nearest) while moving
+    toward it, its velocity is mirrored about the line from that point to the centre, the
+    contact normal of a disc (departure 28; a chord's own normal, from two neighbouring scan
+    points 1 cm noisy each, turned the reflection by tens of degrees). A track whose straight
+    prediction touches no surface keeps it (`predict_positions`); the others are stepped time
+    by time, positions accumulated from the centre (kernels.bounce_predictions).
     """
     if centre.shape[0] == 0 or surface_xy.shape[0] == 0:
         return predict_positions(centre, velocity, times)
     f = np.ascontiguousarray
     return kernels.bounce_predictions(f(centre, dtype=float), f(velocity, dtype=float),
                                       f(radius, dtype=float), f(times, dtype=float),
-                                      f(surface_xy, dtype=float), f(surface_normal, dtype=float))
+                                      f(surface_xy, dtype=float))
+
+
+class SurfaceMemory:
+    """
+    The static surfaces seen in the last MEMORY_TIME seconds, for the reflections of
+    `predict_with_bounces` (our addition, departure 28): obstacles bounce off surfaces the
+    robot no longer sees (behind it, hidden by other obstacles), and reflecting only off this
+    scan's surfaces missed those bounces.
+
+    One point per MEMORY_CELL cell of the odometry frame, the latest seen there. A point is
+    forgotten when it has not been seen for MEMORY_TIME, or when a beam of this scan passes it
+    by more than SEEN_THROUGH (what was there has gone: a mover taken for static, a door).
+    Only the surfaces of walls and of long-settled static tracks are remembered
+    (`ObstacleTracker._future`), so a mover not yet judged moving leaves no trail.
+    """
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything (the tracker's reset: the odometry frame may have jumped)."""
+        self.xy = np.zeros((0, 2))
+        self._t = np.zeros(0)
+        self._key = np.zeros(0, dtype=np.int64)
+
+    def __len__(self) -> int:
+        return int(self._t.size)
+
+    def update(self, xy: np.ndarray, t: float, origin, free_angles: np.ndarray,
+               free_ranges: np.ndarray, increment: float) -> None:
+        """Remember the surface points `xy` [m] seen at `t` [s]; forget the stale ones and
+        those the beams (odometry-frame angles `free_angles`, free distances `free_ranges`,
+        spacing `increment` [rad], from `origin`) pass by more than SEEN_THROUGH: within 1.5
+        beam spacings of one whose free distance reaches that far past them
+        (kernels.surface_memory_update)."""
+        angles = np.mod(free_angles, 2.0 * np.pi)
+        order = np.argsort(angles)
+        self._key, self.xy, self._t = kernels.surface_memory_update(
+            self._key, self.xy, self._t, np.ascontiguousarray(xy, dtype=float), float(t),
+            MEMORY_TIME, MEMORY_CELL, float(origin[0]), float(origin[1]), angles[order],
+            np.ascontiguousarray(free_ranges[order], dtype=float), float(increment),
+            SEEN_THROUGH, MEMORY_MAX)

@@ -28,7 +28,8 @@ from mld_nav.mld.alignment import ANCHOR_NOISE, align_tracks, prior_term, static
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import Deferred
 from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
-from mld_nav.mld.prediction import predict_positions, predict_with_bounces, prediction_times
+from mld_nav.mld.prediction import (SurfaceMemory, predict_positions, predict_with_bounces,
+                                    prediction_times)
 from mld_nav.mld.segmentation import Segments, body_discs, segment_scan
 from mld_nav.types import Pose2D, Scan, TrackedObstacle
 
@@ -40,6 +41,7 @@ EXTENT_CHANGE = 0.1  # [m] a change of a segment's radius between two scans that
 # variance of its alignment (it compares different parts of a surface, or a merge)
 CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
 # fall between beams), for the velocity of a track seen again after scans unseen
+REMEMBER_AGE = 10  # scans: a static track this old has its surfaces remembered (departure 28)
 CARVE_YOUNG = 4  # scans: a track this young going faster than `dynamic_speed` is carved out
 _EYE = np.eye(2)[None]  # (1, 2, 2) identity, made once (read-only)
 _EYE.flags.writeable = False
@@ -98,6 +100,7 @@ class ObstacleTracker:
         self._prev_ends: tuple | None = None  # its segments' track ids, end points, free ends
         self._cur_use = None
         self._t: float | None = None
+        self._memory = SurfaceMemory()  # static surfaces seen, for the reflections
 
     def update(self, scan: Scan, pose: Pose2D, t: float) -> Sequence[TrackedObstacle]:
         """Fold one scan into the tracks; returns the tracks in view with their predictions."""
@@ -355,7 +358,7 @@ class ObstacleTracker:
         # in the planner arrays below)
         dyn = np.flatnonzero(self._predicted)
         centre, radius = self._bodies(points, seg, rows, dyn)
-        future = self._future(seg, rows, dyn, centre, radius)
+        future = self._future(points, seg, rows, dyn, centre, radius)
         # the records are built when read (debug.Deferred), from copies of this scan's state
         state = (self._ids.copy(), self._centre.copy(), self._vel.copy(), self._radius.copy(),
                  self._dynamic.copy())
@@ -389,18 +392,35 @@ class ObstacleTracker:
         radius[seen] = body_radius
         return centre, radius
 
-    def _future(self, seg: Segments, rows: np.ndarray, dyn: np.ndarray, centre: np.ndarray,
-                radius: np.ndarray) -> np.ndarray:
+    def _future(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray,
+                centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
         """
         Predicted centres of the tracks `dyn` (now at `centre`, of `radius`: `_bodies`),
-        reflected off static surfaces in view.
+        reflected off the static surfaces of this scan (the chords of segments that are no
+        predicted track's) and off those remembered (`SurfaceMemory`, departure 28), this
+        scan's included: the chords of walls (segments larger than `max_dynamic_extent`) and
+        of static tracks REMEMBER_AGE scans old or more, never predicted. The memory is
+        updated every scan, predicted tracks or not.
         """
-        if dyn.size == 0 or seg.chord_label.size == 0:
+        mid = seg.chord_mid
+        if seg.chord_label.size:
+            row = rows[seg.chord_label]
+            r = np.maximum(row, 0)
+            static = (row < 0) | ~self._predicted[r]
+            wall = seg.radius[seg.chord_label] > 0.5 * self.config.max_dynamic_extent
+            settled = ((row >= 0) & (self._age[r] >= REMEMBER_AGE) & ~self._predicted[r]
+                       & ~self._dynamic[r])
+            keep = static & (wall | settled)
+            remember, now = mid[keep], mid[static & ~keep]
+        else:
+            remember = now = mid
+        self._memory.update(remember, points.t, points.origin, points.free_angles,
+                            points.free_ranges, points.increment)
+        if dyn.size == 0:
             return predict_positions(centre, self._vel[dyn], self.times)
-        row = rows[seg.chord_label]
-        static = (row < 0) | ~self._predicted[np.maximum(row, 0)]
-        return predict_with_bounces(centre, self._vel[dyn], radius,
-                                    self.times, seg.chord_mid[static], seg.chord_normal[static])
+        return predict_with_bounces(centre, self._vel[dyn], radius, self.times,
+                                    np.concatenate([now, self._memory.xy]))
+
 
 def _records(show: np.ndarray, future: np.ndarray, dyn: np.ndarray, state: tuple,
              times: list[float]) -> tuple:

@@ -10,7 +10,8 @@ NumPy's (a NumPy built with SIMD versions could differ); exp and atan2 are left 
 Nearest-point searches use a grid of cells instead of a KD-tree: the same nearest point (up to
 exact ties) compared by squared distance as the KD-tree does. The velocity filter's kernels
 (filter.py) are the exception: they are the definition, with the 2x2 algebra written out, and
-are tested against LAPACK's forms to rounding. `warm_up` compiles (or loads from numba's
+are tested against LAPACK's forms to rounding; so is the surface memory's update (surfaces.py),
+whose behaviour is tested as the memory's. `warm_up` compiles (or loads from numba's
 cache) every kernel once per process.
 """
 
@@ -31,6 +32,7 @@ from mld_nav.mld.kernels.scan import (scan_points, align_icp, still_residuals, s
                                       body_discs, end_displacements, silhouette_flags,
                                       association_costs, carve_cuts)
 from mld_nav.mld.kernels.filter import shift_covariances, velocity_measurements, kalman_update
+from mld_nav.mld.kernels.surfaces import surface_memory_update
 
 __all__ = ['footprint_clearance', 'candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome',
            'disc_stops', 'candidate_gaps',
@@ -41,7 +43,7 @@ __all__ = ['footprint_clearance', 'candidate_steps', 'clearance_timing', 'rollou
            'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
            'end_displacements', 'silhouette_flags', 'association_costs', 'carve_cuts',
            'shift_covariances', 'velocity_measurements', 'kalman_update',
-           'warm_up']
+           'surface_memory_update', 'warm_up']
 
 _warm = False
 
@@ -75,7 +77,9 @@ def warm_up() -> None:
     scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)
     still_residuals(scan, scan, 1, 0.1, np.zeros((1, 2)))
-    bounce_predictions(pts, pts, one, one, pts, pts)
+    bounce_predictions(pts, pts, one, one, pts)
+    surface_memory_update(np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros(0), pts, 0.0,
+                          30.0, 0.1, 0.0, 0.0, np.array([0.0, 1.0]), np.ones(2), 0.1, 0.3, 10)
     path_gaps(one, pts, pts, np.ones(2), 0.1)
     segment_breaks(pts, rows, one, 0.1, 0, 0.1, 3.0)
     segment_stats(pts, rows[:1], np.array([2]), np.ones(1, dtype=np.bool_))

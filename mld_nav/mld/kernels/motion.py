@@ -207,14 +207,15 @@ def path_gaps(centre, ends, points, rad, robot_radius):
 
 
 @njit(cache=True)
-def bounce_predictions(centre, velocity, radius, times, surface_xy, surface_normal):
+def bounce_predictions(centre, velocity, radius, times, surface_xy):
     """
     Predicted centres (m, K, 2): centre + velocity t, except for the tracks that come within
-    radius + 0.05 of a surface (its nearest chord) on that line: those are stepped, p += v dt,
-    and v mirrored, v -= 2 (v . n) n, at the nearest chord whenever it moves toward it (n
-    turned toward the track): the constant-velocity prediction of paper section III.2 with
-    our reflection. Mirrors `prediction.predict_with_bounces` as it was defined with a
-    KD-tree (test_mld_fast_paths.py).
+    radius + 0.05 of a surface point on that line: those are stepped, p += v dt, and v
+    mirrored, v -= 2 (v . n) n, whenever it moves toward the nearest surface point, n the unit
+    vector from that point to the centre (a disc's contact normal, departure 28): the
+    constant-velocity prediction of paper section III.2 with our reflection. Mirrors
+    `prediction.predict_with_bounces` as it was defined with a KD-tree
+    (test_mld_fast_paths.py).
     """
     m, k_n = centre.shape[0], times.size
     out = np.empty((m, k_n, 2))
@@ -236,9 +237,11 @@ def bounce_predictions(centre, velocity, radius, times, surface_xy, surface_norm
             j = _nearest(grid, surface_xy, x, y, gate)
             if j < 0:
                 continue
-            nx, ny = surface_normal[j, 0], surface_normal[j, 1]
-            if (x - surface_xy[j, 0]) * nx + (y - surface_xy[j, 1]) * ny < 0.0:
-                nx, ny = -nx, -ny  # the normal toward the track
+            nx, ny = x - surface_xy[j, 0], y - surface_xy[j, 1]
+            norm = math.sqrt(nx * nx + ny * ny)
+            if norm < 1e-9:
+                continue  # on the point itself: no direction to bounce to
+            nx, ny = nx / norm, ny / norm
             vn = vx * nx + vy * ny
             if vn < 0.0:
                 vx, vy = vx - 2.0 * vn * nx, vy - 2.0 * vn * ny
