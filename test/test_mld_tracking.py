@@ -546,6 +546,24 @@ def test_the_surface_memory_drops_its_oldest_points_beyond_its_cap():
     assert np.array_equal(kept, [xy[0], xy[1] + 0.01, xy[2]])
 
 
+def test_the_surface_memory_clears_the_same_points_whatever_the_order_of_the_beams():
+    """A scan turning either way (negative angle_increment), or starting anywhere on the turn,
+    clears what one in ascending order clears: the upper half of a wall the beams now pass."""
+    from mld_nav.mld.prediction import MEMORY_CELL, SurfaceMemory
+
+    wall = np.stack((np.full(20, 2.05), (np.arange(-10, 10) + 0.5) * MEMORY_CELL), axis=1)
+    origin, angles, ranges, inc = _memory_scan(box(2.0, -1.0, 2.1, 0.0))
+    orders = {'ascending': np.arange(N_BEAMS), 'descending': np.arange(N_BEAMS)[::-1],
+              'from the back': np.roll(np.arange(N_BEAMS), N_BEAMS // 3),
+              'shuffled': np.random.default_rng(3).permutation(N_BEAMS)}
+    for name, order in orders.items():
+        memory = SurfaceMemory()
+        memory.update(wall, 0.0, *_memory_scan(box(2.0, -1.0, 2.1, 1.0)))
+        memory.update(np.zeros((0, 2)), 0.1, origin, angles[order] + 4 * math.pi,
+                      ranges[order], inc)
+        assert np.array_equal(memory.xy, wall[:10]), name
+
+
 def test_a_wall_that_stops_returning_still_reflects_a_ball_coming_at_it():
     """Departure 28: a ball heading for a wall the lidar saw but no longer gets returns from
     (NaN beams: no sign it has gone) is predicted to bounce off it; a wall the beams now pass

@@ -88,10 +88,9 @@ class SurfaceMemory:
         spacing `increment` [rad], from `origin`) pass by more than SEEN_THROUGH: within 1.5
         beam spacings of one whose free distance reaches that far past them
         (kernels.surface_memory_update)."""
-        angles = np.mod(free_angles, 2.0 * np.pi)
-        order = np.argsort(angles)
+        f = np.ascontiguousarray
         self._key, self.xy, self._t = kernels.surface_memory_update(
-            self._key, self.xy, self._t, np.ascontiguousarray(xy, dtype=float), float(t),
-            MEMORY_TIME, MEMORY_CELL, float(origin[0]), float(origin[1]), angles[order],
-            np.ascontiguousarray(free_ranges[order], dtype=float), float(increment),
+            self._key, self.xy, self._t, f(xy, dtype=float), float(t), MEMORY_TIME,
+            MEMORY_CELL, float(origin[0]), float(origin[1]), f(free_angles, dtype=float),
+            f(free_ranges, dtype=float), float(increment),
             SEEN_THROUGH, MEMORY_MAX)

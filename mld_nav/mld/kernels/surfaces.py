@@ -25,18 +25,46 @@ def _angle_gap(a, b):
 
 
 @njit(cache=True)
+def _bearings_in_order(angles, ranges):
+    """The beams' `angles` wrapped to [0, 2 pi) and sorted, with their `ranges`. A scan's
+    angles run one way (either) over at most a turn, so wrapped they are sorted but for one
+    step down (a rotation, undone in one pass); any other order is sorted outright."""
+    n = angles.size
+    a = np.empty(n)
+    for k in range(n):
+        a[k] = angles[k] % _TWO_PI
+    downs = 0
+    for k in range(1, n):
+        downs += a[k] < a[k - 1]
+    if 2 * downs > n:  # descending: reverse first
+        a, ranges = a[::-1].copy(), ranges[::-1].copy()
+    start, downs = 0, 0
+    for k in range(1, n):
+        if a[k] < a[k - 1]:
+            start, downs = k, downs + 1
+    if downs == 0:
+        return a, ranges.copy()
+    if downs == 1 and a[n - 1] <= a[0]:
+        order = np.concatenate((np.arange(start, n), np.arange(0, start)))
+    else:
+        order = np.argsort(a)
+    return a[order], ranges[order]
+
+
+@njit(cache=True)
 def surface_memory_update(key, xy, seen, new_xy, t, max_age, cell, ox, oy, angles, ranges,
                           increment, through, max_points):
     """
     The memory (cell keys `key` sorted, points `xy`, times seen `seen`) after a scan at `t`:
     the points older than `max_age` go, and so do those a beam passes by more than `through`
-    (within 1.5 `increment` of a beam, odometry-frame `angles` in [0, 2 pi) sorted with their
+    (within 1.5 `increment` of a beam, odometry-frame `angles` [rad] in any order with their
     free `ranges`, from (ox, oy), that runs that far past them); then every point of
     `new_xy` takes its cell (of side `cell`; the last of a cell seen now wins, and it
     replaces the one remembered there), and if more than `max_points` remain the oldest go.
     Returns the new (key, xy, seen), sorted by key.
     """
     m, n_a = key.size, angles.size
+    angles, ranges = _bearings_in_order(angles, ranges)
     keep = np.empty(m, dtype=np.bool_)
     for i in range(m):
         keep[i] = seen[i] >= t - max_age
