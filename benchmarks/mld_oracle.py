@@ -106,15 +106,16 @@ class Truth:
 
 
 def surface_samples(segs: np.ndarray):
-    """Points every SURFACE_STEP or less along segments (n, 4), and the segments' normals."""
-    xy, normal = [], []
+    """Points every SURFACE_STEP or less along segments (n, 4) (the reflections need no
+    normals of the surface: a disc's contact normal is the line from the point to its
+    centre, departure 28)."""
+    xy = []
     for x0, y0, x1, y1 in segs:
         length = float(np.hypot(x1 - x0, y1 - y0))
         n = max(1, int(np.ceil(length / SURFACE_STEP)))
         f = (np.arange(n) + 0.5) / n
         xy.append(np.column_stack([x0 + f * (x1 - x0), y0 + f * (y1 - y0)]))
-        normal.append(np.tile([-(y1 - y0) / length, (x1 - x0) / length], (n, 1)))
-    return np.vstack(xy), np.vstack(normal)
+    return np.vstack(xy)
 
 
 class Twin:
@@ -128,7 +129,7 @@ class Twin:
         self.history = []  # the Truth handed out at each step (for `check`)
         segs = polygon_segments(list(wall_polygons(spec.bounds, spec.wall_thickness))
                                 + list(spec.static_obstacles))
-        self.surface_xy = surface_samples(segs)[0]  # (points; a disc's normals are its own)
+        self.surface_xy = surface_samples(segs)
         self.surface_tree = shapely.STRtree(shapely.points(self.surface_xy))
         self.surface_seen = np.zeros(self.surface_xy.shape[0], dtype=bool)
 

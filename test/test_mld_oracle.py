@@ -76,15 +76,13 @@ def test_an_unknown_oracle_is_refused(oracle, mix_4_seed_1210, capsys):
 
 def test_surface_samples_lie_on_the_segments_at_most_a_step_apart(oracle):
     segs = np.array([[0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 1.0, 0.12], [2.0, 2.0, 1.0, 3.0]])
-    xy, normal = oracle.surface_samples(segs)
+    xy = oracle.surface_samples(segs)
     assert xy.shape == (20 + 3 + 29, 2)  # ceil(1 / 0.05), ceil(0.12 / 0.05), ceil(1.414 / 0.05)
     np.testing.assert_allclose(xy[:20, 1], 0.0)
     np.testing.assert_allclose(np.diff(xy[:20, 0]), 0.05)
     np.testing.assert_allclose(xy[20:23, 0], 1.0)
     np.testing.assert_allclose(xy[23:].sum(axis=1), 4.0)  # on x + y = 4
-    np.testing.assert_allclose(np.hypot(*normal.T), 1.0)
-    np.testing.assert_allclose(normal[:20], [[0.0, 1.0]] * 20)
-    np.testing.assert_allclose(normal[23:] @ [1.0, -1.0], 0.0, atol=1e-12)  # along (1, 1)
+    np.testing.assert_allclose(np.diff(xy[23:, 0]), -1.0 / 29)  # evenly along it
 
 
 def test_the_timeline_of_the_obstacle_that_hit(oracle):
