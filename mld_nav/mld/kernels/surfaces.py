@@ -27,17 +27,13 @@ def _angle_gap(a, b):
 @njit(cache=True)
 def _bearings_in_order(angles, ranges):
     """The beams' `angles` wrapped to [0, 2 pi) and sorted, with their `ranges`. A scan's
-    angles run one way (either) over at most a turn, so wrapped they are sorted but for one
-    step down (a rotation, undone in one pass); any other order is sorted outright."""
+    angles rise over at most a turn, so wrapped they are sorted but for one step down (a
+    rotation, undone in one pass); any other order (a scan turning the other way, negative
+    angle_increment) is sorted outright."""
     n = angles.size
     a = np.empty(n)
     for k in range(n):
         a[k] = angles[k] % _TWO_PI
-    downs = 0
-    for k in range(1, n):
-        downs += a[k] < a[k - 1]
-    if 2 * downs > n:  # descending: reverse first
-        a, ranges = a[::-1].copy(), ranges[::-1].copy()
     start, downs = 0, 0
     for k in range(1, n):
         if a[k] < a[k - 1]:
