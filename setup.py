@@ -26,6 +26,7 @@ class InstallCompiled(install):
         if subprocess.call([sys.executable, '-c', code], env=env, cwd='/') != 0:
             print('warning: the planner kernels were not compiled at install', file=sys.stderr)
 
+
 package_name = 'mld_nav'
 
 

@@ -41,9 +41,9 @@ def generate_launch_description():
     ]
     remappings = [('scan', arg('scan_topic')), ('odom', arg('odom_topic')),
                   ('cmd_vel', arg('cmd_vel_topic')), ('goal_pose', arg('goal_topic'))]
-    common = dict(package='mld_nav', name='planner', namespace=arg('namespace'), output='screen',
-                  parameters=[arg('params_file'), {'use_sim_time': arg('use_sim_time')}],
-                  remappings=remappings)
+    common = {'package': 'mld_nav', 'name': 'planner', 'namespace': arg('namespace'),
+              'output': 'screen', 'remappings': remappings,
+              'parameters': [arg('params_file'), {'use_sim_time': arg('use_sim_time')}]}
     return LaunchDescription(args + [
         Node(executable='planner', condition=UnlessCondition(arg('managed')), **common),
         Node(executable='managed_planner', condition=IfCondition(arg('managed')), **common),

@@ -12,15 +12,14 @@ paper's experiments. The same scenario and seed always give the same run.
 from __future__ import annotations
 
 import bisect
+from dataclasses import dataclass, field
 import math
 import time
-from dataclasses import dataclass, field
 
-import numpy as np
-
-from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
-from mld_nav.planner_base import Planner, RobotLimits, make_planner
+from mld_nav.metrics import compute_metrics, RunMetrics, Trajectory
+from mld_nav.planner_base import make_planner, Planner, RobotLimits
 from mld_nav.types import Decision, Goal, Status, Twist2D
+import numpy as np
 from sim_world.simulation import Simulation
 from sim_world.spec import WorldSpec
 

@@ -28,12 +28,11 @@ scan whose known share is below `min_known` slows the command in proportion (`sp
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
+import math
 
 from mld_nav.types import Pose2D, Scan, Twist2D
+import numpy as np
 
 __all__ = ['GateConfig', 'Verdict', 'Coverage', 'InputGate', 'coverage', 'speed_factor',
            'blind_reason', 'scaled']

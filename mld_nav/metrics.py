@@ -7,8 +7,8 @@ The headless harness, the recorder node and the rosbag replay all fill a `Trajec
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
+import math
 
 import numpy as np
 

@@ -8,13 +8,13 @@ stepped once per scan. `step` never raises: bad input gives a defined, safe `Dec
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 import functools
 import importlib
 import importlib.util
 import math
-from dataclasses import dataclass
 
-from mld_nav.footprint import FootprintError, check_polygon, enclosing_disc
+from mld_nav.footprint import check_polygon, enclosing_disc, FootprintError
 from mld_nav.types import Decision, Goal, Pose2D, Scan, StaticMap, Twist2D
 
 __all__ = ['RobotLimits', 'Planner', 'PLANNERS', 'make_planner', 'planner_names']

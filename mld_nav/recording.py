@@ -13,19 +13,18 @@ then lacks metadata.yaml and the MCAP summary: `mld_nav replay reindex` rebuilds
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass, field
 import json
 import math
 import os
-import time
-from dataclasses import dataclass, field
 from pathlib import Path
+import time
 
+from mld_nav.metrics import compute_metrics, RunMetrics, Trajectory
+from mld_nav.types import Goal, Pose2D, Twist2D
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
-
-from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
-from mld_nav.types import Goal, Pose2D, Twist2D
+from rosbags.typesys import get_typestore, Stores
 
 __all__ = ['RunRecorder', 'BagWriter', 'write_metrics', 'write_metrics_json', 'is_stuck',
            'METRICS_JSON', 'METRICS_CSV']

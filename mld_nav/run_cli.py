@@ -33,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     from mld_nav.harness import run_episode
     from mld_nav.planner_base import planner_names
     from sim_world.optimal import optimal_path
-    from sim_world.scenario import ScenarioError, load_scenario, scenario_path
+    from sim_world.scenario import load_scenario, scenario_path, ScenarioError
 
     if args.planner not in planner_names():
         print(f'mld_nav run: unknown planner {args.planner!r}; valid: '
@@ -66,7 +66,6 @@ def _picture(spec, episode, opt_path, out: pathlib.Path) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.render import draw_obstacle_states, draw_trajectory, draw_world
 
     fig, ax = plt.subplots(figsize=(7, 7))

@@ -10,10 +10,10 @@ answer with a `Decision`, and `msg_adapters` converts them to and from ROS messa
 
 from __future__ import annotations
 
-import enum
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+import enum
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -114,7 +114,7 @@ class Status(enum.Enum):
 class TrackedObstacle(NamedTuple):
     """One obstacle as a planner perceives it, in the odometry frame."""
 
-    id: int
+    id: int  # noqa: A003 - the track id, a public field that sim_world and the tests read
     x: float  # [m] centroid
     y: float  # [m]
     radius: float  # [m] radius of the enclosing circle of its points

@@ -14,13 +14,12 @@ from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid"
 
 from __future__ import annotations
 
+from mld_nav.types import Pose2D, Scan
+from msg_adapters.errors import AdapterError
+from msg_adapters.rules import check_scan_fields, clean_ranges, MAX_BEAMS
+from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
 import numpy as np
 from sensor_msgs.msg import LaserScan
-
-from msg_adapters.errors import AdapterError
-from msg_adapters.rules import MAX_BEAMS, check_scan_fields, clean_ranges
-from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
-from mld_nav.types import Pose2D, Scan
 
 __all__ = ['scan_from_msg', 'scan_to_msg', 'MAX_BEAMS']
 
@@ -49,7 +48,8 @@ def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
     check_scan_fields(msg)
     r_min, r_max = float(msg.range_min), float(msg.range_max)
     return Scan(clean_ranges(msg.ranges, r_min, r_max),
-                float(msg.angle_min), float(msg.angle_increment), r_min, r_max, stamp_to_sec(msg.header.stamp), mount)
+                float(msg.angle_min), float(msg.angle_increment), r_min, r_max,
+                stamp_to_sec(msg.header.stamp), mount)
 
 
 def scan_to_msg(scan: Scan, frame_id: str = 'base_scan') -> LaserScan:

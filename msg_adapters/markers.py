@@ -9,15 +9,14 @@ Namespaces: 'tracks' (cylinders), 'velocities' (arrows, 1 s of motion), 'predict
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
+import math
 
 from geometry_msgs.msg import Point
+from mld_nav.types import DebugInfo, Pose2D
+from msg_adapters.stamps import sec_to_stamp
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
-
-from msg_adapters.stamps import sec_to_stamp
-from mld_nav.types import DebugInfo, Pose2D
 
 __all__ = ['debug_to_markers', 'obstacles_to_markers']
 

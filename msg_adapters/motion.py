@@ -9,17 +9,15 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import PoseStamped, Quaternion, Twist, TwistStamped
-from nav_msgs.msg import Odometry
-
+from mld_nav.types import Goal, Pose2D, Twist2D
 from msg_adapters.errors import AdapterError
 from msg_adapters.rules import MAX_SPEED, yaw_from_quaternion
 from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
-from mld_nav.types import Goal, Pose2D, Twist2D
+from nav_msgs.msg import Odometry
 
 __all__ = ['yaw_from_quaternion', 'quaternion_from_yaw', 'odometry_from_msg', 'odometry_to_msg',
            'twist_from_msg', 'twist_to_msg', 'twist_stamped_to_msg', 'goal_from_msg',
            'goal_to_msg', 'MAX_SPEED']
-
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:

@@ -11,14 +11,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from geometry_msgs.msg import Point
-from std_msgs.msg import ColorRGBA
-from visualization_msgs.msg import Marker, MarkerArray
-
-from msg_adapters.markers import _marker, debug_to_markers
 from mld_nav.footprint import outline
 from mld_nav.types import Decision, Pose2D
+from msg_adapters.markers import _marker, debug_to_markers
+import numpy as np
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = ['planner_markers', 'command_arc']
 

@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from rosbags.typesys import Stores, get_typestore
-
-from msg_adapters.errors import AdapterError
-from msg_adapters.rules import (SAFETY_LABEL, check_scan_fields, clean_ranges, safety_values,
-                                twist_values, yaw_from_quaternion)
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from msg_adapters.errors import AdapterError
+from msg_adapters.rules import (check_scan_fields, clean_ranges, SAFETY_LABEL, safety_values,
+                                twist_values, yaw_from_quaternion)
+import numpy as np
+from rosbags.typesys import get_typestore, Stores
 
 __all__ = ['TYPESTORE', 'stamp_to_ns', 'ns_to_stamp', 'yaw_from_quaternion',
            'scan_from_rosbags', 'odometry_from_rosbags', 'twist_from_rosbags',

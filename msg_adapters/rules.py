@@ -11,9 +11,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from msg_adapters.errors import AdapterError
+import numpy as np
 
 __all__ = ['MAX_BEAMS', 'MAX_SPEED', 'SAFETY_LABEL', 'check_scan_fields', 'clean_ranges',
            'yaw_from_quaternion', 'twist_values', 'safety_values']

@@ -16,13 +16,12 @@ import math
 from typing import NamedTuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
+from mld_nav.types import Status
 from msg_adapters.errors import AdapterError
 from msg_adapters.rules import SAFETY_LABEL, safety_values
 from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
-from mld_nav.types import Status
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 __all__ = ['PlannerStatus', 'safety_to_msg', 'safety_from_msg', 'status_to_msg', 'status_from_msg',
            'clock_to_msg', 'SAFETY_LABEL', 'STATUS_NAME', 'IDLE']

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 from builtin_interfaces.msg import Time
-
 from msg_adapters.errors import AdapterError
 
 __all__ = ['stamp_to_sec', 'sec_to_stamp', 'stamp_to_ns']

@@ -10,12 +10,11 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import TransformStamped
-
+from mld_nav.types import Pose2D
 from msg_adapters.errors import AdapterError
 from msg_adapters.motion import quaternion_from_yaw
 from msg_adapters.rules import yaw_from_quaternion
 from msg_adapters.stamps import sec_to_stamp
-from mld_nav.types import Pose2D
 
 __all__ = ['pose_from_transform', 'transform_to_msg', 'compose', 'tf_message_type',
            'tf_message']

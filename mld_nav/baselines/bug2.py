@@ -16,16 +16,15 @@ robot can brake before the nearest return ahead (the original is kinematic and h
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
+import math
 
 from mld_nav.baselines.common import (braking_speed, corridor_clear, points_in_robot_frame,
                                       steer_to_heading, stop_before_step)
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
-                           Twist2D, wrap_angle)
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D,
+                           wrap_angle)
+import numpy as np
 
 __all__ = ['Bug2Config', 'Bug2Planner']
 

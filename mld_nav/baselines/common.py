@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.planner_base import RobotLimits
-from mld_nav.types import Decision, DebugInfo, Goal, Pose2D, Scan, Status, Twist2D, wrap_angle
+from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, Status, Twist2D, wrap_angle
+import numpy as np
 
 __all__ = ['points_in_robot_frame', 'points_in_world_frame', 'polar_in_robot_frame',
            'steer_to_heading', 'valid_inputs', 'goal_decision', 'stop_before_step', 'clamp_twist',
@@ -97,7 +96,6 @@ def goal_decision(goal: Goal | None, pose: Pose2D, mode: str) -> Decision | None
     if pose.distance_to(goal.x, goal.y) <= goal.tolerance:
         return Decision.stop(Status.REACHED, 'goal reached', DebugInfo(mode='reached'))
     return None
-
 
 
 def stop_before_step(goal: Goal | None, scan: Scan, pose: Pose2D, mode: str) -> Decision | None:

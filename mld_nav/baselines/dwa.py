@@ -24,17 +24,16 @@ it gets closer still, so the robot can back off; the heading term uses radians.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
-from scipy.ndimage import uniform_filter
-from scipy.spatial import cKDTree
+import math
 
 from mld_nav.baselines.common import points_in_world_frame, stop_before_step
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Candidate, Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap,
-                           Status, Twist2D, wrap_angle)
+from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
+                           Twist2D, wrap_angle)
+import numpy as np
+from scipy.ndimage import uniform_filter
+from scipy.spatial import cKDTree
 
 __all__ = ['DWAConfig', 'DWAPlanner', 'arc_poses']
 
@@ -168,4 +167,3 @@ class DWAPlanner(Planner):
         return tuple(Candidate(wrap_angle(pose.theta + float(wk) * dt), bool(np.isfinite(b)),
                                float(-b) if np.isfinite(b) else math.inf)
                      for wk, b in zip(w[0], best))
-

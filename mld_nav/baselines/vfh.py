@@ -23,16 +23,15 @@ stops and turns in place toward the goal (the paper only says it stops).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
-import numpy as np
-
-from mld_nav.baselines.common import (braking_speed, points_in_robot_frame, stop_before_step,
-                                      steer_to_heading)
+from mld_nav.baselines.common import (braking_speed, points_in_robot_frame, steer_to_heading,
+                                      stop_before_step)
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Candidate, Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap,
-                           Status, Twist2D, wrap_angle)
+from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
+                           Twist2D, wrap_angle)
+import numpy as np
 
 __all__ = ['VFHConfig', 'VFHPlanner', 'valleys']
 

@@ -24,15 +24,14 @@ the time the robot needs to brake. Candidate headings away from the current one 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-
-import numpy as np
+import math
 
 from mld_nav.baselines.common import points_in_world_frame, stop_before_step
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
                            TrackedObstacle, Twist2D, wrap_angle)
+import numpy as np
 
 __all__ = ['VOConfig', 'VOPlanner', 'time_to_collision']
 

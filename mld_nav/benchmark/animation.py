@@ -17,7 +17,6 @@ __all__ = ['write_gif']
 
 def _frame(ax, spec, ep, waypoints, k: int) -> None:
     from matplotlib.patches import Polygon as MplPolygon
-
     from sim_world.render import draw_obstacle_states, draw_world, robot_outline
     ax.clear()
     draw_world(ax, spec, optimal=waypoints, arrows=False, dynamic=False)
@@ -45,7 +44,7 @@ def _draw_debug(ax, debug, x: float, y: float) -> None:
     if debug.chosen_heading is not None:
         ax.annotate('', xy=(x + 0.8 * math.cos(debug.chosen_heading),
                             y + 0.8 * math.sin(debug.chosen_heading)), xytext=(x, y),
-                    arrowprops=dict(arrowstyle='->', color='#2c7bb6', lw=1.5), zorder=9)
+                    arrowprops={'arrowstyle': '->', 'color': '#2c7bb6', 'lw': 1.5}, zorder=9)
     if debug.mode:
         ax.text(0.01, 0.01, debug.mode, transform=ax.transAxes, fontsize=7, va='bottom')
 
@@ -55,8 +54,8 @@ def write_gif(path: Path, spec, ep, waypoints, every: int = 2, max_frames: int =
     """Write the GIF of episode `ep` (every `every`-th step, at most `max_frames` frames)."""
     import matplotlib
     matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
+    import matplotlib.pyplot as plt
     n = len(ep.snapshots)
     every = max(every, math.ceil(n / max_frames))
     frames = list(range(0, n, every))

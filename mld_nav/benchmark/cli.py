@@ -24,11 +24,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
-from mld_nav.benchmark.runner import RESULTS_FILE, make_jobs, read_results, run_jobs
+from mld_nav.benchmark.runner import make_jobs, read_results, RESULTS_FILE, run_jobs
 
 __all__ = ['main', 'parse_planners', 'parse_faults', 'resolve_envs', 'resolve_suite',
            'BenchmarkInputError']
@@ -64,9 +64,8 @@ def resolve_envs(text: str) -> dict[str, str]:
     config/scenarios (or the installed share dir); `family:<name>` is a procedural family.
     Each file is loaded once to validate it.
     """
-    from sim_world.scenario import (PAPER_ENVIRONMENTS, ScenarioError, load_scenario,
-                                    scenario_path)
     from mld_nav.benchmark.runner import FAMILY_PREFIX
+    from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, scenario_path, ScenarioError
     items = [s.strip() for s in text.split(',') if s.strip()]
     paths: list[Path] = []
     families: dict[str, str] = {}
@@ -111,7 +110,7 @@ def resolve_envs(text: str) -> dict[str, str]:
 
 
 def _exists(name: str) -> bool:
-    from sim_world.scenario import ScenarioError, scenario_path
+    from sim_world.scenario import scenario_path, ScenarioError
     try:
         return scenario_path(name).is_file()
     except ScenarioError:
@@ -131,8 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='with --suite: train | validation | test (its fixed seeds; '
                    '--runs and --seed-start then only narrow them)')
     p.add_argument('--faults', default='clean',
-                   help="comma list of fault presets (clean, dropout20_noise5cm, delay100ms, "
-                   "odom_drift1pct, all); default clean")
+                   help='comma list of fault presets (clean, dropout20_noise5cm, delay100ms, '
+                   'odom_drift1pct, all); default clean')
     p.add_argument('--runs', type=int, default=100, help='randomised runs per environment')
     p.add_argument('--seed-start', type=int, default=0, help='first seed (seeds: start..+runs)')
     p.add_argument('--obstacles', choices=('dynamic', 'static', 'both'), default='dynamic',
@@ -168,8 +167,8 @@ def main(argv: list[str] | None = None) -> int:
         faults = parse_faults(args.faults)
         if args.suite:
             envs, seeds = resolve_suite(args.suite, args.split)
-            seeds = [s for s in seeds if s >= args.seed_start][:args.runs if runs_given
-                                                                 else None]
+            seeds = [s for s in seeds if s >= args.seed_start]
+            seeds = seeds[:args.runs if runs_given else None]
         else:
             envs = resolve_envs(args.envs)
             seeds = list(range(args.seed_start, args.seed_start + args.runs))

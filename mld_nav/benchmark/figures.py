@@ -16,12 +16,11 @@ need not carry trajectories.
 from __future__ import annotations
 
 import math
-import warnings
 from pathlib import Path
-
-import numpy as np
+import warnings
 
 from mld_nav.benchmark.runner import RunKey, RunRecord, world_for
+import numpy as np
 from sim_world.scenario_schema import file_stem
 
 __all__ = ['make_all', 'trajectories_figure', 'summary_figure', 'comparison_figures',

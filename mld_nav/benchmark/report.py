@@ -9,8 +9,8 @@ true whatever the runs turn out to be.
 from __future__ import annotations
 
 import math
-import statistics
 from pathlib import Path
+import statistics
 
 from mld_nav.benchmark.paper_table1 import PAPER_ABSTRACT, PAPER_TABLE1
 from mld_nav.benchmark.runner import RunKey, RunRecord
@@ -77,8 +77,8 @@ def _overall(sums, planner: str, mode: str) -> dict:
         'success': sum(s.success * s.runs for s in mine) / runs if runs else math.nan,
         'collided': sum(s.collisions for s in mine), 'timeouts': sum(s.timeouts for s in mine),
         'at_rest': sum(s.collided_at_rest for s in mine),
-        'path': _mean(s.path_avg for s in mine), 'optimality': _mean(s.optimality_avg
-                                                                    for s in mine),
+        'path': _mean(s.path_avg for s in mine),
+        'optimality': _mean(s.optimality_avg for s in mine),
         'runtime': _mean(s.runtime_avg for s in mine),
         'arrival': _mean(s.arrival_avg for s in mine),
         'clearance': min((s.clearance_min for s in mine if math.isfinite(s.clearance_min)),
@@ -152,7 +152,7 @@ def _versus_paper(sums, planner: str, mode: str) -> list[str]:
         f'rest: a moving obstacle ran into it; {o["timeouts"]} timeouts); the paper: 0 %.',
         f'- Optimality (mean of per-environment means): ours {fmt(o["optimality"], 1, True)}, '
         f'the paper\'s abstract {fmt(PAPER_ABSTRACT["optimality"], 2, True)}; ours is at least '
-        f'the paper\'s in {beat_opt} of {len(rows)} environments.',
+        f"the paper's in {beat_opt} of {len(rows)} environments.",
         f'- Path length (mean of environment means): ours {fmt(o["path"])} m, the paper '
         f'{PAPER_ABSTRACT["path_length_avg"]} units; the worlds are ours, so compare '
         'optimality rather than lengths.',

@@ -19,17 +19,17 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+from dataclasses import asdict, dataclass, field
 import functools
 import hashlib
 import json
 import multiprocessing
+from pathlib import Path
 import signal
 import sys
 import threading
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 from mld_nav.metrics import RunMetrics
 
@@ -52,6 +52,7 @@ def code_version() -> str:
             digest.update(source.relative_to(root.parent).as_posix().encode())
             digest.update(source.read_bytes())
     return digest.hexdigest()[:12]
+
 
 # wall-clock fields: they differ between two executions of the same run
 NONDETERMINISTIC_FIELDS = ('runtime_planner', 'runtime_total', 'step_time_p50', 'step_time_p99')

@@ -11,16 +11,16 @@ re-run from their keys (to look at how each family fails).
 
 from __future__ import annotations
 
+from collections import Counter
 import csv
 import math
-import warnings
-from collections import Counter
 from pathlib import Path
+import warnings
 
-from mld_nav.benchmark.figures import PLANNER_COLOURS, _draw_run, _plt, rerun
+from mld_nav.benchmark.figures import _draw_run, _plt, PLANNER_COLOURS, rerun
 from mld_nav.benchmark.report import _elapsed, time_breakdown
 from mld_nav.benchmark.runner import RunKey, RunRecord
-from mld_nav.benchmark.table import Summary, fmt, summarise
+from mld_nav.benchmark.table import fmt, summarise, Summary
 
 __all__ = ['fault_summaries', 'write_suite_outputs', 'SUITE_COLUMNS']
 
@@ -190,7 +190,7 @@ def write_suite_outputs(out: Path, records: dict[RunKey, RunRecord], envs: dict[
         f'{len({k.scenario for k in records})} families or environments; fault presets '
         f'{", ".join(sorted({k.faults for k in records}))}; seeds {seeds[0]}..{seeds[-1]}. '
         'Generated from `runs.jsonl` by `mld_nav benchmark`. Success and collisions are judged '
-        'on the simulator\'s truth; optimality (optimal / path length) and arrival time over '
+        "on the simulator's truth; optimality (optimal / path length) and arrival time over "
         'successful runs.', '',
         '## Results', '', table, '',
         '## Elapsed time', '', *_elapsed(log), '', *time_breakdown(records), '',

@@ -11,10 +11,10 @@ success, collisions and timeouts over all runs.
 from __future__ import annotations
 
 import csv
-import math
-import statistics
 from dataclasses import dataclass
+import math
 from pathlib import Path
+import statistics
 
 from mld_nav.benchmark.paper_table1 import PAPER_TABLE1, PaperRow
 from mld_nav.benchmark.runner import RunKey, RunRecord
@@ -190,7 +190,7 @@ def write_table1(sums: list[Summary], out: Path, planner: str = 'mld',
             '"runtime" is our wall-clock planner time per run (sum of `step` calls, successful '
             'runs); the paper\'s is MATLAB run time. "sim arrival" is simulated seconds to the '
             'goal. Lengths and optimality over successful runs; optimality = mean optimal / '
-            'mean actual, with the optimum to the goal disc (the way the paper\'s rows check, '
+            "mean actual, with the optimum to the goal disc (the way the paper's rows check, "
             'like for like: a run ends on entering the goal tolerance); failure over all runs. '
             '"optimal '
             'length" is to the goal point, as the paper\'s. Optima are for the circumscribed '

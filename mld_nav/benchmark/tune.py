@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 import statistics
 import sys
-from pathlib import Path
 
-from mld_nav.benchmark.runner import Job, RunKey, read_results, run_jobs
+from mld_nav.benchmark.runner import Job, read_results, run_jobs, RunKey
 
 __all__ = ['GRIDS', 'TUNING_ENVS', 'TUNING_SEEDS', 'main']
 

@@ -14,9 +14,8 @@ The loops run compiled (kernels.align_icp, kernels.still_residuals).
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.mld import kernels
+import numpy as np
 
 __all__ = ['align_tracks', 'shift_covariance', 'static_consistency']
 

@@ -12,9 +12,9 @@ parameter. Profiles live in `config/mld_*.yaml` in ROS 2 parameter-file form
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, field
 import math
 import pathlib
-from dataclasses import dataclass, field
 
 import yaml
 

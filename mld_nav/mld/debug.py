@@ -11,8 +11,8 @@ and a run nobody looks into never builds them.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
+import math
 
 from mld_nav.types import Candidate, DebugInfo
 

@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.mld import kernels
 import numpy as np
 from scipy import ndimage
-
-from mld_nav.mld import kernels
 
 __all__ = ['ScanMemory', 'surface_samples']
 

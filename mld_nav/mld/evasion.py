@@ -22,14 +22,13 @@ import functools
 import math
 from typing import NamedTuple
 
-import numpy as np
-
+from mld_nav.footprint import polygon_distance
 from mld_nav.mld import kernels
 from mld_nav.mld.command import limit
-from mld_nav.footprint import polygon_distance
 from mld_nav.mld.geometry import clearance
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D
+import numpy as np
 
 __all__ = ['rollout', 'rollout_from', 'square_distance', 'StaticContact', 'Evasion',
            'evasive_command', 'held_contact', 'shield']

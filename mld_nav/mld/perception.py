@@ -8,13 +8,12 @@ obstacle points (a beam at or beyond range_max is free space up to range_max).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
+import math
 
 from mld_nav.mld import kernels
 from mld_nav.types import Pose2D, Scan
+import numpy as np
 
 __all__ = ['ScanPoints', 'scan_problem', 'scan_to_points']
 

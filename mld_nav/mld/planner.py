@@ -15,14 +15,12 @@ import dataclasses
 import functools
 import math
 
-import numpy as np
-
 from mld_nav.mld import inputs, kernels
 from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
-from mld_nav.mld.evasion import StaticContact, evasive_command, held_contact, shield
+from mld_nav.mld.evasion import evasive_command, held_contact, shield, StaticContact
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
@@ -31,8 +29,9 @@ from mld_nav.mld.safety import braking_room, crosses_predictions, evaluate_dynam
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap,
-                           Status, Twist2D, wrap_angle)
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D,
+                           wrap_angle)
+import numpy as np
 
 __all__ = ['MLDPlanner']
 

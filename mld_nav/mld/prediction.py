@@ -10,9 +10,8 @@ that reaches one is reflected off it (`predict_with_bounces`, `SurfaceMemory`).
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.mld import kernels
+import numpy as np
 
 __all__ = ['prediction_times', 'predict_positions', 'predict_with_bounces', 'SurfaceMemory',
            'MEMORY_TIME', 'MEMORY_CELL', 'SEEN_THROUGH']

@@ -19,14 +19,13 @@ plus a commitment term against flip-flopping between headings.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
-from dataclasses import dataclass
-
-import numpy as np
 
 from mld_nav.mld import kernels
 from mld_nav.mld.config import MLDConfig
+import numpy as np
 
 __all__ = ['CandidateSet', 'free_distance', 'free_distances', 'polygon_free_distances',
            'sweep_polygon', 'footprint_free_distance', 'build_candidates',

@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.geometry import points_to_segment
 from mld_nav.mld.priority import (CandidateSet, dynamic_clearance, footprint_free_distance,
                                   free_distance)
 from mld_nav.planner_base import RobotLimits
+import numpy as np
 
 __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 

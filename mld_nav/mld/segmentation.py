@@ -19,10 +19,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from mld_nav.mld import kernels
 from mld_nav.mld.perception import ScanPoints
+import numpy as np
 
 CARVE_MARGIN = 0.1  # [m] a disc's points lie within the track's radius plus this of its centre
 CARVE_DEPTH = 0.05  # [m] a jump of the outline is wider than this (5 sigma of range noise)

@@ -12,13 +12,12 @@ odometry frame, so only the new robot centre is needed).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
-from dataclasses import dataclass
-
-import numpy as np
 
 from mld_nav.mld import kernels
+import numpy as np
 
 __all__ = ['CircleReading', 'circle_counts', 'compare_counts']
 

@@ -16,22 +16,21 @@ below `static_speed` (hysteresis); clusters larger than `max_dynamic_extent` are
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
-
-import numpy as np
-from scipy.optimize import linear_sum_assignment
+import functools
 
 from mld_nav.mld import kernels
-from mld_nav.mld.alignment import ANCHOR_NOISE, align_tracks, prior_term, static_consistency
+from mld_nav.mld.alignment import align_tracks, ANCHOR_NOISE, prior_term, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import Deferred
-from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
-from mld_nav.mld.prediction import (SurfaceMemory, predict_positions, predict_with_bounces,
-                                    prediction_times)
-from mld_nav.mld.segmentation import Segments, body_discs, segment_scan
+from mld_nav.mld.perception import scan_problem, scan_to_points, ScanPoints
+from mld_nav.mld.prediction import (predict_positions, predict_with_bounces, prediction_times,
+                                    SurfaceMemory)
+from mld_nav.mld.segmentation import body_discs, segment_scan, Segments
 from mld_nav.types import Pose2D, Scan, TrackedObstacle
+import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 __all__ = ['ObstacleTracker', 'TrackFrame']
 

@@ -9,17 +9,16 @@ from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from msg_adapters.transforms import tf_message_type
 from nav_msgs.msg import Odometry
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import (qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile,
+                       QoSReliabilityPolicy)
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
-
-from msg_adapters.transforms import tf_message_type
 
 __all__ = ['recorded_topics', 'to_bag_qos', 'msgtype_name', 'LATCHED', 'BEST_EFFORT_10']
 

@@ -15,22 +15,21 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
-
-import rclpy
-import rclpy.utilities
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.signals import SignalHandlerOptions
 
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.picture import draw_run
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.recorder_node import RecorderNode
-from mld_nav.nodes.runner import CONFIG_ERRORS, STOP, install_stop_handlers
-from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file,
-                                           recorder_overrides, sim_overrides)
+from mld_nav.nodes.runner import CONFIG_ERRORS, install_stop_handlers, STOP
+from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file, recorder_overrides,
+                                           sim_overrides)
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+import rclpy.utilities
 
 __all__ = ['run_scenario', 'main', 'demo_main', 'build_parser']
 

@@ -123,8 +123,8 @@ def tf2_buffer(node):
     argument; (None, None) when tf2_ros is not importable (the parameters stand in).
     """
     try:
-        import tf2_ros
         from rclpy.time import Time
+        import tf2_ros
     except ImportError:
         return None, None
     buffer = tf2_ros.Buffer()

@@ -18,11 +18,10 @@ With `autostart: true` the node configures and activates itself (no manager need
 
 from __future__ import annotations
 
-from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
-
 from mld_nav.nodes.params import ParameterError
-from mld_nav.nodes.planner_node import ZERO, PlannerNode, default_factory
+from mld_nav.nodes.planner_node import default_factory, PlannerNode, ZERO
 from mld_nav.nodes.runner import run_node
+from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
 
 __all__ = ['ManagedPlannerNode', 'main']
 

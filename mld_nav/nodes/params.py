@@ -10,11 +10,10 @@ outside its range is refused by rclpy at declaration, with the parameter's name;
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
+import math
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.node import Node
 
 __all__ = ['ParamSpec', 'declare_table', 'mld_param_table', 'ParameterError']
@@ -29,12 +28,12 @@ class ParameterError(ValueError):
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One ROS parameter: name, default (its type is the parameter's), description, range."""
+    """One ROS parameter: name, default (its type is the parameter's), description, bounds."""
 
     name: str
     default: object
     description: str
-    range: tuple[float, float] | None = None
+    bounds: tuple[float, float] | None = None
     dynamic: bool = False  # may change at run time
 
     def descriptor(self) -> ParameterDescriptor:
@@ -45,13 +44,13 @@ class ParamSpec:
             d.type = ParameterType.PARAMETER_DOUBLE_ARRAY
         else:
             d.type = _TYPES[type(self.default)]
-        if self.range is not None and isinstance(self.default, float):
+        if self.bounds is not None and isinstance(self.default, float):
             d.floating_point_range = [FloatingPointRange(
-                from_value=float(self.range[0]), to_value=float(self.range[1]), step=0.0)]
-        elif self.range is not None and isinstance(self.default, int) \
+                from_value=float(self.bounds[0]), to_value=float(self.bounds[1]), step=0.0)]
+        elif self.bounds is not None and isinstance(self.default, int) \
                 and not isinstance(self.default, bool):
-            d.integer_range = [IntegerRange(from_value=int(self.range[0]),
-                                            to_value=int(self.range[1]), step=0)]
+            d.integer_range = [IntegerRange(from_value=int(self.bounds[0]),
+                                            to_value=int(self.bounds[1]), step=0)]
         return d
 
 
@@ -83,9 +82,9 @@ def declare_table(node: Node, table: tuple[ParamSpec, ...]) -> dict:
 
 def in_range(spec: ParamSpec, value) -> str:
     """'' when `value` fits `spec`, else the reason."""
-    if spec.range is None or isinstance(value, (bool, str, list)):
+    if spec.bounds is None or isinstance(value, (bool, str, list)):
         return ''
-    lo, hi = spec.range
+    lo, hi = spec.bounds
     if not (math.isfinite(value) and lo <= value <= hi):
         return f'{spec.name}={value!r} is outside [{lo}, {hi}]'
     return ''

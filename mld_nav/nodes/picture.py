@@ -31,7 +31,6 @@ def draw_run(spec, traj, metrics, optimal, path: str | Path) -> Path:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.render import draw_obstacle_states, draw_trajectory, draw_world
 
     fig, ax = plt.subplots(figsize=(7, 7))

@@ -8,11 +8,11 @@ logs (the rules themselves are `mld_nav.input_gate`'s; docs/ros.md, "Safe behavi
 
 from __future__ import annotations
 
-import dataclasses
 from collections import Counter, deque
+import dataclasses
 
-from mld_nav.input_gate import (Coverage, GateConfig, InputGate, Verdict, blind_reason,
-                                coverage, scaled, speed_factor)
+from mld_nav.input_gate import (blind_reason, Coverage, coverage, GateConfig, InputGate, scaled,
+                                speed_factor, Verdict)
 from mld_nav.types import Pose2D, Scan, Twist2D
 
 __all__ = ['NodeInputs']

@@ -13,36 +13,35 @@ Twist, then a clean exit.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import dataclasses
 import functools
 import math
 import time
-from collections.abc import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from mld_nav.input_gate import blind_reason
+from mld_nav.nodes.build import PlannerBuild, same_goal
+from mld_nav.nodes.frames import BaseFrame, tf2_buffer, TransformError, Transforms
+from mld_nav.nodes.params import declare_table, in_range, ParamSpec
+from mld_nav.nodes.planner_inputs import NodeInputs
+from mld_nav.nodes.planner_params import (config_from_values, DYNAMIC_NAMES, planner_table,
+                                          PlannerNodeConfig)
+from mld_nav.nodes.runner import run_node
+from mld_nav.planner_base import make_planner, Planner
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
+from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, planner_markers,
+                          scan_from_msg, status_to_msg, twist_stamped_to_msg, twist_to_msg)
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import (qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile,
+                       QoSReliabilityPolicy)
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
-
-from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, planner_markers,
-                          scan_from_msg, status_to_msg, twist_stamped_to_msg, twist_to_msg)
-from mld_nav.input_gate import blind_reason
-from mld_nav.nodes.build import PlannerBuild, same_goal
-from mld_nav.nodes.frames import BaseFrame, TransformError, Transforms, tf2_buffer
-from mld_nav.nodes.params import ParameterError, ParamSpec, declare_table, in_range
-from mld_nav.nodes.planner_inputs import NodeInputs
-from mld_nav.nodes.planner_params import (DYNAMIC_NAMES, PlannerNodeConfig, config_from_values,
-                                          planner_table)
-from mld_nav.nodes.runner import run_node
-from mld_nav.planner_base import Planner, make_planner
-from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
 
 __all__ = ['PlannerNode', 'default_factory', 'main']
 

@@ -9,11 +9,11 @@ the planners that read only that.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from mld_nav.footprint import FootprintError, parse_footprint
-from mld_nav.nodes.params import ParameterError, ParamSpec, in_range, mld_param_table
+from mld_nav.nodes.params import in_range, mld_param_table, ParameterError, ParamSpec
 from mld_nav.planner_base import RobotLimits
 
 __all__ = ['PLANNER_TABLE', 'PlannerNodeConfig', 'planner_table', 'config_from_values',
@@ -21,7 +21,7 @@ __all__ = ['PLANNER_TABLE', 'PlannerNodeConfig', 'planner_table', 'config_from_v
 
 PLANNER_TABLE = (
     ParamSpec('planner', 'mld', 'planner from the registry: mld, bug2, dwa, vfh, vo, ...'),
-    ParamSpec('seed', 0, 'seed of the planner\'s random generator', (0, 2**31 - 1)),
+    ParamSpec('seed', 0, "seed of the planner's random generator", (0, 2**31 - 1)),
     ParamSpec('max_vel_x', 2.0, '[m/s] max forward speed (lowered at run time: a cap)',
               (0.01, 20.0), dynamic=True),
     ParamSpec('min_vel_x', 0.0, '[m/s] min forward speed (<= 0: reverse allowed)', (-20.0, 0.0)),
@@ -40,10 +40,10 @@ PLANNER_TABLE = (
     ParamSpec('watchdog_timeout', 0.3, '[s] no fresh scan or odometry this long: zero Twist',
               (0.01, 10.0), dynamic=True),
     ParamSpec('cmd_vel_stamped', False, 'publish geometry_msgs/TwistStamped instead of Twist'),
-    ParamSpec('enable_stamped_cmd_vel', False, 'Nav2\'s name for cmd_vel_stamped (either one '
+    ParamSpec('enable_stamped_cmd_vel', False, "Nav2's name for cmd_vel_stamped (either one "
               'set: TwistStamped)'),
     ParamSpec('base_frame', '', 'robot base frame, the odometry child frame ("": the first '
-              'odometry message\'s, e.g. base_footprint or base_link)'),
+              "odometry message's, e.g. base_footprint or base_link)"),
     ParamSpec('odom_frame', 'odom', 'odometry frame, the frame goals must be given in'),
     ParamSpec('scan_frame', '', 'accepted LaserScan frame_id ("" accepts any)'),
     ParamSpec('scan_mount', [0.0, 0.0, 0.0], '[m, m, rad] pose of the scan frame in the base '
@@ -55,7 +55,7 @@ PLANNER_TABLE = (
     ParamSpec('goal_y', math.nan, '[m] goal at start-up (NaN: wait for /goal_pose)'),
     ParamSpec('sync_odom', False, 'wait for odometry stamped at or after each scan before '
               'planning (lock-step simulation)'),
-    ParamSpec('publish_markers', True, 'publish the planner\'s view as a MarkerArray',
+    ParamSpec('publish_markers', True, "publish the planner's view as a MarkerArray",
               dynamic=True),
     ParamSpec('stamp_tolerance', 0.5, '[s] a scan or odometry stamped farther than this from '
               'the clock (ahead or behind) is dropped', (0.01, 1e6)),

@@ -7,8 +7,8 @@ sleep); `Probe.wait_matched()` waits for discovery of every publisher and subscr
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
+import time
 
 from rclpy.node import Node
 

@@ -16,23 +16,22 @@ killed with SIGKILL loses at most that much (`mld_nav replay reindex` completes 
 
 from __future__ import annotations
 
-import math
-import time
 from collections.abc import Callable
+import math
 from pathlib import Path
+import time
 
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.serialization import serialize_message
-
-from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, safety_from_msg,
-                          stamp_to_ns, status_from_msg)
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.bag_topics import msgtype_name, recorded_topics, to_bag_qos
 from mld_nav.nodes.params import ParameterError
 from mld_nav.nodes.runner import run_node
 from mld_nav.recording import BagWriter, RunRecorder, write_metrics, write_metrics_json
 from mld_nav.types import Goal, Status
+from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, safety_from_msg,
+                          stamp_to_ns, status_from_msg)
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.serialization import serialize_message
 
 __all__ = ['RecorderNode', 'main', 'RECORDER_PARAMETERS']
 
@@ -68,8 +67,8 @@ class RecorderNode(Node):
         if not 0.0 < p['flush_period'] <= 60.0:
             raise ParameterError(f'flush_period={p["flush_period"]} is outside (0, 60] s')
         self.out_dir = Path(p['out_dir'])
-        labels = dict(scenario=p['scenario'], category=p['category'],
-                      planner=p['planner_name'], seed=int(p['seed']), dynamic=p['dynamic'])
+        labels = {'scenario': p['scenario'], 'category': p['category'],
+                  'planner': p['planner_name'], 'seed': int(p['seed']), 'dynamic': p['dynamic']}
         limit = p['time_limit'] if p['time_limit'] > 0 else math.inf
         self.run = RunRecorder(time_limit=limit, labels=labels,
                                optimal_length=p['optimal_length'])

@@ -16,18 +16,17 @@ from __future__ import annotations
 import argparse
 import time
 
-import rclpy
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry
-from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rclpy.serialization import deserialize_message
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.reader import BagReader, TopicNames
 from msg_adapters.rosbags_adapters import stamp_to_ns
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 
 __all__ = ['ReplayPublisherNode', 'main']
 
@@ -54,7 +53,7 @@ class ReplayPublisherNode(Node):
             'clock': self.create_publisher(Clock, 'clock', RELIABLE),
             'goal': self.create_publisher(PoseStamped, 'goal_pose', LATCHED),
         }
-        self.published = {role: 0 for role in self.pubs}
+        self.published = dict.fromkeys(self.pubs, 0)
 
     def wait_for_subscribers(self, count: int, timeout: float = 10.0) -> bool:
         """Wait until `count` subscribers are matched on /scan, /odom and /clock."""

@@ -11,18 +11,17 @@ executor half shut down); the node's `stop()` then says its last words and the p
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import signal
 import sys
 import threading
-from collections.abc import Callable
 
+from mld_nav.nodes.build import abandon_builds
+from mld_nav.nodes.params import ParameterError
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
-
-from mld_nav.nodes.build import abandon_builds
-from mld_nav.nodes.params import ParameterError
 
 __all__ = ['run_node', 'spin_until_stopped', 'install_stop_handlers', 'STOP', 'CONFIG_ERRORS']
 

@@ -10,10 +10,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import yaml
-from rclpy.parameter import Parameter
-
 from mld_nav.nodes.params import ParameterError
+from rclpy.parameter import Parameter
+import yaml
 
 __all__ = ['read_params_file', 'planner_overrides', 'sim_overrides', 'recorder_overrides']
 

@@ -15,13 +15,12 @@ no contact when the bag has neither. Samples are kept in compact arrays while st
 
 from __future__ import annotations
 
-import math
 from array import array
-
-import numpy as np
+import math
 
 from mld_nav.metrics import RunMetrics
 from mld_nav.types import Goal, Pose2D, Scan, Twist2D
+import numpy as np
 
 __all__ = ['scan_clearance', 'RunTrace', 'metrics_from_bag', 'first_goal', 'feed_trace',
            'message_stamp']
@@ -143,8 +142,8 @@ def message_stamp(m, use_log_time: bool = False) -> int:
 
 def feed_trace(trace: RunTrace, m, use_log_time: bool = False) -> None:
     """Put one decoded bag message into `trace` (AdapterError for an invalid one)."""
-    from msg_adapters.rosbags_adapters import odometry_from_rosbags, safety_from_rosbags, \
-        scan_from_rosbags
+    from msg_adapters.rosbags_adapters import (odometry_from_rosbags, safety_from_rosbags,
+                                               scan_from_rosbags)
     if m.role == 'safety':
         trace.add_safety(*safety_from_rosbags(m.msg))
         return

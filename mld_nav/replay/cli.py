@@ -16,12 +16,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 
 from mld_nav.planner_base import RobotLimits
 from mld_nav.replay.errors import ReplayError
-from mld_nav.replay.reader import TopicNames, resolve_bag_path
+from mld_nav.replay.reader import resolve_bag_path, TopicNames
 from mld_nav.types import Goal, Pose2D
 
 __all__ = ['main', 'run_main', 'metrics_main', 'publish_main', 'reindex_main', 'ArgParser',
@@ -138,11 +138,11 @@ def _run_parser() -> argparse.ArgumentParser:
 def _config(a):
     """The ReplayConfig of the arguments; --scenario replaces robot, mount, goal and seed."""
     from mld_nav.replay.offline import ReplayConfig
-    kwargs = dict(limits=_limits(a), goal=_goal(a), seed=a.seed,
-                  scan_mount=Pose2D(*a.scan_mount))
+    kwargs = {'limits': _limits(a), 'goal': _goal(a), 'seed': a.seed,
+              'scan_mount': Pose2D(*a.scan_mount)}
     if a.scenario:
         from mld_nav.harness import limits_for
-        from sim_world.scenario import ScenarioError, load_scenario
+        from sim_world.scenario import load_scenario, ScenarioError
         try:
             spec = load_scenario(a.scenario).instantiate(a.scenario_seed)
         except (ScenarioError, OSError) as exc:

@@ -7,9 +7,9 @@ non-zero for a damaged bag unless `--recover` is given.
 
 from __future__ import annotations
 
-import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
+import sqlite3
 
 from mld_nav.replay.mcap_walk import check_mcap
 

@@ -12,17 +12,16 @@ stamps out of order.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Iterator
 from pathlib import Path
+import struct
 
-from rosbags.interfaces import Connection, ConnectionExtRosbag2, MessageDefinition, \
-    MessageDefinitionFormat
+from mld_nav.replay.mcap_walk import (Integrity, MAGIC, McapWalk, OP_CHANNEL, OP_MESSAGE,
+                                      OP_SCHEMA, read_string)
+from rosbags.interfaces import (Connection, ConnectionExtRosbag2, MessageDefinition,
+                                MessageDefinitionFormat)
 from rosbags.rosbag2.storage_mcap import get_qos
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
-from mld_nav.replay.mcap_walk import (MAGIC, OP_CHANNEL, OP_MESSAGE, OP_SCHEMA, Integrity,
-                                      McapWalk, read_string)
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 __all__ = ['RecoveredMcap', 'MAGIC']
 

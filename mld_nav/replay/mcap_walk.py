@@ -13,12 +13,12 @@ record when it is uncompressed.
 
 from __future__ import annotations
 
-import struct
-import zlib
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+import struct
+import zlib
 
 from rosbags.rosbag2.storage_mcap import decompress
 

@@ -10,28 +10,27 @@ CSV and annotated bag are written as the replay goes. Steps continue after the p
 
 from __future__ import annotations
 
-import math
-import time
 from array import array
 from collections import deque
 from dataclasses import dataclass, field
-
-import numpy as np
+import math
+import time
 
 from mld_nav.input_gate import blind_reason, coverage, scaled, speed_factor
 from mld_nav.metrics import RunMetrics
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.replay.bag_metrics import RunTrace, feed_trace, first_goal, message_stamp
+from mld_nav.replay.bag_metrics import feed_trace, first_goal, message_stamp, RunTrace
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.integrity import check_bag
-from mld_nav.replay.pairing import LOOKAHEAD_NS, CommandWindows, OdomSample, PairedScan, \
-    ScanOdomPairer
+from mld_nav.replay.pairing import (CommandWindows, LOOKAHEAD_NS, OdomSample, PairedScan,
+                                    ScanOdomPairer)
 from mld_nav.replay.planners import build_planner
-from mld_nav.replay.reader import BagMessage, BagReader, TopicNames, resolve_bag_path
+from mld_nav.replay.reader import BagMessage, BagReader, resolve_bag_path, TopicNames
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
 from msg_adapters.errors import AdapterError
-from msg_adapters.rosbags_adapters import odometry_from_rosbags, scan_from_rosbags, \
-    twist_from_rosbags
+from msg_adapters.rosbags_adapters import (odometry_from_rosbags, scan_from_rosbags,
+                                           twist_from_rosbags)
+import numpy as np
 
 __all__ = ['ReplayConfig', 'StepRecord', 'ReplayResult', 'replay_bag', 'build_planner',
            'published_command', 'AGREE_V', 'AGREE_OMEGA']

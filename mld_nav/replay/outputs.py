@@ -12,10 +12,9 @@ import csv
 import math
 from pathlib import Path
 
+from msg_adapters.rosbags_adapters import (markers_from_decision, status_to_rosbags,
+                                           twist_to_rosbags, TYPESTORE)
 from rosbags.rosbag2 import StoragePlugin, Writer
-
-from msg_adapters.rosbags_adapters import TYPESTORE, markers_from_decision, status_to_rosbags, \
-    twist_to_rosbags
 
 __all__ = ['CsvSink', 'AnnotatedBagSink', 'PictureSink', 'CSV_COLUMNS', 'write_json']
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mld_nav.planner_base import Planner, make_planner, planner_names
+from mld_nav.planner_base import make_planner, Planner, planner_names
 from mld_nav.replay.errors import ReplayError
 
 if TYPE_CHECKING:

@@ -13,9 +13,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from rosbags.highlevel import AnyReader
-
 from mld_nav.replay.errors import ReplayError
+from rosbags.highlevel import AnyReader
 
 __all__ = ['TopicNames', 'ROLE_TYPES', 'BagMessage', 'BagReader', 'resolve_bag_path']
 
@@ -126,9 +125,9 @@ class BagReader:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def open(self) -> None:
+    def open(self) -> None:  # noqa: A003 - the open/close pair of a file-like reader
         """Open the bag and check its topics; ReplayError on any problem."""
-        from rosbags.typesys import Stores, get_typestore
+        from rosbags.typesys import get_typestore, Stores
         target = resolve_bag_path(self.path)
         try:
             if self.recover:

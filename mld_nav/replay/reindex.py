@@ -11,15 +11,14 @@ original file is kept beside it as `<name>.mcap.orig`.
 
 from __future__ import annotations
 
-import os
-import shutil
 from dataclasses import dataclass
+import os
 from pathlib import Path
-
-from rosbags.rosbag2 import StoragePlugin, Writer
+import shutil
 
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.mcap_recover import RecoveredMcap
+from rosbags.rosbag2 import StoragePlugin, Writer
 
 __all__ = ['ReindexResult', 'reindex_bag']
 

@@ -10,19 +10,19 @@ ray casting (numpy), so a bag of any length can be made in seconds.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
+import math
 from pathlib import Path
 
+from mld_nav.planner_base import Planner, RobotLimits
+from mld_nav.replay.reader import TopicNames
+from mld_nav.types import Decision, Goal, Pose2D, Scan, StaticMap, Twist2D
+from msg_adapters.rosbags_adapters import (clock_to_rosbags, goal_to_rosbags,
+                                           odometry_from_rosbags, odometry_to_rosbags,
+                                           safety_to_rosbags, scan_from_rosbags, scan_to_rosbags,
+                                           twist_to_rosbags, TYPESTORE)
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
-
-from mld_nav.replay.reader import TopicNames
-from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import Decision, Goal, Pose2D, Scan, StaticMap, Twist2D
-from msg_adapters.rosbags_adapters import TYPESTORE, clock_to_rosbags, goal_to_rosbags, \
-    odometry_from_rosbags, odometry_to_rosbags, safety_to_rosbags, scan_from_rosbags, \
-    scan_to_rosbags, twist_to_rosbags
 
 __all__ = ['BagWriter', 'room_ranges', 'synthetic_run', 'write_synthetic_bag', 'WireFaithful',
            'write_recorded_steps', 'ROOM_HALF']

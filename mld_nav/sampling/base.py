@@ -18,22 +18,20 @@ the speed is capped so that the robot can stop short of the nearest unexplained 
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 import math
 import time
-from dataclasses import dataclass
-
-import numpy as np
-import shapely
 
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.sampling.collision import InflatedMap, MapError
 from mld_nav.sampling.config import config_from_params
-from mld_nav.sampling.geometry import (KnownRegions, escape_point, points_near_polyline,
+from mld_nav.sampling.geometry import (escape_point, KnownRegions, points_near_polyline,
                                        scan_points_world)
 from mld_nav.sampling.roadmap import path_length
 from mld_nav.sampling.tracker import PathTracker
-from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
-                           Twist2D)
+from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D
+import numpy as np
+import shapely
 
 __all__ = ['PlanResult', 'SamplingPlanner']
 

@@ -12,11 +12,10 @@ quarter circle at 0.25 m).
 
 from __future__ import annotations
 
+from mld_nav.types import StaticMap
 import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
-
-from mld_nav.types import StaticMap
 
 __all__ = ['InflatedMap', 'MapError']
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 
 __all__ = ['SamplingConfig', 'config_from_params']
 

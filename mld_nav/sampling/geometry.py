@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-import shapely
-
 from mld_nav.sampling.collision import InflatedMap
 from mld_nav.types import Pose2D, Scan, StaticMap
+import numpy as np
+import shapely
 
 __all__ = ['scan_points_world', 'points_near_polyline', 'escape_point', 'KnownRegions']
 

@@ -5,10 +5,9 @@ Stappen 1999, "The Gaussian sampling strategy for probabilistic roadmap planners
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.sampling.collision import InflatedMap
-from mld_nav.sampling.prm import RoadmapPlanner, draw_free, uniform_configurations
+from mld_nav.sampling.prm import draw_free, RoadmapPlanner, uniform_configurations
+import numpy as np
 
 __all__ = ['GSPlanner', 'gaussian_pairs']
 

@@ -7,11 +7,10 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from mld_nav.sampling.base import PlanResult, SamplingPlanner
 from mld_nav.sampling.collision import InflatedMap
 from mld_nav.sampling.roadmap import Roadmap, shortcut_path
+import numpy as np
 
 __all__ = ['RoadmapPlanner', 'PRMPlanner', 'uniform_configurations', 'draw_free']
 

@@ -5,10 +5,9 @@ The randomized bridge builder: a roadmap sampled with the bridge test (Hsu, Jian
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.sampling.collision import InflatedMap
-from mld_nav.sampling.prm import RoadmapPlanner, draw_free, uniform_configurations
+from mld_nav.sampling.prm import draw_free, RoadmapPlanner, uniform_configurations
+import numpy as np
 
 __all__ = ['RBBPlanner', 'bridge_test']
 

@@ -10,13 +10,12 @@ shortened by greedy shortcutting.
 
 from __future__ import annotations
 
+from mld_nav.sampling.collision import InflatedMap
 import numpy as np
-import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
-
-from mld_nav.sampling.collision import InflatedMap
+import shapely
 
 __all__ = ['Roadmap', 'shortcut_path', 'path_length']
 

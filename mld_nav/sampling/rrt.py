@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-from scipy.spatial import cKDTree
-
 from mld_nav.sampling.base import PlanResult, SamplingPlanner
 from mld_nav.sampling.collision import InflatedMap
 from mld_nav.sampling.prm import uniform_configurations
 from mld_nav.sampling.roadmap import shortcut_path
+import numpy as np
+from scipy.spatial import cKDTree
 
 __all__ = ['RRTPlanner', 'RandomTree', 'extend', 'connect', 'new_state']
 

@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D, wrap_angle
+import numpy as np
 
 __all__ = ['PathTracker']
 
