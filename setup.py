@@ -11,10 +11,11 @@ from setuptools.command.install import install
 
 class InstallCompiled(install):
     """
-    Install, then compile the planner's numba kernels into the installed package's cache, so
-    that the first start of the installed planner loads them (about a second) instead of
-    compiling them (a minute and more on 2 cores). MLD_NAV_NO_PRECOMPILE=1 skips it; a
-    failure only warns (the node then compiles in the background at its first start).
+    Install, then compile the planner's numba kernels into the installed package's cache.
+
+    The first start of the installed planner then loads them (about a second) instead of compiling
+    them (a minute and more on 2 cores). MLD_NAV_NO_PRECOMPILE=1 skips it; a failure only warns
+    (the node then compiles in the background at its first start).
     """
 
     def run(self):
@@ -31,7 +32,7 @@ package_name = 'mld_nav'
 
 
 def config_files(sub):
-    """Data files under config/<sub>, for share/mld_nav/config/<sub>."""
+    """Return data files under config/<sub>, for share/mld_nav/config/<sub>."""
     return [f for f in glob.glob(os.path.join('config', sub, '*')) if os.path.isfile(f)]
 
 

@@ -21,7 +21,7 @@ PROFILES = ('turtlebot3', 'jackal', 'paper')
 
 
 def generate_launch_description():
-    """The planner node with a profile and the robot's topics."""
+    """Return the planner node with a profile and the robot's topics."""
     arg = LaunchConfiguration
     args = [
         DeclareLaunchArgument('profile', default_value='turtlebot3',

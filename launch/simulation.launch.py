@@ -1,6 +1,7 @@
 """
-The simulated world, the planner and the recorder as three processes:
-`ros2 launch mld_nav simulation.launch.py scenario:=mix_1 out_dir:=results/sim`.
+The simulated world, the planner and the recorder as three processes.
+
+`ros2 launch mld_nav simulation.launch.py scenario:=mix_1 out_dir:=results/sim`
 
 The world runs in real time (its `mode: realtime`) and publishes /clock; the planner and the
 recorder use it. For a lock-step run that equals the headless harness's, use
@@ -19,7 +20,7 @@ SHARE = get_package_share_directory('mld_nav')
 
 
 def config(name):
-    """A parameter file shipped in share/mld_nav/config."""
+    """Return a parameter file shipped in share/mld_nav/config."""
     return os.path.join(SHARE, 'config', name)
 
 

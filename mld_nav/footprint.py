@@ -25,7 +25,7 @@ class FootprintError(ValueError):
 
 
 def parse_footprint(text: str) -> tuple[tuple[float, float], ...]:
-    """The vertices of a Nav2 footprint string "[[x, y], ...]" [m]; '' gives ()."""
+    """Return the vertices of a Nav2 footprint string "[[x, y], ...]" [m]; '' gives ()."""
     text = str(text).strip()
     if not text:
         return ()
@@ -58,7 +58,7 @@ def enclosing_disc(pts) -> tuple[float, float, float]:
 
 
 def outline(limits, n: int = 32) -> np.ndarray:
-    """The footprint's outline in base_link (k, 2) [m]: a circle as an n-gon."""
+    """Return the footprint's outline in base_link (k, 2) [m]: a circle as an n-gon."""
     if limits.shape == 'circle':
         a = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
         return limits.robot_radius * np.column_stack((np.cos(a), np.sin(a)))
@@ -67,8 +67,10 @@ def outline(limits, n: int = 32) -> np.ndarray:
 
 def polygon_distance(local: np.ndarray, pts) -> np.ndarray:
     """
-    Signed distance [m] from points in base_link (..., 2) to the polygon `pts`: positive
-    outside, minus the depth inside (the NumPy definition of the compiled kernel).
+    Return the signed distance [m] from points to the polygon `pts`.
+
+    Points in base_link (..., 2); positive outside, minus the depth inside (the NumPy definition of
+    the compiled kernel).
     """
     v = np.asarray(pts, dtype=float)
     p = np.asarray(local, dtype=float)[..., None, :]

@@ -41,7 +41,11 @@ class Episode:
 
 
 def limits_for(spec: WorldSpec) -> RobotLimits:
-    """The robot limits a planner gets for a world: its robot, its footprint and scan period."""
+    """
+    Return the robot limits a planner gets for a world.
+
+    Its robot, its footprint and scan period.
+    """
     r = spec.robot
     shape = {}
     if r.footprint == 'circle':
@@ -121,7 +125,7 @@ def run_episode(spec: WorldSpec, planner: Planner | str, *, optimal_length: floa
 
 
 def _stuck(traj: Trajectory) -> bool:
-    """True when the robot has moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
+    """Return True when the robot has moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
     if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
         return False
     # the last sample at least STUCK_WINDOW old (times are strictly increasing)

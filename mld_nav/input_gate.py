@@ -102,13 +102,13 @@ def speed_factor(cov: Coverage, min_known: float) -> float:
 
 
 def blind_reason(cov: Coverage) -> str:
-    """The status reason for a blind scan."""
+    """Return the status reason for a blind scan."""
     return (f'blind scan: none of its {cov.beams} beams is a return or +inf '
             '(NaN, below range_min or beyond range_max)')
 
 
 def scaled(cmd: Twist2D, factor: float) -> Twist2D:
-    """The command slowed by `factor` (the same path, at a fraction of the speed)."""
+    """Return the command slowed by `factor` (the same path, at a fraction of the speed)."""
     return cmd if factor >= 1.0 else Twist2D(cmd.v * factor, cmd.omega * factor)
 
 
@@ -139,7 +139,7 @@ class InputGate:
         return back
 
     def new_goal(self) -> None:
-        """A new goal: the last scan may be planned again."""
+        """Take a new goal: the last scan may be planned again."""
         self._last_scan = -math.inf
 
     def _stamp(self, what: str, stamp: float, now: float, last: float) -> Verdict:
@@ -169,7 +169,7 @@ class InputGate:
         return v
 
     def stepped(self, stamp: float) -> None:
-        """The planner stepped on the scan of `stamp`: later scans must be newer."""
+        """Note that the planner stepped on the scan of `stamp`: later scans must be newer."""
         self._last_scan = stamp
 
     def odom(self, pose: Pose2D, stamp: float, now: float) -> Verdict:

@@ -148,7 +148,11 @@ def time_near(t: np.ndarray, clearance: np.ndarray, threshold: float = NEAR_DIST
 
 
 def rising_edges(flags) -> int:
-    """Number of False -> True transitions (a contact that starts at sample 0 counts)."""
+    """
+    Return the number of False -> True transitions.
+
+    A contact that starts at sample 0 counts.
+    """
     f = np.asarray(flags, dtype=bool)
     if f.size == 0:
         return 0
@@ -157,9 +161,11 @@ def rising_edges(flags) -> int:
 
 def impact(v, omega, collision) -> tuple[float, float]:
     """
-    (v [m/s], omega [rad/s]) at the last sample before the first contact, the velocity the
-    robot met the obstacle with (the contact sample itself says 0: the robot has stopped);
-    the first sample's when the run starts in contact; (nan, nan) without a contact.
+    Return the velocity (v [m/s], omega [rad/s]) the robot met the obstacle with.
+
+    The velocity at the last sample before the first contact (the contact sample itself says 0: the
+    robot has stopped); the first sample's when the run starts in contact; (nan, nan) without a
+    contact.
     """
     c = np.asarray(collision, dtype=bool)
     if not c.any():
@@ -169,7 +175,11 @@ def impact(v, omega, collision) -> tuple[float, float]:
 
 
 def at_rest(m: RunMetrics) -> bool:
-    """The run collided with the robot at rest (|v| < REST_V and |omega| < REST_OMEGA)."""
+    """
+    Tell whether the run collided with the robot at rest.
+
+    At rest: |v| < REST_V and |omega| < REST_OMEGA.
+    """
     return (m.collisions > 0 and abs(m.impact_v) < REST_V
             and abs(m.impact_omega) < REST_OMEGA)
 

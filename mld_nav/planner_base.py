@@ -59,7 +59,11 @@ class RobotLimits:
 
     @property
     def polygon(self) -> tuple[tuple[float, float], ...]:
-        """The footprint's vertices in base_link [m] (the square's corners; () for a circle)."""
+        """
+        Return the footprint's vertices in base_link [m].
+
+        The square's corners; () for a circle.
+        """
         if self.footprint:
             return self.footprint
         if self.robot_radius > 0.0:
@@ -104,10 +108,14 @@ class Planner(abc.ABC):
 
         Parameters
         ----------
-        scan : the latest laser scan (sensor frame, LaserScan conventions)
-        pose : the robot's pose in the odometry frame
-        velocity : the robot's measured velocity (odometry twist, robot frame)
-        t : time [s] of this step (sim or ROS time): the time of `pose`; the scan was taken at
+        scan : Scan
+            the latest laser scan (sensor frame, LaserScan conventions)
+        pose : Pose2D
+            the robot's pose in the odometry frame
+        velocity : Twist2D
+            the robot's measured velocity (odometry twist, robot frame)
+        t : float
+            time [s] of this step (sim or ROS time): the time of `pose`; the scan was taken at
             `scan.stamp`, earlier by the sensor's latency when it has one
 
         """

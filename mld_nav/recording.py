@@ -34,7 +34,11 @@ METRICS_CSV = 'metrics.csv'
 
 
 def is_stuck(traj: Trajectory) -> bool:
-    """The harness's rule: moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
+    """
+    Tell whether the run is stuck, by the harness's rule.
+
+    Stuck: moved less than STUCK_DISTANCE over the last STUCK_WINDOW.
+    """
     from mld_nav.harness import STUCK_DISTANCE, STUCK_WINDOW  # the harness pulls in the sim
 
     if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
@@ -111,8 +115,9 @@ class RunRecorder:
 
     def metrics(self, runtime_total: float = 0.0, reason: str | None = None) -> RunMetrics:
         """
-        The run's metrics, the one definition (`mld_nav.metrics.compute_metrics`); `reason`
-        overrides the run's (e.g. 'running' for the run so far).
+        Return the run's metrics, the one definition (`mld_nav.metrics.compute_metrics`).
+
+        `reason` overrides the run's (e.g. 'running' for the run so far).
         """
         goal = (self.goal.x, self.goal.y) if self.goal else (math.nan, math.nan)
         tol = self.goal.tolerance if self.goal else 0.0
@@ -169,7 +174,7 @@ def write_metrics(metrics: RunMetrics, out_dir: str | Path) -> tuple[Path, Path]
 
 
 def _csv_header(path: Path) -> list[str] | None:
-    """The column names of an existing, non-empty CSV file (None: no such file or empty)."""
+    """Return the column names of an existing, non-empty CSV file (None: no such file or empty)."""
     if not path.exists() or path.stat().st_size == 0:
         return None
     with path.open(newline='') as f:
@@ -178,9 +183,10 @@ def _csv_header(path: Path) -> list[str] | None:
 
 def _rewrite_csv(path: Path, header: list[str], cells: dict) -> None:
     """
-    Append `cells` to a CSV written with other columns (an older version's metrics): the file
-    is rewritten (atomically) with the old columns, then the new ones, the old rows blank in
-    the new ones and the new row blank in the columns it lacks. Appending under the old header
+    Append `cells` to a CSV written with other columns (an older version's metrics).
+
+    The file is rewritten (atomically) with the old columns, then the new ones, the old rows blank
+    in the new ones and the new row blank in the columns it lacks. Appending under the old header
     would shift every cell after the first new column.
     """
     with path.open(newline='') as f:

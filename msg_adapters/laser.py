@@ -31,9 +31,12 @@ def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
 
     Parameters
     ----------
-    msg : the message
-    mount : the pose of the scan frame in the robot's base frame (no tf2 here)
-    frame_id : when given, the only accepted header.frame_id
+    msg : LaserScan
+        the message
+    mount : Pose2D
+        the pose of the scan frame in the robot's base frame (no tf2 here)
+    frame_id : str or None
+        when given, the only accepted header.frame_id
 
     Raises
     ------

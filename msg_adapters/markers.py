@@ -54,7 +54,11 @@ def _delete_all(t: float, frame_id: str) -> Marker:
 
 def debug_to_markers(debug: DebugInfo, pose: Pose2D, t: float,
                      frame_id: str = 'odom') -> MarkerArray:
-    """The planner's view: tracked obstacles, their velocities and predictions, the heading."""
+    """
+    Return the planner's view as markers.
+
+    Tracked obstacles, their velocities and predictions, the heading.
+    """
     out = [_delete_all(t, frame_id)]
     for k, tr in enumerate(debug.tracks):
         colour = DYNAMIC_COLOUR if tr.dynamic else STATIC_COLOUR
@@ -86,7 +90,7 @@ def debug_to_markers(debug: DebugInfo, pose: Pose2D, t: float,
 
 def obstacles_to_markers(states: Iterable, t: float, frame_id: str = 'odom') -> MarkerArray:
     """
-    The simulator's obstacles as outlines (and velocity arrows for moving ones).
+    Return the simulator's obstacles as outlines (and velocity arrows for moving ones).
 
     `states` are objects with `name`, `polygon` (shapely), `vx`, `vy` [m/s] and `dynamic`
     (sim_world's ObstacleState); the marker text holds the name.

@@ -21,7 +21,7 @@ __all__ = ['yaw_from_quaternion', 'quaternion_from_yaw', 'odometry_from_msg', 'o
 
 
 def quaternion_from_yaw(yaw: float) -> Quaternion:
-    """The quaternion of a rotation by `yaw` [rad] about z."""
+    """Return the quaternion of a rotation by `yaw` [rad] about z."""
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
 
 
@@ -46,7 +46,7 @@ def odometry_from_msg(msg: Odometry, frame_id: str | None = None,
 
 def odometry_to_msg(pose: Pose2D, velocity: Twist2D, t: float, frame_id: str = 'odom',
                     child_frame_id: str = 'base_link') -> Odometry:
-    """An Odometry message for a planar pose and body velocity at time `t` [s]."""
+    """Return an Odometry message for a planar pose and body velocity at time `t` [s]."""
     msg = Odometry()
     msg.header.stamp = sec_to_stamp(t)
     msg.header.frame_id = frame_id
@@ -68,13 +68,13 @@ def _twist2d(twist: Twist, name: str) -> Twist2D:
 
 
 def twist_from_msg(msg: Twist | TwistStamped) -> Twist2D:
-    """The planar command of a Twist or TwistStamped; NaN, inf or absurd speeds raise."""
+    """Return the planar command of a Twist or TwistStamped; NaN, inf or absurd speeds raise."""
     twist = msg.twist if isinstance(msg, TwistStamped) else msg
     return _twist2d(twist, 'twist')
 
 
 def twist_to_msg(cmd: Twist2D) -> Twist:
-    """A Twist for a planar command."""
+    """Return a Twist for a planar command."""
     msg = Twist()
     msg.linear.x = float(cmd.v)
     msg.angular.z = float(cmd.omega)
@@ -82,7 +82,7 @@ def twist_to_msg(cmd: Twist2D) -> Twist:
 
 
 def twist_stamped_to_msg(cmd: Twist2D, t: float, frame_id: str = 'base_link') -> TwistStamped:
-    """A TwistStamped for a planar command at time `t` [s]."""
+    """Return a TwistStamped for a planar command at time `t` [s]."""
     msg = TwistStamped()
     msg.header.stamp = sec_to_stamp(t)
     msg.header.frame_id = frame_id
@@ -93,7 +93,7 @@ def twist_stamped_to_msg(cmd: Twist2D, t: float, frame_id: str = 'base_link') ->
 def goal_from_msg(msg: PoseStamped, tolerance: float,
                   frames: tuple[str, ...] = ('odom',)) -> Goal:
     """
-    A Goal from a PoseStamped; its frame must be one of `frames` (no tf2 here).
+    Return a Goal from a PoseStamped; its frame must be one of `frames` (no tf2 here).
 
     An empty frame_id is read as the first accepted frame.
     """
@@ -106,7 +106,7 @@ def goal_from_msg(msg: PoseStamped, tolerance: float,
 
 
 def goal_to_msg(goal: Goal, t: float = 0.0, frame_id: str = 'odom') -> PoseStamped:
-    """A PoseStamped at the goal position (identity orientation)."""
+    """Return a PoseStamped at the goal position (identity orientation)."""
     msg = PoseStamped()
     msg.header.stamp = sec_to_stamp(t)
     msg.header.frame_id = frame_id

@@ -43,7 +43,7 @@ def command_arc(pose: Pose2D, v: float, omega: float, seconds: float = 1.0,
 
 def planner_markers(decision: Decision, pose: Pose2D, t: float, limits,
                     frame_id: str = 'odom') -> MarkerArray:
-    """The planner's view at `pose` (odometry frame) for one decision."""
+    """Return the planner's view at `pose` (odometry frame) for one decision."""
     out = debug_to_markers(decision.debug, pose, t, frame_id)
     c, s = math.cos(pose.theta), math.sin(pose.theta)
     body = outline(limits)

@@ -29,7 +29,7 @@ _T = TYPESTORE.types
 
 
 def stamp_to_ns(stamp) -> int:
-    """A builtin_interfaces/Time as integer nanoseconds."""
+    """Return a builtin_interfaces/Time as integer nanoseconds."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
@@ -77,7 +77,11 @@ def twist_from_rosbags(msg) -> Twist2D:
 
 
 def goal_from_rosbags(msg, tolerance: float = 0.2) -> Goal:
-    """A Goal from a geometry_msgs/PoseStamped (its frame is taken to be the odometry frame)."""
+    """
+    Return a Goal from a geometry_msgs/PoseStamped.
+
+    Its frame is taken to be the odometry frame.
+    """
     x, y = float(msg.pose.position.x), float(msg.pose.position.y)
     if not (math.isfinite(x) and math.isfinite(y)):
         raise AdapterError(f'goal position has non-finite values: ({x}, {y})')
@@ -85,7 +89,7 @@ def goal_from_rosbags(msg, tolerance: float = 0.2) -> Goal:
 
 
 def twist_to_rosbags(cmd: Twist2D):
-    """A geometry_msgs/Twist carrying a planner command."""
+    """Return a geometry_msgs/Twist carrying a planner command."""
     vec = _T['geometry_msgs/msg/Vector3']
     return _T['geometry_msgs/msg/Twist'](linear=vec(x=float(cmd.v), y=0.0, z=0.0),
                                          angular=vec(x=0.0, y=0.0, z=float(cmd.omega)))
@@ -96,7 +100,7 @@ def _header(ns: int, frame_id: str):
 
 
 def scan_to_rosbags(scan: Scan, stamp_ns: int, frame_id: str = 'base_scan'):
-    """A sensor_msgs/LaserScan of a `Scan` (ranges float32, as on the wire)."""
+    """Return a sensor_msgs/LaserScan of a `Scan` (ranges float32, as on the wire)."""
     n = len(scan)
     return _T['sensor_msgs/msg/LaserScan'](
         header=_header(stamp_ns, frame_id), angle_min=float(scan.angle_min),
@@ -109,7 +113,7 @@ def scan_to_rosbags(scan: Scan, stamp_ns: int, frame_id: str = 'base_scan'):
 
 def odometry_to_rosbags(pose: Pose2D, velocity: Twist2D, stamp_ns: int,
                         frame_id: str = 'odom', child_frame_id: str = 'base_link'):
-    """A nav_msgs/Odometry of a planar pose and body velocity."""
+    """Return a nav_msgs/Odometry of a planar pose and body velocity."""
     vec, pt = _T['geometry_msgs/msg/Vector3'], _point
     quat = _T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=math.sin(pose.theta / 2.0),
                                               w=math.cos(pose.theta / 2.0))
@@ -125,7 +129,7 @@ def odometry_to_rosbags(pose: Pose2D, velocity: Twist2D, stamp_ns: int,
 
 
 def goal_to_rosbags(goal: Goal, stamp_ns: int = 0, frame_id: str = 'odom'):
-    """A geometry_msgs/PoseStamped at the goal (identity orientation)."""
+    """Return a geometry_msgs/PoseStamped at the goal (identity orientation)."""
     quat = _T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
     return _T['geometry_msgs/msg/PoseStamped'](
         header=_header(stamp_ns, frame_id),
@@ -133,12 +137,16 @@ def goal_to_rosbags(goal: Goal, stamp_ns: int = 0, frame_id: str = 'odom'):
 
 
 def safety_from_rosbags(msg) -> tuple[float, float, bool]:
-    """The simulator's /sim/safety (Float64MultiArray) as (t [s], clearance [m], collision)."""
+    """
+    Return the simulator's /sim/safety (Float64MultiArray) as a tuple.
+
+    (t [s], clearance [m], collision).
+    """
     return safety_values(msg)
 
 
 def safety_to_rosbags(t: float, clearance: float, collision: bool):
-    """The simulator's /sim/safety message (Float64MultiArray [t, clearance, collision])."""
+    """Return the simulator's /sim/safety message (Float64MultiArray [t, clearance, collision])."""
     dim = _T['std_msgs/msg/MultiArrayDimension'](label=SAFETY_LABEL, size=3, stride=3)
     return _T['std_msgs/msg/Float64MultiArray'](
         layout=_T['std_msgs/msg/MultiArrayLayout'](dim=[dim], data_offset=0),
@@ -146,13 +154,13 @@ def safety_to_rosbags(t: float, clearance: float, collision: bool):
 
 
 def status_to_rosbags(decision: Decision):
-    """A std_msgs/String 'status|mode|reason' for one decision."""
+    """Return a std_msgs/String 'status|mode|reason' for one decision."""
     d = decision
     return _T['std_msgs/msg/String'](data=f'{d.status.value}|{d.debug.mode}|{d.reason}')
 
 
 def clock_to_rosbags(ns: int):
-    """A rosgraph_msgs/Clock at `ns` nanoseconds."""
+    """Return a rosgraph_msgs/Clock at `ns` nanoseconds."""
     return _T['rosgraph_msgs/msg/Clock'](clock=ns_to_stamp(ns))
 
 
@@ -197,7 +205,7 @@ def _marker(header, ns: str, mid: int, kind: int, colour, *, x=0.0, y=0.0,
 def markers_from_decision(decision: Decision, pose: Pose2D, stamp_ns: int,
                           frame_id: str = 'odom'):
     """
-    A visualization_msgs/MarkerArray of the planner's view, as `debug_to_markers` draws it.
+    Return a visualization_msgs/MarkerArray of the planner's view, as `debug_to_markers` draws it.
 
     A DELETEALL first; per tracked obstacle (index k) a cylinder in 'tracks' (red: moving,
     grey: static), for moving ones an arrow of 1 s of velocity in 'velocities', its predicted

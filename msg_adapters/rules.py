@@ -91,7 +91,11 @@ def twist_values(twist, name: str) -> tuple[float, float]:
 
 
 def safety_values(msg) -> tuple[float, float, bool]:
-    """/sim/safety (Float64MultiArray) as (t [s], clearance [m], collision); other layouts raise."""
+    """
+    Return /sim/safety (Float64MultiArray) as (t [s], clearance [m], collision).
+
+    Other layouts raise.
+    """
     labels = [d.label for d in msg.layout.dim]
     if labels != [SAFETY_LABEL] or len(msg.data) != 3:
         raise AdapterError(f'safety message has layout {labels} and {len(msg.data)} values, '

@@ -55,7 +55,7 @@ def safety_from_msg(msg: Float64MultiArray) -> tuple[float, float, bool]:
 
 def status_to_msg(status: Status | None, reason: str, t: float, mode: str = '',
                   step_time: float = math.nan, hardware_id: str = '') -> DiagnosticArray:
-    """The planner's status; `None` means idle (no goal yet)."""
+    """Return the planner's status; `None` means idle (no goal yet)."""
     text = IDLE if status is None else status.value
     level = DiagnosticStatus.ERROR if status is Status.FAILED else DiagnosticStatus.OK
     st = DiagnosticStatus(level=level, name=STATUS_NAME, message=text,
@@ -90,5 +90,5 @@ def status_from_msg(msg: DiagnosticArray) -> PlannerStatus:
 
 
 def clock_to_msg(t: float) -> Clock:
-    """A /clock message for sim time `t` [s]."""
+    """Return a /clock message for sim time `t` [s]."""
     return Clock(clock=sec_to_stamp(t))

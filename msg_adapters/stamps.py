@@ -21,7 +21,11 @@ def stamp_to_sec(stamp: Time) -> float:
 
 
 def sec_to_stamp(t: float) -> Time:
-    """A Time message for `t` [s] (rounded to the nanosecond); negative or non-finite raises."""
+    """
+    Return a Time message for `t` [s] (rounded to the nanosecond).
+
+    Negative or non-finite raises.
+    """
     if not math.isfinite(t) or t < 0.0:
         raise AdapterError(f'time must be finite and >= 0, got {t!r}')
     ns = int(round(t * 1e9))

@@ -21,7 +21,7 @@ __all__ = ['pose_from_transform', 'transform_to_msg', 'compose', 'tf_message_typ
 
 
 def pose_from_transform(msg: TransformStamped) -> Pose2D:
-    """The child frame's planar pose in the parent frame; non-finite values raise."""
+    """Return the child frame's planar pose in the parent frame; non-finite values raise."""
     tr = msg.transform.translation
     x, y = float(tr.x), float(tr.y)
     if not (math.isfinite(x) and math.isfinite(y)):
@@ -31,7 +31,7 @@ def pose_from_transform(msg: TransformStamped) -> Pose2D:
 
 
 def transform_to_msg(pose: Pose2D, t: float, parent: str, child: str) -> TransformStamped:
-    """A TransformStamped placing `child` at `pose` in `parent` at time `t` [s]."""
+    """Return a TransformStamped placing `child` at `pose` in `parent` at time `t` [s]."""
     msg = TransformStamped()
     msg.header.stamp = sec_to_stamp(t)
     msg.header.frame_id = parent
@@ -43,7 +43,7 @@ def transform_to_msg(pose: Pose2D, t: float, parent: str, child: str) -> Transfo
 
 
 def compose(a: Pose2D, b: Pose2D) -> Pose2D:
-    """The pose b given in frame a, in a's parent: a * b."""
+    """Return the pose b given in frame a, in a's parent: a * b."""
     c, s = math.cos(a.theta), math.sin(a.theta)
     return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y,
                   math.remainder(a.theta + b.theta, 2.0 * math.pi))
@@ -59,5 +59,5 @@ def tf_message_type():
 
 
 def tf_message(transforms: list[TransformStamped]):
-    """A TFMessage (for /tf or /tf_static) of `transforms`; tf2_msgs must be installed."""
+    """Return a TFMessage (for /tf or /tf_static) of `transforms`; tf2_msgs must be installed."""
     return tf_message_type()(transforms=list(transforms))

@@ -46,7 +46,7 @@ def polar_in_robot_frame(scan: Scan) -> tuple[np.ndarray, np.ndarray]:
 
 
 def corridor_clear(points: np.ndarray, heading: float, length: float, half_width: float) -> bool:
-    """True when no robot-frame point lies in the rectangle ahead along `heading` [rad]."""
+    """Return True when no robot-frame point lies in the rectangle ahead along `heading` [rad]."""
     if points.size == 0:
         return True
     c, s = math.cos(heading), math.sin(heading)
@@ -57,7 +57,11 @@ def corridor_clear(points: np.ndarray, heading: float, length: float, half_width
 
 
 def clamp_twist(v: float, omega: float, limits: RobotLimits) -> Twist2D:
-    """A command inside the velocity limits (the world also applies the acceleration limits)."""
+    """
+    Return a command inside the velocity limits.
+
+    The world also applies the acceleration limits.
+    """
     v = min(max(v, limits.min_v), limits.max_v)
     omega = min(max(omega, -limits.max_omega), limits.max_omega)
     return Twist2D(float(v), float(omega))
@@ -89,7 +93,7 @@ def valid_inputs(scan: Scan, pose: Pose2D) -> str:
 
 
 def goal_decision(goal: Goal | None, pose: Pose2D, mode: str) -> Decision | None:
-    """A stop decision when there is no goal or it is reached, else None."""
+    """Return a stop decision when there is no goal or it is reached, else None."""
     if goal is None:
         return Decision.stop(Status.FAILED, 'no goal: call reset(goal) first',
                              DebugInfo(mode=mode))
@@ -100,7 +104,7 @@ def goal_decision(goal: Goal | None, pose: Pose2D, mode: str) -> Decision | None
 
 def stop_before_step(goal: Goal | None, scan: Scan, pose: Pose2D, mode: str) -> Decision | None:
     """
-    The decision a baseline answers before planning, or None to plan.
+    Return the decision a baseline answers before planning, or None to plan.
 
     No goal -> FAILED; goal reached -> REACHED; bad input -> RUNNING with a zero command and the
     reason (the next good scan resumes).

@@ -161,7 +161,11 @@ class DWAPlanner(Planner):
 
     def _candidates(self, pose: Pose2D, v: np.ndarray, w: np.ndarray,
                     score: np.ndarray) -> tuple[Candidate, ...]:
-        """The best score per yaw rate, as headings one interval ahead (for visualisation)."""
+        """
+        Return the best score per yaw rate, as headings one interval ahead.
+
+        For visualisation.
+        """
         best = np.max(score, axis=0)
         dt = self.limits.control_period
         return tuple(Candidate(wrap_angle(pose.theta + float(wk) * dt), bool(np.isfinite(b)),

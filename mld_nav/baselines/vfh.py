@@ -53,7 +53,11 @@ class VFHConfig:
 
 
 def valleys(blocked: np.ndarray) -> list[tuple[int, int]]:
-    """Runs of free sectors of a circular histogram as (first, last) indices, last may wrap."""
+    """
+    Return the runs of free sectors of a circular histogram.
+
+    As (first, last) indices; last may wrap.
+    """
     n = blocked.size
     if not blocked.any():
         return [(0, n - 1)]
@@ -195,7 +199,11 @@ class VFHPlanner(Planner):
         return cfg.mu1 * delta(c, target) + cfg.mu2 * delta(c, 0.0) + cfg.mu3 * delta(c, previous)
 
     def speed(self, primary: np.ndarray, pts: np.ndarray) -> float:
-        """v = v_max (1 - min(H^p(theta), h_m) / h_m), capped by braking before returns."""
+        """
+        Return the speed v = v_max (1 - min(H^p(theta), h_m) / h_m), capped by braking.
+
+        Braking before the returns ahead.
+        """
         h_c = float(primary[int(np.argmin(np.abs(self.angles)))])
         v = self.limits.max_v * (1.0 - min(h_c, self.config.h_m) / self.config.h_m)
         return min(max(v, 0.1 * self.limits.max_v), braking_speed(pts, 0.0, self.limits))

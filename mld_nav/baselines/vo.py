@@ -88,7 +88,7 @@ class VOPlanner(Planner):
         self.goal: Goal | None = None
 
     def _new_tracker(self):
-        """The estimator MLD uses, with MLDConfig fields from `tracker` overridden."""
+        """Return the estimator MLD uses, with MLDConfig fields from `tracker` overridden."""
         from mld_nav.mld.config import MLDConfig
         from mld_nav.mld.tracking import ObstacleTracker
         return ObstacleTracker(MLDConfig(**self.config.tracker))
@@ -144,7 +144,7 @@ class VOPlanner(Planner):
         return u, np.angle(np.exp(1j * pp))
 
     def choose(self, pose: Pose2D, u: np.ndarray, phi: np.ndarray, ttc: np.ndarray) -> int:
-        """The 'to goal' strategy: nearest to the preferred velocity outside every VO."""
+        """Return the 'to goal' strategy: nearest to the preferred velocity outside every VO."""
         cfg = self.config
         dx, dy = self.goal.x - pose.x, self.goal.y - pose.y
         dist = math.hypot(dx, dy)
@@ -175,7 +175,7 @@ class VOPlanner(Planner):
 
 
 def _nearest_per_bearing(pts: np.ndarray, bins: int) -> np.ndarray:
-    """The nearest point (robot-relative, (n, 2)) in each of `bins` bearing bins."""
+    """Return the nearest point (robot-relative, (n, 2)) in each of `bins` bearing bins."""
     if len(pts) <= bins:
         return pts
     d = np.hypot(pts[:, 0], pts[:, 1])

@@ -1,16 +1,16 @@
-"""
+r"""
 `mld_nav benchmark`: planners x environments x seeds, headless; Table 1, figures, report.
 
 The defaults are the paper's protocol: MLD, the 20 environments, 100 randomised runs each
 (seeds 0..99), moving obstacles on. Example (the full comparison, static and dynamic):
 
-    mld_nav benchmark --planners mld,bug2,dwa,vfh,vo --envs all --runs 100 \\
+    mld_nav benchmark --planners mld,bug2,dwa,vfh,vo --envs all --runs 100 \
         --obstacles both --workers 2 --out results/
 
 The generalisation suite (procedural families x robots x lidars, sim_world.families) with
 fault presets (sim_world.faults), on its validation split:
 
-    mld_nav benchmark --suite generalisation --split validation --faults clean,all \\
+    mld_nav benchmark --suite generalisation --split validation --faults clean,all \
         --planners mld,dwa,vfh --workers 2 --out results/generalisation
 
 `--faults` applies to scenario files too (the paper's worlds under faults). Rerunning the same
@@ -118,7 +118,7 @@ def _exists(name: str) -> bool:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line."""
+    """Return the command-line parser."""
     p = argparse.ArgumentParser(prog='mld_nav benchmark', description=__doc__.strip(),
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--planners', default='mld', help="comma list, or 'all' (default: mld)")
@@ -221,7 +221,7 @@ def parse_faults(text: str) -> list[str]:
 
 
 def resolve_suite(suite: str, split: str) -> tuple[dict[str, str], list[int]]:
-    """The families of a suite (name -> job path) and the seeds of one of its splits."""
+    """Return the families of a suite (name -> job path) and the seeds of one of its splits."""
     from mld_nav.benchmark.runner import FAMILY_PREFIX
     from sim_world.families import SPLITS, SUITES
     if suite not in SUITES:
@@ -234,7 +234,7 @@ def resolve_suite(suite: str, split: str) -> tuple[dict[str, str], list[int]]:
 
 def write_fault_outputs(out: Path, jobs, envs: dict[str, str], figures: bool = True,
                         title: str = '') -> int:
-    """The family/environment x fault x planner tables, figures and report."""
+    """Write the family/environment x fault x planner tables, figures and report."""
     from mld_nav.benchmark.suite_report import write_suite_outputs
     wanted = {j.key: j.time_cap for j in jobs}
     records = {k: r for k, r in read_results(out / RESULTS_FILE).items()

@@ -42,8 +42,10 @@ def _plt():
 
 def rerun(path: str, key: RunKey, time_cap: float | None = None, **kw):
     """
-    Re-run one benchmark run (same world, seed, planner and `time_cap` [s], the record's cap
-    on the time limit, as the runner applies it): (spec, episode, optimal).
+    Re-run one benchmark run: return (spec, episode, optimal).
+
+    The same world, seed, planner and `time_cap` [s] (the record's cap on the time limit, as the
+    runner applies it).
     """
     from mld_nav.harness import run_episode
     from sim_world.optimal import optimal_path
@@ -83,7 +85,11 @@ def _obstacle_traces(episode) -> dict[str, tuple[list[float], list[float]]]:
 
 
 def _differs(now, recorded) -> bool:
-    """True (and a warning) when a re-run does not reproduce its record: the code changed."""
+    """
+    Return True (and a warning) when a re-run does not reproduce its record.
+
+    The code changed.
+    """
     same = now.reason == recorded.reason and abs(now.path_length - recorded.path_length) < 1e-6
     if not same:
         warnings.warn(f'{now.scenario} {now.planner} seed {now.seed}: the re-run for the figure '
@@ -251,7 +257,11 @@ def make_all(out: Path, records: dict[RunKey, RunRecord], sums, envs: dict[str, 
 
 def animation(out: Path, path: str, key: RunKey, every: int = 2, max_frames: int = 150,
               time_cap: float | None = None) -> Path:
-    """A GIF of one run: obstacles, robot, its path and the predicted obstacle trajectories."""
+    """
+    Write a GIF of one run.
+
+    Obstacles, robot, its path and the predicted obstacle trajectories.
+    """
     from mld_nav.benchmark.animation import write_gif
     spec, ep, waypoints = rerun(path, key, time_cap, keep_decisions=True, snapshot_every=1)
     target = out / f'animation_{file_stem(key.scenario)}_{file_stem(key.planner)}.gif'

@@ -53,7 +53,11 @@ def time_breakdown(records: dict[RunKey, RunRecord]) -> list[str]:
 
 
 def paired(records: dict[RunKey, RunRecord], a: str, b: str, mode: str) -> dict:
-    """Runs both planners finished with success on the same env and seed: their ratios."""
+    """
+    Return the ratios of two planners on the runs both finished with success.
+
+    Runs on the same env and seed.
+    """
     ratios_len, ratios_time, wins = [], [], 0
     for k, r in records.items():
         if k.planner != a or k.mode != mode or not r.metrics.success:

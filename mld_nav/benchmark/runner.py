@@ -69,7 +69,7 @@ class RunKey:
     faults: str = 'clean'  # fault preset (sim_world.faults)
 
     def as_tuple(self) -> tuple[str, str, str, int, str]:
-        """The key as a plain tuple."""
+        """Return the key as a plain tuple."""
         return (self.scenario, self.planner, self.mode, self.seed, self.faults)
 
 
@@ -140,7 +140,11 @@ FAMILY_PREFIX = 'family:'  # a job path naming a procedural family instead of a 
 
 @functools.lru_cache(maxsize=64)
 def _scenario(path: str):
-    """What a job's path names: a scenario file, or a family (both have `instantiate`)."""
+    """
+    Return what a job's path names: a scenario file, or a family.
+
+    Both have `instantiate`.
+    """
     if path.startswith(FAMILY_PREFIX):
         from sim_world.families import get_family
         return get_family(path[len(FAMILY_PREFIX):])
@@ -149,7 +153,11 @@ def _scenario(path: str):
 
 
 def world_for(path: str, key: RunKey, time_cap: float | None = None):
-    """The WorldSpec a run drives in: drawn for its seed and mode, faults applied, capped."""
+    """
+    Return the WorldSpec a run drives in.
+
+    Drawn for its seed and mode, faults applied, capped.
+    """
     spec = _scenario(path).instantiate(key.seed, dynamic=key.mode == 'dynamic')
     if key.faults != 'clean':
         from sim_world.faults import apply_faults
@@ -240,7 +248,7 @@ def _run_job(job: Job) -> RunRecord:
 
 
 def read_results(path: Path) -> dict[RunKey, RunRecord]:
-    """The runs held by a results file; a corrupted line is warned about and skipped."""
+    """Return the runs held by a results file; a corrupted line is warned about and skipped."""
     out: dict[RunKey, RunRecord] = {}
     if not path.exists():
         return out

@@ -122,7 +122,7 @@ def _rate_figure(fig_dir: Path, sums: list[tuple[str, Summary]], field: str,
 
 def _failures_figure(fig_dir: Path, records: dict[RunKey, RunRecord], envs: dict[str, str],
                      planner: str, per_env: int = 3) -> Path | None:
-    """The first failed runs of `planner` in each environment, re-run and drawn."""
+    """Return the first failed runs of `planner` in each environment, re-run and drawn."""
     failed = {}
     for key in sorted(records):
         rec = records[key]

@@ -1,6 +1,8 @@
 """
-Tables from the per-run records: the paper's Table 1 with its values beside ours, and the
-per-planner, per-environment, per-mode summary.
+Tables from the per-run records.
+
+The paper's Table 1 with its values beside ours, and the per-planner, per-environment, per-mode
+summary.
 
 Every number is computed here from the records, sorted by key, so the same runs always give the
 same tables whatever order the workers finished in. Path length, arrival time, runtime and
@@ -69,7 +71,7 @@ def _finite(xs) -> list[float]:
 
 
 def summarise(records: list[RunRecord]) -> Summary:
-    """The summary of the runs of one group (all with the same env, planner and mode)."""
+    """Return the summary of the runs of one group (all with the same env, planner and mode)."""
     k = records[0].key
     ms = [r.metrics for r in sorted(records, key=lambda r: r.key)]
     ok = [m for m in ms if m.success]
@@ -113,7 +115,7 @@ def summaries(records: dict[RunKey, RunRecord], env_order: list[str] | None = No
 
 
 def fmt(value: float | None, digits: int = 2, pct: bool = False) -> str:
-    """A table cell: '-' for missing or non-finite values."""
+    """Return a table cell: '-' for missing or non-finite values."""
     if value is None or not math.isfinite(value):
         return '-'
     return f'{100.0 * value:.{digits}f}%' if pct else f'{value:.{digits}f}'
@@ -164,7 +166,7 @@ def _cell(col: str, value) -> str:
 
 
 def markdown(rows: list[dict], columns: list[tuple[str, str]]) -> str:
-    """A Markdown table of `rows` (dicts) with the given (key, header) columns."""
+    """Return a Markdown table of `rows` (dicts) with the given (key, header) columns."""
     lines = ['| ' + ' | '.join(h for _, h in columns) + ' |',
              '|' + '|'.join('---' for _ in columns) + '|']
     for row in rows:

@@ -28,18 +28,24 @@ ANCHOR_NOISE = 0.05  # [m] standard deviation of the prior displacement (centroi
 def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray, iterations: int,
                  gate: float, min_gate: float):
     """
-    Translation of each track from the previous scan to the current one.
+    Return the translation of each track from the previous scan to the current one.
 
     Parameters
     ----------
-    prev, cur : (points (n, 2) [m], their track rows (n,), chords used (c,) bool or None
+    prev, cur : tuple
+        (points (n, 2) [m], their track rows (n,), chords used (c,) bool or None
         without chords, chord midpoints (c, 2), chord unit normals (c, 2), chord track rows
         (c,)) of the previous and current scan; rows are -1 for points and chords that belong
         to no track being aligned, and unused chords (those of walls) are never matched
-    guess : (m, 2) initial translation per track row [m]
-    anchor : (m, 2) centroid displacement per track row [m], a weak prior that fixes the
+    guess : np.ndarray
+        (m, 2) initial translation per track row [m]
+    anchor : np.ndarray
+        (m, 2) centroid displacement per track row [m], a weak prior that fixes the
         directions a shape does not constrain (a box seen face-on sliding along its face)
-    iterations : ICP iterations; gate, min_gate : first and last match gate [m]
+    iterations : int
+        ICP iterations
+    gate, min_gate : float
+        first and last match gate [m]
 
     Returns
     -------
@@ -63,8 +69,10 @@ def align_tracks(prev: tuple, cur: tuple, guess: np.ndarray, anchor: np.ndarray,
 
 def shift_covariance(info: np.ndarray, range_var: float) -> np.ndarray:
     """
-    Covariance [m^2] (k, 2, 2) of the shifts `align_tracks` returned with the information
-    `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the normals.
+    Return the covariance [m^2] (k, 2, 2) of the shifts `align_tracks` returned.
+
+    With the information `info` (k, 2, 2), for residuals of variance `range_var` [m^2] along the
+    normals.
 
     The solve is H s = sum n n^T (q - p) + w a with H = N + w I (N = sum n n^T, w the prior's
     weight, a the prior displacement), so cov(s) = H^-1 (range_var N + w^2 var(a) I) H^-1
@@ -90,9 +98,11 @@ def prior_term(range_var: float) -> float:
 def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: float,
                        shift: np.ndarray | None = None, floor: float = 0.0):
     """
-    Per track: do the two scans agree without any displacement? (the paper's "counts unchanged
-    -> static", per obstacle). True when most current points lie within `tolerance` of the
-    previous surface (RMS along the normals) and at least 70 % of them find it within `gate`.
+    Tell per track whether the two scans agree without any displacement.
+
+    The paper's "counts unchanged -> static", per obstacle. True when most current points lie
+    within `tolerance` of the previous surface (RMS along the normals) and at least 70 % of them
+    find it within `gate`.
 
     With the alignment's `shift` (m, 2) [m] it is also False where that shift explains the
     scans much better than no motion: the residual RMS after the shift is below
@@ -115,14 +125,22 @@ def static_consistency(prev: tuple, cur: tuple, m: int, gate: float, tolerance: 
 
 
 def _agree(total: np.ndarray, found: np.ndarray, sq: np.ndarray, tolerance: float):
-    """(agrees, residual RMS along the normals [m]) per track, from its points' count
-    `total`, how many found the other scan's surface `found`, their squared residuals' sum."""
+    """
+    Return (agrees, residual RMS along the normals [m]) per track.
+
+    From its points' count `total`, how many found the other scan's surface `found`, their squared
+    residuals' sum.
+    """
     rms = np.sqrt(sq / np.maximum(found, 1))
     return (found >= 0.7 * np.maximum(total, 1)) & (rms <= tolerance) & (found >= 3), rms
 
 
 def _compiled(scan: tuple) -> tuple:
-    """A scan's tuple in the kernels' order and types: xy, rows, mid, normal, chord rows, use."""
+    """
+    Return a scan's tuple in the kernels' order and types.
+
+    xy, rows, mid, normal, chord rows, use.
+    """
     xy, rows, use, mid, normal, chord_rows = scan
     f = np.ascontiguousarray
     return (f(xy, dtype=float), f(rows, dtype=np.int64), f(mid, dtype=float),

@@ -39,7 +39,7 @@ class ConfigError(ValueError):
 
 
 def _f(default, lo, hi, description):
-    """A config field with its description and valid range."""
+    """Return a config field with its description and valid range."""
     return field(default=default, metadata={'description': description, 'range': (lo, hi)})
 
 
@@ -183,7 +183,7 @@ class MLDConfig:
         return cls.from_dict(data or {}, source=str(path))
 
     def replace(self, **changes) -> MLDConfig:
-        """A copy with some fields changed (validated)."""
+        """Return a copy with some fields changed (validated)."""
         unknown = sorted(set(changes) - set(self.field_names()))
         if unknown:
             raise ConfigError(f'unknown MLD parameter(s) {unknown}')
@@ -191,7 +191,7 @@ class MLDConfig:
 
 
 def _unwrap(data, source: str) -> dict:
-    """The `ros__parameters` dict of a parameter file, or `data` itself when flat."""
+    """Return the `ros__parameters` dict of a parameter file, or `data` itself when flat."""
     if not isinstance(data, dict):
         raise ConfigError(f'{source}: expected a mapping, got {type(data).__name__}')
     if len(data) == 1:
@@ -205,7 +205,7 @@ def _unwrap(data, source: str) -> dict:
 
 
 def robot_limits_from_dict(data: dict, base=None):
-    """RobotLimits from the Nav2 robot keys of a parameter dict (others ignored)."""
+    """Return the RobotLimits of the Nav2 robot keys of a parameter dict (others ignored)."""
     from mld_nav.planner_base import RobotLimits
 
     params = _unwrap(data, 'dict')

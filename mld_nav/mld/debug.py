@@ -21,8 +21,10 @@ __all__ = ['Deferred', 'build_debug']
 
 class Deferred(Sequence):
     """
-    A tuple built on first use by `build()` (no arguments; it must read only a snapshot of the
-    step, never state that later steps change). It compares, hashes and pickles as the tuple.
+    A tuple built on first use by `build()`.
+
+    `build` takes no arguments; it must read only a snapshot of the step, never state that later
+    steps change. It compares, hashes and pickles as the tuple.
     """
 
     __slots__ = ('_build', '_items')
@@ -61,8 +63,12 @@ class Deferred(Sequence):
 
 def build_debug(levels: int, mode: str, frame, cands, admissible, score, best,
                 reading: Callable | None = None) -> DebugInfo:
-    """One Candidate per heading (its fastest step), the chosen heading, the circle verdict
-    (`reading()`: a sensing_circles.CircleReading); the first and the last built when read."""
+    """
+    Circle reading and candidates of a step, built when read.
+
+    One Candidate per heading (its fastest step), the chosen heading, the circle verdict
+    (`reading()`: a sensing_circles.CircleReading); the first and the last built when read.
+    """
     chosen = float(cands.heading[best]) if best is not None else None
     step = slice(0, cands.heading.size - 1, levels)
     snapshot = (cands.heading[step].copy(), admissible[step].copy(), cands.static_ok[step].copy(),

@@ -75,8 +75,11 @@ class ScanMemory:
 
     def blocked_line(self, a: np.ndarray, b: np.ndarray, hits_needed: int,
                      clearance: float) -> bool:
-        """True when a remembered wall (the centre of a cell with `hits_needed` hits) lies
-        within `clearance` of the segment a-b [m]. Compiled: kernels.line_blocked."""
+        """
+        Tell whether a remembered wall lies within `clearance` of the segment a-b [m].
+
+        A wall: the centre of a cell with `hits_needed` hits. Compiled: kernels.line_blocked.
+        """
         return bool(kernels.line_blocked(self.hits, int(hits_needed), self.origin,
                                          float(self.cell), np.asarray(a, dtype=float),
                                          np.asarray(b, dtype=float), float(clearance)))
@@ -100,12 +103,13 @@ class ScanMemory:
 
     def _settle(self, flat: np.ndarray) -> np.ndarray:
         """
-        Wavefront labels [cells] of the cells `flat` (the search resumed as far as needed).
-        The first call after a refresh aims the search (A*, kernels.settle) at the cells it
-        asks for (the robot and its candidates'): toward the disc around their mean that holds
-        them all, with 0.99 x the least cell cost per cell of distance. The labels are those
-        of Dijkstra's search all the same; it only settles fewer cells (about a third where
-        the robot is far from the goal: ninth session).
+        Return the wavefront labels [cells] of the cells `flat`.
+
+        The search is resumed as far as needed. The first call after a refresh aims the search (A*,
+        kernels.settle) at the cells it asks for (the robot and its candidates'): toward the disc
+        around their mean that holds them all, with 0.99 x the least cell cost per cell of
+        distance. The labels are those of Dijkstra's search all the same; it only settles fewer
+        cells (about a third where the robot is far from the goal).
         """
         if not self._aimed and flat.size:
             self._aimed = True
@@ -120,8 +124,10 @@ class ScanMemory:
     @property
     def field(self) -> np.ndarray | None:
         """
-        The whole distance-to-goal field [m] (h, w): per edge, length x mean cost of its two
-        cells (x BLOCKED_COST between wall cells), Dijkstra from the goal; None before refresh.
+        Return the whole distance-to-goal field [m] (h, w); None before refresh.
+
+        Per edge, length x mean cost of its two cells (x BLOCKED_COST between wall cells), Dijkstra
+        from the goal.
         """
         if self._wave is None:
             return None
@@ -140,9 +146,11 @@ class ScanMemory:
 
     def distance_to_goal(self, xy: np.ndarray, wanted: np.ndarray | None = None) -> np.ndarray:
         """
-        Field value at points [m]; outside the grid: Euclidean distance plus a penalty.
-        `wanted` (bool per point) may name the points whose values are used: the others get
-        the outside value, and the search does not go on for them.
+        Return the field value at points [m].
+
+        Outside the grid: Euclidean distance plus a penalty. `wanted` (bool per point) may name the
+        points whose values are used: the others get the outside value, and the search does not go
+        on for them.
         """
         euclid = np.hypot(*(xy - self.goal).T)
         if self._wave is None:
@@ -157,12 +165,13 @@ class ScanMemory:
 def _wall_costs(hits: np.ndarray, hits_needed: int, penalty: np.ndarray, cell: float,
                 inflation: float, soft: float) -> tuple[np.ndarray, np.ndarray]:
     """
-    The wavefront's cell costs and blocked cells (kernels.wavefront_costs) from the distance
-    [m] of each cell to the nearest occupied one (`hits_needed` hits). Only distances up to
-    reach = max(soft, inflation) enter the costs, and near sparse walls spreading each
-    occupied cell over the disc of offsets within reach (kernels.wall_costs, one pass, the
-    values sqrt(di^2 + dj^2) x cell of the Euclidean distance transform) is cheaper than the
-    full transform, which far reach or dense walls use.
+    Return the wavefront's cell costs and blocked cells (kernels.wavefront_costs).
+
+    From the distance [m] of each cell to the nearest occupied one (`hits_needed` hits). Only
+    distances up to reach = max(soft, inflation) enter the costs, and near sparse walls spreading
+    each occupied cell over the disc of offsets within reach (kernels.wall_costs, one pass, the
+    values sqrt(di^2 + dj^2) x cell of the Euclidean distance transform) is cheaper than the full
+    transform, which far reach or dense walls use.
     """
     reach = max(soft, inflation)
     limit2 = (reach / cell) ** 2

@@ -42,8 +42,10 @@ SQUARE_MIN = 0.01  # [m] ... and never less, whatever the (noisy) clearance now
 def rollout(pose: Pose2D, ref: Twist2D, v_target: np.ndarray, w_target: np.ndarray,
             lim: RobotLimits, dt: float, steps: int) -> np.ndarray:
     """
-    Poses (s, steps, 3) [m, m, rad] after 1..steps periods of `dt` [s] for each target command,
-    the velocity ramping from `ref` at the acceleration limits (as the base does).
+    Return the poses (s, steps, 3) [m, m, rad] after 1..steps periods of `dt` [s].
+
+    For each target command, the velocity ramping from `ref` at the acceleration limits (as the
+    base does).
     """
     s = v_target.size
     start = np.tile([pose.x, pose.y, pose.theta], (s, 1))
@@ -63,8 +65,9 @@ def rollout_from(start: np.ndarray, v0: np.ndarray, w0: np.ndarray, v_target: np
 
 def square_distance(local: np.ndarray, half: float) -> np.ndarray:
     """
-    Signed distance [m] from points in the robot frame (..., 2) to the square footprint of
-    half side `half`: positive outside, minus the depth inside.
+    Return the signed distance [m] from points to the square footprint.
+
+    Points in the robot frame (..., 2), half side `half`: positive outside, minus the depth inside.
     """
     ax, ay = np.abs(local[..., 0]) - half, np.abs(local[..., 1]) - half
     outside = np.hypot(np.maximum(ax, 0.0), np.maximum(ay, 0.0))
@@ -73,8 +76,10 @@ def square_distance(local: np.ndarray, half: float) -> np.ndarray:
 
 class StaticContact:
     """
-    Footprint distance to static scan points, for many poses at once: the paper's square, or
-    the robot's circle or polygon (RobotLimits), measured about the footprint's disc centre.
+    Footprint distance to static scan points, for many poses at once.
+
+    The paper's square, or the robot's circle or polygon (RobotLimits), measured about the
+    footprint's disc centre.
     """
 
     def __init__(self, points: np.ndarray, lim: RobotLimits):
@@ -87,7 +92,7 @@ class StaticContact:
             self._init_shape(lim)
 
     def _init_shape(self, lim: RobotLimits) -> None:
-        """A circle (no vertices) or a polygon about its disc centre `offset`."""
+        """Set up a circle (no vertices) or a polygon about its disc centre `offset`."""
         cx, cy = lim.disc_centre
         self.offset = (cx, cy) if (cx, cy) != (0.0, 0.0) else None
         self._disc = float(lim.disc_radius)
@@ -100,10 +105,12 @@ class StaticContact:
 
     def _query(self, poses: np.ndarray, cap: float):
         """
+        Return per pose the distance [m] to the nearest point and the footprint's clearance.
+
         Per pose (..., 3): distance [m] to the nearest point (inf beyond circ + cap) and the
-        footprint's clearance (<= cap): the nearest point bounds it, d - circ <= clearance
-        <= d - half, and the exact square is measured where that does not decide. For a
-        circle or a polygon, distances are from the footprint's disc centre.
+        footprint's clearance (<= cap): the nearest point bounds it, d - circ <= clearance <= d -
+        half, and the exact square is measured where that does not decide. For a circle or a
+        polygon, distances are from the footprint's disc centre.
         """
         flat = np.ascontiguousarray(poses.reshape(-1, 3), dtype=float)
         if self.shape == 'square':
@@ -129,11 +136,12 @@ class StaticContact:
 
     def needs(self, pose: Pose2D, margin: float) -> tuple[float, float, float]:
         """
-        What `safe` asks of a pose, seen from where the robot is: (square clearance, disc
-        clearance, query cap) [m]. The square keeps `margin` and the circumscribed disc
-        DISC_MARGIN (so the robot can still turn in place). Where the disc is already closer
-        than that now, it must not get closer; where the square is, it keeps SQUARE_FLOOR
-        (closer still, it must not get closer, and never below SQUARE_MIN).
+        Return what `safe` asks of a pose, seen from where the robot is.
+
+        (square clearance, disc clearance, query cap) [m]. The square keeps `margin` and the
+        circumscribed disc DISC_MARGIN (so the robot can still turn in place). Where the disc is
+        already closer than that now, it must not get closer; where the square is, it keeps
+        SQUARE_FLOOR (closer still, it must not get closer, and never below SQUARE_MIN).
 
         "Never closer than now" for the square too froze robots that had stopped a few
         millimetres inside the margin with a wall ahead: turning in place swings a corner
@@ -177,7 +185,7 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
                     preferred: Twist2D | None = None,
                     threat_margin: float | None = None) -> Evasion:
     """
-    The (v, omega) of the fan whose first predicted contact comes latest.
+    Return the (v, omega) of the fan whose first predicted contact comes latest.
 
     `future` (m, K, 2) and `radius` (m,) are the moving obstacles' predicted centres at `times`
     and their radii plus the robot's; `margin` [m] is the clearance that counts as contact.
@@ -208,8 +216,10 @@ def held_contact(pose: Pose2D, ref: Twist2D, lim: RobotLimits, cmd: Twist2D,
                  future: np.ndarray, radius: np.ndarray, times: np.ndarray, horizon: float,
                  margin: float) -> float:
     """
-    [s] First predicted contact of `cmd`, held over the horizon, with a moving obstacle (inf:
-    none): `evasive_command`'s `preferred_ttc` for it, without rolling out the whole fan.
+    Return the first predicted contact [s] of `cmd` with a moving obstacle (inf: none).
+
+    `cmd` held over the horizon: `evasive_command`'s `preferred_ttc` for it, without rolling out
+    the whole fan.
     """
     dt, steps = _horizon(times, horizon)
     poses = rollout(pose, ref, np.array([cmd.v]), np.array([cmd.omega]), lim, dt, steps)
@@ -218,7 +228,7 @@ def held_contact(pose: Pose2D, ref: Twist2D, lim: RobotLimits, cmd: Twist2D,
 
 
 def _horizon(times: np.ndarray, horizon: float) -> tuple[float, int]:
-    """The rollouts' period [s] (the prediction step) and their steps over `horizon`."""
+    """Return the rollouts' period [s] (the prediction step) and their steps over `horizon`."""
     dt = float(times[0])
     return dt, max(1, min(times.size, int(round(horizon / dt))))
 
@@ -237,8 +247,10 @@ def _seconds(times: np.ndarray, step, steps: int) -> float:
 @functools.lru_cache(maxsize=8)
 def _fan(levels: tuple[int, int], min_v: float, max_v: float, max_omega: float):
     """
-    The fan's target (v, omega): speeds 0 .. max_v (and full reverse, min_v, on a base that
-    has it) x yaw rates -max .. max, then a stop.
+    Return the fan's target (v, omega).
+
+    Speeds 0 .. max_v (and full reverse, min_v, on a base that has it) x yaw rates -max .. max,
+    then a stop.
     """
     nv, nw = levels
     speeds = np.linspace(0.0, max_v, nv)
@@ -254,9 +266,11 @@ def _fan(levels: tuple[int, int], min_v: float, max_v: float, max_omega: float):
 def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
            contact: StaticContact, margin: float) -> tuple[Twist2D, bool]:
     """
-    `cmd` if the robot can still stop clear of static points after it, else the nearest
-    command that can, or, when none can, the one whose stop keeps the most clearance (not the
-    hardest brake, which releases the turn). Returns (command, whether it was replaced).
+    Return (command, whether it was replaced): `cmd` if the robot can still stop after it.
+
+    The robot must stop clear of static points after `cmd`; else the nearest command that can, or,
+    when none can, the one whose stop keeps the most clearance (not the hardest brake, which
+    releases the turn).
     """
     cmd = limit(cmd.v, cmd.omega, lim, ref)  # what the base will do with it
     speed = max(abs(cmd.v), abs(ref.v))
@@ -286,8 +300,11 @@ def shield(cmd: Twist2D, pose: Pose2D, ref: Twist2D, lim: RobotLimits,
 
 def _stoppable(stops, contact: StaticContact,
                needs: tuple[float, float, float]) -> np.ndarray:
-    """Per command (`_stops`): one period of it, then a full stop (turn held or released)
-    stays clear."""
+    """
+    Tell per command whether one period of it, then a full stop, stays clear.
+
+    Commands of `_stops`; the stop with the turn held or released.
+    """
     first, after = stops
     ok = contact.safe(first, needs)
     clear = np.all(contact.safe(after, needs), axis=1)
@@ -296,11 +313,12 @@ def _stoppable(stops, contact: StaticContact,
 
 def _stop_clearance(stops, contact: StaticContact) -> np.ndarray:
     """
-    [m] Per command (`_stops`): the footprint's least clearance over one period of it and the
-    better of its two full stops (turn held or released), capped at 1 m: what the shield
-    maximises when no command keeps the margin. Braking with the turn released is not always
-    the safest stop: a robot in a hard turn beside an obstacle may clear it only by holding
-    the turn.
+    Return the footprint's least clearance [m] per command over a period and a stop.
+
+    Per command (`_stops`): the least clearance over one period of it and the better of its two
+    full stops (turn held or released), capped at 1 m: what the shield maximises when no command
+    keeps the margin. Braking with the turn released is not always the safest stop: a robot in a
+    hard turn beside an obstacle may clear it only by holding the turn.
     """
     first, after = stops
     near = contact.clearance(first, 1.0)
@@ -310,8 +328,9 @@ def _stop_clearance(stops, contact: StaticContact) -> np.ndarray:
 
 def _stops(v: np.ndarray, w: np.ndarray, pose: Pose2D, ref: Twist2D, lim: RobotLimits):
     """
-    Poses after one period of each command (s, 3), and of the full stops that follow it
-    (2 s, steps, 3): first with the turn held, then with it released.
+    Return the poses after one period of each command (s, 3), and of the stops after.
+
+    The full stops that follow (2 s, steps, 3): first with the turn held, then with it released.
     """
     dt = lim.control_period
     start = np.tile([pose.x, pose.y, pose.theta], (v.size, 1))

@@ -43,14 +43,22 @@ def time_problem(t: float, last_t: float | None) -> str:
 
 def pose_jumped(pose: Pose2D, last: Pose2D | None, dt: float, max_v: float,
                 allowance: float) -> bool:
-    """True when the robot moved farther than its speed allows (odometry reset, teleport)."""
+    """
+    Tell whether the robot moved farther than its speed allows.
+
+    An odometry reset or a teleport.
+    """
     if last is None:
         return False
     return math.hypot(pose.x - last.x, pose.y - last.y) > max_v * max(dt, 0.0) * 1.5 + allowance
 
 
 def measured_velocity(velocity: Twist2D, last_cmd: Twist2D) -> Twist2D:
-    """The velocity acceleration limits are applied around (the last command if not finite)."""
+    """
+    Return the velocity the acceleration limits are applied around.
+
+    The last command if not finite.
+    """
     if math.isfinite(velocity.v) and math.isfinite(velocity.omega):
         return velocity
     return last_cmd

@@ -56,8 +56,9 @@ def scan_problem(scan: Scan) -> str:
 
 def scan_to_points(scan: Scan, pose: Pose2D, t: float) -> ScanPoints:
     """
-    Valid returns of `scan` as odometry-frame points (beam order kept). Compiled:
-    kernels.scan_points; its definition, in NumPy, is `plain_scan_to_points` in
+    Return the valid returns of `scan` as odometry-frame points (beam order kept).
+
+    Compiled: kernels.scan_points; its definition, in NumPy, is `plain_scan_to_points` in
     test_mld_kernels_scan.py.
     """
     r = np.ascontiguousarray(scan.ranges, dtype=float)

@@ -91,10 +91,11 @@ class MLDPlanner(Planner):
                        status: Status = Status.RUNNING,
                        debug: DebugInfo | None = None) -> Decision:
         """
-        Brake through the stopping shield, when there is a scan to check it against. The
-        hardest brake releases the turn too: a robot turning clear of a wall at speed (an
-        evasion) that found no admissible position braked straight into it (mix_4 seed 1,
-        sixth session, at 2 m/s with the wall in view); the shield keeps the turn it needs.
+        Brake through the stopping shield, when there is a scan to check it against.
+
+        The hardest brake releases the turn too: a robot turning clear of a wall at speed (an
+        evasion) that found no admissible position braked straight into it (mix_4 seed 1, sixth
+        session, at 2 m/s with the wall in view); the shield keeps the turn it needs.
         """
         cmd = self._shielded(brake(self.limits, ref), frame, pose, ref, self.config.shield_margin)
         return Decision(cmd, status, reason, debug or DebugInfo())
@@ -174,7 +175,7 @@ class MLDPlanner(Planner):
                         Status.RUNNING, '', debug)
 
     def _threat_near(self, frame: TrackFrame, pose: Pose2D) -> bool:
-        """A moving obstacle predicted within reach of the robot over `evade_trigger`."""
+        """Return a moving obstacle predicted within reach of the robot over `evade_trigger`."""
         cfg, lim = self.config, self.limits
         if frame.dyn_future.shape[0] == 0 or cfg.evade_trigger <= 0.0:
             return False
@@ -185,18 +186,24 @@ class MLDPlanner(Planner):
 
     def _shielded(self, cmd: Twist2D, frame: TrackFrame, pose: Pose2D, ref: Twist2D,
                   margin: float) -> Twist2D:
-        """The stopping shield (evasion.py) over every point in view, moving ones' included."""
+        """
+        Return the stopping shield (evasion.py) over every point in view.
+
+        Moving ones' included.
+        """
         contact = StaticContact(frame.segments.xy, self.limits)
         return shield(cmd, pose, ref, self.limits, contact, margin)[0]
 
     def _no_admissible(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                        goal: np.ndarray, static_xy: np.ndarray, parts) -> Decision:
         """
+        Stop and report failure when no new position is found (Fig. 6), or evade.
+
         Fig. 6 'new position found? no': stop and report failure when it lasts, unless a moving
         obstacle would come within `dynamic_margin` of the stopped robot: then the evasive
-        manoeuvre (our addition). Until the seventh session the threat was contact within
-        `min_margin`, and a robot that an obstacle would pass by a few centimetres flipped
-        between braking and evading, never fast enough to get away (departure 24).
+        manoeuvre (our addition). With contact within `min_margin` as the threat instead, a robot
+        that an obstacle would pass by a few centimetres flips between braking and evading, never
+        fast enough to get away (departure 24).
         """
         cfg = self.config
         cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal, static_xy,
@@ -236,7 +243,7 @@ class MLDPlanner(Planner):
     def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
                  static_xy: np.ndarray, preferred: Twist2D | None = None,
                  threat_margin: float | None = None):
-        """The evasive fan (evasion.py) against the plainly predicted moving obstacles."""
+        """Return the evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
         return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
                                self._contact_radius(frame), frame.times, goal,
@@ -316,9 +323,11 @@ class MLDPlanner(Planner):
     # -- helpers --
     def _circles(self, xy: np.ndarray, centre: np.ndarray):
         """
-        Eqs. 11-13 on this scan and on the previous one brought into this frame (both are in
-        the odometry frame), as a CircleReading built when the debug is read (debug.Deferred):
-        the reading does not drive the decisions (docs/mld.md, departure 3).
+        Read the sensing circles (eqs. 11-13) on this scan and on the previous one.
+
+        The previous scan is brought into this frame (both are in the odometry frame); the result
+        is a CircleReading built when the debug is read (debug.Deferred): the reading does not
+        drive the decisions (docs/mld.md, departure 3).
         """
         before, self._prev_points = self._prev_points, xy
         return functools.partial(_circle_reading, before, xy, (float(centre[0]),
@@ -361,7 +370,7 @@ class MLDPlanner(Planner):
 
 def _circle_reading(before: np.ndarray, now: np.ndarray, centre: tuple[float, float],
                     cfg: MLDConfig):
-    """The sensing circles' counts (eqs. 12-13) at t and t + T, and their verdict."""
+    """Return the sensing circles' counts (eqs. 12-13) at t and t + T, and their verdict."""
     counts = [circle_counts(xy, centre, cfg.circle_radii, cfg.circle_samples)
               for xy in (before, now)]
     return compare_counts(*counts, cfg.circle_change_tolerance)

@@ -23,7 +23,7 @@ MEMORY_MAX = 20000  # remembered points at most (the oldest go first)
 
 
 def prediction_times(horizon: float, dt: float) -> np.ndarray:
-    """Times [s] from now of the predicted positions: dt, 2 dt, ..., horizon."""
+    """Return the times [s] from now of the predicted positions: dt, 2 dt, ..., horizon."""
     k = max(1, int(round(horizon / dt)))
     return dt * np.arange(1, k + 1)
 
@@ -56,10 +56,11 @@ def predict_with_bounces(centre: np.ndarray, velocity: np.ndarray, radius: np.nd
 
 class SurfaceMemory:
     """
-    The static surfaces seen in the last MEMORY_TIME seconds, for the reflections of
-    `predict_with_bounces` (our addition, departure 28): obstacles bounce off surfaces the
-    robot no longer sees (behind it, hidden by other obstacles), and reflecting only off this
-    scan's surfaces missed those bounces.
+    Static surfaces seen in the last MEMORY_TIME seconds.
+
+    For the reflections of `predict_with_bounces` (our addition, departure 28): obstacles bounce
+    off surfaces the robot no longer sees (behind it, hidden by other obstacles), and reflecting
+    only off this scan's surfaces missed those bounces.
 
     One point per MEMORY_CELL cell of the odometry frame, the latest seen there. A point is
     forgotten when it has not been seen for MEMORY_TIME, or when a beam of this scan passes it
@@ -82,11 +83,14 @@ class SurfaceMemory:
 
     def update(self, xy: np.ndarray, t: float, origin, free_angles: np.ndarray,
                free_ranges: np.ndarray, increment: float) -> None:
-        """Remember the surface points `xy` [m] seen at `t` [s]; forget the stale ones and
-        those the beams (odometry-frame angles `free_angles`, free distances `free_ranges`,
-        spacing `increment` [rad], from `origin`) pass by more than SEEN_THROUGH: within 1.5
-        beam spacings of one whose free distance reaches that far past them
-        (kernels.surface_memory_update)."""
+        """
+        Remember the surface points `xy` [m] seen at `t` [s]; forget the stale ones.
+
+        Also forget those the beams (odometry-frame angles `free_angles`, free distances
+        `free_ranges`, spacing `increment` [rad], from `origin`) pass by more than SEEN_THROUGH:
+        within 1.5 beam spacings of one whose free distance reaches that far past them
+        (kernels.surface_memory_update).
+        """
         f = np.ascontiguousarray
         self._key, self.xy, self._t = kernels.surface_memory_update(
             self._key, self.xy, self._t, f(xy, dtype=float), float(t), MEMORY_TIME,

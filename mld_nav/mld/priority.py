@@ -47,9 +47,10 @@ class CandidateSet:
 def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                   radius, reach: float) -> np.ndarray:
     """
-    Distance [m] a disc of `radius` can travel from `origin` along each heading before it
-    touches a point (capped at `reach`); 0 toward a point already inside the disc. `radius`
-    may be one value or one per point (a point with radius r is a disc of that radius).
+    Return the distance [m] a disc can travel along each heading before it touches a point.
+
+    A disc of `radius` from `origin`, capped at `reach`; 0 toward a point already inside the disc.
+    `radius` may be one value or one per point (a point with radius r is a disc of that radius).
     """
     return free_distances(points, origin, headings, (radius,), reach)[0]
 
@@ -57,8 +58,10 @@ def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
 def free_distances(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                    radii: tuple, reach: float) -> list[np.ndarray]:
     """
-    `free_distance` for several disc radii at once (each one value or one per point): the
-    geometry of the points relative to the headings is computed once.
+    Return `free_distance` for several disc radii at once.
+
+    Each radius is one value or one per point: the geometry of the points relative to the headings
+    is computed once.
     """
     return _free_distances(points, origin, headings, radii, reach)[0]
 
@@ -79,8 +82,10 @@ def _free_distances(points, origin, headings, radii, reach):
 def polygon_free_distances(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                            polygon: np.ndarray, margins: tuple, reach: float):
     """
-    `free_distances` of a polygon footprint (k, 2) in base_link grown by each margin [m],
-    the robot facing each heading (its exact straight sweep); and the headings' cos, sin.
+    Return the `free_distances` of a polygon footprint and the headings' cos, sin.
+
+    The polygon (k, 2) in base_link grown by each margin [m], the robot facing each heading (its
+    exact straight sweep).
     """
     c, s = np.cos(headings), np.sin(headings)
     if points.shape[0] == 0:
@@ -92,8 +97,12 @@ def polygon_free_distances(points: np.ndarray, origin: np.ndarray, headings: np.
 
 
 def sweep_polygon(limits) -> np.ndarray | None:
-    """The polygon the static checks sweep (k, 2), or None: the disc of `limits.radius`
-    (the paper's square by its circumscribed disc, a circle by itself)."""
+    """
+    Return the polygon the static checks sweep (k, 2), or None.
+
+    None: the disc of `limits.radius` (the paper's square by its circumscribed disc, a circle by
+    itself).
+    """
     if limits.shape != 'polygon':
         return None
     return np.ascontiguousarray(limits.polygon, dtype=float)
@@ -158,8 +167,10 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
                       limits, turn_in_place: float, future: np.ndarray, radius: np.ndarray,
                       times: np.ndarray) -> np.ndarray:
     """
-    Per candidate, min over the predicted times and obstacles of (distance robot <-> obstacle
-    centre - obstacle radius) [m], shape (c,).
+    Return per candidate the least clearance [m] to the predicted obstacles, shape (c,).
+
+    The min over the predicted times and obstacles of (distance robot <-> obstacle centre -
+    obstacle radius).
 
     The robot's own motion along a candidate: a heading within `turn_in_place` of the current
     one is driven at once; a larger turn first brakes from the current speed `v0` along the

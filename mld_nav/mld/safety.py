@@ -23,8 +23,9 @@ __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 def evaluate_dynamic(cfg: MLDConfig, lim: RobotLimits, cands: CandidateSet, centre: np.ndarray,
                      theta: float, v0: float, frame) -> np.ndarray:
     """
-    Eq. 16, time-synchronised: min clearance [m] of each candidate to the predicted obstacles,
-    their radii grown by `prediction_growth * speed * t`.
+    Return the min clearance [m] of each candidate to the predicted obstacles (eq. 16).
+
+    Time-synchronised; the obstacles' radii grown by `prediction_growth * speed * t`.
     """
     speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
     base = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
@@ -50,9 +51,10 @@ def crosses_predictions(cfg: MLDConfig, lim: RobotLimits, frame, centre: np.ndar
 def braking_room(cfg: MLDConfig, lim: RobotLimits, frame, static_xy: np.ndarray,
                  centre: np.ndarray, headings: np.ndarray) -> float:
     """
-    Free distance [m] for the braking rule: to static points, and to each predicted moving
-    obstacle's disc grown by the way it covers while the robot turns around (it may stop or
-    bounce back at us).
+    Return the free distance [m] for the braking rule.
+
+    To static points, and to each predicted moving obstacle's disc grown by the way it covers while
+    the robot turns around (it may stop or bounce back at us).
     """
     radius, reach = lim.radius + cfg.min_margin, lim.max_v * 2.0
     room = footprint_free_distance(lim, static_xy, centre, headings, cfg.min_margin,

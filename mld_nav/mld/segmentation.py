@@ -59,8 +59,9 @@ class Segments:
 def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: int,
                  carve: tuple[np.ndarray, np.ndarray] | None = None) -> Segments:
     """
-    Split `points` into segments (see the module docstring; the loops are compiled); `carve`:
-    discs (centres [m] (k, 2), radii [m] (k,)) of obstacles to cut out of bigger segments
+    Split `points` into segments (see the module docstring; the loops are compiled).
+
+    `carve`: discs (centres [m] (k, 2), radii [m] (k,)) of obstacles to cut out of bigger segments
     (`carve_starts`).
     """
     xy, beam, r = points.xy, points.beam, points.ranges
@@ -98,10 +99,12 @@ def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid:
                  radius: np.ndarray, centres: np.ndarray, radii: np.ndarray, min_points: int,
                  starts: np.ndarray) -> np.ndarray:
     """
-    `starts` (every slice's first point, sorted) with the cuts that carve the discs (`centres`,
-    `radii`: tracks' predicted centroids and radii) out of the segments (`start`, `count`,
-    `centroid`, `radius`) that hold them merged with something else (ours). A disc's points
-    are those of a segment within its radius + CARVE_MARGIN of its centre.
+    Return `starts` with the cuts that carve the discs out of the segments.
+
+    `starts`: every slice's first point, sorted. The discs (`centres`, `radii`: tracks' predicted
+    centroids and radii) are cut out of the segments (`start`, `count`, `centroid`, `radius`) that
+    hold them merged with something else (ours). A disc's points are those of a segment within its
+    radius + CARVE_MARGIN of its centre.
 
     - A segment whose points all lie in two discs or more, each with points of its own (in
       no other disc), is that many tracked obstacles side by side (two movers crossing): it
@@ -133,14 +136,16 @@ def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid:
 def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: np.ndarray,
                     full_beams: int, beams: int, margin: float = 0.1) -> np.ndarray:
     """
-    (m, 2) bool: whether the first / last point of each segment is where the obstacle itself
-    ends, not where something nearer hides it. An end is hidden when the neighbouring return
-    (the point before the first, after the last) is on an adjacent beam (at most two beams
-    away) and more than `margin` [m] nearer; an end on the first or last of the `beams` of a
-    scan that is not a full circle is hidden too (the obstacle may go on outside the field of
-    view). `beam`, `r`: beam index and range of each point, in the segments' order. The tracker
-    measures a half-hidden obstacle's motion by its free end, not by its centroid, which
-    slides as the hidden part comes into view (ours). Compiled: kernels.silhouette_flags.
+    Return (m, 2) bool: whether each end of each segment is where the obstacle ends.
+
+    Whether the first / last point of each segment is where the obstacle itself ends, not where
+    something nearer hides it. An end is hidden when the neighbouring return (the point before the
+    first, after the last) is on an adjacent beam (at most two beams away) and more than `margin`
+    [m] nearer; an end on the first or last of the `beams` of a scan that is not a full circle is
+    hidden too (the obstacle may go on outside the field of view). `beam`, `r`: beam index and
+    range of each point, in the segments' order. The tracker measures a half-hidden obstacle's
+    motion by its free end, not by its centroid, which slides as the hidden part comes into view
+    (ours). Compiled: kernels.silhouette_flags.
     """
     return kernels.silhouette_flags(beam, r, start, count, int(full_beams), int(beams),
                                     float(margin))
@@ -156,7 +161,7 @@ def segment_ends(start: np.ndarray, count: np.ndarray) -> np.ndarray:
 
 def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
     """
-    The scan as a polyline per segment: chord midpoints, unit chord normals, chord labels.
+    Return the scan as a polyline per segment: chord midpoints, unit chord normals, chord labels.
 
     A point's distance to the line of a chord is exact along that chord's normal, so these
     are the targets of point-to-line alignment (normals face the sensor).
@@ -168,17 +173,18 @@ def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
 
 def body_discs(seg: Segments, which: np.ndarray, origin) -> tuple[np.ndarray, np.ndarray]:
     """
-    The discs the obstacles of the segments `which` most likely fill, seen from `origin`:
-    centres [m] (k, 2) and radii [m] (k,) (ours). A scan sees an obstacle's near side only, so
-    its centroid lies in front of the obstacle's centre: a disc of radius R seen from afar has
-    its visible points' centroid about pi R / 4 nearer, and the smallest disc about that
-    centroid holding them has radius about 1.27 R, so a disc drawn there reaches about 2 R
-    toward the sensor past the obstacle's centre instead of R. The body is taken to be as
-    deep as the visible side is wide: across the line of sight to the centroid, the centre is
-    half the lateral span behind the nearest point, at the middle of the span; the radius is
-    the largest distance from there to a point (never less than the half-span), so the disc
-    still holds every point seen. A disc seen from any side, or a square seen corner-on,
-    gets its own centre and radius; a square seen face-on a disc through its corners.
+    Return the discs the obstacles of the segments `which` most likely fill.
+
+    Seen from `origin`: centres [m] (k, 2) and radii [m] (k,) (ours). A scan sees an obstacle's
+    near side only, so its centroid lies in front of the obstacle's centre: a disc of radius R seen
+    from afar has its visible points' centroid about pi R / 4 nearer, and the smallest disc about
+    that centroid holding them has radius about 1.27 R, so a disc drawn there reaches about 2 R
+    toward the sensor past the obstacle's centre instead of R. The body is taken to be as deep as
+    the visible side is wide: across the line of sight to the centroid, the centre is half the
+    lateral span behind the nearest point, at the middle of the span; the radius is the largest
+    distance from there to a point (never less than the half-span), so the disc still holds every
+    point seen. A disc seen from any side, or a square seen corner-on, gets its own centre and
+    radius; a square seen face-on a disc through its corners.
     """
     ox, oy = (float(v) for v in origin)
     which = np.asarray(which, dtype=np.int64)

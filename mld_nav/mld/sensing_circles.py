@@ -51,7 +51,7 @@ def circle_counts(xy: np.ndarray, centre: tuple[float, float], radii, samples: i
 
 @functools.lru_cache(maxsize=8)
 def _area_of_sample(samples: int) -> np.ndarray:
-    """(samples, 4) 0/1: sample k lies in area q (its bearing psi_k, paper Fig. 5)."""
+    """Return (samples, 4) 0/1: sample k lies in area q (its bearing psi_k, paper Fig. 5)."""
     width = 2.0 * math.pi / samples
     psi = -math.pi + (np.arange(samples) + 0.5) * width
     # area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0)

@@ -136,15 +136,15 @@ class ObstacleTracker:
 
     def _carving(self) -> tuple[np.ndarray, np.ndarray]:
         """
-        The predicted discs (centroids, radii) of the tracks to carve out of the segments they
-        merge into (segmentation.carve_starts, departure 25): small tracks measured at least
-        once that are moving, or young (CARVE_YOUNG scans at most: not yet judged) and going
-        faster than `dynamic_speed` (not old static ones: the pieces of a wall a mover parts
-        get velocities from the parting). Without it a ball first seen two scans before it
-        passed beside a wall was one segment with the wall for five scans and was taken for
-        moving 0.55 m from the robot (convex_4 seed 9), and a mover merged with a wall or
-        with another mover coasted on its prediction (`_spawn_and_prune`) instead of being
-        measured.
+        Return the predicted discs (centroids, radii) of the tracks to carve out of segments.
+
+        The segments they merge into (segmentation.carve_starts, departure 25): small tracks
+        measured at least once that are moving, or young (CARVE_YOUNG scans at most: not yet
+        judged) and going faster than `dynamic_speed` (not old static ones: the pieces of a wall a
+        mover parts get velocities from the parting). Without it a ball first seen two scans before
+        it passed beside a wall was one segment with the wall for five scans and was taken for
+        moving 0.55 m from the robot (convex_4 seed 9), and a mover merged with a wall or with
+        another mover coasted on its prediction (`_spawn_and_prune`) instead of being measured.
         """
         cfg = self.config
         fast = np.einsum('ij,ij->i', self._vel, self._vel) > cfg.dynamic_speed ** 2
@@ -172,8 +172,9 @@ class ObstacleTracker:
 
     def _measure(self, seg: Segments, rows: np.ndarray, dt: float, t: float) -> None:
         """
-        Align matched tracks to their previous points; Kalman update of the velocity. A
-        track's velocity is measured by one of three (kernels.velocity_measurements):
+        Align matched tracks to their previous points; Kalman-update their velocity.
+
+        A track's velocity is measured by one of three (kernels.velocity_measurements):
 
         - The alignment (4 matched points or more), with its shift's covariance
           (`alignment.shift_covariance`); an alignment between two scans whose segments'
@@ -237,12 +238,13 @@ class ObstacleTracker:
     def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                       before: np.ndarray, id_to_row: np.ndarray) -> np.ndarray:
         """
-        The centroid displacement of the segments `segs` since the previous scan (their track
-        rows `rows`, previous centroids `before`), or, where an end was hidden in either scan
-        (segmentation.silhouette_ends) and at least one was not, the mean displacement of the
-        ends free in both: the alignment's prior along the directions a shape leaves open.
-        Compiled: kernels.end_displacements (an id of -1 in the previous scan maps to -1: the
-        last entry of `id_to_row` is no track's).
+        Return the displacement of the segments `segs` since the previous scan.
+
+        Their centroid displacement (track rows `rows`, previous centroids `before`), or, where an
+        end was hidden in either scan (segmentation.silhouette_ends) and at least one was not, the
+        mean displacement of the ends free in both: the alignment's prior along the directions a
+        shape leaves open. Compiled: kernels.end_displacements (an id of -1 in the previous scan
+        maps to -1: the last entry of `id_to_row` is no track's).
         """
         p_row, p_end, p_free = self._prev_ends
         return kernels.end_displacements(seg.centroid, before, seg.xy, seg.start, seg.count,
@@ -252,8 +254,9 @@ class ObstacleTracker:
     def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
         """
-        Velocity update from the measurements `z` [m/s] (per track row) of the track rows
-        `ok`, with their covariances `meas_cov` [m^2/s^2] (the alignment's,
+        Update the velocity of the track rows `ok` from the measurements `z` [m/s].
+
+        `z` per track row, with covariances `meas_cov` [m^2/s^2] (the alignment's,
         `alignment.shift_covariance`, a centroid's or a free end's: `_measure`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
@@ -292,7 +295,9 @@ class ObstacleTracker:
 
     def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float) -> None:
         """
-        Matched tracks take the new centroid; new segments start tracks; stale ones go.
+        Update the tracks: matched ones take the new centroid, new segments start tracks.
+
+        Stale ones go.
 
         Hiding in clutter: a moving track that vanished while scan points remain where it is
         predicted (within 1.5 radii + 0.1 m) has merged with another segment (a wall it
@@ -318,14 +323,15 @@ class ObstacleTracker:
 
     def _classify(self, t: float) -> None:
         """
-        Moving / static with hysteresis; walls and unconfirmed tracks are static. A moving
-        track has speed > `dynamic_speed`, sigma < `dynamic_confidence` and < speed / 3, three
-        scans or more, and its scans do not agree unmoved; it stays moving while its speed is
-        at least `static_speed`. Slow movers whose scans still overlap are static obstacles,
-        but predicted too. Settled tracks (`still_scans` unmoved scans in a row while their
-        centroid stayed within half the way their velocity says they went) lose that
-        velocity: one the filter cannot shed (a face seen along itself does not constrain
-        it) is overruled (eq. 13's "unchanged"). Compiled: kernels.classify_tracks.
+        Classify tracks moving / static, with hysteresis.
+
+        Walls and unconfirmed tracks are static. A moving track has speed > `dynamic_speed`, sigma
+        < `dynamic_confidence` and < speed / 3, three scans or more, and its scans do not agree
+        unmoved; it stays moving while its speed is at least `static_speed`. Slow movers whose
+        scans still overlap are static obstacles, but predicted too. Settled tracks (`still_scans`
+        unmoved scans in a row while their centroid stayed within half the way their velocity says
+        they went) lose that velocity: one the filter cannot shed (a face seen along itself does
+        not constrain it) is overruled (eq. 13's "unchanged"). Compiled: kernels.classify_tracks.
         """
         cfg = self.config
         self._dynamic, self._predicted = kernels.classify_tracks(
@@ -348,8 +354,11 @@ class ObstacleTracker:
 
     def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray,
                     row: np.ndarray) -> TrackFrame:
-        """Assemble the public view: TrackedObstacle records and planner arrays (`row`: the
-        track row of every point, -1 for dropped noise)."""
+        """
+        Assemble the public view: TrackedObstacle records and planner arrays.
+
+        `row`: the track row of every point, -1 for dropped noise.
+        """
         point_dynamic = _take(self._dynamic, row, False)
         point_settled = ~point_dynamic & (_take(self._age, row, 0) >= 3)  # (a dropped point's
         # age is 0)
@@ -368,13 +377,14 @@ class ObstacleTracker:
 
     def _bodies(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray):
         """
-        Centres [m] (d, 2) and radii [m] (d,) of the predicted tracks `dyn` as the discs of
-        their bodies (departure 23): a moving track in view now is shifted by where its
-        segment's body disc lies from its centroid (`segmentation.body_discs`, behind the
-        visible side) and takes the disc's radius. A track coasting out of view keeps its
-        centroid and the visible side's radius, and so does a slow one predicted though static
-        (a static block whose velocity is noise is one: its body disc, seen from inside a
-        0.7 m gap beside it, closed the gap; mix_1 seeds 3 and 8 stood there to the end).
+        Return the centres [m] (d, 2) and radii [m] (d,) of the predicted tracks `dyn`.
+
+        As the discs of their bodies (departure 23): a moving track in view is shifted by where its
+        segment's body disc lies from its centroid (`segmentation.body_discs`, behind the visible
+        side) and takes the disc's radius. A track coasting out of view keeps its centroid and the
+        visible side's radius, and so does a slow one predicted though static (a static block whose
+        velocity is noise is one: its body disc, seen from inside a 0.7 m gap beside it, closed the
+        gap; mix_1 seeds 3 and 8 stood there to the end).
         """
         centre, radius = self._centre[dyn], self._radius[dyn]  # (copies)
         if dyn.size == 0 or len(seg) == 0:
@@ -394,12 +404,13 @@ class ObstacleTracker:
     def _future(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray,
                 centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
         """
-        Predicted centres of the tracks `dyn` (now at `centre`, of `radius`: `_bodies`),
-        reflected off the static surfaces of this scan (the chords of segments that are no
-        predicted track's) and off those remembered (`SurfaceMemory`, departure 28), this
-        scan's included: the chords of walls (segments larger than `max_dynamic_extent`) and
-        of static tracks REMEMBER_AGE scans old or more, never predicted. The memory is
-        updated every scan, predicted tracks or not.
+        Return the predicted centres of the tracks `dyn`, reflected off static surfaces.
+
+        The tracks are at `centre`, of `radius` (`_bodies`); reflected off the static surfaces of
+        this scan (the chords of segments that are no predicted track's) and off those remembered
+        (`SurfaceMemory`, departure 28), this scan's included: the chords of walls (segments larger
+        than `max_dynamic_extent`) and of static tracks REMEMBER_AGE scans old or more, never
+        predicted. The memory is updated every scan, predicted tracks or not.
         """
         mid = seg.chord_mid
         if seg.chord_label.size:
@@ -423,8 +434,12 @@ class ObstacleTracker:
 
 def _records(show: np.ndarray, future: np.ndarray, dyn: np.ndarray, state: tuple,
              times: list[float]) -> tuple:
-    """TrackedObstacle records of the tracks `show`, with predicted centres when moving
-    (`state`: the tracks' ids, centres, velocities, radii and moving flags)."""
+    """
+    Return the TrackedObstacle records of the tracks `show`.
+
+    With predicted centres when moving (`state`: the tracks' ids, centres, velocities, radii and
+    moving flags).
+    """
     ids, (cx, cy), (vx, vy), radius, moving = (
         state[0].tolist(), state[1].T.tolist(), state[2].T.tolist(), state[3].tolist(),
         state[4].tolist())
@@ -436,15 +451,19 @@ def _records(show: np.ndarray, future: np.ndarray, dyn: np.ndarray, state: tuple
 
 
 def _chord_use(seg: Segments, small: np.ndarray):
-    """The chords alignment may match (those of small segments; None without chords)."""
+    """Return the chords alignment may match (those of small segments; None without chords)."""
     if seg.chord_mid.shape[0] == 0:
         return None
     return small[seg.chord_label]
 
 
 def _take(values: np.ndarray, rows: np.ndarray, missing):
-    """values[rows] where rows >= 0, else `missing` (also when `values` is empty: a scan with
-    only dropped noise points and no track, or a previous scan with no segment)."""
+    """
+    Return values[rows] where rows >= 0, else `missing`.
+
+    `missing` also when `values` is empty: a scan with only dropped noise points and no track, or a
+    previous scan with no segment.
+    """
     if values.shape[0] == 0:
         return np.full(rows.shape + values.shape[1:], missing, dtype=values.dtype)
     got = values[np.maximum(rows, 0)]

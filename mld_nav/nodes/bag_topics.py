@@ -65,7 +65,7 @@ def _time(duration) -> QosTime:
 
 
 def to_bag_qos(q: QoSProfile) -> Qos:
-    """rclpy QoSProfile -> the rosbags record of it (the enums share their values)."""
+    """Return the rosbags record of an rclpy QoSProfile (the enums share their values)."""
     return Qos(history=QosHistory(int(q.history)), depth=int(q.depth),
                reliability=QosReliability(int(q.reliability)),
                durability=QosDurability(int(q.durability)),

@@ -35,7 +35,7 @@ __all__ = ['run_scenario', 'main', 'demo_main', 'build_parser']
 
 
 def config_file(*parts: str) -> Path:
-    """A file of config/, from the source tree or else the installed share directory."""
+    """Return a file of config/, from the source tree or else the installed share directory."""
     path = Path(__file__).resolve().parents[2].joinpath('config', *parts)
     if path.is_file():
         return path
@@ -130,13 +130,17 @@ def _spin_until_done(nodes, recorder: RecorderNode, planner: PlannerNode,
 
 
 def _caught_up(recorder: RecorderNode, sim) -> bool:
-    """The recorder holds the world's latest sample (so a tick more loses nothing)."""
+    """
+    Tell whether the recorder holds the world's latest sample.
+
+    So a tick more loses nothing.
+    """
     t = recorder.run.traj.t
     return bool(t) and abs(t[-1] - sim.world.t) < 1e-9
 
 
 def build_parser(prog: str, scenario: str | None, out: str | None) -> argparse.ArgumentParser:
-    """The options of `bringup` and `mld_nav demo`."""
+    """Return the parser of the options of `bringup` and `mld_nav demo`."""
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.split('\n\n')[0])
     ap.add_argument('--scenario', default=scenario, required=scenario is None,
                     help='scenario file or name (default: %(default)s)')

@@ -55,14 +55,18 @@ class PlannerBuild:
         self.seconds = time.perf_counter() - self._t0
 
     def result(self):
-        """The planner, None while it is being built; a failed build raises its ValueError."""
+        """
+        Return the planner, None while it is being built.
+
+        A failed build raises its ValueError.
+        """
         if self._error is not None:
             raise self._error
         return self._planner
 
 
 def validate(cfg) -> None:
-    """What the factory would refuse, checked without building: raises ParameterError."""
+    """Check what the factory would refuse, without building: raise ParameterError."""
     if cfg.planner not in planner_names():
         raise ParameterError(f'planner: unknown {cfg.planner!r}; valid: '
                              f'{", ".join(planner_names())}')
@@ -75,14 +79,20 @@ def validate(cfg) -> None:
 
 
 def same_goal(a: Goal, b: Goal) -> bool:
-    """The same goal (within 0.1 mm and the same tolerance): a repeated one."""
+    """
+    Tell whether `a` and `b` are the same goal (a repeated one).
+
+    The same within 0.1 mm and with the same tolerance.
+    """
     return abs(a.x - b.x) < 1e-4 and abs(a.y - b.y) < 1e-4 and a.tolerance == b.tolerance
 
 
 def abandon_builds(status: int) -> None:
     """
-    End the process now with `status` if a build thread still runs: numba cannot be
-    interrupted, and an interpreter shutting down around a compiling thread may not end.
+    End the process now with `status` if a build thread still runs.
+
+    Numba cannot be interrupted, and an interpreter shutting down around a compiling thread may not
+    end.
     """
     if any(t.name == THREAD_NAME and t.is_alive() for t in threading.enumerate()):
         sys.stdout.flush()

@@ -1,6 +1,8 @@
 """
-The planner node's frames (REP-105): which base frame the odometry names, and what a goal or
-a scan frame means, through tf2 when it is importable and the parameters otherwise.
+The planner node's frames (REP-105).
+
+Which base frame the odometry names, and what a goal or a scan frame means, through tf2 when it is
+importable and the parameters otherwise.
 
 `BaseFrame`: with `base_frame: ''` (the default) the node adopts the odometry's child frame,
 `base_footprint` (TurtleBot3) or `base_link` (most others) alike, and then holds it: a later
@@ -32,12 +34,12 @@ class BaseFrame:
 
     @property
     def name(self) -> str:
-        """The base frame in use ('base_link' until odometry names one)."""
+        """Return the base frame in use ('base_link' until odometry names one)."""
         return self.configured or self.adopted or 'base_link'
 
     @property
     def known(self) -> bool:
-        """The base frame is configured or has been adopted from the odometry."""
+        """Tell whether the base frame is configured or adopted from the odometry."""
         return (self.configured or self.adopted) is not None
 
     def check(self, child_frame_id: str) -> str:
@@ -94,7 +96,7 @@ class Transforms:
         return pose_from_transform(msg)
 
     def scan_mount(self, scan_frame: str, base_frame: str) -> Pose2D:
-        """The scan frame's pose in the base frame (cached: a mount does not move)."""
+        """Return the scan frame's pose in the base frame (cached: a mount does not move)."""
         if self.buffer is None or not scan_frame or scan_frame == base_frame:
             return self.mount if self.buffer is None else Pose2D()
         key = (base_frame, scan_frame)
@@ -103,7 +105,7 @@ class Transforms:
         return self._mounts[key]
 
     def goal_in_odom(self, frame: str, x: float, y: float) -> tuple[float, float]:
-        """A goal position given in `frame`, in the odometry frame."""
+        """Return a goal position given in `frame`, in the odometry frame."""
         frame = frame or self.odom_frame
         if frame == self.odom_frame:
             return x, y
@@ -119,8 +121,10 @@ class Transforms:
 
 def tf2_buffer(node):
     """
-    A tf2 buffer with a listener on `node` (/tf and /tf_static), and the 'latest' time
-    argument; (None, None) when tf2_ros is not importable (the parameters stand in).
+    Return a tf2 buffer with a listener on `node`, and the 'latest' time argument.
+
+    The listener takes /tf and /tf_static; (None, None) when tf2_ros is not importable (the
+    parameters stand in).
     """
     try:
         from rclpy.time import Time

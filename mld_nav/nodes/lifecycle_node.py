@@ -57,7 +57,7 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
         return super().on_activate(state)
 
     def on_deactivate(self, state: State) -> TransitionCallbackReturn:
-        """A zero Twist, then ignore what arrives."""
+        """Publish a zero Twist, then ignore what arrives."""
         self._enabled = False
         self._pending = None
         self.publish_cmd(ZERO)
@@ -69,7 +69,7 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
         return OK
 
     def on_shutdown(self, state: State) -> TransitionCallbackReturn:
-        """A zero Twist if there is a publisher for it."""
+        """Publish a zero Twist if there is a publisher for it."""
         if self._configured:
             self.publish_cmd(ZERO)
         self._enabled = False

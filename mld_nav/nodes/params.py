@@ -37,7 +37,7 @@ class ParamSpec:
     dynamic: bool = False  # may change at run time
 
     def descriptor(self) -> ParameterDescriptor:
-        """The descriptor declared with the parameter."""
+        """Return the descriptor declared with the parameter."""
         d = ParameterDescriptor(name=self.name, description=self.description,
                                 read_only=not self.dynamic)
         if isinstance(self.default, list):
@@ -67,8 +67,11 @@ def _coerce_int_overrides(node: Node, table: tuple[ParamSpec, ...]) -> None:
 
 
 def declare_table(node: Node, table: tuple[ParamSpec, ...]) -> dict:
-    """Declare every parameter of `table` on `node` (those declared already keep their
-    value: a managed node configured again); return name -> value."""
+    """
+    Declare every parameter of `table` on `node`; return name -> value.
+
+    Those declared already keep their value: a managed node configured again.
+    """
     _coerce_int_overrides(node, table)
     values = {}
     for spec in table:
@@ -91,7 +94,7 @@ def in_range(spec: ParamSpec, value) -> str:
 
 
 def mld_param_table() -> tuple[ParamSpec, ...]:
-    """The MLD planner's parameters, from MLDConfig's field metadata (read-only)."""
+    """Return the MLD planner's parameters, from MLDConfig's field metadata (read-only)."""
     from mld_nav.mld.config import MLDConfig
 
     table = []

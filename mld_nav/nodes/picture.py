@@ -12,8 +12,12 @@ SNAPSHOT_EVERY = 2.0  # [s] of sim time between drawn obstacle snapshots
 
 
 def _snapshots(spec, times: list[float]):
-    """Obstacle states at the given times (moving obstacles ignore the robot, so a world
-    stepped with zero commands has them where the run had them)."""
+    """
+    Return the obstacle states at the given times.
+
+    Moving obstacles ignore the robot, so a world stepped with zero commands has them where the run
+    had them.
+    """
     from sim_world.world import World
 
     world = World(spec)

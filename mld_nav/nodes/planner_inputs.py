@@ -1,6 +1,8 @@
 """
-The planner node's input rules in one place: stamps, drops, restarts and blind scans, with their
-logs (the rules themselves are `mld_nav.input_gate`'s; docs/ros.md, "Safe behaviours").
+The planner node's input rules in one place.
+
+Stamps, drops, restarts and blind scans, with their logs (the rules themselves are
+`mld_nav.input_gate`'s; docs/ros.md, "Safe behaviours").
 
 `NodeInputs` is given the node's logger (anything with `info` / `warning` taking
 `throttle_duration_sec`, as rclpy's); it imports no ROS.
@@ -48,18 +50,18 @@ class NodeInputs:
         return False
 
     def clock(self, now: float) -> str:
-        """The clock's reading; a reason when it went back (the planner must start over)."""
+        """Return the clock's reading; a reason when it went back (the planner must start over)."""
         return 'the clock went back' if self.gate.clock(now) else ''
 
     def scan(self, scan: Scan, now: float) -> Scan | None:
-        """The scan to plan with (re-stamped when unstamped), or None when it is dropped."""
+        """Return the scan to plan with (re-stamped when unstamped), or None when it is dropped."""
         v = self.gate.scan(scan.stamp, now)
         if not self._admit('scan', v):
             return None
         return scan if v.stamp == scan.stamp else dataclasses.replace(scan, stamp=v.stamp)
 
     def odom(self, pose: Pose2D, stamp: float, now: float) -> Verdict:
-        """The verdict on an odometry message (`reset`: the planner must start over)."""
+        """Return the verdict on an odometry message (`reset`: the planner must start over)."""
         v = self.gate.odom(pose, stamp, now)
         self._admit('odometry', v)
         return v
@@ -72,7 +74,7 @@ class NodeInputs:
 
     def new_goal(self, info: dict | None) -> bool:
         """
-        False for a goal already received (a reliable publisher reaches both subscriptions).
+        Return False for a goal already received (a reliable publisher reaches both subscriptions).
 
         The key is the DDS source timestamp and sequence number of the message.
         """
@@ -86,7 +88,7 @@ class NodeInputs:
         return True
 
     def pairs(self, scan: Scan, odom_t: float) -> bool:
-        """The odometry of stamp `odom_t` may go with the scan (else the scan waits)."""
+        """Tell whether the odometry of stamp `odom_t` may go with the scan (else it waits)."""
         lag = 1e-6 if self.cfg.sync_odom else self.cfg.stamp_tolerance
         return odom_t >= scan.stamp - lag
 
@@ -96,7 +98,7 @@ class NodeInputs:
         return age if age > self.cfg.watchdog_timeout else 0.0
 
     def coverage(self, scan: Scan) -> tuple[Coverage, float]:
-        """The scan's beam coverage and the speed factor it allows (0: blind)."""
+        """Return the scan's beam coverage and the speed factor it allows (0: blind)."""
         cov = coverage(scan)
         factor = speed_factor(cov, self.cfg.min_known_fraction)
         if cov.blind:
@@ -109,7 +111,7 @@ class NodeInputs:
 
     @staticmethod
     def slowed(cmd: Twist2D, reason: str, cov: Coverage, factor: float) -> tuple[Twist2D, str]:
-        """The command and status reason for a scan that allows `factor` of the speed."""
+        """Return the command and status reason for a scan that allows `factor` of the speed."""
         if factor >= 1.0:
             return cmd, reason
         note = f'slowed to {factor:.0%}: {cov.unknown} of {cov.beams} beams unknown'

@@ -106,13 +106,21 @@ class PlannerNode(Node):
             self._publish_status(None, STARTING, 0.0)
 
     def _declared(self, name: str, default):
-        """A parameter's value, declared first unless it is (a managed node reconfigured)."""
+        """
+        Return a parameter's value, declared first unless it is.
+
+        Already declared: a managed node reconfigured.
+        """
         if self.has_parameter(name):
             return self.get_parameter(name).value
         return self.declare_parameter(name, default).value
 
     def _ready(self) -> None:
-        """The planner exists: the goal from the parameters, or the idle status."""
+        """
+        Finish start-up once the planner exists.
+
+        Pursue the goal from the parameters, or publish the idle status.
+        """
         if self._startup_goal is not None:  # the status is the last thing set-up does
             self._set_goal(self._startup_goal)
         elif self._goal is not None:  # a goal that came while the planner was being built
@@ -155,7 +163,7 @@ class PlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _clock_now(self) -> float:
-        """The node clock [s]; a clock gone back restarts the planner's run."""
+        """Return the node clock [s]; a clock gone back restarts the planner's run."""
         now = self._now()
         why = self.inputs.clock(now)
         if why:
@@ -351,7 +359,7 @@ class PlannerNode(Node):
 
     @property
     def active(self) -> bool:
-        """A goal is being pursued."""
+        """Tell whether a goal is being pursued."""
         return self._goal is not None and self.planner is not None
 
     def stop(self) -> None:

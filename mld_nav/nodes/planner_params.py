@@ -67,7 +67,7 @@ DYNAMIC_NAMES = frozenset(s.name for s in PLANNER_TABLE if s.dynamic)
 
 
 def planner_table(planner: str = 'mld') -> tuple[ParamSpec, ...]:
-    """The node's table: the Nav2-style entries, plus MLD's when the planner is MLD."""
+    """Return the node's table: the Nav2-style entries, plus MLD's when the planner is MLD."""
     return PLANNER_TABLE + (mld_param_table() if planner == 'mld' else ())
 
 
@@ -95,8 +95,12 @@ class PlannerNodeConfig:
 
 
 def footprint_side_from(values: dict) -> float:
-    """The side [m] of the square about the footprint: its larger bounding-box side, 2 r for a
-    circle, else footprint_side (what the planners that model a square read)."""
+    """
+    Return the side [m] of the square about the footprint.
+
+    Its larger bounding-box side, 2 r for a circle, else footprint_side (what the planners that
+    model a square read).
+    """
     try:
         pts = parse_footprint(values.get('footprint', ''))
     except FootprintError as exc:

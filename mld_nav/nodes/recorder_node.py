@@ -166,7 +166,7 @@ class RecorderNode(Node):
             self.finish(reason)
 
     def _flush(self) -> None:
-        """The bag's pending messages and the run so far to the disk."""
+        """Write the bag's pending messages and the run so far to the disk."""
         if self.bag is not None and self.bag.is_open:
             self.bag.flush_pending()
         if self.result is None and len(self.run.traj) != self._progress:

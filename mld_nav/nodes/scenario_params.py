@@ -18,7 +18,11 @@ __all__ = ['read_params_file', 'planner_overrides', 'sim_overrides', 'recorder_o
 
 
 def read_params_file(path: str | Path, node: str = 'planner') -> dict:
-    """The `<node>: ros__parameters:` dict of a ROS 2 parameter file (errors name the file)."""
+    """
+    Return the `<node>: ros__parameters:` dict of a ROS 2 parameter file.
+
+    Errors name the file.
+    """
     try:
         data = yaml.safe_load(Path(path).read_text()) or {}
     except (OSError, yaml.YAMLError) as exc:
@@ -35,7 +39,7 @@ def _params(values: dict) -> list[Parameter]:
 
 
 def planner_overrides(spec, planner: str, params: dict) -> list[Parameter]:
-    """The planner node's parameters for `spec`: the file's, then the scenario's."""
+    """Return the planner node's parameters for `spec`: the file's, then the scenario's."""
     r, li = spec.robot, spec.lidar
     values = dict(params)
     for key in ('robot_radius', 'footprint'):
@@ -51,14 +55,14 @@ def planner_overrides(spec, planner: str, params: dict) -> list[Parameter]:
 
 
 def sim_overrides(spec, mode: str) -> list[Parameter]:
-    """The simulator's parameters (the world itself is passed as a WorldSpec)."""
+    """Return the simulator's parameters (the world itself is passed as a WorldSpec)."""
     return _params({'scenario': spec.name, 'seed': int(spec.seed), 'mode': mode,
                     'min_recorders': 1})
 
 
 def recorder_overrides(spec, out_dir, planner: str, optimal_length: float, dynamic: bool,
                        record_bag: bool) -> list[Parameter]:
-    """The recorder's parameters: where to write, the labels and how to judge the run."""
+    """Return the recorder's parameters: where to write, the labels and how to judge the run."""
     return _params({
         'out_dir': str(out_dir), 'record_bag': bool(record_bag),
         'xy_goal_tolerance': float(spec.goal_tolerance),

@@ -102,7 +102,11 @@ class RunTrace:
 
     def metrics(self, goal: Goal | None, *, time_limit: float = math.inf,
                 step_stamps=(), step_times=(), **labels) -> RunMetrics:
-        """The run's metrics by the recorder's rules; step stamps [ns] and times [s] pair up."""
+        """
+        Return the run's metrics by the recorder's rules.
+
+        Step stamps [ns] and times [s] pair up.
+        """
         from mld_nav.recording import RunRecorder
         rec = RunRecorder(time_limit=time_limit, goal=goal, labels=labels)
         clear, contact = self.safety_at_odom()
@@ -121,7 +125,7 @@ class RunTrace:
 
 
 def first_goal(reader, tolerance: float = 0.2) -> Goal | None:
-    """The first valid goal recorded on the bag's goal topic (PoseStamped), or None."""
+    """Return the first valid goal recorded on the bag's goal topic (PoseStamped), or None."""
     from msg_adapters.errors import AdapterError
     from msg_adapters.rosbags_adapters import goal_from_rosbags
     if 'goal' not in reader.roles:
@@ -135,7 +139,7 @@ def first_goal(reader, tolerance: float = 0.2) -> Goal | None:
 
 
 def message_stamp(m, use_log_time: bool = False) -> int:
-    """The time [ns] of a stamped message: its header stamp, or its log time if asked."""
+    """Return the time [ns] of a stamped message: its header stamp, or its log time if asked."""
     from msg_adapters.rosbags_adapters import stamp_to_ns
     return m.log_ns if use_log_time else stamp_to_ns(m.msg.header.stamp)
 
@@ -160,7 +164,7 @@ def metrics_from_bag(path, *, topics=None, goal: Goal | None = None,
                      use_log_time: bool = False, recover: bool = False,
                      **labels) -> RunMetrics:
     """
-    The recorder's metrics from a bag's /odom (clearance from /sim/safety or /scan).
+    Return the recorder's metrics from a bag's /odom (clearance from /sim/safety or /scan).
 
     `goal` defaults to the first message on the goal topic; invalid messages are skipped
     (as the replay skips them). `use_log_time` times messages by the bag's log time instead

@@ -39,7 +39,7 @@ class ArgParser(argparse.ArgumentParser):
 
 
 def finite(text: str) -> float:
-    """An argparse type: a finite number."""
+    """Return an argparse type: a finite number."""
     try:
         value = float(text)
     except ValueError:
@@ -50,7 +50,7 @@ def finite(text: str) -> float:
 
 
 def positive(text: str) -> float:
-    """An argparse type: a finite number > 0."""
+    """Return an argparse type: a finite number > 0."""
     value = finite(text)
     if value <= 0.0:
         raise argparse.ArgumentTypeError(f'must be > 0, got {text!r}')
@@ -136,7 +136,11 @@ def _run_parser() -> argparse.ArgumentParser:
 
 
 def _config(a):
-    """The ReplayConfig of the arguments; --scenario replaces robot, mount, goal and seed."""
+    """
+    Return the ReplayConfig of the arguments.
+
+    --scenario replaces robot, mount, goal and seed.
+    """
     from mld_nav.replay.offline import ReplayConfig
     kwargs = {'limits': _limits(a), 'goal': _goal(a), 'seed': a.seed,
               'scan_mount': Pose2D(*a.scan_mount)}

@@ -1,8 +1,10 @@
 """
-Is a bag damaged? Every storage file checked on its own: an MCAP walked record by record
-(`mcap_walk.check_mcap`: CRCs, record framing, message counts against the summary), a sqlite3
-database by `PRAGMA quick_check`. The replay reports the result in `summary.json` and exits
-non-zero for a damaged bag unless `--recover` is given.
+Whether a bag is damaged: the integrity check of its storage files.
+
+Every storage file checked on its own: an MCAP walked record by record (`mcap_walk.check_mcap`:
+CRCs, record framing, message counts against the summary), a sqlite3 database by `PRAGMA
+quick_check`. The replay reports the result in `summary.json` and exits non-zero for a damaged bag
+unless `--recover` is given.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ class BagIntegrity:
 
     @property
     def damaged(self) -> bool:
-        """Some file has CRC or record errors, missing messages or a failed check."""
+        """Tell whether some file has CRC or record errors, missing messages or a failed check."""
         return any(f['damaged'] for f in self.files)
 
     def summary(self) -> dict:

@@ -1,6 +1,8 @@
 """
-Reading an MCAP file that was never closed (a recorder killed mid-run) or that is damaged:
-the replay's `--recover` mode, and what `reindex` copies.
+Reading an MCAP file that was never closed or that is damaged.
+
+A file never closed: a recorder killed mid-run. The replay's `--recover` mode, and what `reindex`
+copies.
 
 rosbags needs an MCAP's footer and summary; a killed `ros2 bag record` (or our recorder)
 leaves neither. This reader walks the records in file order instead (`mcap_walk.McapWalk`:
@@ -82,7 +84,7 @@ class RecoveredMcap:
         return sum(self.integrity.messages.values())
 
     def messages(self, connections=()) -> Iterator[tuple[Connection, int, bytes]]:
-        """(connection, log time [ns], CDR bytes) of each whole message, in file order."""
+        """Yield (connection, log time [ns], CDR bytes) of each whole message, in file order."""
         wanted = {c.id: c for c in (connections or self.connections)}
         for op, content in McapWalk(self.path).records():
             if op == OP_MESSAGE and len(content) >= 22:

@@ -1,6 +1,7 @@
 """
-A record-by-record walk through an MCAP file that survives damage, and the integrity report it
-gives (`check_mcap`).
+A record-by-record walk through an MCAP file that survives damage.
+
+And the integrity report it gives (`check_mcap`).
 
 MCAP is a sequence of records (opcode u8, length u64, content); messages live in chunks. The
 walk checks what a reader that trusts the summary does not: every opcode is a known one, every
@@ -35,7 +36,7 @@ _WINDOW = 1 << 20  # [B] read ahead while looking for the next chunk
 
 
 def read_string(buf: bytes, at: int) -> tuple[str, int]:
-    """A u32-length-prefixed UTF-8 string at `at` and the offset after it."""
+    """Return a u32-length-prefixed UTF-8 string at `at` and the offset after it."""
     (n,) = struct.unpack_from('<I', buf, at)
     if at + 4 + n > len(buf):
         raise ValueError(f'string of {n} bytes runs past its record')
@@ -79,7 +80,7 @@ class Integrity:
         return bool(self.crc_errors or self.record_errors or self.missing)
 
     def summary(self) -> dict:
-        """A JSON-ready dict."""
+        """Return a JSON-ready dict."""
         return {'file': self.path, 'bytes': self.size, 'complete': self.complete,
                 'damaged': self.damaged, 'records': self.records,
                 'messages': sum(self.messages.values()), 'missing_messages': self.missing,
@@ -183,13 +184,13 @@ class McapWalk:
 
     @staticmethod
     def _fits(raw: bytes, at: int) -> bool:
-        """A record of a chunk's kinds starts at `at` and ends within the chunk."""
+        """Tell whether a record of a chunk's kinds starts at `at` and ends within the chunk."""
         if at + 9 > len(raw) or raw[at] not in CHUNK_OPS:
             return False
         return at + 9 + struct.unpack_from('<Q', raw, at + 1)[0] <= len(raw)
 
     def _resync_inner(self, raw: bytes, start: int) -> int:
-        """The next message record of a known channel that a whole record follows."""
+        """Return the next message record of a known channel that a whole record follows."""
         at = raw.find(b'\x05', start)
         while at >= 0:
             if self._fits(raw, at) and struct.unpack_from('<Q', raw, at + 1)[0] >= 22 and \
@@ -211,7 +212,11 @@ class McapWalk:
             self.integrity.problem('statistics record is malformed')
 
     def _resync(self, f, start: int) -> int:
-        """The offset of the next well-formed chunk record at or after `start` (or the end)."""
+        """
+        Return the offset of the next well-formed chunk record at or after `start`.
+
+        Or the end.
+        """
         size = self.integrity.size
         pos = start
         while pos < size:
@@ -230,8 +235,9 @@ class McapWalk:
 
 def _chunk_header(content: bytes, cut: bool):
     """
-    (uncompressed size, crc, compression, data offset, data length), or None when malformed;
-    a `cut` chunk's data may end early.
+    Return (uncompressed size, crc, compression, data offset, data length).
+
+    None when malformed; a `cut` chunk's data may end early.
     """
     try:
         _, _, size, crc = struct.unpack_from('<QQQI', content)
@@ -248,7 +254,11 @@ def _chunk_header(content: bytes, cut: bool):
 
 
 def _plausible_chunk(buf: bytes, pos: int, file_size: int) -> bool:
-    """A chunk record starts at `buf[0]`: its lengths agree with each other and the file."""
+    """
+    Tell whether a chunk record starts at `buf[0]`.
+
+    Its lengths agree with each other and the file.
+    """
     if len(buf) < 9 + 40:
         return False
     (length,) = struct.unpack_from('<Q', buf, 1)

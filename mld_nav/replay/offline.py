@@ -127,7 +127,7 @@ class ReplayResult:
     integrity_line: str = ''  # what is damaged, one line ('' when intact)
 
     def summary(self) -> dict:
-        """A JSON-ready dict."""
+        """Return a JSON-ready dict."""
         return {'bag': self.bag, 'planner': self.planner,
                 'goal': [self.goal.x, self.goal.y, self.goal.tolerance], 'steps': self.steps,
                 'statuses': self.statuses, 'step_time_s': self.step_time,
@@ -137,7 +137,7 @@ class ReplayResult:
 
 def published_command(decision: Decision, limits: RobotLimits, factor: float = 1.0) -> Twist2D:
     """
-    The command the planner node publishes for a decision (docs/ros.md, "Safe behaviours").
+    Return the command the planner node publishes for a decision (docs/ros.md, "Safe behaviours").
 
     Zero unless the status is 'running'; slowed by the scan's speed `factor`
     (`input_gate.speed_factor`); clamped to [min_v, max_v] and |omega| <= max_omega; zero

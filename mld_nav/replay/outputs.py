@@ -64,7 +64,7 @@ class CsvSink:
         self._file.close()
 
     def abort(self) -> None:
-        """The replay failed: close the file (the rows so far stay, for diagnosis)."""
+        """Close the file after a failed replay (the rows so far stay, for diagnosis)."""
         self._file.close()
 
 
@@ -133,7 +133,7 @@ class AnnotatedBagSink:
         self._writer.close()
 
     def abort(self) -> None:
-        """The replay failed: remove the partial bag."""
+        """Remove the partial bag after a failed replay."""
         import shutil
         self._writer.abort()
         shutil.rmtree(self.path, ignore_errors=True)
@@ -179,7 +179,7 @@ class PictureSink:
 
 
 def _world_points(scan, pose):
-    """The valid returns of a scan in the odometry frame, as float32 (x, y) rows."""
+    """Return the valid returns of a scan in the odometry frame, as float32 (x, y) rows."""
     import numpy as np
     r = scan.ranges
     ok = np.isfinite(r)

@@ -69,7 +69,7 @@ class ScanOdomPairer:
         return self._release(log_ns)
 
     def accepts_scan(self, stamp_ns: int) -> bool:
-        """True when a scan at `stamp_ns` is later than the last accepted one."""
+        """Return True when a scan at `stamp_ns` is later than the last accepted one."""
         return self._last_scan_ns is None or stamp_ns > self._last_scan_ns
 
     def add_scan(self, scan: Scan, stamp_ns: int, log_ns: int) -> list[PairedScan]:
@@ -130,7 +130,7 @@ class CommandWindows:
         self._cmds.append((log_ns, cmd))
 
     def add_scan(self, log_ns: int) -> list[tuple[int, Twist2D | None]]:
-        """A scan was logged: it closes the window of the previous one, returned."""
+        """Take a scan logged at `log_ns`: it closes the window of the previous one, returned."""
         closed = self._close(log_ns) if self._open else []
         self._open.append(log_ns)
         return closed

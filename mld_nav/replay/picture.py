@@ -55,7 +55,11 @@ def draw_replay(path: str | Path, robot_xy, tracks, result, scan_points=()) -> N
 
 
 def _draw_tracks(fig, ax, tr) -> None:
-    """Detected moving obstacles (t, x, y, vx, vy rows), coloured by t, with velocity arrows."""
+    """
+    Draw the detected moving obstacles (t, x, y, vx, vy rows) with velocity arrows.
+
+    Coloured by t.
+    """
     sc = ax.scatter(tr[:, 1], tr[:, 2], c=tr[:, 0], s=6, cmap='autumn', alpha=0.6,
                     label='moving obstacles (detected)')
     fig.colorbar(sc, ax=ax, shrink=0.7, label='t [s]')

@@ -22,7 +22,7 @@ PLANNER_ENTRY_POINTS = 'mld_nav.planners'  # entry point group of installed plan
 
 
 def _installed_planner(name: str):
-    """The Planner class installed under `name` in PLANNER_ENTRY_POINTS, or None."""
+    """Return the Planner class installed under `name` in PLANNER_ENTRY_POINTS, or None."""
     from importlib.metadata import entry_points
     found = [ep for ep in entry_points(group=PLANNER_ENTRY_POINTS) if ep.name == name]
     if not found:
@@ -39,7 +39,7 @@ def _installed_planner(name: str):
 
 def build_planner(config: ReplayConfig) -> Planner:
     """
-    A planner by registry name, or one installed under the 'mld_nav.planners' entry points.
+    Return a planner by registry name, or one installed under the 'mld_nav.planners' entry points.
 
     Never a module path: a name cannot make the replay import and call arbitrary code.
     """

@@ -61,7 +61,7 @@ class BagMessage:
 
 def resolve_bag_path(path: str | Path) -> Path:
     """
-    The path rosbags should open, or a ReplayError saying why there is none.
+    Return the path rosbags should open, or a ReplayError saying why there is none.
 
     A rosbag2 directory needs its metadata.yaml; a directory without one (a recorder that was
     killed before closing) is read through its single storage file instead (documented).
@@ -176,13 +176,13 @@ class BagReader:
             self.roles[role] = topic
 
     def connections(self, topics: set[str] | None = None) -> list:
-        """Connections of the bag, all of them or those on `topics`."""
+        """Return the connections of the bag, all of them or those on `topics`."""
         assert self._reader is not None, 'BagReader is not open'
         return [c for c in self._reader.connections if topics is None or c.topic in topics]
 
     @property
     def typestore(self):
-        """The bag's own typestore (from its embedded message definitions)."""
+        """Return the bag's own typestore, of its embedded message definitions."""
         assert self._reader is not None, 'BagReader is not open'
         return self._reader.typestore
 

@@ -1,6 +1,7 @@
 """
-Writing rosbag2 recordings from core types, without ROS: for tests, benchmarks and users who
-want a bag to try the replay on.
+Writing rosbag2 recordings from core types, without ROS.
+
+For tests, benchmarks and users who want a bag to try the replay on.
 
 `BagWriter` writes /scan, /odom, /cmd_vel, /clock and /goal_pose in MCAP or sqlite3 storage
 (rosbags serializes its own message objects to CDR). `synthetic_run` generates a long,
@@ -48,7 +49,7 @@ class BagWriter:
         self._writer.close()
 
     def connection(self, topic: str, msgtype: str):
-        """The connection of (topic, type), added on first use."""
+        """Return the connection of (topic, type), added on first use."""
         key = (topic, msgtype)
         if key not in self._conns:
             self._conns[key] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
@@ -64,26 +65,26 @@ class BagWriter:
         self._writer.write(self.connection(topic, msgtype), int(log_ns), data)
 
     def scan(self, scan: Scan, stamp_ns: int, log_ns: int | None = None) -> None:
-        """A LaserScan at `stamp_ns`, logged at `log_ns` (default: the stamp)."""
+        """Return a LaserScan at `stamp_ns`, logged at `log_ns` (default: the stamp)."""
         self.write_msg(self.topics.scan, scan_to_rosbags(scan, stamp_ns),
                        stamp_ns if log_ns is None else log_ns)
 
     def odom(self, pose: Pose2D, velocity: Twist2D, stamp_ns: int,
              log_ns: int | None = None) -> None:
-        """An Odometry at `stamp_ns`."""
+        """Return an Odometry at `stamp_ns`."""
         self.write_msg(self.topics.odom, odometry_to_rosbags(pose, velocity, stamp_ns),
                        stamp_ns if log_ns is None else log_ns)
 
     def cmd_vel(self, cmd: Twist2D, log_ns: int) -> None:
-        """A Twist logged at `log_ns`."""
+        """Return a Twist logged at `log_ns`."""
         self.write_msg(self.topics.cmd_vel, twist_to_rosbags(cmd), log_ns)
 
     def clock(self, ns: int) -> None:
-        """A Clock message."""
+        """Return a Clock message."""
         self.write_msg(self.topics.clock, clock_to_rosbags(ns), ns)
 
     def goal(self, goal: Goal, ns: int = 0) -> None:
-        """A PoseStamped goal."""
+        """Return a PoseStamped goal."""
         self.write_msg(self.topics.goal, goal_to_rosbags(goal, ns), ns)
 
 
@@ -136,7 +137,11 @@ def synthetic_run(n: int, *, dt: float = 0.1, beams: int = 360, seed: int = 0,
 def write_synthetic_bag(path: str | Path, n: int, *, storage: str = 'mcap', beams: int = 360,
                         seed: int = 0, goal: Goal = Goal(-3.0, 0.0, 0.3),
                         cmd: bool = True) -> Path:
-    """A bag of `n` synthetic steps: goal, then per step /clock, /odom, /scan and /cmd_vel."""
+    """
+    Return a bag of `n` synthetic steps.
+
+    Goal, then per step /clock, /odom, /scan and /cmd_vel.
+    """
     with BagWriter(path, storage) as bag:
         bag.goal(goal, 1)
         for t_ns, scan, pose, vel in synthetic_run(n, beams=beams, seed=seed):
@@ -149,15 +154,17 @@ def write_synthetic_bag(path: str | Path, n: int, *, storage: str = 'mcap', beam
 
 
 def _through_cdr(msg):
-    """The message as a subscriber gets it: serialized and deserialized (float32 fields)."""
+    """Return the message as a subscriber gets it: serialized and deserialized (float32 fields)."""
     raw = TYPESTORE.serialize_cdr(msg, msg.__msgtype__)
     return TYPESTORE.deserialize_cdr(raw, msg.__msgtype__)
 
 
 class WireFaithful(Planner):
     """
-    A planner fed exactly what it would get from a bag: the scan and odometry through CDR
-    (LaserScan's float32 fields) and the adapters, t rounded to the nanosecond.
+    A planner fed exactly what it would get from a bag.
+
+    The scan and odometry through CDR (LaserScan's float32 fields) and the adapters, t rounded to
+    the nanosecond.
 
     Keeps every step (stamp, scan, pose, velocity, command), so a closed loop run through it
     (e.g. `mld_nav.harness.run_episode`) can be written to a bag with `write_recorded_steps`

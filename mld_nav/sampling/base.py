@@ -126,8 +126,10 @@ class SamplingPlanner(Planner):
 
     def _speed_cap(self, pts: np.ndarray, pose: Pose2D) -> float:
         """
-        Speed [m/s] from which the robot can still stop short of the nearest unexplained
-        scan point ahead (front half-plane): sqrt(2 a d), d = distance - radius - stop margin.
+        Return the speed [m/s] from which the robot can still stop short of the scan.
+
+        Short of the nearest unexplained scan point ahead (front half-plane): sqrt(2 a d), d =
+        distance - radius - stop margin.
         """
         if not len(pts):
             return math.inf
@@ -192,7 +194,7 @@ class SamplingPlanner(Planner):
         return pts[~self._known.explains(pts)]
 
     def _blocked(self, pts: np.ndarray, pose: Pose2D) -> bool:
-        """True when an unexplained scan point lies near the next stretch of path."""
+        """Return True when an unexplained scan point lies near the next stretch of path."""
         if not len(pts):
             return False
         ahead = self.tracker.remaining(pose, self.config.block_horizon)

@@ -81,7 +81,7 @@ class InflatedMap:
         return out
 
     def point_free(self, x: float, y: float) -> bool:
-        """True when the robot's centre at (x, y) is collision-free."""
+        """Return True when the robot's centre at (x, y) is collision-free."""
         return bool(self.points_free(np.array([[x, y]]))[0])
 
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -101,7 +101,7 @@ class InflatedMap:
         return ok
 
     def segment_free(self, a, b) -> bool:
-        """True when the straight segment a -> b is collision-free (fast single check)."""
+        """Return True when the straight segment a -> b is collision-free (fast single check)."""
         ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
         x0, y0, x1, y1 = self.free_box
         if not (x0 <= min(ax, bx) and max(ax, bx) <= x1 and y0 <= min(ay, by)
@@ -114,7 +114,7 @@ class InflatedMap:
         return not bool(shapely.intersects(self.grown, shapely.linestrings(seg)))
 
     def path_free(self, path: np.ndarray) -> bool:
-        """True when every segment of the polyline `path` (m, 2) is collision-free."""
+        """Return True when every segment of the polyline `path` (m, 2) is collision-free."""
         path = np.asarray(path, dtype=float).reshape(-1, 2)
         if len(path) == 1:
             return self.point_free(path[0, 0], path[0, 1])

@@ -16,7 +16,11 @@ _ESCAPE_DIRECTIONS = 32
 
 
 def scan_points_world(scan: Scan, pose: Pose2D) -> np.ndarray:
-    """The scan's valid returns as (n, 2) world points [m] (the sensor sits at scan.mount)."""
+    """
+    Return the scan's valid returns as (n, 2) world points [m].
+
+    The sensor sits at scan.mount.
+    """
     ranges = np.asarray(scan.ranges, float)
     valid = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= scan.range_max)
     if not valid.any():
@@ -45,9 +49,11 @@ def points_near_polyline(pts: np.ndarray, line: np.ndarray, reach: float) -> np.
 
 def escape_point(point: np.ndarray, cmap: InflatedMap, bare: InflatedMap) -> np.ndarray | None:
     """
-    A planning-free point for `point`: itself if free in `cmap`, else the nearest point free in
-    `cmap` reachable by a straight move that is free for the bare robot (`bare`), tried on
-    rings of growing radius; None when `point` collides with the bare robot or none is found.
+    Return a planning-free point for `point`.
+
+    Itself if free in `cmap`, else the nearest point free in `cmap` reachable by a straight move
+    that is free for the bare robot (`bare`), tried on rings of growing radius; None when `point`
+    collides with the bare robot or none is found.
     """
     point = np.asarray(point, float)
     if cmap.point_free(*point):

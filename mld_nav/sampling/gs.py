@@ -1,6 +1,8 @@
 """
-Gaussian sampling: a roadmap whose nodes lie near obstacle boundaries (Boor, Overmars & van der
-Stappen 1999, "The Gaussian sampling strategy for probabilistic roadmap planners").
+Gaussian sampling: a roadmap whose nodes lie near obstacle boundaries.
+
+Boor, Overmars & van der Stappen 1999, "The Gaussian sampling strategy for probabilistic roadmap
+planners".
 """
 
 from __future__ import annotations
@@ -15,9 +17,10 @@ __all__ = ['GSPlanner', 'gaussian_pairs']
 def gaussian_pairs(rng: np.random.Generator, cmap: InflatedMap, m: int,
                    sigma: float) -> np.ndarray:
     """
-    Boor et al.'s Gaussian sampler on m pairs: c1 uniform, c2 ~ N(c1, sigma^2 I); when exactly
-    one of the two is free, it is a sample. Accepted points lie within about sigma of the
-    boundary of the free space.
+    Draw samples with Boor et al.'s Gaussian sampler on m pairs.
+
+    c1 uniform, c2 ~ N(c1, sigma^2 I); when exactly one of the two is free, it is a sample.
+    Accepted points lie within about sigma of the boundary of the free space.
     """
     c1 = uniform_configurations(rng, cmap, m)
     c2 = c1 + rng.normal(0.0, sigma, size=(m, 2))
@@ -37,7 +40,7 @@ class GSPlanner(RoadmapPlanner):
     map_based = True
 
     def sample(self, n: int, cmap: InflatedMap) -> np.ndarray:
-        """n free nodes near obstacle boundaries, with `uniform_fraction` uniform ones."""
+        """Sample n free nodes near obstacle boundaries, with `uniform_fraction` uniform ones."""
         n_uniform = int(round(self.config.uniform_fraction * n))
         sigma = self.config.gaussian_sigma
         near = draw_free(lambda m: gaussian_pairs(self.rng, cmap, m, sigma), n - n_uniform)

@@ -1,6 +1,8 @@
 """
-Probabilistic roadmaps (Kavraki, Svestka, Latombe & Overmars 1996) and the planner shared by
-the roadmap variants (RBB, GS), which differ only in how they sample configurations.
+Probabilistic roadmaps (Kavraki, Svestka, Latombe & Overmars 1996).
+
+And the planner shared by the roadmap variants (RBB, GS), which differ only in how they sample
+configurations.
 """
 
 from __future__ import annotations
@@ -18,15 +20,16 @@ _MAX_DRAWS_PER_NODE = 200  # bound on candidate draws per wanted node (a slow sa
 
 
 def uniform_configurations(rng: np.random.Generator, cmap: InflatedMap, n: int) -> np.ndarray:
-    """n configurations drawn uniformly over the free box (free or not) [m]."""
+    """Draw n configurations uniformly over the free box (free or not) [m]."""
     x0, y0, x1, y1 = cmap.sample_box
     return np.stack([rng.uniform(x0, x1, n), rng.uniform(y0, y1, n)], axis=1)
 
 
 def draw_free(draw, n: int) -> np.ndarray:
     """
-    Call `draw(m) -> accepted points` in batches until n points are accepted or the draw bound
-    (_MAX_DRAWS_PER_NODE * n candidates) is spent; return at most n points.
+    Call `draw(m) -> accepted points` in batches until n points are accepted.
+
+    Or until the draw bound (_MAX_DRAWS_PER_NODE * n candidates) is spent; return at most n points.
     """
     out, drawn, total = [], 0, 0
     batch = max(4 * n, 64)
@@ -52,7 +55,7 @@ class RoadmapPlanner(SamplingPlanner):
         self._roadmap: Roadmap | None = None
 
     def sample(self, n: int, cmap: InflatedMap) -> np.ndarray:
-        """Construction step sampler: n free configurations [m] (uniform for PRM)."""
+        """Sample n free configurations [m] for the construct step (uniform for PRM)."""
         def draw(m: int) -> np.ndarray:
             pts = uniform_configurations(self.rng, cmap, m)
             return pts[cmap.points_free(pts)]
@@ -60,8 +63,10 @@ class RoadmapPlanner(SamplingPlanner):
 
     def expand(self, n: int, roadmap: Roadmap, cmap: InflatedMap) -> np.ndarray:
         """
-        Expansion step (Kavraki 1996): free configurations near nodes chosen with probability
-        proportional to their failure ratio, i.e. near the "difficult" regions.
+        Expand the roadmap (Kavraki 1996).
+
+        Free configurations near nodes chosen with probability proportional to their failure ratio,
+        i.e. near the "difficult" regions.
 
         Departure: one Gaussian step of std `expansion_spread` instead of the paper's
         random-bounce walk.

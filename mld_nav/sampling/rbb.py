@@ -1,6 +1,8 @@
 """
-The randomized bridge builder: a roadmap sampled with the bridge test (Hsu, Jiang, Reif & Sun
-2003, "The bridge test for sampling narrow passages with probabilistic roadmap planners").
+The randomized bridge builder: a roadmap sampled with the bridge test.
+
+Hsu, Jiang, Reif & Sun 2003, "The bridge test for sampling narrow passages with probabilistic
+roadmap planners".
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ __all__ = ['RBBPlanner', 'bridge_test']
 def bridge_test(rng: np.random.Generator, cmap: InflatedMap, m: int,
                 sigma: float) -> np.ndarray:
     """
-    Hsu et al.'s bridge test on m candidate bridges: draw x uniformly and y ~ N(x, sigma^2 I);
-    when both ends are in collision and the midpoint is free, the midpoint is a sample.
-    Accepted points sit in the middle of narrow passages, where a short bridge spans the gap.
+    Draw samples with Hsu et al.'s bridge test on m candidate bridges.
+
+    Draw x uniformly and y ~ N(x, sigma^2 I); when both ends are in collision and the midpoint is
+    free, the midpoint is a sample. Accepted points sit in the middle of narrow passages, where a
+    short bridge spans the gap.
     """
     x = uniform_configurations(rng, cmap, m)
     y = x + rng.normal(0.0, sigma, size=(m, 2))
@@ -40,7 +44,7 @@ class RBBPlanner(RoadmapPlanner):
     map_based = True
 
     def sample(self, n: int, cmap: InflatedMap) -> np.ndarray:
-        """n free nodes: bridge-test midpoints, with `uniform_fraction` uniform ones."""
+        """Sample n free nodes: bridge-test midpoints, with `uniform_fraction` uniform ones."""
         n_uniform = int(round(self.config.uniform_fraction * n))
         sigma = self.config.bridge_sigma
         bridges = draw_free(lambda m: bridge_test(self.rng, cmap, m, sigma), n - n_uniform)

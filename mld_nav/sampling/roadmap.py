@@ -41,9 +41,11 @@ class Roadmap:
 
     def add_nodes(self, xy: np.ndarray) -> None:
         """
-        Construction step: add free nodes, connect each to its k nearest neighbours, then try
-        the nearest nodes of *other* connected components within max_edge (Kavraki et al.
-        skip candidates already graph-connected to the node: this is what bridges gaps).
+        Construct the roadmap: add free nodes and connect them.
+
+        Connect each to its k nearest neighbours, then try the nearest nodes of *other* connected
+        components within max_edge (Kavraki et al. skip candidates already graph-connected to the
+        node: this is what bridges gaps).
         """
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         if not len(xy):

@@ -63,7 +63,7 @@ class RandomTree:
 
     @property
     def full(self) -> bool:
-        """True when no vertex can be added any more."""
+        """Return True when no vertex can be added any more."""
         return self.size >= len(self.xy)
 
     def add_vertex(self, q: np.ndarray, parent: int) -> int:
@@ -166,7 +166,7 @@ class RRTPlanner(SamplingPlanner):
         return path if a is trees[0] else path[::-1]
 
     def _single_iteration(self, trees, q_rand, goal, cmap, it) -> np.ndarray | None:
-        """LaValle 1998: EXTEND the start tree; done when a new vertex sees the goal."""
+        """Extend the start tree once (LaValle 1998); done when a new vertex sees the goal."""
         step = self.config.rrt_step
         status, i = extend(trees[0], q_rand, step, cmap)
         if status == TRAPPED:

@@ -52,7 +52,7 @@ class PathTracker:
         return v
 
     def remaining(self, pose: Pose2D, horizon: float) -> np.ndarray:
-        """The path ahead of the robot, from its position, cut after `horizon` [m]."""
+        """Return the path ahead of the robot, from its position, cut after `horizon` [m]."""
         pts = [np.array([pose.x, pose.y])]
         left = horizon
         for j in range(self.index + 1, len(self.path)):
@@ -65,7 +65,7 @@ class PathTracker:
         return np.array(pts)
 
     def command(self, pose: Pose2D, velocity: Twist2D) -> Twist2D:
-        """The command that follows the path from `pose`, within the limits."""
+        """Return the command that follows the path from `pose`, within the limits."""
         if len(self.path) < 2:
             return self.brake(velocity)
         pos = np.array([pose.x, pose.y])
@@ -125,7 +125,7 @@ class PathTracker:
 
 
 def _carrot(pos: np.ndarray, a: np.ndarray, b: np.ndarray, lookahead: float) -> np.ndarray:
-    """The point `lookahead` past pos's projection on segment a-b, clipped to b."""
+    """Return the point `lookahead` past pos's projection on segment a-b, clipped to b."""
     ab = b - a
     length = float(np.linalg.norm(ab))
     if length < 1e-9:
