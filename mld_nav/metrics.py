@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The run metrics, one definition used everywhere (DESIGN.md, "Metrics").
+The run metrics, one definition used everywhere (docs/design.md, "Metrics").
 
 The headless harness, the recorder node and the rosbag replay all fill a `Trajectory` and call
 `compute_metrics`; nothing else computes a path length or a success.

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The one interface every planner implements: MLD and each baseline (DESIGN.md, rule 4).
+The one interface every planner implements: MLD and each baseline (docs/design.md, rule 4).
 
 A planner is reset with a goal (and, for map-based planners only, the static map), then
 stepped once per scan. `step` never raises: bad input gives a defined, safe `Decision`.

@@ -18,11 +18,12 @@
 """
 Core types shared by the planners, the simulated world and the adapters.
 
-Small frozen dataclasses with units in comments (DESIGN.md, rule 3); the two records a planner
-makes by the dozen every step (TrackedObstacle, Candidate) are named tuples, as immutable and
-about six times cheaper to make (tenth session: 0.07 ms of MLD's step). Nothing here imports ROS
-or any planner: the simulator produces `Scan` and `Pose2D`, the planners consume them and
-answer with a `Decision`, and `msg_adapters` converts them to and from ROS messages.
+Small frozen dataclasses with units in comments (docs/design.md, rule 3); the two records a
+planner makes by the dozen every step (TrackedObstacle, Candidate) are named tuples, as
+immutable and about six times cheaper to make (as dataclasses they took 0.07 ms of MLD's
+step). Nothing here imports ROS or any planner: the simulator produces `Scan` and `Pose2D`,
+the planners consume them and answer with a `Decision`, and `msg_adapters` converts them to
+and from ROS messages.
 """
 
 from __future__ import annotations

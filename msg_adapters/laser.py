@@ -15,7 +15,7 @@
 """
 sensor_msgs/LaserScan <-> mld_nav.types.Scan.
 
-The geometry comes from the message's own angle fields (DESIGN.md, "ROS conventions"), never
+The geometry comes from the message's own angle fields (docs/design.md, "ROS conventions"), never
 from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid", -inf is
 "too close to measure". Defined conversions of unusual readings:
 

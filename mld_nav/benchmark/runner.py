@@ -185,7 +185,7 @@ def _optimal(path: str, seed: int) -> tuple[float, float, float]:
     Optimal lengths [m] through the static obstacles of the seed's world, and the seconds taken.
 
     (to the goal's tolerance disc, where a run ends: the one optimality uses; to the goal point,
-    the paper's and DESIGN.md's "optimal length"; seconds).
+    the paper's and docs/design.md's "optimal length"; seconds).
     """
     from sim_world.optimal import optimal_lengths
     t0 = time.perf_counter()

@@ -92,9 +92,9 @@ def shift_covariance(info: np.ndarray, range_var: float) -> np.ndarray:
     weight, a the prior displacement), so cov(s) = H^-1 (range_var N + w^2 var(a) I) H^-1
     = range_var H^-1 + (w^2 var(a) - w range_var) H^-2. Along a direction the shape leaves
     open H is about w and the shift is the prior's, with the prior's noise (ANCHOR_NOISE);
-    taking range_var H^-1 there (as until the sixth session) made a face-on box's
-    measurement along its face look 2-3 times more precise than it is, so the filter
-    rejected good ones as manoeuvres and restarted on bad ones. Compiled:
+    taking range_var H^-1 there would make a face-on box's measurement along its face look
+    2-3 times more precise than it is, so the filter would reject good ones as manoeuvres
+    and restart on bad ones. Compiled:
     kernels.shift_covariances, the 2x2 inverse written out (the tracker calls it through
     kernels.velocity_measurements, scaled to velocities).
     """

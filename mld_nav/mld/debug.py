@@ -17,7 +17,7 @@ What the planner reports about one step (DebugInfo): mode, tracks, candidates, h
 
 The records (one TrackedObstacle per track with its predicted positions, one Candidate per
 heading, the sensing circles' reading) do not enter the decision, and building them took
-about a tenth of a step (0.17 ms at 360 beams, eleventh session). They are `Deferred`: built
+about a tenth of a step (0.17 ms at 360 beams). They are `Deferred`: built
 from a snapshot of the step's arrays the first time they are read, so the command goes out
 without them (the planner node publishes cmd_vel before it reads the debug for its markers)
 and a run nobody looks into never builds them.

@@ -108,8 +108,8 @@ class MLDPlanner(Planner):
         Brake through the stopping shield, when there is a scan to check it against.
 
         The hardest brake releases the turn too: a robot turning clear of a wall at speed (an
-        evasion) that found no admissible position braked straight into it (mix_4 seed 1, sixth
-        session, at 2 m/s with the wall in view); the shield keeps the turn it needs.
+        evasion) that found no admissible position would brake straight into it (mix_4 seed 1,
+        at 2 m/s with the wall in view); the shield keeps the turn it needs.
         """
         cmd = self._shielded(brake(self.limits, ref), frame, pose, ref, self.config.shield_margin)
         return Decision(cmd, status, reason, debug or DebugInfo())

@@ -21,7 +21,7 @@ and first beams are neighbours. Each segment is a contiguous slice of the (rotat
 its centroid is the sum NumPy's `add.reduceat` gives over the slice (the loops are compiled,
 kernels.segment_breaks / segment_stats / surface_chords).
 
-Carving (ours, fourteenth session): a small obstacle less than the gap in front of or beside
+Carving (ours): a small obstacle less than the gap in front of or beside
 a wall, or another obstacle, is one segment with it. The tracker hands `segment_scan` the
 predicted discs of the moving tracks it could lose that way (`carve`); a segment much bigger
 than such a track (one the association would refuse as a merge) is cut around the disc's

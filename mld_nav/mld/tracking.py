@@ -156,9 +156,9 @@ class ObstacleTracker:
         measured at least once that are moving, or young (CARVE_YOUNG scans at most: not yet
         judged) and going faster than `dynamic_speed` (not old static ones: the pieces of a wall a
         mover parts get velocities from the parting). Without it a ball first seen two scans before
-        it passed beside a wall was one segment with the wall for five scans and was taken for
+        it passes beside a wall is one segment with the wall for five scans and is taken for
         moving 0.55 m from the robot (convex_4 seed 9), and a mover merged with a wall or with
-        another mover coasted on its prediction (`_spawn_and_prune`) instead of being measured.
+        another mover coasts on its prediction (`_spawn_and_prune`) instead of being measured.
         """
         cfg = self.config
         fast = np.einsum('ij,ij->i', self._vel, self._vel) > cfg.dynamic_speed ** 2
@@ -194,8 +194,8 @@ class ObstacleTracker:
           (`alignment.shift_covariance`); an alignment between two scans whose segments'
           radii differ counts for less, its covariance times 1 + (change / EXTENT_CHANGE)^2:
           the alignment assumes it sees the same surface twice, and a segment that grew or
-          shrank saw another part of it, or merged with or came out of something else (sixth
-          session: the velocity of a merged blob lived on in what came out of it).
+          shrank saw another part of it, or merged with or came out of something else (at full
+          weight, the velocity of a merged blob lives on in what comes out of it).
         - Seen again: a track unseen for one or more scans has no points in the previous
           scan to align; when its segment is whole now (both ends its own silhouette), the
           displacement of its centroid since it was last seen, over that time, variance
@@ -281,13 +281,13 @@ class ObstacleTracker:
         MANOEUVRE_VARIANCE (the bounce happened somewhere in its interval, so it blends the
         old velocity and the new), and then takes this measurement, when this measurement is
         off the track (NIS > 9) and the manoeuvre explains it better by a likelihood ratio of
-        100 to 1 (thirteenth session; kernels.filter). Until then the rule was "when this
-        measurement agrees with the pending one", and it missed two cases a track's
-        timeline showed: a measurement across the bounce is a blend, so the next one, the
-        first wholly after it, disagrees with it and became the new suspect, a scan later
-        (mix_4 seed 9: three scans on the old velocity); and a weak measurement (a sliver of
-        the obstacle, sigma 0.9 m/s) that agreed with the pending one was not odd against
-        the track either, so the track took it with a gain of 1 % and forgot the suspect.
+        100 to 1 (kernels.filter). The simpler rule "when this measurement agrees with the
+        pending one" misses two cases: a measurement across the bounce is a blend, so the
+        next one, the first wholly after it, disagrees with it and becomes the new suspect, a
+        scan later (mix_4 seed 9: three scans on the old velocity); and a weak measurement (a
+        sliver of the obstacle, sigma 0.9 m/s) that agrees with the pending one is not odd
+        against the track either, so the track takes it with a gain of 1 % and forgets the
+        suspect.
 
         A track that has just come back from hiding in clutter (`_spawn_and_prune`) restarts
         from an odd measurement at once: it merged with a surface, which is where obstacles
@@ -397,8 +397,8 @@ class ObstacleTracker:
         segment's body disc lies from its centroid (`segmentation.body_discs`, behind the visible
         side) and takes the disc's radius. A track coasting out of view keeps its centroid and the
         visible side's radius, and so does a slow one predicted though static (a static block whose
-        velocity is noise is one: its body disc, seen from inside a 0.7 m gap beside it, closed the
-        gap; mix_1 seeds 3 and 8 stood there to the end).
+        velocity is noise is one: its body disc, seen from inside a 0.7 m gap beside it, would
+        close the gap; mix_1 seeds 3 and 8 would stand there to the end).
         """
         centre, radius = self._centre[dyn], self._radius[dyn]  # (copies)
         if dyn.size == 0 or len(seg) == 0:

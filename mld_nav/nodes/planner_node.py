@@ -241,7 +241,7 @@ class PlannerNode(Node):
         if self._goal is not None and self.planner is not None:
             try:
                 self.planner.reset(self._goal)
-            except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+            except Exception as exc:  # noqa: BLE001 - callback boundary (docs/design.md rule 5)
                 self.get_logger().error(f'planner core refused the goal: {exc}')
                 self._goal = None
         self.publish_cmd(ZERO)
@@ -255,7 +255,7 @@ class PlannerNode(Node):
     def _set_goal(self, goal: Goal) -> None:
         try:
             self.planner.reset(goal)
-        except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+        except Exception as exc:  # noqa: BLE001 - callback boundary (docs/design.md rule 5)
             self.get_logger().error(f'planner core refused the goal: {exc}')
             self.publish_cmd(ZERO)
             return
@@ -288,7 +288,7 @@ class PlannerNode(Node):
         try:
             # the step's time is now: the pose's (the scan may be older, by the sensor latency)
             decision = self.planner.step(scan, pose, velocity, t)
-        except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+        except Exception as exc:  # noqa: BLE001 - callback boundary (docs/design.md rule 5)
             self.get_logger().error(f'planner core raised {type(exc).__name__}: {exc}; '
                                     'answering with a zero Twist', throttle_duration_sec=1.0)
             decision = Decision(ZERO, Status.RUNNING, f'core error: {exc}')

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The recorder node: the run's metrics (DESIGN.md, "Metrics") and a rosbag2 of its topics.
+The recorder node: the run's metrics (docs/design.md, "Metrics") and a rosbag2 of its topics.
 
 Samples come from the simulator's ground truth (sim/ground_truth + sim/safety, joined by
 stamp) or, on a real robot (`use_ground_truth: false`), from /odom with unknown clearance.

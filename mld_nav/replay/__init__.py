@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Rosbag replay for evaluation (DESIGN.md): a planner run over a recorded rosbag2, without DDS.
+Rosbag replay for evaluation (docs/design.md): a planner run over a recorded rosbag2, without DDS.
 
 `reader` streams a bag (rosbag2 directory with MCAP or sqlite3 storage, or one .mcap/.db3
 file), `pairing` matches each scan with its odometry and its recorded command, `offline` steps
