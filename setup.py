@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """ament_python build of mld_nav: the MLD planner, the simulated world and the evaluation tools."""
 
 import glob
@@ -11,10 +25,11 @@ from setuptools.command.install import install
 
 class InstallCompiled(install):
     """
-    Install, then compile the planner's numba kernels into the installed package's cache, so
-    that the first start of the installed planner loads them (about a second) instead of
-    compiling them (a minute and more on 2 cores). MLD_NAV_NO_PRECOMPILE=1 skips it; a
-    failure only warns (the node then compiles in the background at its first start).
+    Install, then compile the planner's numba kernels into the installed package's cache.
+
+    The first start of the installed planner then loads them (about a second) instead of compiling
+    them (a minute and more on 2 cores). MLD_NAV_NO_PRECOMPILE=1 skips it; a failure only warns
+    (the node then compiles in the background at its first start).
     """
 
     def run(self):
@@ -26,11 +41,12 @@ class InstallCompiled(install):
         if subprocess.call([sys.executable, '-c', code], env=env, cwd='/') != 0:
             print('warning: the planner kernels were not compiled at install', file=sys.stderr)
 
+
 package_name = 'mld_nav'
 
 
 def config_files(sub):
-    """Data files under config/<sub>, for share/mld_nav/config/<sub>."""
+    """Return data files under config/<sub>, for share/mld_nav/config/<sub>."""
     return [f for f in glob.glob(os.path.join('config', sub, '*')) if os.path.isfile(f)]
 
 

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The MLD planner on a robot: `ros2 launch mld_nav robot.launch.py profile:=turtlebot3`.
 
@@ -21,7 +35,7 @@ PROFILES = ('turtlebot3', 'jackal', 'paper')
 
 
 def generate_launch_description():
-    """The planner node with a profile and the robot's topics."""
+    """Return the planner node with a profile and the robot's topics."""
     arg = LaunchConfiguration
     args = [
         DeclareLaunchArgument('profile', default_value='turtlebot3',
@@ -41,9 +55,9 @@ def generate_launch_description():
     ]
     remappings = [('scan', arg('scan_topic')), ('odom', arg('odom_topic')),
                   ('cmd_vel', arg('cmd_vel_topic')), ('goal_pose', arg('goal_topic'))]
-    common = dict(package='mld_nav', name='planner', namespace=arg('namespace'), output='screen',
-                  parameters=[arg('params_file'), {'use_sim_time': arg('use_sim_time')}],
-                  remappings=remappings)
+    common = {'package': 'mld_nav', 'name': 'planner', 'namespace': arg('namespace'),
+              'output': 'screen', 'remappings': remappings,
+              'parameters': [arg('params_file'), {'use_sim_time': arg('use_sim_time')}]}
     return LaunchDescription(args + [
         Node(executable='planner', condition=UnlessCondition(arg('managed')), **common),
         Node(executable='managed_planner', condition=IfCondition(arg('managed')), **common),

@@ -1,6 +1,21 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The simulated world, the planner and the recorder as three processes:
-`ros2 launch mld_nav simulation.launch.py scenario:=mix_1 out_dir:=results/sim`.
+The simulated world, the planner and the recorder as three processes.
+
+`ros2 launch mld_nav simulation.launch.py scenario:=mix_1 out_dir:=results/sim`
 
 The world runs in real time (its `mode: realtime`) and publishes /clock; the planner and the
 recorder use it. For a lock-step run that equals the headless harness's, use
@@ -19,7 +34,7 @@ SHARE = get_package_share_directory('mld_nav')
 
 
 def config(name):
-    """A parameter file shipped in share/mld_nav/config."""
+    """Return a parameter file shipped in share/mld_nav/config."""
     return os.path.join(SHARE, 'config', name)
 
 

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The headless closed loop: one simulated world, one planner, one run.
 
@@ -12,15 +26,14 @@ paper's experiments. The same scenario and seed always give the same run.
 from __future__ import annotations
 
 import bisect
+from dataclasses import dataclass, field
 import math
 import time
-from dataclasses import dataclass, field
 
-import numpy as np
-
-from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
-from mld_nav.planner_base import Planner, RobotLimits, make_planner
+from mld_nav.metrics import compute_metrics, RunMetrics, Trajectory
+from mld_nav.planner_base import make_planner, Planner, RobotLimits
 from mld_nav.types import Decision, Goal, Status, Twist2D
+import numpy as np
 from sim_world.simulation import Simulation
 from sim_world.spec import WorldSpec
 
@@ -42,7 +55,11 @@ class Episode:
 
 
 def limits_for(spec: WorldSpec) -> RobotLimits:
-    """The robot limits a planner gets for a world: its robot, its footprint and scan period."""
+    """
+    Return the robot limits a planner gets for a world.
+
+    Its robot, its footprint and scan period.
+    """
     r = spec.robot
     shape = {}
     if r.footprint == 'circle':
@@ -122,7 +139,7 @@ def run_episode(spec: WorldSpec, planner: Planner | str, *, optimal_length: floa
 
 
 def _stuck(traj: Trajectory) -> bool:
-    """True when the robot has moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
+    """Return True when the robot has moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
     if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
         return False
     # the last sample at least STUCK_WINDOW old (times are strictly increasing)

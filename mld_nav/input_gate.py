@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 What the planner node does with a scan or an odometry message before a planner sees it.
 
@@ -28,12 +42,11 @@ scan whose known share is below `min_known` slows the command in proportion (`sp
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
+import math
 
 from mld_nav.types import Pose2D, Scan, Twist2D
+import numpy as np
 
 __all__ = ['GateConfig', 'Verdict', 'Coverage', 'InputGate', 'coverage', 'speed_factor',
            'blind_reason', 'scaled']
@@ -103,13 +116,13 @@ def speed_factor(cov: Coverage, min_known: float) -> float:
 
 
 def blind_reason(cov: Coverage) -> str:
-    """The status reason for a blind scan."""
+    """Return the status reason for a blind scan."""
     return (f'blind scan: none of its {cov.beams} beams is a return or +inf '
             '(NaN, below range_min or beyond range_max)')
 
 
 def scaled(cmd: Twist2D, factor: float) -> Twist2D:
-    """The command slowed by `factor` (the same path, at a fraction of the speed)."""
+    """Return the command slowed by `factor` (the same path, at a fraction of the speed)."""
     return cmd if factor >= 1.0 else Twist2D(cmd.v * factor, cmd.omega * factor)
 
 
@@ -140,7 +153,7 @@ class InputGate:
         return back
 
     def new_goal(self) -> None:
-        """A new goal: the last scan may be planned again."""
+        """Take a new goal: the last scan may be planned again."""
         self._last_scan = -math.inf
 
     def _stamp(self, what: str, stamp: float, now: float, last: float) -> Verdict:
@@ -170,7 +183,7 @@ class InputGate:
         return v
 
     def stepped(self, stamp: float) -> None:
-        """The planner stepped on the scan of `stamp`: later scans must be newer."""
+        """Note that the planner stepped on the scan of `stamp`: later scans must be newer."""
         self._last_scan = stamp
 
     def odom(self, pose: Pose2D, stamp: float, now: float) -> Verdict:

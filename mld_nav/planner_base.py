@@ -1,5 +1,19 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The one interface every planner implements: MLD and each baseline (DESIGN.md, rule 4).
+The one interface every planner implements: MLD and each baseline (docs/design.md, rule 4).
 
 A planner is reset with a goal (and, for map-based planners only, the static map), then
 stepped once per scan. `step` never raises: bad input gives a defined, safe `Decision`.
@@ -8,13 +22,13 @@ stepped once per scan. `step` never raises: bad input gives a defined, safe `Dec
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 import functools
 import importlib
 import importlib.util
 import math
-from dataclasses import dataclass
 
-from mld_nav.footprint import FootprintError, check_polygon, enclosing_disc
+from mld_nav.footprint import check_polygon, enclosing_disc, FootprintError
 from mld_nav.types import Decision, Goal, Pose2D, Scan, StaticMap, Twist2D
 
 __all__ = ['RobotLimits', 'Planner', 'PLANNERS', 'make_planner', 'planner_names']
@@ -59,7 +73,11 @@ class RobotLimits:
 
     @property
     def polygon(self) -> tuple[tuple[float, float], ...]:
-        """The footprint's vertices in base_link [m] (the square's corners; () for a circle)."""
+        """
+        Return the footprint's vertices in base_link [m].
+
+        The square's corners; () for a circle.
+        """
         if self.footprint:
             return self.footprint
         if self.robot_radius > 0.0:
@@ -104,10 +122,14 @@ class Planner(abc.ABC):
 
         Parameters
         ----------
-        scan : the latest laser scan (sensor frame, LaserScan conventions)
-        pose : the robot's pose in the odometry frame
-        velocity : the robot's measured velocity (odometry twist, robot frame)
-        t : time [s] of this step (sim or ROS time): the time of `pose`; the scan was taken at
+        scan : Scan
+            the latest laser scan (sensor frame, LaserScan conventions)
+        pose : Pose2D
+            the robot's pose in the odometry frame
+        velocity : Twist2D
+            the robot's measured velocity (odometry twist, robot frame)
+        t : float
+            time [s] of this step (sim or ROS time): the time of `pose`; the scan was taken at
             `scan.stamp`, earlier by the sensor's latency when it has one
 
         """

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 What the recorder node keeps, without ROS: the run's trajectory and end, metrics files, the bag.
 
@@ -13,19 +27,18 @@ then lacks metadata.yaml and the MCAP summary: `mld_nav replay reindex` rebuilds
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass, field
 import json
 import math
 import os
-import time
-from dataclasses import dataclass, field
 from pathlib import Path
+import time
 
+from mld_nav.metrics import compute_metrics, RunMetrics, Trajectory
+from mld_nav.types import Goal, Pose2D, Twist2D
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
-
-from mld_nav.metrics import RunMetrics, Trajectory, compute_metrics
-from mld_nav.types import Goal, Pose2D, Twist2D
+from rosbags.typesys import get_typestore, Stores
 
 __all__ = ['RunRecorder', 'BagWriter', 'write_metrics', 'write_metrics_json', 'is_stuck',
            'METRICS_JSON', 'METRICS_CSV']
@@ -35,7 +48,11 @@ METRICS_CSV = 'metrics.csv'
 
 
 def is_stuck(traj: Trajectory) -> bool:
-    """The harness's rule: moved less than STUCK_DISTANCE over the last STUCK_WINDOW."""
+    """
+    Tell whether the run is stuck, by the harness's rule.
+
+    Stuck: moved less than STUCK_DISTANCE over the last STUCK_WINDOW.
+    """
     from mld_nav.harness import STUCK_DISTANCE, STUCK_WINDOW  # the harness pulls in the sim
 
     if not traj.t or traj.t[-1] - traj.t[0] < STUCK_WINDOW:
@@ -112,8 +129,9 @@ class RunRecorder:
 
     def metrics(self, runtime_total: float = 0.0, reason: str | None = None) -> RunMetrics:
         """
-        The run's metrics, the one definition (`mld_nav.metrics.compute_metrics`); `reason`
-        overrides the run's (e.g. 'running' for the run so far).
+        Return the run's metrics, the one definition (`mld_nav.metrics.compute_metrics`).
+
+        `reason` overrides the run's (e.g. 'running' for the run so far).
         """
         goal = (self.goal.x, self.goal.y) if self.goal else (math.nan, math.nan)
         tol = self.goal.tolerance if self.goal else 0.0
@@ -170,7 +188,7 @@ def write_metrics(metrics: RunMetrics, out_dir: str | Path) -> tuple[Path, Path]
 
 
 def _csv_header(path: Path) -> list[str] | None:
-    """The column names of an existing, non-empty CSV file (None: no such file or empty)."""
+    """Return the column names of an existing, non-empty CSV file (None: no such file or empty)."""
     if not path.exists() or path.stat().st_size == 0:
         return None
     with path.open(newline='') as f:
@@ -179,9 +197,10 @@ def _csv_header(path: Path) -> list[str] | None:
 
 def _rewrite_csv(path: Path, header: list[str], cells: dict) -> None:
     """
-    Append `cells` to a CSV written with other columns (an older version's metrics): the file
-    is rewritten (atomically) with the old columns, then the new ones, the old rows blank in
-    the new ones and the new row blank in the columns it lacks. Appending under the old header
+    Append `cells` to a CSV written with other columns (an older version's metrics).
+
+    The file is rewritten (atomically) with the old columns, then the new ones, the old rows blank
+    in the new ones and the new row blank in the columns it lacks. Appending under the old header
     would shift every cell after the first new column.
     """
     with path.open(newline='') as f:

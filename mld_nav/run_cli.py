@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `mld_nav run`: one headless closed-loop run of a planner in a scenario.
 
@@ -33,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     from mld_nav.harness import run_episode
     from mld_nav.planner_base import planner_names
     from sim_world.optimal import optimal_path
-    from sim_world.scenario import ScenarioError, load_scenario, scenario_path
+    from sim_world.scenario import load_scenario, scenario_path, ScenarioError
 
     if args.planner not in planner_names():
         print(f'mld_nav run: unknown planner {args.planner!r}; valid: '
@@ -66,7 +80,6 @@ def _picture(spec, episode, opt_path, out: pathlib.Path) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.render import draw_obstacle_states, draw_trajectory, draw_world
 
     fig, ax = plt.subplots(figsize=(7, 7))

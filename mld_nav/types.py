@@ -1,19 +1,37 @@
+# Copyright 2026 mld_nav maintainers  # noqa: A005
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+# (noqa A005 above: the public module name mld_nav.types shadows the standard library's
+# "types" only as a submodule name; sim_world, msg_adapters and users import it by this name.)
+
 """
 Core types shared by the planners, the simulated world and the adapters.
 
-Small frozen dataclasses with units in comments (DESIGN.md, rule 3); the two records a planner
-makes by the dozen every step (TrackedObstacle, Candidate) are named tuples, as immutable and
-about six times cheaper to make (tenth session: 0.07 ms of MLD's step). Nothing here imports ROS
-or any planner: the simulator produces `Scan` and `Pose2D`, the planners consume them and
-answer with a `Decision`, and `msg_adapters` converts them to and from ROS messages.
+Small frozen dataclasses with units in comments (docs/design.md, rule 3); the two records a
+planner makes by the dozen every step (TrackedObstacle, Candidate) are named tuples, as
+immutable and about six times cheaper to make (as dataclasses they took 0.07 ms of MLD's
+step). Nothing here imports ROS or any planner: the simulator produces `Scan` and `Pose2D`,
+the planners consume them and answer with a `Decision`, and `msg_adapters` converts them to
+and from ROS messages.
 """
 
 from __future__ import annotations
 
-import enum
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+import enum
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -114,7 +132,7 @@ class Status(enum.Enum):
 class TrackedObstacle(NamedTuple):
     """One obstacle as a planner perceives it, in the odometry frame."""
 
-    id: int
+    id: int  # noqa: A003 - the track id, a public field that sim_world and the tests read
     x: float  # [m] centroid
     y: float  # [m]
     radius: float  # [m] radius of the enclosing circle of its points

@@ -1,7 +1,21 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 sensor_msgs/LaserScan <-> mld_nav.types.Scan.
 
-The geometry comes from the message's own angle fields (DESIGN.md, "ROS conventions"), never
+The geometry comes from the message's own angle fields (docs/design.md, "ROS conventions"), never
 from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid", -inf is
 "too close to measure". Defined conversions of unusual readings:
 
@@ -14,13 +28,12 @@ from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid"
 
 from __future__ import annotations
 
+from mld_nav.types import Pose2D, Scan
+from msg_adapters.errors import AdapterError
+from msg_adapters.rules import check_scan_fields, clean_ranges, MAX_BEAMS
+from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
 import numpy as np
 from sensor_msgs.msg import LaserScan
-
-from msg_adapters.errors import AdapterError
-from msg_adapters.rules import MAX_BEAMS, check_scan_fields, clean_ranges
-from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
-from mld_nav.types import Pose2D, Scan
 
 __all__ = ['scan_from_msg', 'scan_to_msg', 'MAX_BEAMS']
 
@@ -32,9 +45,12 @@ def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
 
     Parameters
     ----------
-    msg : the message
-    mount : the pose of the scan frame in the robot's base frame (no tf2 here)
-    frame_id : when given, the only accepted header.frame_id
+    msg : LaserScan
+        the message
+    mount : Pose2D
+        the pose of the scan frame in the robot's base frame (no tf2 here)
+    frame_id : str or None
+        when given, the only accepted header.frame_id
 
     Raises
     ------
@@ -49,7 +65,8 @@ def scan_from_msg(msg: LaserScan, mount: Pose2D = Pose2D(),
     check_scan_fields(msg)
     r_min, r_max = float(msg.range_min), float(msg.range_max)
     return Scan(clean_ranges(msg.ranges, r_min, r_max),
-                float(msg.angle_min), float(msg.angle_increment), r_min, r_max, stamp_to_sec(msg.header.stamp), mount)
+                float(msg.angle_min), float(msg.angle_increment), r_min, r_max,
+                stamp_to_sec(msg.header.stamp), mount)
 
 
 def scan_to_msg(scan: Scan, frame_id: str = 'base_scan') -> LaserScan:

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Core debug data and obstacle states -> visualization_msgs/MarkerArray (RViz, Foxglove).
 
@@ -9,15 +23,14 @@ Namespaces: 'tracks' (cylinders), 'velocities' (arrows, 1 s of motion), 'predict
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
+import math
 
 from geometry_msgs.msg import Point
+from mld_nav.types import DebugInfo, Pose2D
+from msg_adapters.stamps import sec_to_stamp
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
-
-from msg_adapters.stamps import sec_to_stamp
-from mld_nav.types import DebugInfo, Pose2D
 
 __all__ = ['debug_to_markers', 'obstacles_to_markers']
 
@@ -55,7 +68,11 @@ def _delete_all(t: float, frame_id: str) -> Marker:
 
 def debug_to_markers(debug: DebugInfo, pose: Pose2D, t: float,
                      frame_id: str = 'odom') -> MarkerArray:
-    """The planner's view: tracked obstacles, their velocities and predictions, the heading."""
+    """
+    Return the planner's view as markers.
+
+    Tracked obstacles, their velocities and predictions, the heading.
+    """
     out = [_delete_all(t, frame_id)]
     for k, tr in enumerate(debug.tracks):
         colour = DYNAMIC_COLOUR if tr.dynamic else STATIC_COLOUR
@@ -87,7 +104,7 @@ def debug_to_markers(debug: DebugInfo, pose: Pose2D, t: float,
 
 def obstacles_to_markers(states: Iterable, t: float, frame_id: str = 'odom') -> MarkerArray:
     """
-    The simulator's obstacles as outlines (and velocity arrows for moving ones).
+    Return the simulator's obstacles as outlines (and velocity arrows for moving ones).
 
     `states` are objects with `name`, `polygon` (shapely), `vx`, `vy` [m/s] and `dynamic`
     (sim_world's ObstacleState); the marker text holds the name.

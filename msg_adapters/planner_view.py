@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The planner node's MarkerArray: `debug_to_markers` plus what Nav2's controllers show.
 
@@ -11,14 +25,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from geometry_msgs.msg import Point
-from std_msgs.msg import ColorRGBA
-from visualization_msgs.msg import Marker, MarkerArray
-
-from msg_adapters.markers import _marker, debug_to_markers
 from mld_nav.footprint import outline
 from mld_nav.types import Decision, Pose2D
+from msg_adapters.markers import _marker, debug_to_markers
+import numpy as np
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
 
 __all__ = ['planner_markers', 'command_arc']
 
@@ -44,7 +57,7 @@ def command_arc(pose: Pose2D, v: float, omega: float, seconds: float = 1.0,
 
 def planner_markers(decision: Decision, pose: Pose2D, t: float, limits,
                     frame_id: str = 'odom') -> MarkerArray:
-    """The planner's view at `pose` (odometry frame) for one decision."""
+    """Return the planner's view at `pose` (odometry frame) for one decision."""
     out = debug_to_markers(decision.debug, pose, t, frame_id)
     c, s = math.cos(pose.theta), math.sin(pose.theta)
     body = outline(limits)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The conversion rules shared by the ROS-message and the rosbags adapters (no ROS import).
 
@@ -11,9 +25,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from msg_adapters.errors import AdapterError
+import numpy as np
 
 __all__ = ['MAX_BEAMS', 'MAX_SPEED', 'SAFETY_LABEL', 'check_scan_fields', 'clean_ranges',
            'yaw_from_quaternion', 'twist_values', 'safety_values']
@@ -92,7 +105,11 @@ def twist_values(twist, name: str) -> tuple[float, float]:
 
 
 def safety_values(msg) -> tuple[float, float, bool]:
-    """/sim/safety (Float64MultiArray) as (t [s], clearance [m], collision); other layouts raise."""
+    """
+    Return /sim/safety (Float64MultiArray) as (t [s], clearance [m], collision).
+
+    Other layouts raise.
+    """
     labels = [d.label for d in msg.layout.dim]
     if labels != [SAFETY_LABEL] or len(msg.data) != 3:
         raise AdapterError(f'safety message has layout {labels} and {len(msg.data)} values, '

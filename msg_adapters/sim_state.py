@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The simulator's ground truth and the planner's status on standard messages.
 
@@ -16,13 +30,12 @@ import math
 from typing import NamedTuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
-
+from mld_nav.types import Status
 from msg_adapters.errors import AdapterError
 from msg_adapters.rules import SAFETY_LABEL, safety_values
 from msg_adapters.stamps import sec_to_stamp, stamp_to_sec
-from mld_nav.types import Status
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 __all__ = ['PlannerStatus', 'safety_to_msg', 'safety_from_msg', 'status_to_msg', 'status_from_msg',
            'clock_to_msg', 'SAFETY_LABEL', 'STATUS_NAME', 'IDLE']
@@ -56,7 +69,7 @@ def safety_from_msg(msg: Float64MultiArray) -> tuple[float, float, bool]:
 
 def status_to_msg(status: Status | None, reason: str, t: float, mode: str = '',
                   step_time: float = math.nan, hardware_id: str = '') -> DiagnosticArray:
-    """The planner's status; `None` means idle (no goal yet)."""
+    """Return the planner's status; `None` means idle (no goal yet)."""
     text = IDLE if status is None else status.value
     level = DiagnosticStatus.ERROR if status is Status.FAILED else DiagnosticStatus.OK
     st = DiagnosticStatus(level=level, name=STATUS_NAME, message=text,
@@ -91,5 +104,5 @@ def status_from_msg(msg: DiagnosticArray) -> PlannerStatus:
 
 
 def clock_to_msg(t: float) -> Clock:
-    """A /clock message for sim time `t` [s]."""
+    """Return a /clock message for sim time `t` [s]."""
     return Clock(clock=sec_to_stamp(t))

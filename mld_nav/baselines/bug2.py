@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Bug2 (Lumelsky & Stepanov 1987), with wall following from the laser scan.
 
@@ -16,16 +30,15 @@ robot can brake before the nearest return ahead (the original is kinematic and h
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
+import math
 
 from mld_nav.baselines.common import (braking_speed, corridor_clear, points_in_robot_frame,
                                       steer_to_heading, stop_before_step)
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
-                           Twist2D, wrap_angle)
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D,
+                           wrap_angle)
+import numpy as np
 
 __all__ = ['Bug2Config', 'Bug2Planner']
 

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Scan and steering helpers shared by the baselines.
 
@@ -10,10 +24,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.planner_base import RobotLimits
-from mld_nav.types import Decision, DebugInfo, Goal, Pose2D, Scan, Status, Twist2D, wrap_angle
+from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, Status, Twist2D, wrap_angle
+import numpy as np
 
 __all__ = ['points_in_robot_frame', 'points_in_world_frame', 'polar_in_robot_frame',
            'steer_to_heading', 'valid_inputs', 'goal_decision', 'stop_before_step', 'clamp_twist',
@@ -47,7 +60,7 @@ def polar_in_robot_frame(scan: Scan) -> tuple[np.ndarray, np.ndarray]:
 
 
 def corridor_clear(points: np.ndarray, heading: float, length: float, half_width: float) -> bool:
-    """True when no robot-frame point lies in the rectangle ahead along `heading` [rad]."""
+    """Return True when no robot-frame point lies in the rectangle ahead along `heading` [rad]."""
     if points.size == 0:
         return True
     c, s = math.cos(heading), math.sin(heading)
@@ -58,7 +71,11 @@ def corridor_clear(points: np.ndarray, heading: float, length: float, half_width
 
 
 def clamp_twist(v: float, omega: float, limits: RobotLimits) -> Twist2D:
-    """A command inside the velocity limits (the world also applies the acceleration limits)."""
+    """
+    Return a command inside the velocity limits.
+
+    The world also applies the acceleration limits.
+    """
     v = min(max(v, limits.min_v), limits.max_v)
     omega = min(max(omega, -limits.max_omega), limits.max_omega)
     return Twist2D(float(v), float(omega))
@@ -90,7 +107,7 @@ def valid_inputs(scan: Scan, pose: Pose2D) -> str:
 
 
 def goal_decision(goal: Goal | None, pose: Pose2D, mode: str) -> Decision | None:
-    """A stop decision when there is no goal or it is reached, else None."""
+    """Return a stop decision when there is no goal or it is reached, else None."""
     if goal is None:
         return Decision.stop(Status.FAILED, 'no goal: call reset(goal) first',
                              DebugInfo(mode=mode))
@@ -99,10 +116,9 @@ def goal_decision(goal: Goal | None, pose: Pose2D, mode: str) -> Decision | None
     return None
 
 
-
 def stop_before_step(goal: Goal | None, scan: Scan, pose: Pose2D, mode: str) -> Decision | None:
     """
-    The decision a baseline answers before planning, or None to plan.
+    Return the decision a baseline answers before planning, or None to plan.
 
     No goal -> FAILED; goal reached -> REACHED; bad input -> RUNNING with a zero command and the
     reason (the next good scan resumes).

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The dynamic window approach (Fox, Burgard & Thrun 1997).
 
@@ -24,17 +38,16 @@ it gets closer still, so the robot can back off; the heading term uses radians.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
-from scipy.ndimage import uniform_filter
-from scipy.spatial import cKDTree
+import math
 
 from mld_nav.baselines.common import points_in_world_frame, stop_before_step
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Candidate, Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap,
-                           Status, Twist2D, wrap_angle)
+from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
+                           Twist2D, wrap_angle)
+import numpy as np
+from scipy.ndimage import uniform_filter
+from scipy.spatial import cKDTree
 
 __all__ = ['DWAConfig', 'DWAPlanner', 'arc_poses']
 
@@ -162,10 +175,13 @@ class DWAPlanner(Planner):
 
     def _candidates(self, pose: Pose2D, v: np.ndarray, w: np.ndarray,
                     score: np.ndarray) -> tuple[Candidate, ...]:
-        """The best score per yaw rate, as headings one interval ahead (for visualisation)."""
+        """
+        Return the best score per yaw rate, as headings one interval ahead.
+
+        For visualisation.
+        """
         best = np.max(score, axis=0)
         dt = self.limits.control_period
         return tuple(Candidate(wrap_angle(pose.theta + float(wk) * dt), bool(np.isfinite(b)),
                                float(-b) if np.isfinite(b) else math.inf)
                      for wk, b in zip(w[0], best))
-

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 VFH+ (Ulrich & Borenstein 1998), the enhanced vector field histogram, on a laser scan.
 
@@ -23,16 +37,15 @@ stops and turns in place toward the goal (the paper only says it stops).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
-import numpy as np
-
-from mld_nav.baselines.common import (braking_speed, points_in_robot_frame, stop_before_step,
-                                      steer_to_heading)
+from mld_nav.baselines.common import (braking_speed, points_in_robot_frame, steer_to_heading,
+                                      stop_before_step)
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Candidate, Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap,
-                           Status, Twist2D, wrap_angle)
+from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
+                           Twist2D, wrap_angle)
+import numpy as np
 
 __all__ = ['VFHConfig', 'VFHPlanner', 'valleys']
 
@@ -54,7 +67,11 @@ class VFHConfig:
 
 
 def valleys(blocked: np.ndarray) -> list[tuple[int, int]]:
-    """Runs of free sectors of a circular histogram as (first, last) indices, last may wrap."""
+    """
+    Return the runs of free sectors of a circular histogram.
+
+    As (first, last) indices; last may wrap.
+    """
     n = blocked.size
     if not blocked.any():
         return [(0, n - 1)]
@@ -196,7 +213,11 @@ class VFHPlanner(Planner):
         return cfg.mu1 * delta(c, target) + cfg.mu2 * delta(c, 0.0) + cfg.mu3 * delta(c, previous)
 
     def speed(self, primary: np.ndarray, pts: np.ndarray) -> float:
-        """v = v_max (1 - min(H^p(theta), h_m) / h_m), capped by braking before returns."""
+        """
+        Return the speed v = v_max (1 - min(H^p(theta), h_m) / h_m), capped by braking.
+
+        Braking before the returns ahead.
+        """
         h_c = float(primary[int(np.argmin(np.abs(self.angles)))])
         v = self.limits.max_v * (1.0 - min(h_c, self.config.h_m) / self.config.h_m)
         return min(max(v, 0.1 * self.limits.max_v), braking_speed(pts, 0.0, self.limits))

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Velocity obstacles (Fiorini & Shiller 1998), mapped to a differential drive.
 
@@ -24,15 +38,14 @@ the time the robot needs to brake. Candidate headings away from the current one 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-
-import numpy as np
+import math
 
 from mld_nav.baselines.common import points_in_world_frame, stop_before_step
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
                            TrackedObstacle, Twist2D, wrap_angle)
+import numpy as np
 
 __all__ = ['VOConfig', 'VOPlanner', 'time_to_collision']
 
@@ -89,7 +102,7 @@ class VOPlanner(Planner):
         self.goal: Goal | None = None
 
     def _new_tracker(self):
-        """The estimator MLD uses, with MLDConfig fields from `tracker` overridden."""
+        """Return the estimator MLD uses, with MLDConfig fields from `tracker` overridden."""
         from mld_nav.mld.config import MLDConfig
         from mld_nav.mld.tracking import ObstacleTracker
         return ObstacleTracker(MLDConfig(**self.config.tracker))
@@ -145,7 +158,7 @@ class VOPlanner(Planner):
         return u, np.angle(np.exp(1j * pp))
 
     def choose(self, pose: Pose2D, u: np.ndarray, phi: np.ndarray, ttc: np.ndarray) -> int:
-        """The 'to goal' strategy: nearest to the preferred velocity outside every VO."""
+        """Return the 'to goal' strategy: nearest to the preferred velocity outside every VO."""
         cfg = self.config
         dx, dy = self.goal.x - pose.x, self.goal.y - pose.y
         dist = math.hypot(dx, dy)
@@ -176,7 +189,7 @@ class VOPlanner(Planner):
 
 
 def _nearest_per_bearing(pts: np.ndarray, bins: int) -> np.ndarray:
-    """The nearest point (robot-relative, (n, 2)) in each of `bins` bearing bins."""
+    """Return the nearest point (robot-relative, (n, 2)) in each of `bins` bearing bins."""
     if len(pts) <= bins:
         return pts
     d = np.hypot(pts[:, 0], pts[:, 1])

@@ -1,16 +1,30 @@
-"""
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+r"""
 `mld_nav benchmark`: planners x environments x seeds, headless; Table 1, figures, report.
 
 The defaults are the paper's protocol: MLD, the 20 environments, 100 randomised runs each
 (seeds 0..99), moving obstacles on. Example (the full comparison, static and dynamic):
 
-    mld_nav benchmark --planners mld,bug2,dwa,vfh,vo --envs all --runs 100 \\
+    mld_nav benchmark --planners mld,bug2,dwa,vfh,vo --envs all --runs 100 \
         --obstacles both --workers 2 --out results/
 
 The generalisation suite (procedural families x robots x lidars, sim_world.families) with
 fault presets (sim_world.faults), on its validation split:
 
-    mld_nav benchmark --suite generalisation --split validation --faults clean,all \\
+    mld_nav benchmark --suite generalisation --split validation --faults clean,all \
         --planners mld,dwa,vfh --workers 2 --out results/generalisation
 
 `--faults` applies to scenario files too (the paper's worlds under faults). Rerunning the same
@@ -24,11 +38,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
-from mld_nav.benchmark.runner import RESULTS_FILE, make_jobs, read_results, run_jobs
+from mld_nav.benchmark.runner import make_jobs, read_results, RESULTS_FILE, run_jobs
 
 __all__ = ['main', 'parse_planners', 'parse_faults', 'resolve_envs', 'resolve_suite',
            'BenchmarkInputError']
@@ -64,9 +78,8 @@ def resolve_envs(text: str) -> dict[str, str]:
     config/scenarios (or the installed share dir); `family:<name>` is a procedural family.
     Each file is loaded once to validate it.
     """
-    from sim_world.scenario import (PAPER_ENVIRONMENTS, ScenarioError, load_scenario,
-                                    scenario_path)
     from mld_nav.benchmark.runner import FAMILY_PREFIX
+    from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, scenario_path, ScenarioError
     items = [s.strip() for s in text.split(',') if s.strip()]
     paths: list[Path] = []
     families: dict[str, str] = {}
@@ -111,7 +124,7 @@ def resolve_envs(text: str) -> dict[str, str]:
 
 
 def _exists(name: str) -> bool:
-    from sim_world.scenario import ScenarioError, scenario_path
+    from sim_world.scenario import scenario_path, ScenarioError
     try:
         return scenario_path(name).is_file()
     except ScenarioError:
@@ -119,7 +132,7 @@ def _exists(name: str) -> bool:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line."""
+    """Return the command-line parser."""
     p = argparse.ArgumentParser(prog='mld_nav benchmark', description=__doc__.strip(),
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--planners', default='mld', help="comma list, or 'all' (default: mld)")
@@ -131,8 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='with --suite: train | validation | test (its fixed seeds; '
                    '--runs and --seed-start then only narrow them)')
     p.add_argument('--faults', default='clean',
-                   help="comma list of fault presets (clean, dropout20_noise5cm, delay100ms, "
-                   "odom_drift1pct, all); default clean")
+                   help='comma list of fault presets (clean, dropout20_noise5cm, delay100ms, '
+                   'odom_drift1pct, all); default clean')
     p.add_argument('--runs', type=int, default=100, help='randomised runs per environment')
     p.add_argument('--seed-start', type=int, default=0, help='first seed (seeds: start..+runs)')
     p.add_argument('--obstacles', choices=('dynamic', 'static', 'both'), default='dynamic',
@@ -168,8 +181,8 @@ def main(argv: list[str] | None = None) -> int:
         faults = parse_faults(args.faults)
         if args.suite:
             envs, seeds = resolve_suite(args.suite, args.split)
-            seeds = [s for s in seeds if s >= args.seed_start][:args.runs if runs_given
-                                                                 else None]
+            seeds = [s for s in seeds if s >= args.seed_start]
+            seeds = seeds[:args.runs if runs_given else None]
         else:
             envs = resolve_envs(args.envs)
             seeds = list(range(args.seed_start, args.seed_start + args.runs))
@@ -222,7 +235,7 @@ def parse_faults(text: str) -> list[str]:
 
 
 def resolve_suite(suite: str, split: str) -> tuple[dict[str, str], list[int]]:
-    """The families of a suite (name -> job path) and the seeds of one of its splits."""
+    """Return the families of a suite (name -> job path) and the seeds of one of its splits."""
     from mld_nav.benchmark.runner import FAMILY_PREFIX
     from sim_world.families import SPLITS, SUITES
     if suite not in SUITES:
@@ -235,7 +248,7 @@ def resolve_suite(suite: str, split: str) -> tuple[dict[str, str], list[int]]:
 
 def write_fault_outputs(out: Path, jobs, envs: dict[str, str], figures: bool = True,
                         title: str = '') -> int:
-    """The family/environment x fault x planner tables, figures and report."""
+    """Write the family/environment x fault x planner tables, figures and report."""
     from mld_nav.benchmark.suite_report import write_suite_outputs
     wanted = {j.key: j.time_cap for j in jobs}
     records = {k: r for k, r in read_results(out / RESULTS_FILE).items()

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 results/REPORT.md: the tables, the pictures and what they say, written from the numbers.
 
@@ -9,8 +23,8 @@ true whatever the runs turn out to be.
 from __future__ import annotations
 
 import math
-import statistics
 from pathlib import Path
+import statistics
 
 from mld_nav.benchmark.paper_table1 import PAPER_ABSTRACT, PAPER_TABLE1
 from mld_nav.benchmark.runner import RunKey, RunRecord
@@ -53,7 +67,11 @@ def time_breakdown(records: dict[RunKey, RunRecord]) -> list[str]:
 
 
 def paired(records: dict[RunKey, RunRecord], a: str, b: str, mode: str) -> dict:
-    """Runs both planners finished with success on the same env and seed: their ratios."""
+    """
+    Return the ratios of two planners on the runs both finished with success.
+
+    Runs on the same env and seed.
+    """
     ratios_len, ratios_time, wins = [], [], 0
     for k, r in records.items():
         if k.planner != a or k.mode != mode or not r.metrics.success:
@@ -77,8 +95,8 @@ def _overall(sums, planner: str, mode: str) -> dict:
         'success': sum(s.success * s.runs for s in mine) / runs if runs else math.nan,
         'collided': sum(s.collisions for s in mine), 'timeouts': sum(s.timeouts for s in mine),
         'at_rest': sum(s.collided_at_rest for s in mine),
-        'path': _mean(s.path_avg for s in mine), 'optimality': _mean(s.optimality_avg
-                                                                    for s in mine),
+        'path': _mean(s.path_avg for s in mine),
+        'optimality': _mean(s.optimality_avg for s in mine),
         'runtime': _mean(s.runtime_avg for s in mine),
         'arrival': _mean(s.arrival_avg for s in mine),
         'clearance': min((s.clearance_min for s in mine if math.isfinite(s.clearance_min)),
@@ -152,7 +170,7 @@ def _versus_paper(sums, planner: str, mode: str) -> list[str]:
         f'rest: a moving obstacle ran into it; {o["timeouts"]} timeouts); the paper: 0 %.',
         f'- Optimality (mean of per-environment means): ours {fmt(o["optimality"], 1, True)}, '
         f'the paper\'s abstract {fmt(PAPER_ABSTRACT["optimality"], 2, True)}; ours is at least '
-        f'the paper\'s in {beat_opt} of {len(rows)} environments.',
+        f"the paper's in {beat_opt} of {len(rows)} environments.",
         f'- Path length (mean of environment means): ours {fmt(o["path"])} m, the paper '
         f'{PAPER_ABSTRACT["path_length_avg"]} units; the worlds are ours, so compare '
         'optimality rather than lengths.',

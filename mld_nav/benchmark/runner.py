@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The benchmark runner: planners x environments x seeds x obstacle modes, in parallel, resumable.
 
@@ -19,17 +33,17 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+from dataclasses import asdict, dataclass, field
 import functools
 import hashlib
 import json
 import multiprocessing
+from pathlib import Path
 import signal
 import sys
 import threading
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 from mld_nav.metrics import RunMetrics
 
@@ -53,6 +67,7 @@ def code_version() -> str:
             digest.update(source.read_bytes())
     return digest.hexdigest()[:12]
 
+
 # wall-clock fields: they differ between two executions of the same run
 NONDETERMINISTIC_FIELDS = ('runtime_planner', 'runtime_total', 'step_time_p50', 'step_time_p99')
 
@@ -68,7 +83,7 @@ class RunKey:
     faults: str = 'clean'  # fault preset (sim_world.faults)
 
     def as_tuple(self) -> tuple[str, str, str, int, str]:
-        """The key as a plain tuple."""
+        """Return the key as a plain tuple."""
         return (self.scenario, self.planner, self.mode, self.seed, self.faults)
 
 
@@ -139,7 +154,11 @@ FAMILY_PREFIX = 'family:'  # a job path naming a procedural family instead of a 
 
 @functools.lru_cache(maxsize=64)
 def _scenario(path: str):
-    """What a job's path names: a scenario file, or a family (both have `instantiate`)."""
+    """
+    Return what a job's path names: a scenario file, or a family.
+
+    Both have `instantiate`.
+    """
     if path.startswith(FAMILY_PREFIX):
         from sim_world.families import get_family
         return get_family(path[len(FAMILY_PREFIX):])
@@ -148,7 +167,11 @@ def _scenario(path: str):
 
 
 def world_for(path: str, key: RunKey, time_cap: float | None = None):
-    """The WorldSpec a run drives in: drawn for its seed and mode, faults applied, capped."""
+    """
+    Return the WorldSpec a run drives in.
+
+    Drawn for its seed and mode, faults applied, capped.
+    """
     spec = _scenario(path).instantiate(key.seed, dynamic=key.mode == 'dynamic')
     if key.faults != 'clean':
         from sim_world.faults import apply_faults
@@ -162,7 +185,7 @@ def _optimal(path: str, seed: int) -> tuple[float, float, float]:
     Optimal lengths [m] through the static obstacles of the seed's world, and the seconds taken.
 
     (to the goal's tolerance disc, where a run ends: the one optimality uses; to the goal point,
-    the paper's and DESIGN.md's "optimal length"; seconds).
+    the paper's and docs/design.md's "optimal length"; seconds).
     """
     from sim_world.optimal import optimal_lengths
     t0 = time.perf_counter()
@@ -239,7 +262,7 @@ def _run_job(job: Job) -> RunRecord:
 
 
 def read_results(path: Path) -> dict[RunKey, RunRecord]:
-    """The runs held by a results file; a corrupted line is warned about and skipped."""
+    """Return the runs held by a results file; a corrupted line is warned about and skipped."""
     out: dict[RunKey, RunRecord] = {}
     if not path.exists():
         return out

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The report of a benchmark over families (or environments) x fault presets x planners.
 
@@ -11,16 +25,16 @@ re-run from their keys (to look at how each family fails).
 
 from __future__ import annotations
 
+from collections import Counter
 import csv
 import math
-import warnings
-from collections import Counter
 from pathlib import Path
+import warnings
 
-from mld_nav.benchmark.figures import PLANNER_COLOURS, _draw_run, _plt, rerun
+from mld_nav.benchmark.figures import _draw_run, _plt, PLANNER_COLOURS, rerun
 from mld_nav.benchmark.report import _elapsed, time_breakdown
 from mld_nav.benchmark.runner import RunKey, RunRecord
-from mld_nav.benchmark.table import Summary, fmt, summarise
+from mld_nav.benchmark.table import fmt, summarise, Summary
 
 __all__ = ['fault_summaries', 'write_suite_outputs', 'SUITE_COLUMNS']
 
@@ -122,7 +136,7 @@ def _rate_figure(fig_dir: Path, sums: list[tuple[str, Summary]], field: str,
 
 def _failures_figure(fig_dir: Path, records: dict[RunKey, RunRecord], envs: dict[str, str],
                      planner: str, per_env: int = 3) -> Path | None:
-    """The first failed runs of `planner` in each environment, re-run and drawn."""
+    """Return the first failed runs of `planner` in each environment, re-run and drawn."""
     failed = {}
     for key in sorted(records):
         rec = records[key]
@@ -190,7 +204,7 @@ def write_suite_outputs(out: Path, records: dict[RunKey, RunRecord], envs: dict[
         f'{len({k.scenario for k in records})} families or environments; fault presets '
         f'{", ".join(sorted({k.faults for k in records}))}; seeds {seeds[0]}..{seeds[-1]}. '
         'Generated from `runs.jsonl` by `mld_nav benchmark`. Success and collisions are judged '
-        'on the simulator\'s truth; optimality (optimal / path length) and arrival time over '
+        "on the simulator's truth; optimality (optimal / path length) and arrival time over "
         'successful runs.', '',
         '## Results', '', table, '',
         '## Elapsed time', '', *_elapsed(log), '', *time_breakdown(records), '',

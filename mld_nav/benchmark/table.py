@@ -1,6 +1,22 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-Tables from the per-run records: the paper's Table 1 with its values beside ours, and the
-per-planner, per-environment, per-mode summary.
+Tables from the per-run records.
+
+The paper's Table 1 with its values beside ours, and the per-planner, per-environment, per-mode
+summary.
 
 Every number is computed here from the records, sorted by key, so the same runs always give the
 same tables whatever order the workers finished in. Path length, arrival time, runtime and
@@ -11,10 +27,10 @@ success, collisions and timeouts over all runs.
 from __future__ import annotations
 
 import csv
-import math
-import statistics
 from dataclasses import dataclass
+import math
 from pathlib import Path
+import statistics
 
 from mld_nav.benchmark.paper_table1 import PAPER_TABLE1, PaperRow
 from mld_nav.benchmark.runner import RunKey, RunRecord
@@ -69,7 +85,7 @@ def _finite(xs) -> list[float]:
 
 
 def summarise(records: list[RunRecord]) -> Summary:
-    """The summary of the runs of one group (all with the same env, planner and mode)."""
+    """Return the summary of the runs of one group (all with the same env, planner and mode)."""
     k = records[0].key
     ms = [r.metrics for r in sorted(records, key=lambda r: r.key)]
     ok = [m for m in ms if m.success]
@@ -113,7 +129,7 @@ def summaries(records: dict[RunKey, RunRecord], env_order: list[str] | None = No
 
 
 def fmt(value: float | None, digits: int = 2, pct: bool = False) -> str:
-    """A table cell: '-' for missing or non-finite values."""
+    """Return a table cell: '-' for missing or non-finite values."""
     if value is None or not math.isfinite(value):
         return '-'
     return f'{100.0 * value:.{digits}f}%' if pct else f'{value:.{digits}f}'
@@ -164,7 +180,7 @@ def _cell(col: str, value) -> str:
 
 
 def markdown(rows: list[dict], columns: list[tuple[str, str]]) -> str:
-    """A Markdown table of `rows` (dicts) with the given (key, header) columns."""
+    """Return a Markdown table of `rows` (dicts) with the given (key, header) columns."""
     lines = ['| ' + ' | '.join(h for _, h in columns) + ' |',
              '|' + '|'.join('---' for _ in columns) + '|']
     for row in rows:
@@ -190,7 +206,7 @@ def write_table1(sums: list[Summary], out: Path, planner: str = 'mld',
             '"runtime" is our wall-clock planner time per run (sum of `step` calls, successful '
             'runs); the paper\'s is MATLAB run time. "sim arrival" is simulated seconds to the '
             'goal. Lengths and optimality over successful runs; optimality = mean optimal / '
-            'mean actual, with the optimum to the goal disc (the way the paper\'s rows check, '
+            "mean actual, with the optimum to the goal disc (the way the paper's rows check, "
             'like for like: a run ends on entering the goal tolerance); failure over all runs. '
             '"optimal '
             'length" is to the goal point, as the paper\'s. Optima are for the circumscribed '

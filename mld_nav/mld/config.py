@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 MLDConfig: every parameter of the MLD planner in one frozen dataclass.
 
@@ -12,9 +26,9 @@ parameter. Profiles live in `config/mld_*.yaml` in ROS 2 parameter-file form
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, field
 import math
 import pathlib
-from dataclasses import dataclass, field
 
 import yaml
 
@@ -39,7 +53,7 @@ class ConfigError(ValueError):
 
 
 def _f(default, lo, hi, description):
-    """A config field with its description and valid range."""
+    """Return a config field with its description and valid range."""
     return field(default=default, metadata={'description': description, 'range': (lo, hi)})
 
 
@@ -183,7 +197,7 @@ class MLDConfig:
         return cls.from_dict(data or {}, source=str(path))
 
     def replace(self, **changes) -> MLDConfig:
-        """A copy with some fields changed (validated)."""
+        """Return a copy with some fields changed (validated)."""
         unknown = sorted(set(changes) - set(self.field_names()))
         if unknown:
             raise ConfigError(f'unknown MLD parameter(s) {unknown}')
@@ -191,7 +205,7 @@ class MLDConfig:
 
 
 def _unwrap(data, source: str) -> dict:
-    """The `ros__parameters` dict of a parameter file, or `data` itself when flat."""
+    """Return the `ros__parameters` dict of a parameter file, or `data` itself when flat."""
     if not isinstance(data, dict):
         raise ConfigError(f'{source}: expected a mapping, got {type(data).__name__}')
     if len(data) == 1:
@@ -205,7 +219,7 @@ def _unwrap(data, source: str) -> dict:
 
 
 def robot_limits_from_dict(data: dict, base=None):
-    """RobotLimits from the Nav2 robot keys of a parameter dict (others ignored)."""
+    """Return the RobotLimits of the Nav2 robot keys of a parameter dict (others ignored)."""
     from mld_nav.planner_base import RobotLimits
 
     params = _unwrap(data, 'dict')

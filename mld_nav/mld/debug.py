@@ -1,9 +1,23 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 What the planner reports about one step (DebugInfo): mode, tracks, candidates, heading.
 
 The records (one TrackedObstacle per track with its predicted positions, one Candidate per
 heading, the sensing circles' reading) do not enter the decision, and building them took
-about a tenth of a step (0.17 ms at 360 beams, eleventh session). They are `Deferred`: built
+about a tenth of a step (0.17 ms at 360 beams). They are `Deferred`: built
 from a snapshot of the step's arrays the first time they are read, so the command goes out
 without them (the planner node publishes cmd_vel before it reads the debug for its markers)
 and a run nobody looks into never builds them.
@@ -11,8 +25,8 @@ and a run nobody looks into never builds them.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
+import math
 
 from mld_nav.types import Candidate, DebugInfo
 
@@ -21,8 +35,10 @@ __all__ = ['Deferred', 'build_debug']
 
 class Deferred(Sequence):
     """
-    A tuple built on first use by `build()` (no arguments; it must read only a snapshot of the
-    step, never state that later steps change). It compares, hashes and pickles as the tuple.
+    A tuple built on first use by `build()`.
+
+    `build` takes no arguments; it must read only a snapshot of the step, never state that later
+    steps change. It compares, hashes and pickles as the tuple.
     """
 
     __slots__ = ('_build', '_items')
@@ -61,8 +77,12 @@ class Deferred(Sequence):
 
 def build_debug(levels: int, mode: str, frame, cands, admissible, score, best,
                 reading: Callable | None = None) -> DebugInfo:
-    """One Candidate per heading (its fastest step), the chosen heading, the circle verdict
-    (`reading()`: a sensing_circles.CircleReading); the first and the last built when read."""
+    """
+    Circle reading and candidates of a step, built when read.
+
+    One Candidate per heading (its fastest step), the chosen heading, the circle verdict
+    (`reading()`: a sensing_circles.CircleReading); the first and the last built when read.
+    """
     chosen = float(cands.heading[best]) if best is not None else None
     step = slice(0, cands.heading.size - 1, levels)
     snapshot = (cands.heading[step].copy(), admissible[step].copy(), cands.static_ok[step].copy(),

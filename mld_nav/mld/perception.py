@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 From a LaserScan to obstacle points in the odometry frame (paper section II.D, "robot sensing").
 
@@ -8,13 +22,12 @@ obstacle points (a beam at or beyond range_max is free space up to range_max).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-
-import numpy as np
+import math
 
 from mld_nav.mld import kernels
 from mld_nav.types import Pose2D, Scan
+import numpy as np
 
 __all__ = ['ScanPoints', 'scan_problem', 'scan_to_points']
 
@@ -57,8 +70,9 @@ def scan_problem(scan: Scan) -> str:
 
 def scan_to_points(scan: Scan, pose: Pose2D, t: float) -> ScanPoints:
     """
-    Valid returns of `scan` as odometry-frame points (beam order kept). Compiled:
-    kernels.scan_points; its definition, in NumPy, is `plain_scan_to_points` in
+    Return the valid returns of `scan` as odometry-frame points (beam order kept).
+
+    Compiled: kernels.scan_points; its definition, in NumPy, is `plain_scan_to_points` in
     test_mld_kernels_scan.py.
     """
     r = np.ascontiguousarray(scan.ranges, dtype=float)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 MLDPlanner: the multilayer decision planner of Kamil et al. 2017 (flowchart, paper Fig. 6).
 
@@ -15,14 +29,12 @@ import dataclasses
 import functools
 import math
 
-import numpy as np
-
 from mld_nav.mld import inputs, kernels
 from mld_nav.mld.command import brake, velocity_command
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
-from mld_nav.mld.evasion import StaticContact, evasive_command, held_contact, shield
+from mld_nav.mld.evasion import evasive_command, held_contact, shield, StaticContact
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
@@ -31,8 +43,9 @@ from mld_nav.mld.safety import braking_room, crosses_predictions, evaluate_dynam
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap,
-                           Status, Twist2D, wrap_angle)
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D,
+                           wrap_angle)
+import numpy as np
 
 __all__ = ['MLDPlanner']
 
@@ -92,10 +105,11 @@ class MLDPlanner(Planner):
                        status: Status = Status.RUNNING,
                        debug: DebugInfo | None = None) -> Decision:
         """
-        Brake through the stopping shield, when there is a scan to check it against. The
-        hardest brake releases the turn too: a robot turning clear of a wall at speed (an
-        evasion) that found no admissible position braked straight into it (mix_4 seed 1,
-        sixth session, at 2 m/s with the wall in view); the shield keeps the turn it needs.
+        Brake through the stopping shield, when there is a scan to check it against.
+
+        The hardest brake releases the turn too: a robot turning clear of a wall at speed (an
+        evasion) that found no admissible position would brake straight into it (mix_4 seed 1,
+        at 2 m/s with the wall in view); the shield keeps the turn it needs.
         """
         cmd = self._shielded(brake(self.limits, ref), frame, pose, ref, self.config.shield_margin)
         return Decision(cmd, status, reason, debug or DebugInfo())
@@ -175,7 +189,7 @@ class MLDPlanner(Planner):
                         Status.RUNNING, '', debug)
 
     def _threat_near(self, frame: TrackFrame, pose: Pose2D) -> bool:
-        """A moving obstacle predicted within reach of the robot over `evade_trigger`."""
+        """Return a moving obstacle predicted within reach of the robot over `evade_trigger`."""
         cfg, lim = self.config, self.limits
         if frame.dyn_future.shape[0] == 0 or cfg.evade_trigger <= 0.0:
             return False
@@ -186,18 +200,24 @@ class MLDPlanner(Planner):
 
     def _shielded(self, cmd: Twist2D, frame: TrackFrame, pose: Pose2D, ref: Twist2D,
                   margin: float) -> Twist2D:
-        """The stopping shield (evasion.py) over every point in view, moving ones' included."""
+        """
+        Return the stopping shield (evasion.py) over every point in view.
+
+        Moving ones' included.
+        """
         contact = StaticContact(frame.segments.xy, self.limits)
         return shield(cmd, pose, ref, self.limits, contact, margin)[0]
 
     def _no_admissible(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                        goal: np.ndarray, static_xy: np.ndarray, parts) -> Decision:
         """
+        Stop and report failure when no new position is found (Fig. 6), or evade.
+
         Fig. 6 'new position found? no': stop and report failure when it lasts, unless a moving
         obstacle would come within `dynamic_margin` of the stopped robot: then the evasive
-        manoeuvre (our addition). Until the seventh session the threat was contact within
-        `min_margin`, and a robot that an obstacle would pass by a few centimetres flipped
-        between braking and evading, never fast enough to get away (departure 24).
+        manoeuvre (our addition). With contact within `min_margin` as the threat instead, a robot
+        that an obstacle would pass by a few centimetres flips between braking and evading, never
+        fast enough to get away (departure 24).
         """
         cfg = self.config
         cmd, ttc, threatened, _ = self._evasion(frame, pose, ref, goal, static_xy,
@@ -237,7 +257,7 @@ class MLDPlanner(Planner):
     def _evasion(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, goal: np.ndarray,
                  static_xy: np.ndarray, preferred: Twist2D | None = None,
                  threat_margin: float | None = None):
-        """The evasive fan (evasion.py) against the plainly predicted moving obstacles."""
+        """Return the evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
         return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
                                self._contact_radius(frame), frame.times, goal,
@@ -317,9 +337,11 @@ class MLDPlanner(Planner):
     # -- helpers --
     def _circles(self, xy: np.ndarray, centre: np.ndarray):
         """
-        Eqs. 11-13 on this scan and on the previous one brought into this frame (both are in
-        the odometry frame), as a CircleReading built when the debug is read (debug.Deferred):
-        the reading does not drive the decisions (docs/mld.md, departure 3).
+        Read the sensing circles (eqs. 11-13) on this scan and on the previous one.
+
+        The previous scan is brought into this frame (both are in the odometry frame); the result
+        is a CircleReading built when the debug is read (debug.Deferred): the reading does not
+        drive the decisions (docs/mld.md, departure 3).
         """
         before, self._prev_points = self._prev_points, xy
         return functools.partial(_circle_reading, before, xy, (float(centre[0]),
@@ -362,7 +384,7 @@ class MLDPlanner(Planner):
 
 def _circle_reading(before: np.ndarray, now: np.ndarray, centre: tuple[float, float],
                     cfg: MLDConfig):
-    """The sensing circles' counts (eqs. 12-13) at t and t + T, and their verdict."""
+    """Return the sensing circles' counts (eqs. 12-13) at t and t + T, and their verdict."""
     counts = [circle_counts(xy, centre, cfg.circle_radii, cfg.circle_samples)
               for xy in (before, now)]
     return compare_counts(*counts, cfg.circle_change_tolerance)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Predicting obstacle motion over a horizon (paper section III.2, extended).
 
@@ -10,9 +24,8 @@ that reaches one is reflected off it (`predict_with_bounces`, `SurfaceMemory`).
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.mld import kernels
+import numpy as np
 
 __all__ = ['prediction_times', 'predict_positions', 'predict_with_bounces', 'SurfaceMemory',
            'MEMORY_TIME', 'MEMORY_CELL', 'SEEN_THROUGH']
@@ -24,7 +37,7 @@ MEMORY_MAX = 20000  # remembered points at most (the oldest go first)
 
 
 def prediction_times(horizon: float, dt: float) -> np.ndarray:
-    """Times [s] from now of the predicted positions: dt, 2 dt, ..., horizon."""
+    """Return the times [s] from now of the predicted positions: dt, 2 dt, ..., horizon."""
     k = max(1, int(round(horizon / dt)))
     return dt * np.arange(1, k + 1)
 
@@ -57,10 +70,11 @@ def predict_with_bounces(centre: np.ndarray, velocity: np.ndarray, radius: np.nd
 
 class SurfaceMemory:
     """
-    The static surfaces seen in the last MEMORY_TIME seconds, for the reflections of
-    `predict_with_bounces` (our addition, departure 28): obstacles bounce off surfaces the
-    robot no longer sees (behind it, hidden by other obstacles), and reflecting only off this
-    scan's surfaces missed those bounces.
+    Static surfaces seen in the last MEMORY_TIME seconds.
+
+    For the reflections of `predict_with_bounces` (our addition, departure 28): obstacles bounce
+    off surfaces the robot no longer sees (behind it, hidden by other obstacles), and reflecting
+    only off this scan's surfaces missed those bounces.
 
     One point per MEMORY_CELL cell of the odometry frame, the latest seen there. A point is
     forgotten when it has not been seen for MEMORY_TIME, or when a beam of this scan passes it
@@ -83,11 +97,14 @@ class SurfaceMemory:
 
     def update(self, xy: np.ndarray, t: float, origin, free_angles: np.ndarray,
                free_ranges: np.ndarray, increment: float) -> None:
-        """Remember the surface points `xy` [m] seen at `t` [s]; forget the stale ones and
-        those the beams (odometry-frame angles `free_angles`, free distances `free_ranges`,
-        spacing `increment` [rad], from `origin`) pass by more than SEEN_THROUGH: within 1.5
-        beam spacings of one whose free distance reaches that far past them
-        (kernels.surface_memory_update)."""
+        """
+        Remember the surface points `xy` [m] seen at `t` [s]; forget the stale ones.
+
+        Also forget those the beams (odometry-frame angles `free_angles`, free distances
+        `free_ranges`, spacing `increment` [rad], from `origin`) pass by more than SEEN_THROUGH:
+        within 1.5 beam spacings of one whose free distance reaches that far past them
+        (kernels.surface_memory_update).
+        """
         f = np.ascontiguousarray
         self._key, self.xy, self._t = kernels.surface_memory_update(
             self._key, self.xy, self._t, f(xy, dtype=float), float(t), MEMORY_TIME,

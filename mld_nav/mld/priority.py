@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Priority behaviour (paper eqs. 14-16): candidate next positions, admissibility and ranking.
 
@@ -19,14 +33,13 @@ plus a commitment term against flip-flopping between headings.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
-from dataclasses import dataclass
-
-import numpy as np
 
 from mld_nav.mld import kernels
 from mld_nav.mld.config import MLDConfig
+import numpy as np
 
 __all__ = ['CandidateSet', 'free_distance', 'free_distances', 'polygon_free_distances',
            'sweep_polygon', 'footprint_free_distance', 'build_candidates',
@@ -48,9 +61,10 @@ class CandidateSet:
 def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                   radius, reach: float) -> np.ndarray:
     """
-    Distance [m] a disc of `radius` can travel from `origin` along each heading before it
-    touches a point (capped at `reach`); 0 toward a point already inside the disc. `radius`
-    may be one value or one per point (a point with radius r is a disc of that radius).
+    Return the distance [m] a disc can travel along each heading before it touches a point.
+
+    A disc of `radius` from `origin`, capped at `reach`; 0 toward a point already inside the disc.
+    `radius` may be one value or one per point (a point with radius r is a disc of that radius).
     """
     return free_distances(points, origin, headings, (radius,), reach)[0]
 
@@ -58,8 +72,10 @@ def free_distance(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
 def free_distances(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                    radii: tuple, reach: float) -> list[np.ndarray]:
     """
-    `free_distance` for several disc radii at once (each one value or one per point): the
-    geometry of the points relative to the headings is computed once.
+    Return `free_distance` for several disc radii at once.
+
+    Each radius is one value or one per point: the geometry of the points relative to the headings
+    is computed once.
     """
     return _free_distances(points, origin, headings, radii, reach)[0]
 
@@ -80,8 +96,10 @@ def _free_distances(points, origin, headings, radii, reach):
 def polygon_free_distances(points: np.ndarray, origin: np.ndarray, headings: np.ndarray,
                            polygon: np.ndarray, margins: tuple, reach: float):
     """
-    `free_distances` of a polygon footprint (k, 2) in base_link grown by each margin [m],
-    the robot facing each heading (its exact straight sweep); and the headings' cos, sin.
+    Return the `free_distances` of a polygon footprint and the headings' cos, sin.
+
+    The polygon (k, 2) in base_link grown by each margin [m], the robot facing each heading (its
+    exact straight sweep).
     """
     c, s = np.cos(headings), np.sin(headings)
     if points.shape[0] == 0:
@@ -93,8 +111,12 @@ def polygon_free_distances(points: np.ndarray, origin: np.ndarray, headings: np.
 
 
 def sweep_polygon(limits) -> np.ndarray | None:
-    """The polygon the static checks sweep (k, 2), or None: the disc of `limits.radius`
-    (the paper's square by its circumscribed disc, a circle by itself)."""
+    """
+    Return the polygon the static checks sweep (k, 2), or None.
+
+    None: the disc of `limits.radius` (the paper's square by its circumscribed disc, a circle by
+    itself).
+    """
     if limits.shape != 'polygon':
         return None
     return np.ascontiguousarray(limits.polygon, dtype=float)
@@ -159,8 +181,10 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
                       limits, turn_in_place: float, future: np.ndarray, radius: np.ndarray,
                       times: np.ndarray) -> np.ndarray:
     """
-    Per candidate, min over the predicted times and obstacles of (distance robot <-> obstacle
-    centre - obstacle radius) [m], shape (c,).
+    Return per candidate the least clearance [m] to the predicted obstacles, shape (c,).
+
+    The min over the predicted times and obstacles of (distance robot <-> obstacle centre -
+    obstacle radius).
 
     The robot's own motion along a candidate: a heading within `turn_in_place` of the current
     one is driven at once; a larger turn first brakes from the current speed `v0` along the

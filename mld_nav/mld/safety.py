@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The safety checks around moving obstacles (paper Fig. 6 'intersects the path?' and eq. 16).
 
@@ -10,13 +24,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.geometry import points_to_segment
 from mld_nav.mld.priority import (CandidateSet, dynamic_clearance, footprint_free_distance,
                                   free_distance)
 from mld_nav.planner_base import RobotLimits
+import numpy as np
 
 __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 
@@ -24,8 +37,9 @@ __all__ = ['evaluate_dynamic', 'crosses_predictions', 'braking_room']
 def evaluate_dynamic(cfg: MLDConfig, lim: RobotLimits, cands: CandidateSet, centre: np.ndarray,
                      theta: float, v0: float, frame) -> np.ndarray:
     """
-    Eq. 16, time-synchronised: min clearance [m] of each candidate to the predicted obstacles,
-    their radii grown by `prediction_growth * speed * t`.
+    Return the min clearance [m] of each candidate to the predicted obstacles (eq. 16).
+
+    Time-synchronised; the obstacles' radii grown by `prediction_growth * speed * t`.
     """
     speed = np.hypot(frame.dyn_velocity[:, 0], frame.dyn_velocity[:, 1])
     base = frame.dyn_radius * cfg.obstacle_inflation + lim.radius
@@ -51,9 +65,10 @@ def crosses_predictions(cfg: MLDConfig, lim: RobotLimits, frame, centre: np.ndar
 def braking_room(cfg: MLDConfig, lim: RobotLimits, frame, static_xy: np.ndarray,
                  centre: np.ndarray, headings: np.ndarray) -> float:
     """
-    Free distance [m] for the braking rule: to static points, and to each predicted moving
-    obstacle's disc grown by the way it covers while the robot turns around (it may stop or
-    bounce back at us).
+    Return the free distance [m] for the braking rule.
+
+    To static points, and to each predicted moving obstacle's disc grown by the way it covers while
+    the robot turns around (it may stop or bounce back at us).
     """
     radius, reach = lim.radius + cfg.min_margin, lim.max_v * 2.0
     room = footprint_free_distance(lim, static_xy, centre, headings, cfg.min_margin,

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Segmenting a scan into obstacles (our addition: the paper assumes obstacles are recognisable).
 
@@ -7,7 +21,7 @@ and first beams are neighbours. Each segment is a contiguous slice of the (rotat
 its centroid is the sum NumPy's `add.reduceat` gives over the slice (the loops are compiled,
 kernels.segment_breaks / segment_stats / surface_chords).
 
-Carving (ours, fourteenth session): a small obstacle less than the gap in front of or beside
+Carving (ours): a small obstacle less than the gap in front of or beside
 a wall, or another obstacle, is one segment with it. The tracker hands `segment_scan` the
 predicted discs of the moving tracks it could lose that way (`carve`); a segment much bigger
 than such a track (one the association would refuse as a merge) is cut around the disc's
@@ -19,10 +33,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from mld_nav.mld import kernels
 from mld_nav.mld.perception import ScanPoints
+import numpy as np
 
 CARVE_MARGIN = 0.1  # [m] a disc's points lie within the track's radius plus this of its centre
 CARVE_DEPTH = 0.05  # [m] a jump of the outline is wider than this (5 sigma of range noise)
@@ -60,8 +73,9 @@ class Segments:
 def segment_scan(points: ScanPoints, gap: float, gap_ratio: float, min_points: int,
                  carve: tuple[np.ndarray, np.ndarray] | None = None) -> Segments:
     """
-    Split `points` into segments (see the module docstring; the loops are compiled); `carve`:
-    discs (centres [m] (k, 2), radii [m] (k,)) of obstacles to cut out of bigger segments
+    Split `points` into segments (see the module docstring; the loops are compiled).
+
+    `carve`: discs (centres [m] (k, 2), radii [m] (k,)) of obstacles to cut out of bigger segments
     (`carve_starts`).
     """
     xy, beam, r = points.xy, points.beam, points.ranges
@@ -99,10 +113,12 @@ def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid:
                  radius: np.ndarray, centres: np.ndarray, radii: np.ndarray, min_points: int,
                  starts: np.ndarray) -> np.ndarray:
     """
-    `starts` (every slice's first point, sorted) with the cuts that carve the discs (`centres`,
-    `radii`: tracks' predicted centroids and radii) out of the segments (`start`, `count`,
-    `centroid`, `radius`) that hold them merged with something else (ours). A disc's points
-    are those of a segment within its radius + CARVE_MARGIN of its centre.
+    Return `starts` with the cuts that carve the discs out of the segments.
+
+    `starts`: every slice's first point, sorted. The discs (`centres`, `radii`: tracks' predicted
+    centroids and radii) are cut out of the segments (`start`, `count`, `centroid`, `radius`) that
+    hold them merged with something else (ours). A disc's points are those of a segment within its
+    radius + CARVE_MARGIN of its centre.
 
     - A segment whose points all lie in two discs or more, each with points of its own (in
       no other disc), is that many tracked obstacles side by side (two movers crossing): it
@@ -134,14 +150,16 @@ def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid:
 def silhouette_ends(beam: np.ndarray, r: np.ndarray, start: np.ndarray, count: np.ndarray,
                     full_beams: int, beams: int, margin: float = 0.1) -> np.ndarray:
     """
-    (m, 2) bool: whether the first / last point of each segment is where the obstacle itself
-    ends, not where something nearer hides it. An end is hidden when the neighbouring return
-    (the point before the first, after the last) is on an adjacent beam (at most two beams
-    away) and more than `margin` [m] nearer; an end on the first or last of the `beams` of a
-    scan that is not a full circle is hidden too (the obstacle may go on outside the field of
-    view). `beam`, `r`: beam index and range of each point, in the segments' order. The tracker
-    measures a half-hidden obstacle's motion by its free end, not by its centroid, which
-    slides as the hidden part comes into view (ours). Compiled: kernels.silhouette_flags.
+    Return (m, 2) bool: whether each end of each segment is where the obstacle ends.
+
+    Whether the first / last point of each segment is where the obstacle itself ends, not where
+    something nearer hides it. An end is hidden when the neighbouring return (the point before the
+    first, after the last) is on an adjacent beam (at most two beams away) and more than `margin`
+    [m] nearer; an end on the first or last of the `beams` of a scan that is not a full circle is
+    hidden too (the obstacle may go on outside the field of view). `beam`, `r`: beam index and
+    range of each point, in the segments' order. The tracker measures a half-hidden obstacle's
+    motion by its free end, not by its centroid, which slides as the hidden part comes into view
+    (ours). Compiled: kernels.silhouette_flags.
     """
     return kernels.silhouette_flags(beam, r, start, count, int(full_beams), int(beams),
                                     float(margin))
@@ -157,7 +175,7 @@ def segment_ends(start: np.ndarray, count: np.ndarray) -> np.ndarray:
 
 def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
     """
-    The scan as a polyline per segment: chord midpoints, unit chord normals, chord labels.
+    Return the scan as a polyline per segment: chord midpoints, unit chord normals, chord labels.
 
     A point's distance to the line of a chord is exact along that chord's normal, so these
     are the targets of point-to-line alignment (normals face the sensor).
@@ -169,17 +187,18 @@ def surface_chords(xy: np.ndarray, label: np.ndarray, origin):
 
 def body_discs(seg: Segments, which: np.ndarray, origin) -> tuple[np.ndarray, np.ndarray]:
     """
-    The discs the obstacles of the segments `which` most likely fill, seen from `origin`:
-    centres [m] (k, 2) and radii [m] (k,) (ours). A scan sees an obstacle's near side only, so
-    its centroid lies in front of the obstacle's centre: a disc of radius R seen from afar has
-    its visible points' centroid about pi R / 4 nearer, and the smallest disc about that
-    centroid holding them has radius about 1.27 R, so a disc drawn there reaches about 2 R
-    toward the sensor past the obstacle's centre instead of R. The body is taken to be as
-    deep as the visible side is wide: across the line of sight to the centroid, the centre is
-    half the lateral span behind the nearest point, at the middle of the span; the radius is
-    the largest distance from there to a point (never less than the half-span), so the disc
-    still holds every point seen. A disc seen from any side, or a square seen corner-on,
-    gets its own centre and radius; a square seen face-on a disc through its corners.
+    Return the discs the obstacles of the segments `which` most likely fill.
+
+    Seen from `origin`: centres [m] (k, 2) and radii [m] (k,) (ours). A scan sees an obstacle's
+    near side only, so its centroid lies in front of the obstacle's centre: a disc of radius R seen
+    from afar has its visible points' centroid about pi R / 4 nearer, and the smallest disc about
+    that centroid holding them has radius about 1.27 R, so a disc drawn there reaches about 2 R
+    toward the sensor past the obstacle's centre instead of R. The body is taken to be as deep as
+    the visible side is wide: across the line of sight to the centroid, the centre is half the
+    lateral span behind the nearest point, at the middle of the span; the radius is the largest
+    distance from there to a point (never less than the half-span), so the disc still holds every
+    point seen. A disc seen from any side, or a square seen corner-on, gets its own centre and
+    radius; a square seen face-on a disc through its corners.
     """
     ox, oy = (float(v) for v in origin)
     which = np.asarray(which, dtype=np.int64)

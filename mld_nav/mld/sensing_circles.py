@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The paper's predictive layer on sensing circles (eqs. 11-13, Figs. 4-5).
 
@@ -12,13 +26,12 @@ odometry frame, so only the new robot centre is needed).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
-from dataclasses import dataclass
-
-import numpy as np
 
 from mld_nav.mld import kernels
+import numpy as np
 
 __all__ = ['CircleReading', 'circle_counts', 'compare_counts']
 
@@ -52,7 +65,7 @@ def circle_counts(xy: np.ndarray, centre: tuple[float, float], radii, samples: i
 
 @functools.lru_cache(maxsize=8)
 def _area_of_sample(samples: int) -> np.ndarray:
-    """(samples, 4) 0/1: sample k lies in area q (its bearing psi_k, paper Fig. 5)."""
+    """Return (samples, 4) 0/1: sample k lies in area q (its bearing psi_k, paper Fig. 5)."""
     width = 2.0 * math.pi / samples
     psi = -math.pi + (np.arange(samples) + 0.5) * width
     # area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 ObstacleTracker: segment, associate and estimate each obstacle's velocity (our addition).
 
@@ -16,22 +30,21 @@ below `static_speed` (hysteresis); clusters larger than `max_dynamic_extent` are
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
-
-import numpy as np
-from scipy.optimize import linear_sum_assignment
+import functools
 
 from mld_nav.mld import kernels
-from mld_nav.mld.alignment import ANCHOR_NOISE, align_tracks, prior_term, static_consistency
+from mld_nav.mld.alignment import align_tracks, ANCHOR_NOISE, prior_term, static_consistency
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import Deferred
-from mld_nav.mld.perception import ScanPoints, scan_problem, scan_to_points
-from mld_nav.mld.prediction import (SurfaceMemory, predict_positions, predict_with_bounces,
-                                    prediction_times)
-from mld_nav.mld.segmentation import Segments, body_discs, segment_scan
+from mld_nav.mld.perception import scan_problem, scan_to_points, ScanPoints
+from mld_nav.mld.prediction import (predict_positions, predict_with_bounces, prediction_times,
+                                    SurfaceMemory)
+from mld_nav.mld.segmentation import body_discs, segment_scan, Segments
 from mld_nav.types import Pose2D, Scan, TrackedObstacle
+import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 __all__ = ['ObstacleTracker', 'TrackFrame']
 
@@ -137,15 +150,15 @@ class ObstacleTracker:
 
     def _carving(self) -> tuple[np.ndarray, np.ndarray]:
         """
-        The predicted discs (centroids, radii) of the tracks to carve out of the segments they
-        merge into (segmentation.carve_starts, departure 25): small tracks measured at least
-        once that are moving, or young (CARVE_YOUNG scans at most: not yet judged) and going
-        faster than `dynamic_speed` (not old static ones: the pieces of a wall a mover parts
-        get velocities from the parting). Without it a ball first seen two scans before it
-        passed beside a wall was one segment with the wall for five scans and was taken for
-        moving 0.55 m from the robot (convex_4 seed 9), and a mover merged with a wall or
-        with another mover coasted on its prediction (`_spawn_and_prune`) instead of being
-        measured.
+        Return the predicted discs (centroids, radii) of the tracks to carve out of segments.
+
+        The segments they merge into (segmentation.carve_starts, departure 25): small tracks
+        measured at least once that are moving, or young (CARVE_YOUNG scans at most: not yet
+        judged) and going faster than `dynamic_speed` (not old static ones: the pieces of a wall a
+        mover parts get velocities from the parting). Without it a ball first seen two scans before
+        it passes beside a wall is one segment with the wall for five scans and is taken for
+        moving 0.55 m from the robot (convex_4 seed 9), and a mover merged with a wall or with
+        another mover coasts on its prediction (`_spawn_and_prune`) instead of being measured.
         """
         cfg = self.config
         fast = np.einsum('ij,ij->i', self._vel, self._vel) > cfg.dynamic_speed ** 2
@@ -173,15 +186,16 @@ class ObstacleTracker:
 
     def _measure(self, seg: Segments, rows: np.ndarray, dt: float, t: float) -> None:
         """
-        Align matched tracks to their previous points; Kalman update of the velocity. A
-        track's velocity is measured by one of three (kernels.velocity_measurements):
+        Align matched tracks to their previous points; Kalman-update their velocity.
+
+        A track's velocity is measured by one of three (kernels.velocity_measurements):
 
         - The alignment (4 matched points or more), with its shift's covariance
           (`alignment.shift_covariance`); an alignment between two scans whose segments'
           radii differ counts for less, its covariance times 1 + (change / EXTENT_CHANGE)^2:
           the alignment assumes it sees the same surface twice, and a segment that grew or
-          shrank saw another part of it, or merged with or came out of something else (sixth
-          session: the velocity of a merged blob lived on in what came out of it).
+          shrank saw another part of it, or merged with or came out of something else (at full
+          weight, the velocity of a merged blob lives on in what comes out of it).
         - Seen again: a track unseen for one or more scans has no points in the previous
           scan to align; when its segment is whole now (both ends its own silhouette), the
           displacement of its centroid since it was last seen, over that time, variance
@@ -238,12 +252,13 @@ class ObstacleTracker:
     def _displacement(self, seg: Segments, segs: np.ndarray, rows: np.ndarray,
                       before: np.ndarray, id_to_row: np.ndarray) -> np.ndarray:
         """
-        The centroid displacement of the segments `segs` since the previous scan (their track
-        rows `rows`, previous centroids `before`), or, where an end was hidden in either scan
-        (segmentation.silhouette_ends) and at least one was not, the mean displacement of the
-        ends free in both: the alignment's prior along the directions a shape leaves open.
-        Compiled: kernels.end_displacements (an id of -1 in the previous scan maps to -1: the
-        last entry of `id_to_row` is no track's).
+        Return the displacement of the segments `segs` since the previous scan.
+
+        Their centroid displacement (track rows `rows`, previous centroids `before`), or, where an
+        end was hidden in either scan (segmentation.silhouette_ends) and at least one was not, the
+        mean displacement of the ends free in both: the alignment's prior along the directions a
+        shape leaves open. Compiled: kernels.end_displacements (an id of -1 in the previous scan
+        maps to -1: the last entry of `id_to_row` is no track's).
         """
         p_row, p_end, p_free = self._prev_ends
         return kernels.end_displacements(seg.centroid, before, seg.xy, seg.start, seg.count,
@@ -253,8 +268,9 @@ class ObstacleTracker:
     def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
         """
-        Velocity update from the measurements `z` [m/s] (per track row) of the track rows
-        `ok`, with their covariances `meas_cov` [m^2/s^2] (the alignment's,
+        Update the velocity of the track rows `ok` from the measurements `z` [m/s].
+
+        `z` per track row, with covariances `meas_cov` [m^2/s^2] (the alignment's,
         `alignment.shift_covariance`, a centroid's or a free end's: `_measure`).
 
         A measurement the constant-velocity model cannot explain (NIS > 25) is skipped and kept
@@ -265,13 +281,13 @@ class ObstacleTracker:
         MANOEUVRE_VARIANCE (the bounce happened somewhere in its interval, so it blends the
         old velocity and the new), and then takes this measurement, when this measurement is
         off the track (NIS > 9) and the manoeuvre explains it better by a likelihood ratio of
-        100 to 1 (thirteenth session; kernels.filter). Until then the rule was "when this
-        measurement agrees with the pending one", and it missed two cases a track's
-        timeline showed: a measurement across the bounce is a blend, so the next one, the
-        first wholly after it, disagrees with it and became the new suspect, a scan later
-        (mix_4 seed 9: three scans on the old velocity); and a weak measurement (a sliver of
-        the obstacle, sigma 0.9 m/s) that agreed with the pending one was not odd against
-        the track either, so the track took it with a gain of 1 % and forgot the suspect.
+        100 to 1 (kernels.filter). The simpler rule "when this measurement agrees with the
+        pending one" misses two cases: a measurement across the bounce is a blend, so the
+        next one, the first wholly after it, disagrees with it and becomes the new suspect, a
+        scan later (mix_4 seed 9: three scans on the old velocity); and a weak measurement (a
+        sliver of the obstacle, sigma 0.9 m/s) that agrees with the pending one is not odd
+        against the track either, so the track takes it with a gain of 1 % and forgets the
+        suspect.
 
         A track that has just come back from hiding in clutter (`_spawn_and_prune`) restarts
         from an odd measurement at once: it merged with a surface, which is where obstacles
@@ -293,7 +309,9 @@ class ObstacleTracker:
 
     def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float) -> None:
         """
-        Matched tracks take the new centroid; new segments start tracks; stale ones go.
+        Update the tracks: matched ones take the new centroid, new segments start tracks.
+
+        Stale ones go.
 
         Hiding in clutter: a moving track that vanished while scan points remain where it is
         predicted (within 1.5 radii + 0.1 m) has merged with another segment (a wall it
@@ -319,14 +337,15 @@ class ObstacleTracker:
 
     def _classify(self, t: float) -> None:
         """
-        Moving / static with hysteresis; walls and unconfirmed tracks are static. A moving
-        track has speed > `dynamic_speed`, sigma < `dynamic_confidence` and < speed / 3, three
-        scans or more, and its scans do not agree unmoved; it stays moving while its speed is
-        at least `static_speed`. Slow movers whose scans still overlap are static obstacles,
-        but predicted too. Settled tracks (`still_scans` unmoved scans in a row while their
-        centroid stayed within half the way their velocity says they went) lose that
-        velocity: one the filter cannot shed (a face seen along itself does not constrain
-        it) is overruled (eq. 13's "unchanged"). Compiled: kernels.classify_tracks.
+        Classify tracks moving / static, with hysteresis.
+
+        Walls and unconfirmed tracks are static. A moving track has speed > `dynamic_speed`, sigma
+        < `dynamic_confidence` and < speed / 3, three scans or more, and its scans do not agree
+        unmoved; it stays moving while its speed is at least `static_speed`. Slow movers whose
+        scans still overlap are static obstacles, but predicted too. Settled tracks (`still_scans`
+        unmoved scans in a row while their centroid stayed within half the way their velocity says
+        they went) lose that velocity: one the filter cannot shed (a face seen along itself does
+        not constrain it) is overruled (eq. 13's "unchanged"). Compiled: kernels.classify_tracks.
         """
         cfg = self.config
         self._dynamic, self._predicted = kernels.classify_tracks(
@@ -349,8 +368,11 @@ class ObstacleTracker:
 
     def _make_frame(self, points: ScanPoints, seg: Segments, rows: np.ndarray,
                     row: np.ndarray) -> TrackFrame:
-        """Assemble the public view: TrackedObstacle records and planner arrays (`row`: the
-        track row of every point, -1 for dropped noise)."""
+        """
+        Assemble the public view: TrackedObstacle records and planner arrays.
+
+        `row`: the track row of every point, -1 for dropped noise.
+        """
         point_dynamic = _take(self._dynamic, row, False)
         point_settled = ~point_dynamic & (_take(self._age, row, 0) >= 3)  # (a dropped point's
         # age is 0)
@@ -369,13 +391,14 @@ class ObstacleTracker:
 
     def _bodies(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray):
         """
-        Centres [m] (d, 2) and radii [m] (d,) of the predicted tracks `dyn` as the discs of
-        their bodies (departure 23): a moving track in view now is shifted by where its
-        segment's body disc lies from its centroid (`segmentation.body_discs`, behind the
-        visible side) and takes the disc's radius. A track coasting out of view keeps its
-        centroid and the visible side's radius, and so does a slow one predicted though static
-        (a static block whose velocity is noise is one: its body disc, seen from inside a
-        0.7 m gap beside it, closed the gap; mix_1 seeds 3 and 8 stood there to the end).
+        Return the centres [m] (d, 2) and radii [m] (d,) of the predicted tracks `dyn`.
+
+        As the discs of their bodies (departure 23): a moving track in view is shifted by where its
+        segment's body disc lies from its centroid (`segmentation.body_discs`, behind the visible
+        side) and takes the disc's radius. A track coasting out of view keeps its centroid and the
+        visible side's radius, and so does a slow one predicted though static (a static block whose
+        velocity is noise is one: its body disc, seen from inside a 0.7 m gap beside it, would
+        close the gap; mix_1 seeds 3 and 8 would stand there to the end).
         """
         centre, radius = self._centre[dyn], self._radius[dyn]  # (copies)
         if dyn.size == 0 or len(seg) == 0:
@@ -395,12 +418,13 @@ class ObstacleTracker:
     def _future(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray,
                 centre: np.ndarray, radius: np.ndarray) -> np.ndarray:
         """
-        Predicted centres of the tracks `dyn` (now at `centre`, of `radius`: `_bodies`),
-        reflected off the static surfaces of this scan (the chords of segments that are no
-        predicted track's) and off those remembered (`SurfaceMemory`, departure 28), this
-        scan's included: the chords of walls (segments larger than `max_dynamic_extent`) and
-        of static tracks REMEMBER_AGE scans old or more, never predicted. The memory is
-        updated every scan, predicted tracks or not.
+        Return the predicted centres of the tracks `dyn`, reflected off static surfaces.
+
+        The tracks are at `centre`, of `radius` (`_bodies`); reflected off the static surfaces of
+        this scan (the chords of segments that are no predicted track's) and off those remembered
+        (`SurfaceMemory`, departure 28), this scan's included: the chords of walls (segments larger
+        than `max_dynamic_extent`) and of static tracks REMEMBER_AGE scans old or more, never
+        predicted. The memory is updated every scan, predicted tracks or not.
         """
         mid = seg.chord_mid
         if seg.chord_label.size:
@@ -424,8 +448,12 @@ class ObstacleTracker:
 
 def _records(show: np.ndarray, future: np.ndarray, dyn: np.ndarray, state: tuple,
              times: list[float]) -> tuple:
-    """TrackedObstacle records of the tracks `show`, with predicted centres when moving
-    (`state`: the tracks' ids, centres, velocities, radii and moving flags)."""
+    """
+    Return the TrackedObstacle records of the tracks `show`.
+
+    With predicted centres when moving (`state`: the tracks' ids, centres, velocities, radii and
+    moving flags).
+    """
     ids, (cx, cy), (vx, vy), radius, moving = (
         state[0].tolist(), state[1].T.tolist(), state[2].T.tolist(), state[3].tolist(),
         state[4].tolist())
@@ -437,15 +465,19 @@ def _records(show: np.ndarray, future: np.ndarray, dyn: np.ndarray, state: tuple
 
 
 def _chord_use(seg: Segments, small: np.ndarray):
-    """The chords alignment may match (those of small segments; None without chords)."""
+    """Return the chords alignment may match (those of small segments; None without chords)."""
     if seg.chord_mid.shape[0] == 0:
         return None
     return small[seg.chord_label]
 
 
 def _take(values: np.ndarray, rows: np.ndarray, missing):
-    """values[rows] where rows >= 0, else `missing` (also when `values` is empty: a scan with
-    only dropped noise points and no track, or a previous scan with no segment)."""
+    """
+    Return values[rows] where rows >= 0, else `missing`.
+
+    `missing` also when `values` is empty: a scan with only dropped noise points and no track, or a
+    previous scan with no segment.
+    """
     if values.shape[0] == 0:
         return np.full(rows.shape + values.shape[1:], missing, dtype=values.dtype)
     got = values[np.maximum(rows, 0)]

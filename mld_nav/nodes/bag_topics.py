@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The topics the recorder writes to its rosbag2, their types and how QoS is noted in the bag.
 
@@ -9,17 +23,16 @@ from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from msg_adapters.transforms import tf_message_type
 from nav_msgs.msg import Odometry
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import (qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile,
+                       QoSReliabilityPolicy)
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import MarkerArray
-
-from msg_adapters.transforms import tf_message_type
 
 __all__ = ['recorded_topics', 'to_bag_qos', 'msgtype_name', 'LATCHED', 'BEST_EFFORT_10']
 
@@ -66,7 +79,7 @@ def _time(duration) -> QosTime:
 
 
 def to_bag_qos(q: QoSProfile) -> Qos:
-    """rclpy QoSProfile -> the rosbags record of it (the enums share their values)."""
+    """Return the rosbags record of an rclpy QoSProfile (the enums share their values)."""
     return Qos(history=QosHistory(int(q.history)), depth=int(q.depth),
                reliability=QosReliability(int(q.reliability)),
                durability=QosDurability(int(q.durability)),

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 All three nodes in one process and one executor: sim_world + planner + recorder.
 
@@ -15,28 +29,27 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
-
-import rclpy
-import rclpy.utilities
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.signals import SignalHandlerOptions
 
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.picture import draw_run
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.recorder_node import RecorderNode
-from mld_nav.nodes.runner import CONFIG_ERRORS, STOP, install_stop_handlers
-from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file,
-                                           recorder_overrides, sim_overrides)
+from mld_nav.nodes.runner import CONFIG_ERRORS, install_stop_handlers, STOP
+from mld_nav.nodes.scenario_params import (planner_overrides, read_params_file, recorder_overrides,
+                                           sim_overrides)
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+import rclpy.utilities
 
 __all__ = ['run_scenario', 'main', 'demo_main', 'build_parser']
 
 
 def config_file(*parts: str) -> Path:
-    """A file of config/, from the source tree or else the installed share directory."""
+    """Return a file of config/, from the source tree or else the installed share directory."""
     path = Path(__file__).resolve().parents[2].joinpath('config', *parts)
     if path.is_file():
         return path
@@ -131,13 +144,17 @@ def _spin_until_done(nodes, recorder: RecorderNode, planner: PlannerNode,
 
 
 def _caught_up(recorder: RecorderNode, sim) -> bool:
-    """The recorder holds the world's latest sample (so a tick more loses nothing)."""
+    """
+    Tell whether the recorder holds the world's latest sample.
+
+    So a tick more loses nothing.
+    """
     t = recorder.run.traj.t
     return bool(t) and abs(t[-1] - sim.world.t) < 1e-9
 
 
 def build_parser(prog: str, scenario: str | None, out: str | None) -> argparse.ArgumentParser:
-    """The options of `bringup` and `mld_nav demo`."""
+    """Return the parser of the options of `bringup` and `mld_nav demo`."""
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.split('\n\n')[0])
     ap.add_argument('--scenario', default=scenario, required=scenario is None,
                     help='scenario file or name (default: %(default)s)')

@@ -1,6 +1,22 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The planner node's frames (REP-105): which base frame the odometry names, and what a goal or
-a scan frame means, through tf2 when it is importable and the parameters otherwise.
+The planner node's frames (REP-105).
+
+Which base frame the odometry names, and what a goal or a scan frame means, through tf2 when it is
+importable and the parameters otherwise.
 
 `BaseFrame`: with `base_frame: ''` (the default) the node adopts the odometry's child frame,
 `base_footprint` (TurtleBot3) or `base_link` (most others) alike, and then holds it: a later
@@ -32,12 +48,12 @@ class BaseFrame:
 
     @property
     def name(self) -> str:
-        """The base frame in use ('base_link' until odometry names one)."""
+        """Return the base frame in use ('base_link' until odometry names one)."""
         return self.configured or self.adopted or 'base_link'
 
     @property
     def known(self) -> bool:
-        """The base frame is configured or has been adopted from the odometry."""
+        """Tell whether the base frame is configured or adopted from the odometry."""
         return (self.configured or self.adopted) is not None
 
     def check(self, child_frame_id: str) -> str:
@@ -94,7 +110,7 @@ class Transforms:
         return pose_from_transform(msg)
 
     def scan_mount(self, scan_frame: str, base_frame: str) -> Pose2D:
-        """The scan frame's pose in the base frame (cached: a mount does not move)."""
+        """Return the scan frame's pose in the base frame (cached: a mount does not move)."""
         if self.buffer is None or not scan_frame or scan_frame == base_frame:
             return self.mount if self.buffer is None else Pose2D()
         key = (base_frame, scan_frame)
@@ -103,7 +119,7 @@ class Transforms:
         return self._mounts[key]
 
     def goal_in_odom(self, frame: str, x: float, y: float) -> tuple[float, float]:
-        """A goal position given in `frame`, in the odometry frame."""
+        """Return a goal position given in `frame`, in the odometry frame."""
         frame = frame or self.odom_frame
         if frame == self.odom_frame:
             return x, y
@@ -119,12 +135,14 @@ class Transforms:
 
 def tf2_buffer(node):
     """
-    A tf2 buffer with a listener on `node` (/tf and /tf_static), and the 'latest' time
-    argument; (None, None) when tf2_ros is not importable (the parameters stand in).
+    Return a tf2 buffer with a listener on `node`, and the 'latest' time argument.
+
+    The listener takes /tf and /tf_static; (None, None) when tf2_ros is not importable (the
+    parameters stand in).
     """
     try:
-        import tf2_ros
         from rclpy.time import Time
+        import tf2_ros
     except ImportError:
         return None, None
     buffer = tf2_ros.Buffer()

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The planner as a managed (lifecycle) node, as Nav2 brings its nodes up and down.
 
@@ -18,11 +32,10 @@ With `autostart: true` the node configures and activates itself (no manager need
 
 from __future__ import annotations
 
-from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
-
 from mld_nav.nodes.params import ParameterError
-from mld_nav.nodes.planner_node import ZERO, PlannerNode, default_factory
+from mld_nav.nodes.planner_node import default_factory, PlannerNode, ZERO
 from mld_nav.nodes.runner import run_node
+from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
 
 __all__ = ['ManagedPlannerNode', 'main']
 
@@ -58,7 +71,7 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
         return super().on_activate(state)
 
     def on_deactivate(self, state: State) -> TransitionCallbackReturn:
-        """A zero Twist, then ignore what arrives."""
+        """Publish a zero Twist, then ignore what arrives."""
         self._enabled = False
         self._pending = None
         self.publish_cmd(ZERO)
@@ -70,7 +83,7 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
         return OK
 
     def on_shutdown(self, state: State) -> TransitionCallbackReturn:
-        """A zero Twist if there is a publisher for it."""
+        """Publish a zero Twist if there is a publisher for it."""
         if self._configured:
             self.publish_cmd(ZERO)
         self._enabled = False

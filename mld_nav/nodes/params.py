@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Parameter tables of the nodes: declared once, with descriptions and ranges, then validated.
 
@@ -10,11 +24,10 @@ outside its range is refused by rclpy at declaration, with the parameter's name;
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
+import math
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.node import Node
 
 __all__ = ['ParamSpec', 'declare_table', 'mld_param_table', 'ParameterError']
@@ -29,29 +42,29 @@ class ParameterError(ValueError):
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One ROS parameter: name, default (its type is the parameter's), description, range."""
+    """One ROS parameter: name, default (its type is the parameter's), description, bounds."""
 
     name: str
     default: object
     description: str
-    range: tuple[float, float] | None = None
+    bounds: tuple[float, float] | None = None
     dynamic: bool = False  # may change at run time
 
     def descriptor(self) -> ParameterDescriptor:
-        """The descriptor declared with the parameter."""
+        """Return the descriptor declared with the parameter."""
         d = ParameterDescriptor(name=self.name, description=self.description,
                                 read_only=not self.dynamic)
         if isinstance(self.default, list):
             d.type = ParameterType.PARAMETER_DOUBLE_ARRAY
         else:
             d.type = _TYPES[type(self.default)]
-        if self.range is not None and isinstance(self.default, float):
+        if self.bounds is not None and isinstance(self.default, float):
             d.floating_point_range = [FloatingPointRange(
-                from_value=float(self.range[0]), to_value=float(self.range[1]), step=0.0)]
-        elif self.range is not None and isinstance(self.default, int) \
+                from_value=float(self.bounds[0]), to_value=float(self.bounds[1]), step=0.0)]
+        elif self.bounds is not None and isinstance(self.default, int) \
                 and not isinstance(self.default, bool):
-            d.integer_range = [IntegerRange(from_value=int(self.range[0]),
-                                            to_value=int(self.range[1]), step=0)]
+            d.integer_range = [IntegerRange(from_value=int(self.bounds[0]),
+                                            to_value=int(self.bounds[1]), step=0)]
         return d
 
 
@@ -68,8 +81,11 @@ def _coerce_int_overrides(node: Node, table: tuple[ParamSpec, ...]) -> None:
 
 
 def declare_table(node: Node, table: tuple[ParamSpec, ...]) -> dict:
-    """Declare every parameter of `table` on `node` (those declared already keep their
-    value: a managed node configured again); return name -> value."""
+    """
+    Declare every parameter of `table` on `node`; return name -> value.
+
+    Those declared already keep their value: a managed node configured again.
+    """
     _coerce_int_overrides(node, table)
     values = {}
     for spec in table:
@@ -83,16 +99,16 @@ def declare_table(node: Node, table: tuple[ParamSpec, ...]) -> dict:
 
 def in_range(spec: ParamSpec, value) -> str:
     """'' when `value` fits `spec`, else the reason."""
-    if spec.range is None or isinstance(value, (bool, str, list)):
+    if spec.bounds is None or isinstance(value, (bool, str, list)):
         return ''
-    lo, hi = spec.range
+    lo, hi = spec.bounds
     if not (math.isfinite(value) and lo <= value <= hi):
         return f'{spec.name}={value!r} is outside [{lo}, {hi}]'
     return ''
 
 
 def mld_param_table() -> tuple[ParamSpec, ...]:
-    """The MLD planner's parameters, from MLDConfig's field metadata (read-only)."""
+    """Return the MLD planner's parameters, from MLDConfig's field metadata (read-only)."""
     from mld_nav.mld.config import MLDConfig
 
     table = []

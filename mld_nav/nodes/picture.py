@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The demo's trajectory picture: the world, the robot's path and where the movers were."""
 
 from __future__ import annotations
@@ -12,8 +26,12 @@ SNAPSHOT_EVERY = 2.0  # [s] of sim time between drawn obstacle snapshots
 
 
 def _snapshots(spec, times: list[float]):
-    """Obstacle states at the given times (moving obstacles ignore the robot, so a world
-    stepped with zero commands has them where the run had them)."""
+    """
+    Return the obstacle states at the given times.
+
+    Moving obstacles ignore the robot, so a world stepped with zero commands has them where the run
+    had them.
+    """
     from sim_world.world import World
 
     world = World(spec)
@@ -31,7 +49,6 @@ def draw_run(spec, traj, metrics, optimal, path: str | Path) -> Path:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.render import draw_obstacle_states, draw_trajectory, draw_world
 
     fig, ax = plt.subplots(figsize=(7, 7))

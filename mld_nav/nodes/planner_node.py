@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The planner node: /scan + /odom + /goal_pose in, /cmd_vel out, for a simulated or real robot.
 
@@ -13,36 +27,35 @@ Twist, then a clean exit.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import dataclasses
 import functools
 import math
 import time
-from collections.abc import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from mld_nav.input_gate import blind_reason
+from mld_nav.nodes.build import PlannerBuild, same_goal
+from mld_nav.nodes.frames import BaseFrame, tf2_buffer, TransformError, Transforms
+from mld_nav.nodes.params import declare_table, in_range, ParamSpec
+from mld_nav.nodes.planner_inputs import NodeInputs
+from mld_nav.nodes.planner_params import (config_from_values, DYNAMIC_NAMES, planner_table,
+                                          PlannerNodeConfig)
+from mld_nav.nodes.runner import run_node
+from mld_nav.planner_base import make_planner, Planner
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
+from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, planner_markers,
+                          scan_from_msg, status_to_msg, twist_stamped_to_msg, twist_to_msg)
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import (qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile,
+                       QoSReliabilityPolicy)
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
-
-from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, planner_markers,
-                          scan_from_msg, status_to_msg, twist_stamped_to_msg, twist_to_msg)
-from mld_nav.input_gate import blind_reason
-from mld_nav.nodes.build import PlannerBuild, same_goal
-from mld_nav.nodes.frames import BaseFrame, TransformError, Transforms, tf2_buffer
-from mld_nav.nodes.params import ParameterError, ParamSpec, declare_table, in_range
-from mld_nav.nodes.planner_inputs import NodeInputs
-from mld_nav.nodes.planner_params import (DYNAMIC_NAMES, PlannerNodeConfig, config_from_values,
-                                          planner_table)
-from mld_nav.nodes.runner import run_node
-from mld_nav.planner_base import Planner, make_planner
-from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
 
 __all__ = ['PlannerNode', 'default_factory', 'main']
 
@@ -107,13 +120,21 @@ class PlannerNode(Node):
             self._publish_status(None, STARTING, 0.0)
 
     def _declared(self, name: str, default):
-        """A parameter's value, declared first unless it is (a managed node reconfigured)."""
+        """
+        Return a parameter's value, declared first unless it is.
+
+        Already declared: a managed node reconfigured.
+        """
         if self.has_parameter(name):
             return self.get_parameter(name).value
         return self.declare_parameter(name, default).value
 
     def _ready(self) -> None:
-        """The planner exists: the goal from the parameters, or the idle status."""
+        """
+        Finish start-up once the planner exists.
+
+        Pursue the goal from the parameters, or publish the idle status.
+        """
         if self._startup_goal is not None:  # the status is the last thing set-up does
             self._set_goal(self._startup_goal)
         elif self._goal is not None:  # a goal that came while the planner was being built
@@ -156,7 +177,7 @@ class PlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _clock_now(self) -> float:
-        """The node clock [s]; a clock gone back restarts the planner's run."""
+        """Return the node clock [s]; a clock gone back restarts the planner's run."""
         now = self._now()
         why = self.inputs.clock(now)
         if why:
@@ -220,7 +241,7 @@ class PlannerNode(Node):
         if self._goal is not None and self.planner is not None:
             try:
                 self.planner.reset(self._goal)
-            except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+            except Exception as exc:  # noqa: BLE001 - callback boundary (docs/design.md rule 5)
                 self.get_logger().error(f'planner core refused the goal: {exc}')
                 self._goal = None
         self.publish_cmd(ZERO)
@@ -234,7 +255,7 @@ class PlannerNode(Node):
     def _set_goal(self, goal: Goal) -> None:
         try:
             self.planner.reset(goal)
-        except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+        except Exception as exc:  # noqa: BLE001 - callback boundary (docs/design.md rule 5)
             self.get_logger().error(f'planner core refused the goal: {exc}')
             self.publish_cmd(ZERO)
             return
@@ -267,7 +288,7 @@ class PlannerNode(Node):
         try:
             # the step's time is now: the pose's (the scan may be older, by the sensor latency)
             decision = self.planner.step(scan, pose, velocity, t)
-        except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
+        except Exception as exc:  # noqa: BLE001 - callback boundary (docs/design.md rule 5)
             self.get_logger().error(f'planner core raised {type(exc).__name__}: {exc}; '
                                     'answering with a zero Twist', throttle_duration_sec=1.0)
             decision = Decision(ZERO, Status.RUNNING, f'core error: {exc}')
@@ -352,7 +373,7 @@ class PlannerNode(Node):
 
     @property
     def active(self) -> bool:
-        """A goal is being pursued."""
+        """Tell whether a goal is being pursued."""
         return self._goal is not None and self.planner is not None
 
     def stop(self) -> None:

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The planner node's parameter table (Nav2 names) and the frozen config built from it.
 
@@ -9,11 +23,11 @@ the planners that read only that.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from mld_nav.footprint import FootprintError, parse_footprint
-from mld_nav.nodes.params import ParameterError, ParamSpec, in_range, mld_param_table
+from mld_nav.nodes.params import in_range, mld_param_table, ParameterError, ParamSpec
 from mld_nav.planner_base import RobotLimits
 
 __all__ = ['PLANNER_TABLE', 'PlannerNodeConfig', 'planner_table', 'config_from_values',
@@ -21,7 +35,7 @@ __all__ = ['PLANNER_TABLE', 'PlannerNodeConfig', 'planner_table', 'config_from_v
 
 PLANNER_TABLE = (
     ParamSpec('planner', 'mld', 'planner from the registry: mld, bug2, dwa, vfh, vo, ...'),
-    ParamSpec('seed', 0, 'seed of the planner\'s random generator', (0, 2**31 - 1)),
+    ParamSpec('seed', 0, "seed of the planner's random generator", (0, 2**31 - 1)),
     ParamSpec('max_vel_x', 2.0, '[m/s] max forward speed (lowered at run time: a cap)',
               (0.01, 20.0), dynamic=True),
     ParamSpec('min_vel_x', 0.0, '[m/s] min forward speed (<= 0: reverse allowed)', (-20.0, 0.0)),
@@ -40,10 +54,10 @@ PLANNER_TABLE = (
     ParamSpec('watchdog_timeout', 0.3, '[s] no fresh scan or odometry this long: zero Twist',
               (0.01, 10.0), dynamic=True),
     ParamSpec('cmd_vel_stamped', False, 'publish geometry_msgs/TwistStamped instead of Twist'),
-    ParamSpec('enable_stamped_cmd_vel', False, 'Nav2\'s name for cmd_vel_stamped (either one '
+    ParamSpec('enable_stamped_cmd_vel', False, "Nav2's name for cmd_vel_stamped (either one "
               'set: TwistStamped)'),
     ParamSpec('base_frame', '', 'robot base frame, the odometry child frame ("": the first '
-              'odometry message\'s, e.g. base_footprint or base_link)'),
+              "odometry message's, e.g. base_footprint or base_link)"),
     ParamSpec('odom_frame', 'odom', 'odometry frame, the frame goals must be given in'),
     ParamSpec('scan_frame', '', 'accepted LaserScan frame_id ("" accepts any)'),
     ParamSpec('scan_mount', [0.0, 0.0, 0.0], '[m, m, rad] pose of the scan frame in the base '
@@ -55,7 +69,7 @@ PLANNER_TABLE = (
     ParamSpec('goal_y', math.nan, '[m] goal at start-up (NaN: wait for /goal_pose)'),
     ParamSpec('sync_odom', False, 'wait for odometry stamped at or after each scan before '
               'planning (lock-step simulation)'),
-    ParamSpec('publish_markers', True, 'publish the planner\'s view as a MarkerArray',
+    ParamSpec('publish_markers', True, "publish the planner's view as a MarkerArray",
               dynamic=True),
     ParamSpec('stamp_tolerance', 0.5, '[s] a scan or odometry stamped farther than this from '
               'the clock (ahead or behind) is dropped', (0.01, 1e6)),
@@ -67,7 +81,7 @@ DYNAMIC_NAMES = frozenset(s.name for s in PLANNER_TABLE if s.dynamic)
 
 
 def planner_table(planner: str = 'mld') -> tuple[ParamSpec, ...]:
-    """The node's table: the Nav2-style entries, plus MLD's when the planner is MLD."""
+    """Return the node's table: the Nav2-style entries, plus MLD's when the planner is MLD."""
     return PLANNER_TABLE + (mld_param_table() if planner == 'mld' else ())
 
 
@@ -95,8 +109,12 @@ class PlannerNodeConfig:
 
 
 def footprint_side_from(values: dict) -> float:
-    """The side [m] of the square about the footprint: its larger bounding-box side, 2 r for a
-    circle, else footprint_side (what the planners that model a square read)."""
+    """
+    Return the side [m] of the square about the footprint.
+
+    Its larger bounding-box side, 2 r for a circle, else footprint_side (what the planners that
+    model a square read).
+    """
     try:
         pts = parse_footprint(values.get('footprint', ''))
     except FootprintError as exc:

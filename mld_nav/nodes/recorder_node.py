@@ -1,5 +1,19 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The recorder node: the run's metrics (DESIGN.md, "Metrics") and a rosbag2 of its topics.
+The recorder node: the run's metrics (docs/design.md, "Metrics") and a rosbag2 of its topics.
 
 Samples come from the simulator's ground truth (sim/ground_truth + sim/safety, joined by
 stamp) or, on a real robot (`use_ground_truth: false`), from /odom with unknown clearance.
@@ -16,23 +30,22 @@ killed with SIGKILL loses at most that much (`mld_nav replay reindex` completes 
 
 from __future__ import annotations
 
-import math
-import time
 from collections.abc import Callable
+import math
 from pathlib import Path
+import time
 
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.serialization import serialize_message
-
-from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, safety_from_msg,
-                          stamp_to_ns, status_from_msg)
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.bag_topics import msgtype_name, recorded_topics, to_bag_qos
 from mld_nav.nodes.params import ParameterError
 from mld_nav.nodes.runner import run_node
 from mld_nav.recording import BagWriter, RunRecorder, write_metrics, write_metrics_json
 from mld_nav.types import Goal, Status
+from msg_adapters import (AdapterError, goal_from_msg, odometry_from_msg, safety_from_msg,
+                          stamp_to_ns, status_from_msg)
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.serialization import serialize_message
 
 __all__ = ['RecorderNode', 'main', 'RECORDER_PARAMETERS']
 
@@ -68,8 +81,8 @@ class RecorderNode(Node):
         if not 0.0 < p['flush_period'] <= 60.0:
             raise ParameterError(f'flush_period={p["flush_period"]} is outside (0, 60] s')
         self.out_dir = Path(p['out_dir'])
-        labels = dict(scenario=p['scenario'], category=p['category'],
-                      planner=p['planner_name'], seed=int(p['seed']), dynamic=p['dynamic'])
+        labels = {'scenario': p['scenario'], 'category': p['category'],
+                  'planner': p['planner_name'], 'seed': int(p['seed']), 'dynamic': p['dynamic']}
         limit = p['time_limit'] if p['time_limit'] > 0 else math.inf
         self.run = RunRecorder(time_limit=limit, labels=labels,
                                optimal_length=p['optimal_length'])
@@ -167,7 +180,7 @@ class RecorderNode(Node):
             self.finish(reason)
 
     def _flush(self) -> None:
-        """The bag's pending messages and the run so far to the disk."""
+        """Write the bag's pending messages and the run so far to the disk."""
         if self.bag is not None and self.bag.is_open:
             self.bag.flush_pending()
         if self.result is None and len(self.run.traj) != self._progress:

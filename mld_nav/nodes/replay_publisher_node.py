@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The replay's publish mode: a bag's /scan, /odom and /clock (and its goal) put back on DDS.
 
@@ -16,18 +30,17 @@ from __future__ import annotations
 import argparse
 import time
 
-import rclpy
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Odometry
-from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rclpy.serialization import deserialize_message
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.reader import BagReader, TopicNames
 from msg_adapters.rosbags_adapters import stamp_to_ns
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rclpy.serialization import deserialize_message
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 
 __all__ = ['ReplayPublisherNode', 'main']
 
@@ -54,7 +67,7 @@ class ReplayPublisherNode(Node):
             'clock': self.create_publisher(Clock, 'clock', RELIABLE),
             'goal': self.create_publisher(PoseStamped, 'goal_pose', LATCHED),
         }
-        self.published = {role: 0 for role in self.pubs}
+        self.published = dict.fromkeys(self.pubs, 0)
 
     def wait_for_subscribers(self, count: int, timeout: float = 10.0) -> bool:
         """Wait until `count` subscribers are matched on /scan, /odom and /clock."""

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The run metrics of a recorded bag, from its /odom, by the recorder's rules.
 
@@ -15,13 +29,12 @@ no contact when the bag has neither. Samples are kept in compact arrays while st
 
 from __future__ import annotations
 
-import math
 from array import array
-
-import numpy as np
+import math
 
 from mld_nav.metrics import RunMetrics
 from mld_nav.types import Goal, Pose2D, Scan, Twist2D
+import numpy as np
 
 __all__ = ['scan_clearance', 'RunTrace', 'metrics_from_bag', 'first_goal', 'feed_trace',
            'message_stamp']
@@ -103,7 +116,11 @@ class RunTrace:
 
     def metrics(self, goal: Goal | None, *, time_limit: float = math.inf,
                 step_stamps=(), step_times=(), **labels) -> RunMetrics:
-        """The run's metrics by the recorder's rules; step stamps [ns] and times [s] pair up."""
+        """
+        Return the run's metrics by the recorder's rules.
+
+        Step stamps [ns] and times [s] pair up.
+        """
         from mld_nav.recording import RunRecorder
         rec = RunRecorder(time_limit=time_limit, goal=goal, labels=labels)
         clear, contact = self.safety_at_odom()
@@ -122,7 +139,7 @@ class RunTrace:
 
 
 def first_goal(reader, tolerance: float = 0.2) -> Goal | None:
-    """The first valid goal recorded on the bag's goal topic (PoseStamped), or None."""
+    """Return the first valid goal recorded on the bag's goal topic (PoseStamped), or None."""
     from msg_adapters.errors import AdapterError
     from msg_adapters.rosbags_adapters import goal_from_rosbags
     if 'goal' not in reader.roles:
@@ -136,15 +153,15 @@ def first_goal(reader, tolerance: float = 0.2) -> Goal | None:
 
 
 def message_stamp(m, use_log_time: bool = False) -> int:
-    """The time [ns] of a stamped message: its header stamp, or its log time if asked."""
+    """Return the time [ns] of a stamped message: its header stamp, or its log time if asked."""
     from msg_adapters.rosbags_adapters import stamp_to_ns
     return m.log_ns if use_log_time else stamp_to_ns(m.msg.header.stamp)
 
 
 def feed_trace(trace: RunTrace, m, use_log_time: bool = False) -> None:
     """Put one decoded bag message into `trace` (AdapterError for an invalid one)."""
-    from msg_adapters.rosbags_adapters import odometry_from_rosbags, safety_from_rosbags, \
-        scan_from_rosbags
+    from msg_adapters.rosbags_adapters import (odometry_from_rosbags, safety_from_rosbags,
+                                               scan_from_rosbags)
     if m.role == 'safety':
         trace.add_safety(*safety_from_rosbags(m.msg))
         return
@@ -161,7 +178,7 @@ def metrics_from_bag(path, *, topics=None, goal: Goal | None = None,
                      use_log_time: bool = False, recover: bool = False,
                      **labels) -> RunMetrics:
     """
-    The recorder's metrics from a bag's /odom (clearance from /sim/safety or /scan).
+    Return the recorder's metrics from a bag's /odom (clearance from /sim/safety or /scan).
 
     `goal` defaults to the first message on the goal topic; invalid messages are skipped
     (as the replay skips them). `use_log_time` times messages by the bag's log time instead

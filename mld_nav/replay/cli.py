@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `mld_nav replay` (also the `replay` console script and `ros2 run mld_nav replay`).
 
@@ -16,12 +30,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 
 from mld_nav.planner_base import RobotLimits
 from mld_nav.replay.errors import ReplayError
-from mld_nav.replay.reader import TopicNames, resolve_bag_path
+from mld_nav.replay.reader import resolve_bag_path, TopicNames
 from mld_nav.types import Goal, Pose2D
 
 __all__ = ['main', 'run_main', 'metrics_main', 'publish_main', 'reindex_main', 'ArgParser',
@@ -39,7 +53,7 @@ class ArgParser(argparse.ArgumentParser):
 
 
 def finite(text: str) -> float:
-    """An argparse type: a finite number."""
+    """Return an argparse type: a finite number."""
     try:
         value = float(text)
     except ValueError:
@@ -50,7 +64,7 @@ def finite(text: str) -> float:
 
 
 def positive(text: str) -> float:
-    """An argparse type: a finite number > 0."""
+    """Return an argparse type: a finite number > 0."""
     value = finite(text)
     if value <= 0.0:
         raise argparse.ArgumentTypeError(f'must be > 0, got {text!r}')
@@ -136,13 +150,17 @@ def _run_parser() -> argparse.ArgumentParser:
 
 
 def _config(a):
-    """The ReplayConfig of the arguments; --scenario replaces robot, mount, goal and seed."""
+    """
+    Return the ReplayConfig of the arguments.
+
+    --scenario replaces robot, mount, goal and seed.
+    """
     from mld_nav.replay.offline import ReplayConfig
-    kwargs = dict(limits=_limits(a), goal=_goal(a), seed=a.seed,
-                  scan_mount=Pose2D(*a.scan_mount))
+    kwargs = {'limits': _limits(a), 'goal': _goal(a), 'seed': a.seed,
+              'scan_mount': Pose2D(*a.scan_mount)}
     if a.scenario:
         from mld_nav.harness import limits_for
-        from sim_world.scenario import ScenarioError, load_scenario
+        from sim_world.scenario import load_scenario, ScenarioError
         try:
             spec = load_scenario(a.scenario).instantiate(a.scenario_seed)
         except (ScenarioError, OSError) as exc:

@@ -1,15 +1,31 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-Is a bag damaged? Every storage file checked on its own: an MCAP walked record by record
-(`mcap_walk.check_mcap`: CRCs, record framing, message counts against the summary), a sqlite3
-database by `PRAGMA quick_check`. The replay reports the result in `summary.json` and exits
-non-zero for a damaged bag unless `--recover` is given.
+Whether a bag is damaged: the integrity check of its storage files.
+
+Every storage file checked on its own: an MCAP walked record by record (`mcap_walk.check_mcap`:
+CRCs, record framing, message counts against the summary), a sqlite3 database by `PRAGMA
+quick_check`. The replay reports the result in `summary.json` and exits non-zero for a damaged bag
+unless `--recover` is given.
 """
 
 from __future__ import annotations
 
-import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
+import sqlite3
 
 from mld_nav.replay.mcap_walk import check_mcap
 
@@ -25,7 +41,7 @@ class BagIntegrity:
 
     @property
     def damaged(self) -> bool:
-        """Some file has CRC or record errors, missing messages or a failed check."""
+        """Tell whether some file has CRC or record errors, missing messages or a failed check."""
         return any(f['damaged'] for f in self.files)
 
     def summary(self) -> dict:

@@ -1,6 +1,22 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-Reading an MCAP file that was never closed (a recorder killed mid-run) or that is damaged:
-the replay's `--recover` mode, and what `reindex` copies.
+Reading an MCAP file that was never closed or that is damaged.
+
+A file never closed: a recorder killed mid-run. The replay's `--recover` mode, and what `reindex`
+copies.
 
 rosbags needs an MCAP's footer and summary; a killed `ros2 bag record` (or our recorder)
 leaves neither. This reader walks the records in file order instead (`mcap_walk.McapWalk`:
@@ -12,17 +28,16 @@ stamps out of order.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Iterator
 from pathlib import Path
+import struct
 
-from rosbags.interfaces import Connection, ConnectionExtRosbag2, MessageDefinition, \
-    MessageDefinitionFormat
+from mld_nav.replay.mcap_walk import (Integrity, MAGIC, McapWalk, OP_CHANNEL, OP_MESSAGE,
+                                      OP_SCHEMA, read_string)
+from rosbags.interfaces import (Connection, ConnectionExtRosbag2, MessageDefinition,
+                                MessageDefinitionFormat)
 from rosbags.rosbag2.storage_mcap import get_qos
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
-from mld_nav.replay.mcap_walk import (MAGIC, OP_CHANNEL, OP_MESSAGE, OP_SCHEMA, Integrity,
-                                      McapWalk, read_string)
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 __all__ = ['RecoveredMcap', 'MAGIC']
 
@@ -83,7 +98,7 @@ class RecoveredMcap:
         return sum(self.integrity.messages.values())
 
     def messages(self, connections=()) -> Iterator[tuple[Connection, int, bytes]]:
-        """(connection, log time [ns], CDR bytes) of each whole message, in file order."""
+        """Yield (connection, log time [ns], CDR bytes) of each whole message, in file order."""
         wanted = {c.id: c for c in (connections or self.connections)}
         for op, content in McapWalk(self.path).records():
             if op == OP_MESSAGE and len(content) >= 22:

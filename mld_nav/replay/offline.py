@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Offline evaluation: a planner stepped over a bag's recorded scans and odometry, no DDS.
 
@@ -10,28 +24,27 @@ CSV and annotated bag are written as the replay goes. Steps continue after the p
 
 from __future__ import annotations
 
-import math
-import time
 from array import array
 from collections import deque
 from dataclasses import dataclass, field
-
-import numpy as np
+import math
+import time
 
 from mld_nav.input_gate import blind_reason, coverage, scaled, speed_factor
 from mld_nav.metrics import RunMetrics
 from mld_nav.planner_base import Planner, RobotLimits
-from mld_nav.replay.bag_metrics import RunTrace, feed_trace, first_goal, message_stamp
+from mld_nav.replay.bag_metrics import feed_trace, first_goal, message_stamp, RunTrace
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.integrity import check_bag
-from mld_nav.replay.pairing import LOOKAHEAD_NS, CommandWindows, OdomSample, PairedScan, \
-    ScanOdomPairer
+from mld_nav.replay.pairing import (CommandWindows, LOOKAHEAD_NS, OdomSample, PairedScan,
+                                    ScanOdomPairer)
 from mld_nav.replay.planners import build_planner
-from mld_nav.replay.reader import BagMessage, BagReader, TopicNames, resolve_bag_path
+from mld_nav.replay.reader import BagMessage, BagReader, resolve_bag_path, TopicNames
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
 from msg_adapters.errors import AdapterError
-from msg_adapters.rosbags_adapters import odometry_from_rosbags, scan_from_rosbags, \
-    twist_from_rosbags
+from msg_adapters.rosbags_adapters import (odometry_from_rosbags, scan_from_rosbags,
+                                           twist_from_rosbags)
+import numpy as np
 
 __all__ = ['ReplayConfig', 'StepRecord', 'ReplayResult', 'replay_bag', 'build_planner',
            'published_command', 'AGREE_V', 'AGREE_OMEGA']
@@ -128,7 +141,7 @@ class ReplayResult:
     integrity_line: str = ''  # what is damaged, one line ('' when intact)
 
     def summary(self) -> dict:
-        """A JSON-ready dict."""
+        """Return a JSON-ready dict."""
         return {'bag': self.bag, 'planner': self.planner,
                 'goal': [self.goal.x, self.goal.y, self.goal.tolerance], 'steps': self.steps,
                 'statuses': self.statuses, 'step_time_s': self.step_time,
@@ -138,7 +151,7 @@ class ReplayResult:
 
 def published_command(decision: Decision, limits: RobotLimits, factor: float = 1.0) -> Twist2D:
     """
-    The command the planner node publishes for a decision (docs/ros.md, "Safe behaviours").
+    Return the command the planner node publishes for a decision (docs/ros.md, "Safe behaviours").
 
     Zero unless the status is 'running'; slowed by the scan's speed `factor`
     (`input_gate.speed_factor`); clamped to [min_v, max_v] and |omega| <= max_omega; zero

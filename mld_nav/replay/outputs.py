@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 What a replay writes, as it goes: the per-step CSV, the annotated bag and the picture.
 
@@ -12,10 +26,9 @@ import csv
 import math
 from pathlib import Path
 
+from msg_adapters.rosbags_adapters import (markers_from_decision, status_to_rosbags,
+                                           twist_to_rosbags, TYPESTORE)
 from rosbags.rosbag2 import StoragePlugin, Writer
-
-from msg_adapters.rosbags_adapters import TYPESTORE, markers_from_decision, status_to_rosbags, \
-    twist_to_rosbags
 
 __all__ = ['CsvSink', 'AnnotatedBagSink', 'PictureSink', 'CSV_COLUMNS', 'write_json']
 
@@ -65,7 +78,7 @@ class CsvSink:
         self._file.close()
 
     def abort(self) -> None:
-        """The replay failed: close the file (the rows so far stay, for diagnosis)."""
+        """Close the file after a failed replay (the rows so far stay, for diagnosis)."""
         self._file.close()
 
 
@@ -134,7 +147,7 @@ class AnnotatedBagSink:
         self._writer.close()
 
     def abort(self) -> None:
-        """The replay failed: remove the partial bag."""
+        """Remove the partial bag after a failed replay."""
         import shutil
         self._writer.abort()
         shutil.rmtree(self.path, ignore_errors=True)
@@ -180,7 +193,7 @@ class PictureSink:
 
 
 def _world_points(scan, pose):
-    """The valid returns of a scan in the odometry frame, as float32 (x, y) rows."""
+    """Return the valid returns of a scan in the odometry frame, as float32 (x, y) rows."""
     import numpy as np
     r = scan.ranges
     ok = np.isfinite(r)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The planner a replay runs: a registry name, or one installed under an entry point.
 
@@ -10,7 +24,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from mld_nav.planner_base import Planner, make_planner, planner_names
+from mld_nav.planner_base import make_planner, Planner, planner_names
 from mld_nav.replay.errors import ReplayError
 
 if TYPE_CHECKING:
@@ -22,7 +36,7 @@ PLANNER_ENTRY_POINTS = 'mld_nav.planners'  # entry point group of installed plan
 
 
 def _installed_planner(name: str):
-    """The Planner class installed under `name` in PLANNER_ENTRY_POINTS, or None."""
+    """Return the Planner class installed under `name` in PLANNER_ENTRY_POINTS, or None."""
     from importlib.metadata import entry_points
     found = [ep for ep in entry_points(group=PLANNER_ENTRY_POINTS) if ep.name == name]
     if not found:
@@ -39,7 +53,7 @@ def _installed_planner(name: str):
 
 def build_planner(config: ReplayConfig) -> Planner:
     """
-    A planner by registry name, or one installed under the 'mld_nav.planners' entry points.
+    Return a planner by registry name, or one installed under the 'mld_nav.planners' entry points.
 
     Never a module path: a name cannot make the replay import and call arbitrary code.
     """

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Streaming reader of rosbag2 recordings: a directory (MCAP or sqlite3 storage) or one file.
 
@@ -13,9 +27,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from rosbags.highlevel import AnyReader
-
 from mld_nav.replay.errors import ReplayError
+from rosbags.highlevel import AnyReader
 
 __all__ = ['TopicNames', 'ROLE_TYPES', 'BagMessage', 'BagReader', 'resolve_bag_path']
 
@@ -62,7 +75,7 @@ class BagMessage:
 
 def resolve_bag_path(path: str | Path) -> Path:
     """
-    The path rosbags should open, or a ReplayError saying why there is none.
+    Return the path rosbags should open, or a ReplayError saying why there is none.
 
     A rosbag2 directory needs its metadata.yaml; a directory without one (a recorder that was
     killed before closing) is read through its single storage file instead (documented).
@@ -126,9 +139,9 @@ class BagReader:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def open(self) -> None:
+    def open(self) -> None:  # noqa: A003 - the open/close pair of a file-like reader
         """Open the bag and check its topics; ReplayError on any problem."""
-        from rosbags.typesys import Stores, get_typestore
+        from rosbags.typesys import get_typestore, Stores
         target = resolve_bag_path(self.path)
         try:
             if self.recover:
@@ -177,13 +190,13 @@ class BagReader:
             self.roles[role] = topic
 
     def connections(self, topics: set[str] | None = None) -> list:
-        """Connections of the bag, all of them or those on `topics`."""
+        """Return the connections of the bag, all of them or those on `topics`."""
         assert self._reader is not None, 'BagReader is not open'
         return [c for c in self._reader.connections if topics is None or c.topic in topics]
 
     @property
     def typestore(self):
-        """The bag's own typestore (from its embedded message definitions)."""
+        """Return the bag's own typestore, of its embedded message definitions."""
         assert self._reader is not None, 'BagReader is not open'
         return self._reader.typestore
 

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `mld_nav replay reindex BAG`: make a bag whole again after its recorder was killed.
 
@@ -11,15 +25,14 @@ original file is kept beside it as `<name>.mcap.orig`.
 
 from __future__ import annotations
 
-import os
-import shutil
 from dataclasses import dataclass
+import os
 from pathlib import Path
-
-from rosbags.rosbag2 import StoragePlugin, Writer
+import shutil
 
 from mld_nav.replay.errors import ReplayError
 from mld_nav.replay.mcap_recover import RecoveredMcap
+from rosbags.rosbag2 import StoragePlugin, Writer
 
 __all__ = ['ReindexResult', 'reindex_bag']
 

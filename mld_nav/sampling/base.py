@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The common map-based planner: plan once, follow the path, replan when the scan shows it blocked.
 
@@ -18,22 +32,20 @@ the speed is capped so that the robot can stop short of the nearest unexplained 
 from __future__ import annotations
 
 import abc
+from dataclasses import dataclass
 import math
 import time
-from dataclasses import dataclass
-
-import numpy as np
-import shapely
 
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.sampling.collision import InflatedMap, MapError
 from mld_nav.sampling.config import config_from_params
-from mld_nav.sampling.geometry import (KnownRegions, escape_point, points_near_polyline,
+from mld_nav.sampling.geometry import (escape_point, KnownRegions, points_near_polyline,
                                        scan_points_world)
 from mld_nav.sampling.roadmap import path_length
 from mld_nav.sampling.tracker import PathTracker
-from mld_nav.types import (Decision, DebugInfo, Goal, Pose2D, Scan, StaticMap, Status,
-                           Twist2D)
+from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D
+import numpy as np
+import shapely
 
 __all__ = ['PlanResult', 'SamplingPlanner']
 
@@ -128,8 +140,10 @@ class SamplingPlanner(Planner):
 
     def _speed_cap(self, pts: np.ndarray, pose: Pose2D) -> float:
         """
-        Speed [m/s] from which the robot can still stop short of the nearest unexplained
-        scan point ahead (front half-plane): sqrt(2 a d), d = distance - radius - stop margin.
+        Return the speed [m/s] from which the robot can still stop short of the scan.
+
+        Short of the nearest unexplained scan point ahead (front half-plane): sqrt(2 a d), d =
+        distance - radius - stop margin.
         """
         if not len(pts):
             return math.inf
@@ -194,7 +208,7 @@ class SamplingPlanner(Planner):
         return pts[~self._known.explains(pts)]
 
     def _blocked(self, pts: np.ndarray, pose: Pose2D) -> bool:
-        """True when an unexplained scan point lies near the next stretch of path."""
+        """Return True when an unexplained scan point lies near the next stretch of path."""
         if not len(pts):
             return False
         ahead = self.tracker.remaining(pose, self.config.block_horizon)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Collision checking against the robot's inflated footprint.
 
@@ -12,11 +26,10 @@ quarter circle at 0.25 m).
 
 from __future__ import annotations
 
+from mld_nav.types import StaticMap
 import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
-
-from mld_nav.types import StaticMap
 
 __all__ = ['InflatedMap', 'MapError']
 
@@ -82,7 +95,7 @@ class InflatedMap:
         return out
 
     def point_free(self, x: float, y: float) -> bool:
-        """True when the robot's centre at (x, y) is collision-free."""
+        """Return True when the robot's centre at (x, y) is collision-free."""
         return bool(self.points_free(np.array([[x, y]]))[0])
 
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -102,7 +115,7 @@ class InflatedMap:
         return ok
 
     def segment_free(self, a, b) -> bool:
-        """True when the straight segment a -> b is collision-free (fast single check)."""
+        """Return True when the straight segment a -> b is collision-free (fast single check)."""
         ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
         x0, y0, x1, y1 = self.free_box
         if not (x0 <= min(ax, bx) and max(ax, bx) <= x1 and y0 <= min(ay, by)
@@ -115,7 +128,7 @@ class InflatedMap:
         return not bool(shapely.intersects(self.grown, shapely.linestrings(seg)))
 
     def path_free(self, path: np.ndarray) -> bool:
-        """True when every segment of the polyline `path` (m, 2) is collision-free."""
+        """Return True when every segment of the polyline `path` (m, 2) is collision-free."""
         path = np.asarray(path, dtype=float).reshape(-1, 2)
         if len(path) == 1:
             return self.point_free(path[0, 0], path[0, 1])

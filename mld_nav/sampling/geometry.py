@@ -1,14 +1,27 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Small geometric helpers: scan to world points, point-to-path distance, stepping off a wall."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-import shapely
-
 from mld_nav.sampling.collision import InflatedMap
 from mld_nav.types import Pose2D, Scan, StaticMap
+import numpy as np
+import shapely
 
 __all__ = ['scan_points_world', 'points_near_polyline', 'escape_point', 'KnownRegions']
 
@@ -17,7 +30,11 @@ _ESCAPE_DIRECTIONS = 32
 
 
 def scan_points_world(scan: Scan, pose: Pose2D) -> np.ndarray:
-    """The scan's valid returns as (n, 2) world points [m] (the sensor sits at scan.mount)."""
+    """
+    Return the scan's valid returns as (n, 2) world points [m].
+
+    The sensor sits at scan.mount.
+    """
     ranges = np.asarray(scan.ranges, float)
     valid = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= scan.range_max)
     if not valid.any():
@@ -46,9 +63,11 @@ def points_near_polyline(pts: np.ndarray, line: np.ndarray, reach: float) -> np.
 
 def escape_point(point: np.ndarray, cmap: InflatedMap, bare: InflatedMap) -> np.ndarray | None:
     """
-    A planning-free point for `point`: itself if free in `cmap`, else the nearest point free in
-    `cmap` reachable by a straight move that is free for the bare robot (`bare`), tried on
-    rings of growing radius; None when `point` collides with the bare robot or none is found.
+    Return a planning-free point for `point`.
+
+    Itself if free in `cmap`, else the nearest point free in `cmap` reachable by a straight move
+    that is free for the bare robot (`bare`), tried on rings of growing radius; None when `point`
+    collides with the bare robot or none is found.
     """
     point = np.asarray(point, float)
     if cmap.point_free(*point):

@@ -1,14 +1,29 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-Gaussian sampling: a roadmap whose nodes lie near obstacle boundaries (Boor, Overmars & van der
-Stappen 1999, "The Gaussian sampling strategy for probabilistic roadmap planners").
+Gaussian sampling: a roadmap whose nodes lie near obstacle boundaries.
+
+Boor, Overmars & van der Stappen 1999, "The Gaussian sampling strategy for probabilistic roadmap
+planners".
 """
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.sampling.collision import InflatedMap
-from mld_nav.sampling.prm import RoadmapPlanner, draw_free, uniform_configurations
+from mld_nav.sampling.prm import draw_free, RoadmapPlanner, uniform_configurations
+import numpy as np
 
 __all__ = ['GSPlanner', 'gaussian_pairs']
 
@@ -16,9 +31,10 @@ __all__ = ['GSPlanner', 'gaussian_pairs']
 def gaussian_pairs(rng: np.random.Generator, cmap: InflatedMap, m: int,
                    sigma: float) -> np.ndarray:
     """
-    Boor et al.'s Gaussian sampler on m pairs: c1 uniform, c2 ~ N(c1, sigma^2 I); when exactly
-    one of the two is free, it is a sample. Accepted points lie within about sigma of the
-    boundary of the free space.
+    Draw samples with Boor et al.'s Gaussian sampler on m pairs.
+
+    c1 uniform, c2 ~ N(c1, sigma^2 I); when exactly one of the two is free, it is a sample.
+    Accepted points lie within about sigma of the boundary of the free space.
     """
     c1 = uniform_configurations(rng, cmap, m)
     c2 = c1 + rng.normal(0.0, sigma, size=(m, 2))
@@ -38,7 +54,7 @@ class GSPlanner(RoadmapPlanner):
     map_based = True
 
     def sample(self, n: int, cmap: InflatedMap) -> np.ndarray:
-        """n free nodes near obstacle boundaries, with `uniform_fraction` uniform ones."""
+        """Sample n free nodes near obstacle boundaries, with `uniform_fraction` uniform ones."""
         n_uniform = int(round(self.config.uniform_fraction * n))
         sigma = self.config.gaussian_sigma
         near = draw_free(lambda m: gaussian_pairs(self.rng, cmap, m, sigma), n - n_uniform)

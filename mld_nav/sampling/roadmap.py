@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The roadmap shared by PRM, the randomized bridge builder and Gaussian sampling.
 
@@ -10,13 +24,12 @@ shortened by greedy shortcutting.
 
 from __future__ import annotations
 
+from mld_nav.sampling.collision import InflatedMap
 import numpy as np
-import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 from scipy.spatial import cKDTree
-
-from mld_nav.sampling.collision import InflatedMap
+import shapely
 
 __all__ = ['Roadmap', 'shortcut_path', 'path_length']
 
@@ -42,9 +55,11 @@ class Roadmap:
 
     def add_nodes(self, xy: np.ndarray) -> None:
         """
-        Construction step: add free nodes, connect each to its k nearest neighbours, then try
-        the nearest nodes of *other* connected components within max_edge (Kavraki et al.
-        skip candidates already graph-connected to the node: this is what bridges gaps).
+        Construct the roadmap: add free nodes and connect them.
+
+        Connect each to its k nearest neighbours, then try the nearest nodes of *other* connected
+        components within max_edge (Kavraki et al. skip candidates already graph-connected to the
+        node: this is what bridges gaps).
         """
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         if not len(xy):

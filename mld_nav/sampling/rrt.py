@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Rapidly-exploring random trees.
 
@@ -11,13 +25,12 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-from scipy.spatial import cKDTree
-
 from mld_nav.sampling.base import PlanResult, SamplingPlanner
 from mld_nav.sampling.collision import InflatedMap
 from mld_nav.sampling.prm import uniform_configurations
 from mld_nav.sampling.roadmap import shortcut_path
+import numpy as np
+from scipy.spatial import cKDTree
 
 __all__ = ['RRTPlanner', 'RandomTree', 'extend', 'connect', 'new_state']
 
@@ -64,7 +77,7 @@ class RandomTree:
 
     @property
     def full(self) -> bool:
-        """True when no vertex can be added any more."""
+        """Return True when no vertex can be added any more."""
         return self.size >= len(self.xy)
 
     def add_vertex(self, q: np.ndarray, parent: int) -> int:
@@ -167,7 +180,7 @@ class RRTPlanner(SamplingPlanner):
         return path if a is trees[0] else path[::-1]
 
     def _single_iteration(self, trees, q_rand, goal, cmap, it) -> np.ndarray | None:
-        """LaValle 1998: EXTEND the start tree; done when a new vertex sees the goal."""
+        """Extend the start tree once (LaValle 1998); done when a new vertex sees the goal."""
         step = self.config.rrt_step
         status, i = extend(trees[0], q_rand, step, cmap)
         if status == TRAPPED:

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 A path tracker for a differential-drive robot: follow a polyline within the robot's limits.
 
@@ -12,10 +26,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D, wrap_angle
+import numpy as np
 
 __all__ = ['PathTracker']
 
@@ -53,7 +66,7 @@ class PathTracker:
         return v
 
     def remaining(self, pose: Pose2D, horizon: float) -> np.ndarray:
-        """The path ahead of the robot, from its position, cut after `horizon` [m]."""
+        """Return the path ahead of the robot, from its position, cut after `horizon` [m]."""
         pts = [np.array([pose.x, pose.y])]
         left = horizon
         for j in range(self.index + 1, len(self.path)):
@@ -66,7 +79,7 @@ class PathTracker:
         return np.array(pts)
 
     def command(self, pose: Pose2D, velocity: Twist2D) -> Twist2D:
-        """The command that follows the path from `pose`, within the limits."""
+        """Return the command that follows the path from `pose`, within the limits."""
         if len(self.path) < 2:
             return self.brake(velocity)
         pos = np.array([pose.x, pose.y])
@@ -126,7 +139,7 @@ class PathTracker:
 
 
 def _carrot(pos: np.ndarray, a: np.ndarray, b: np.ndarray, lookahead: float) -> np.ndarray:
-    """The point `lookahead` past pos's projection on segment a-b, clipped to b."""
+    """Return the point `lookahead` past pos's projection on segment a-b, clipped to b."""
     ab = b - a
     length = float(np.linalg.norm(ab))
     if length < 1e-9:
