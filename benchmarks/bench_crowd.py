@@ -32,7 +32,6 @@ import time
 
 import numpy as np
 import shapely
-
 from sim_world.crowd import Crowd, SocialForceParams
 from sim_world.geometry import circle, polygon_segments, rectangle, wall_polygons
 from sim_world.spec import DynamicObstacleSpec, MotionSpec

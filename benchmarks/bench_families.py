@@ -34,15 +34,15 @@ from __future__ import annotations
 import argparse
 import collections
 import os
+from pathlib import Path
 import resource
 import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 from mld_nav.benchmark.runner import FAMILY_PREFIX, make_jobs, read_results, run_jobs
-from sim_world.families import FAMILIES, LEVELS, SPLITS, name_parts
+from sim_world.families import FAMILIES, LEVELS, name_parts, SPLITS
 from sim_world.optimal import optimal_lengths
 
 BUDGET = 900.0  # [s] validation split, faults clean and all, 2 workers

@@ -48,17 +48,16 @@ os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE',
 os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 
+from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402
+from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
+from mld_nav.types import Goal, Pose2D, Scan, Twist2D  # noqa: E402
+from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
-from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import qos_profile_sensor_data  # noqa: E402
 from sensor_msgs.msg import LaserScan  # noqa: E402
-
-from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg  # noqa: E402
-from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
-from mld_nav.types import Goal, Pose2D, Scan, Twist2D  # noqa: E402
 
 BIN = pathlib.Path(sys.executable).parent
 

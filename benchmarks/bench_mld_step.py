@@ -38,12 +38,11 @@ import math
 import sys
 import time
 
-import numpy as np
-from shapely.geometry import Point, box
-
 from mld_nav.harness import limits_for
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.types import Goal, Pose2D
+import numpy as np
+from shapely.geometry import box, Point
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 

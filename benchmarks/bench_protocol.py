@@ -26,11 +26,11 @@ Timings on a shared machine are noisy: the script prints medians and says what i
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 from mld_nav.benchmark.cli import resolve_envs
 from mld_nav.benchmark.runner import make_jobs, read_results, run_jobs

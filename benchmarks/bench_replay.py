@@ -64,7 +64,7 @@ class NullPlanner(Planner):
 def child(bag: str, planner: str, outputs: bool) -> None:
     """Replay one bag in this process; print a JSON line of figures."""
     import mld_nav.harness  # noqa: F401 - imported up front (scipy): not replay time
-    from mld_nav.replay.offline import ReplayConfig, build_planner, replay_bag
+    from mld_nav.replay.offline import build_planner, replay_bag, ReplayConfig
     from mld_nav.replay.outputs import AnnotatedBagSink, CsvSink
     from mld_nav.types import Goal
     sinks, out = [], pathlib.Path(bag).parent / f'out_{planner}'

@@ -49,22 +49,20 @@ os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
-import numpy as np  # noqa: E402
-import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile,  # noqa: E402
-                       qos_profile_sensor_data)
-from sensor_msgs.msg import LaserScan  # noqa: E402
-
-from msg_adapters import (goal_to_msg, odometry_to_msg, scan_to_msg,  # noqa: E402
-                          stamp_to_ns, status_from_msg)
 from mld_nav.harness import limits_for  # noqa: E402
 from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
 from mld_nav.planner_base import make_planner  # noqa: E402
 from mld_nav.types import Goal, Scan  # noqa: E402
+from msg_adapters import (goal_to_msg, odometry_to_msg, scan_to_msg, stamp_to_ns,  # noqa: E402
+                          status_from_msg)
+from nav_msgs.msg import Odometry  # noqa: E402
+import numpy as np  # noqa: E402
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile  # noqa: E402
+from sensor_msgs.msg import LaserScan  # noqa: E402
 from sim_world.scenario import load_scenario  # noqa: E402
 from sim_world.world import World  # noqa: E402
 

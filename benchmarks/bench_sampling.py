@@ -35,15 +35,14 @@ import math
 import statistics
 import time
 
+from mld_nav.harness import limits_for, run_episode
+from mld_nav.planner_base import make_planner, planner_names, RobotLimits
+from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Twist2D
 import numpy as np
 import shapely
 from shapely.geometry import box
-
-from mld_nav.harness import limits_for, run_episode
-from mld_nav.planner_base import RobotLimits, make_planner, planner_names
-from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Twist2D
 from sim_world.optimal import optimal_path
-from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError, load_scenario, scenario_path
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, scenario_path, ScenarioError
 from sim_world.world import World
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
@@ -199,7 +198,6 @@ def trajectory_figure(path: str, env: str, seed: int, dynamic: bool) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.render import draw_trajectory, draw_world
     spec = load_scenario(scenario_path(env)).instantiate(seed, dynamic=dynamic)
     fig, ax = plt.subplots(figsize=(7, 7))

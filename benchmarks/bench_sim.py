@@ -30,9 +30,8 @@ import math
 import statistics
 import time
 
-import numpy as np
-
 from mld_nav.types import Pose2D, Twist2D
+import numpy as np
 from sim_world.geometry import circle, rectangle, regular_polygon
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World

@@ -48,25 +48,24 @@ os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
-import numpy as np  # noqa: E402
-import rclpy  # noqa: E402
-import yaml  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data  # noqa: E402
-from rosgraph_msgs.msg import Clock  # noqa: E402
-from sensor_msgs.msg import LaserScan  # noqa: E402
-
-from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg,  # noqa: E402
-                          stamp_to_ns, status_from_msg)
 from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
 from mld_nav.nodes.scenario_params import planner_overrides, recorder_overrides  # noqa: E402
 from mld_nav.types import Goal, Status, Twist2D  # noqa: E402
+from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg,  # noqa: E402
+                          stamp_to_ns, status_from_msg)
+from nav_msgs.msg import Odometry  # noqa: E402
+import numpy as np  # noqa: E402
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import LaserScan  # noqa: E402
 from sim_world.scenario import load_scenario  # noqa: E402
 from sim_world.world import World  # noqa: E402
+import yaml  # noqa: E402
 
 STATUS_QOS = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 RSS_BUDGET = 0.05  # RSS growth after warm-up

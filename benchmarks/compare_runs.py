@@ -29,10 +29,10 @@ worlds (from the drawn world's name).
 from __future__ import annotations
 
 import argparse
-import math
-import sys
 from collections import defaultdict
+import math
 from pathlib import Path
+import sys
 
 from mld_nav.benchmark.runner import read_results
 

@@ -33,7 +33,7 @@ import time
 
 from mld_nav.harness import run_episode
 from sim_world.optimal import optimal_path
-from sim_world.scenario import PAPER_ENVIRONMENTS, load_scenario
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS
 
 # paper Table 1: (optimal length, actual length avg, failure %, optimality %)
 PAPER = {

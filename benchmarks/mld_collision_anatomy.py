@@ -40,16 +40,15 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from multiprocessing import Pool
-
-import numpy as np
-import shapely
+import sys
 
 from mld_nav.harness import run_episode
 from mld_nav.mld import tracking
 from mld_nav.types import wrap_angle
-from sim_world.scenario import PAPER_ENVIRONMENTS, load_scenario
+import numpy as np
+import shapely
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS
 
 COURSE_CHANGE = 0.35  # [rad] (20 degrees) a change of heading that counts as a turn
 NEAR = 2.0  # [m] tracks this close to the robot are scored

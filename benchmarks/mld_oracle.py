@@ -66,16 +66,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 from multiprocessing import Pool
-
-import numpy as np
-import shapely
+import sys
 
 from mld_nav.harness import limits_for, run_episode
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.prediction import predict_positions, predict_with_bounces
 from mld_nav.types import Twist2D
+import numpy as np
+import shapely
 from sim_world.geometry import polygon_segments, wall_polygons
 from sim_world.optimal import optimal_path
 from sim_world.scenario import load_scenario

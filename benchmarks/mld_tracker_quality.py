@@ -44,20 +44,19 @@ ones you made.
 from __future__ import annotations
 
 import argparse
+from multiprocessing import Pool
 import pickle
 import sys
-from multiprocessing import Pool
-
-import numpy as np
-import shapely
-from tqdm import tqdm
 
 from mld_nav.harness import limits_for, run_episode
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.tracking import ObstacleTracker
-from mld_oracle import Truth, View, covering_tracks  # (benchmarks/: the truth, what is seen,
+from mld_oracle import covering_tracks, Truth, View  # (benchmarks/: the truth, what is seen,
+import numpy as np
+import shapely
 # which track covers an obstacle)
 from sim_world.scenario import load_scenario
+from tqdm import tqdm
 
 MOVING = 0.1  # [m/s] slower obstacles are not scored
 AHEAD = 1.0  # [s] the horizon of the scored displacement

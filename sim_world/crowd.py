@@ -78,14 +78,13 @@ mass of 80 kg (used per unit mass).
 from __future__ import annotations
 
 import bisect
-import math
 from dataclasses import dataclass, fields
+import math
 from typing import Sequence
 
 import numpy as np
 import shapely
-
-from sim_world.crowd_forces import (Segments, agent_forces, near_pairs, revert_overlaps,
+from sim_world.crowd_forces import (agent_forces, near_pairs, revert_overlaps, Segments,
                                     slide_or_stop, wall_forces)
 from sim_world.motion import ABSENT_XY
 from sim_world.spec import DynamicObstacleSpec

@@ -35,8 +35,8 @@ exactly):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
+import math
 
 from sim_world.spec import WorldSpec
 

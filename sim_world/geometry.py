@@ -23,12 +23,11 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.types import Pose2D
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon, box
+from shapely.geometry import box, MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
-
-from mld_nav.types import Pose2D
 
 __all__ = ['circle', 'regular_polygon', 'rectangle', 'transform', 'translate',
            'oriented', 'polygon_segments', 'wall_polygons', 'check_polygon', 'square']

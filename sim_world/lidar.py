@@ -34,7 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from sim_world.spec import LidarSpec
 
 __all__ = ['Lidar', 'cast_rays']

@@ -41,7 +41,6 @@ import math
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-
 from sim_world.contact import Environment, first_contact, reflect, swept_box
 from sim_world.spec import DynamicObstacleSpec
 

@@ -307,7 +307,7 @@ def path_until_within(path, goal, tol: float) -> tuple[float, list[tuple[float, 
 
 
 def _row(name: str, seeds: int) -> tuple:
-    from sim_world.scenario import PAPER_OPTIMAL_LENGTH, load_scenario
+    from sim_world.scenario import load_scenario, PAPER_OPTIMAL_LENGTH
     sc = load_scenario(name)
     lengths, t_inst, t_opt = [], [], []
     for seed in range(seeds):

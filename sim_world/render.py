@@ -24,12 +24,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 from shapely import affinity
-
 from sim_world.scenario_schema import file_stem
 
 __all__ = ['draw_world', 'draw_obstacle_states', 'draw_trajectory', 'draw_polygon',
@@ -124,7 +123,8 @@ def robot_outline(robot, x: float, y: float, theta: float) -> list[tuple[float, 
 
 
 def _draw_start_goal(ax, spec) -> None:
-    from matplotlib.patches import Circle, Polygon as MplPolygon
+    from matplotlib.patches import Circle
+    from matplotlib.patches import Polygon as MplPolygon
     s = spec.start
     ax.add_patch(MplPolygon(robot_outline(spec.robot, s.x, s.y, s.theta), closed=True,
                             facecolor=START_COLOUR, edgecolor='black', lw=0.6, zorder=5))
@@ -159,7 +159,6 @@ def render_png(spec, path, *, optimal: bool = True, title: str | None = None,
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.optimal import optimal_path
     length, waypoints = optimal_path(spec) if optimal else (math.nan, None)
     fig, ax = plt.subplots(figsize=(size, size))
@@ -185,7 +184,7 @@ def _title(spec, length: float) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """`mld_nav render <scenario> --seed N --out x.png`."""
-    from sim_world.scenario import ScenarioError, load_scenario
+    from sim_world.scenario import load_scenario, ScenarioError
     ap = argparse.ArgumentParser(prog='mld_nav render', description=__doc__.splitlines()[1])
     ap.add_argument('scenario', help="scenario file or name, e.g. 'mix_1'")
     ap.add_argument('--seed', type=int, default=0)
@@ -233,7 +232,6 @@ def contact_sheet_main(argv: list[str] | None = None) -> int:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.scenario import ScenarioError
     ap = argparse.ArgumentParser(prog='mld_nav contact-sheet',
                                  description='draw all scenarios on one PNG')

@@ -25,11 +25,10 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D, wrap_angle
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.types import Pose2D, Twist2D, wrap_angle
 from sim_world.spec import RobotSpec
 
 __all__ = ['limit_command', 'lagged', 'integrate_arc', 'footprint_corners', 'footprint_polygon',

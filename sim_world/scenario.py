@@ -24,20 +24,19 @@ annotated example, in `docs/scenarios.md` and `config/scenarios/example_annotate
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from pathlib import Path
 
-import shapely
-
 from mld_nav.types import Pose2D
+import shapely
 from sim_world.optimal import reachable
-from sim_world.scenario_read import (DynamicItem, Randomisation, StaticItem, read_bounds,
-                                     read_dynamic, read_lidar, read_odometry,
-                                     read_randomisation, read_robot)
-from sim_world.scenario_schema import MAX_NAME, Field, ScenarioError, Where, check_mapping
-from sim_world.scenario_yaml import MAX_FILE_BYTES, decode_text, load_yaml
+from sim_world.scenario_read import (DynamicItem, Randomisation, read_bounds, read_dynamic,
+                                     read_lidar, read_odometry, read_randomisation, read_robot,
+                                     StaticItem)
+from sim_world.scenario_schema import check_mapping, Field, MAX_NAME, ScenarioError, Where
 from sim_world.scenario_shapes import make_shape, read_shape
+from sim_world.scenario_yaml import decode_text, load_yaml, MAX_FILE_BYTES
 from sim_world.spec import LidarSpec, OdometrySpec, RobotSpec, WorldSpec
 
 __all__ = ['Scenario', 'ScenarioError', 'StaticItem', 'DynamicItem', 'load_scenario',

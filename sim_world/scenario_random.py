@@ -24,18 +24,17 @@ run out a `ScenarioError` says why the last attempt failed.
 
 from __future__ import annotations
 
+from dataclasses import replace
 import math
 import numbers
-from dataclasses import replace
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
-
 from sim_world.optimal import reachable
-from sim_world.scenario_read import ROUTE_KINDS, ExtraObstacles
+from sim_world.scenario_read import ExtraObstacles, ROUTE_KINDS
 from sim_world.scenario_schema import ScenarioError, Where
-from sim_world.scenario_shapes import SHAPE_TYPES, make_shape
+from sim_world.scenario_shapes import make_shape, SHAPE_TYPES
 from sim_world.spec import DynamicObstacleSpec, MotionSpec, WorldSpec
 
 __all__ = ['instantiate', 'PLACE_TRIES', 'DEFAULT_SPEED']

@@ -21,17 +21,16 @@ objects or small frozen records; `sim_world.scenario` assembles them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 
+from mld_nav.types import Pose2D
 import shapely
 from shapely import affinity
 from shapely.geometry import Polygon
-
-from mld_nav.types import Pose2D
-from sim_world.scenario_schema import MAX_BEAMS, Field, Where, check_mapping
-from sim_world.scenario_shapes import SHAPE_TYPES, make_shape, read_shape
-from sim_world.spec import MOTION_KINDS, LidarSpec, OdometrySpec, RobotSpec
+from sim_world.scenario_schema import check_mapping, Field, MAX_BEAMS, Where
+from sim_world.scenario_shapes import make_shape, read_shape, SHAPE_TYPES
+from sim_world.spec import LidarSpec, MOTION_KINDS, OdometrySpec, RobotSpec
 
 __all__ = ['read_bounds', 'read_robot', 'read_odometry', 'read_lidar', 'read_dynamic',
            'read_randomisation',

@@ -29,10 +29,10 @@ encoding, aliases, nesting) is bounded by `sim_world.scenario_yaml`, whose `load
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 import math
 import re
 import reprlib
-from dataclasses import dataclass
 from typing import Any
 
 __all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value', 'load_yaml',

@@ -22,15 +22,14 @@ origin (its `position` places it). `make_shape` builds the shapely Polygon.
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
+import math
 
 import numpy as np
 import shapely
 from shapely import affinity
 from shapely.geometry import LineString, Polygon
-
-from sim_world.scenario_schema import MAX_INT, Field, Where, check_mapping, show
+from sim_world.scenario_schema import check_mapping, Field, MAX_INT, show, Where
 
 __all__ = ['SHAPE_TYPES', 'shape_fields', 'read_shape', 'make_shape']
 

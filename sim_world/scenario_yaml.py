@@ -29,9 +29,8 @@ import math
 from typing import Any
 
 import numpy as np
-import yaml
-
 from sim_world.scenario_schema import ScenarioError, show
+import yaml
 
 __all__ = ['load_yaml', 'decode_text', 'MAX_FILE_BYTES', 'MAX_YAML_NODES', 'MAX_DEPTH',
            'MAX_FLOW_DEPTH']

@@ -45,25 +45,24 @@ import sys
 import threading
 import time
 
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Float64MultiArray
-from visualization_msgs.msg import MarkerArray
-
+from mld_nav.types import Goal, Twist2D
 from msg_adapters import (AdapterError, clock_to_msg, goal_to_msg, obstacles_to_markers,
                           odometry_to_msg, safety_to_msg, scan_to_msg, twist_from_msg)
 from msg_adapters.transforms import tf_message, tf_message_type, transform_to_msg
-from mld_nav.types import Goal, Twist2D
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 from sim_world.scenario import load_scenario
 from sim_world.simulation import Simulation
 from sim_world.spec import WorldSpec
+from std_msgs.msg import Float64MultiArray
+from visualization_msgs.msg import MarkerArray
 
 __all__ = ['SimWorldNode', 'main', 'SIM_PARAMETERS']
 

@@ -29,9 +29,9 @@ the loop is the lock-step scan -> command -> step of the paper's experiments.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from dataclasses import dataclass
+import math
 
 from mld_nav.types import Pose2D, Scan, Twist2D
 from sim_world.spec import WorldSpec

@@ -25,12 +25,11 @@ Units: metres, seconds, radians. The world frame is the odometry frame (REP-105 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-
-from shapely.geometry import Polygon
+import math
 
 from mld_nav.types import Pose2D
+from shapely.geometry import Polygon
 
 __all__ = ['RobotSpec', 'LidarSpec', 'OdometrySpec', 'MotionSpec', 'DynamicObstacleSpec',
            'WorldSpec', 'MOTION_KINDS', 'FOOTPRINT_KINDS', 'CIRCLE_SEGMENTS']

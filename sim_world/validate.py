@@ -24,9 +24,8 @@ import math
 
 import numpy as np
 from shapely.geometry import Polygon
-
 from sim_world.geometry import check_polygon
-from sim_world.spec import FOOTPRINT_KINDS, MOTION_KINDS, DynamicObstacleSpec, WorldSpec
+from sim_world.spec import DynamicObstacleSpec, FOOTPRINT_KINDS, MOTION_KINDS, WorldSpec
 
 __all__ = ['validate_spec']
 

@@ -29,21 +29,20 @@ odometry noise and every random-walking obstacle.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
+from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
 from sim_world.collision import first_collision
 from sim_world.contact import Environment
+from sim_world.crowd import Crowd
 from sim_world.geometry import oriented, polygon_segments, wall_polygons
 from sim_world.lidar import Lidar
-from sim_world.crowd import Crowd
-from sim_world.motion import BounceMotion, Motion, make_motion
-from sim_world.movers import HORIZON_MIN, Horizon
+from sim_world.motion import BounceMotion, make_motion, Motion
+from sim_world.movers import Horizon, HORIZON_MIN
 from sim_world.robot import (footprint_polygon, integrate_arc, lagged, limit_command,
                              outline_polygon)
 from sim_world.spec import WorldSpec

@@ -16,12 +16,11 @@
 
 import math
 
+from mld_nav.types import Pose2D, Scan
+from msg_adapters import AdapterError, scan_from_msg, scan_to_msg
 import numpy as np
 import pytest
 from sensor_msgs.msg import LaserScan
-
-from msg_adapters import AdapterError, scan_from_msg, scan_to_msg
-from mld_nav.types import Pose2D, Scan
 
 
 def hokuyo(n=1081, fov=math.radians(270.0), frame='base_scan'):

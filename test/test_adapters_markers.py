@@ -14,18 +14,17 @@
 
 """Markers, ground truth and planner status adapters."""
 
-import math
 from dataclasses import dataclass
+import math
 
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from mld_nav.types import DebugInfo, Pose2D, Status, TrackedObstacle
+from msg_adapters import (AdapterError, clock_to_msg, debug_to_markers, obstacles_to_markers,
+                          safety_from_msg, safety_to_msg, status_from_msg, status_to_msg)
+import pytest
 from shapely.geometry import Polygon
 from std_msgs.msg import Float64MultiArray
 from visualization_msgs.msg import Marker
-
-from msg_adapters import (AdapterError, clock_to_msg, debug_to_markers, obstacles_to_markers,
-                          safety_from_msg, safety_to_msg, status_from_msg, status_to_msg)
-from mld_nav.types import DebugInfo, Pose2D, Status, TrackedObstacle
 
 
 def test_debug_markers_show_tracks_velocities_predictions_and_heading():

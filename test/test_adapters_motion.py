@@ -16,13 +16,12 @@
 
 import math
 
-import pytest
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-
+from mld_nav.types import Goal, Pose2D, Twist2D
 from msg_adapters import (AdapterError, goal_from_msg, goal_to_msg, odometry_from_msg,
                           odometry_to_msg, sec_to_stamp, stamp_to_sec, twist_from_msg,
                           twist_stamped_to_msg, twist_to_msg, yaw_from_quaternion)
-from mld_nav.types import Goal, Pose2D, Twist2D
+import pytest
 
 
 @pytest.mark.parametrize('theta', [0.0, 0.7, -2.9, math.pi - 1e-9])

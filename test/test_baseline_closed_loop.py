@@ -14,9 +14,8 @@
 
 """The baselines in the simulated world: outcomes judged on the ground truth."""
 
-import pytest
-
 from mld_nav.harness import run_episode
+import pytest
 from sim_world.scenario import parse_scenario
 
 END_STATES = ('reached', 'collision', 'timeout', 'stuck', 'planner_failed')

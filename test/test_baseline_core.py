@@ -16,15 +16,14 @@
 
 import math
 
+from mld_nav.baselines.common import braking_speed, corridor_clear, points_in_robot_frame
+from mld_nav.baselines.dwa import arc_poses, DWAPlanner
+from mld_nav.baselines.vfh import valleys, VFHPlanner
+from mld_nav.baselines.vo import time_to_collision
+from mld_nav.planner_base import make_planner, RobotLimits
+from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
 import numpy as np
 import pytest
-
-from mld_nav.baselines.common import braking_speed, corridor_clear, points_in_robot_frame
-from mld_nav.baselines.dwa import DWAPlanner, arc_poses
-from mld_nav.baselines.vfh import VFHPlanner, valleys
-from mld_nav.baselines.vo import time_to_collision
-from mld_nav.planner_base import RobotLimits, make_planner
-from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
 
 LIMITS = RobotLimits()
 BASELINES = ('bug2', 'dwa', 'vfh', 'vo')

@@ -18,10 +18,9 @@ import csv
 import json
 import warnings
 
-import pytest
-
 from mld_nav.benchmark.cli import main
 from mld_nav.cli import main as mld_nav_main
+import pytest
 
 
 def test_unknown_planner_names_the_valid_ones(tmp_path, capsys):

@@ -19,11 +19,9 @@ Outcomes: MLD never collides, every baseline's run ends in a defined end state, 
 results do not depend on the number of worker processes.
 """
 
-import pytest
-
-from mld_nav.benchmark.runner import (NONDETERMINISTIC_FIELDS, make_jobs, read_results,
-                                      run_jobs)
+from mld_nav.benchmark.runner import make_jobs, NONDETERMINISTIC_FIELDS, read_results, run_jobs
 from mld_nav.planner_base import planner_names
+import pytest
 from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR
 
 CAP = 25.0  # [s] sim time per run: enough for MLD to cross most worlds, short enough for CI

@@ -17,11 +17,10 @@
 import json
 import warnings
 
-import pytest
-
-from mld_nav.benchmark.runner import (RunKey, RunRecord, code_version, make_jobs, read_results,
-                                      run_job, run_jobs)
+from mld_nav.benchmark.runner import (code_version, make_jobs, read_results, run_job, run_jobs,
+                                      RunKey, RunRecord)
 from mld_nav.metrics import RunMetrics
+import pytest
 from sim_world.scenario import scenario_path
 
 ENVS = {'convex_1': str(scenario_path('convex_1'))}
@@ -99,8 +98,8 @@ def test_a_different_time_cap_is_not_taken_for_a_finished_run(tmp_path):
 def test_a_hung_run_is_abandoned_with_an_error_record(monkeypatch):
     import time
 
-    import mld_nav.harness
     from mld_nav.benchmark import runner
+    import mld_nav.harness
 
     def hang(*args, **kwargs):
         time.sleep(30)

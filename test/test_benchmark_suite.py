@@ -19,11 +19,10 @@ from __future__ import annotations
 import csv
 import json
 
-import pytest
-
 from mld_nav.benchmark.cli import main
-from mld_nav.benchmark.runner import FAMILY_PREFIX, Job, RunKey, read_results, run_job
-from sim_world.families import FAMILIES, SPLITS, name_parts
+from mld_nav.benchmark.runner import FAMILY_PREFIX, Job, read_results, run_job, RunKey
+import pytest
+from sim_world.families import FAMILIES, name_parts, SPLITS
 
 
 @pytest.mark.parametrize('argv, match', [

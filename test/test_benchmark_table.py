@@ -17,13 +17,12 @@
 import math
 import random
 
-import pytest
-
 from mld_nav.benchmark.paper_table1 import PAPER_TABLE1
 from mld_nav.benchmark.report import findings, paired
 from mld_nav.benchmark.runner import RunKey, RunRecord
 from mld_nav.benchmark.table import summaries, table1_rows
 from mld_nav.metrics import RunMetrics
+import pytest
 
 
 def record(env, planner, seed, success, length, optimal=10.0, mode='dynamic', **kw):

@@ -16,22 +16,21 @@
 
 import hashlib
 import math
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
+from mld_nav.harness import run_episode
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.harness import run_episode
-from mld_nav.types import Pose2D, Twist2D
-from sim_world.families import (FAMILIES, LEVELS, LIDAR_PROFILES, ROBOT_PROFILES, SPLITS, SUITES,
-                                Family, FamilyError, get_family, name_parts, split_pairs,
-                                split_seeds)
-from sim_world.families.base import ARENA_SCALE, KEEP_CLEAR, MARGIN, Draft
-from sim_world.families.check import START_CLEAR, freeze, world_problem
+from sim_world.families import (FAMILIES, Family, FamilyError, get_family, LEVELS, LIDAR_PROFILES,
+                                name_parts, ROBOT_PROFILES, split_pairs, split_seeds, SPLITS,
+                                SUITES)
+from sim_world.families.base import ARENA_SCALE, Draft, KEEP_CLEAR, MARGIN
+from sim_world.families.check import freeze, START_CLEAR, world_problem
 from sim_world.families.traffic import transit
 from sim_world.motion import KeyframeMotion
 from sim_world.optimal import optimal_lengths, reachable

@@ -17,12 +17,11 @@
 import dataclasses
 import math
 
+from mld_nav.types import Twist2D
 import numpy as np
 import pytest
-
-from mld_nav.types import Twist2D
-from sim_world.families import LIDAR_PROFILES, get_family
-from sim_world.faults import FAULT_PRESETS, apply_faults
+from sim_world.families import get_family, LIDAR_PROFILES
+from sim_world.faults import apply_faults, FAULT_PRESETS
 from sim_world.simulation import Simulation
 from sim_world.spec import LidarSpec, OdometrySpec, RobotSpec, WorldSpec
 from sim_world.world import World

@@ -16,12 +16,11 @@
 
 import math
 
-import numpy as np
-import pytest
-
-from mld_nav.input_gate import (GateConfig, InputGate, coverage, scaled, speed_factor)
+from mld_nav.input_gate import coverage, GateConfig, InputGate, scaled, speed_factor
 from mld_nav.types import Pose2D, Scan, Twist2D
 from msg_adapters.rules import clean_ranges
+import numpy as np
+import pytest
 
 
 def scan_of(ranges, r_min=0.05, r_max=6.0):
@@ -128,7 +127,7 @@ def test_age_counts_from_the_last_used_message_of_the_older_stream():
 
 
 def test_mld_stops_for_a_scan_of_too_close_beams_even_with_range_min_zero():
-    from mld_nav.planner_base import RobotLimits, make_planner
+    from mld_nav.planner_base import make_planner, RobotLimits
     from mld_nav.types import Goal
     planner = make_planner('mld', RobotLimits())
     planner.reset(Goal(5.0, 0.0, 0.3))

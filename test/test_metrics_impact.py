@@ -16,14 +16,13 @@
 
 import math
 
-import pytest
-
 from mld_nav.benchmark.runner import RunKey, RunRecord
 from mld_nav.benchmark.table import summaries
 from mld_nav.harness import run_episode
-from mld_nav.metrics import RunMetrics, Trajectory, at_rest, compute_metrics, impact
+from mld_nav.metrics import at_rest, compute_metrics, impact, RunMetrics, Trajectory
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Pose2D, Twist2D
+import pytest
 from sim_world.geometry import circle, rectangle
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 

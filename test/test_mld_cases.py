@@ -16,11 +16,10 @@
 
 import math
 
-import pytest
-from shapely.geometry import LineString, Point
-
 from mld_nav.harness import run_episode
 from mld_nav.types import Pose2D
+import pytest
+from shapely.geometry import LineString, Point
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 
 MIN_CLEARANCE = 0.05  # [m] footprint to any obstacle, over the whole run

@@ -18,12 +18,10 @@ The full table (20 seeds, optimality beside the paper's Table 1) is
 `benchmarks/mld_closed_loop.py`.
 """
 
-import pytest
-
 from mld_nav.benchmark.runner import make_jobs, read_results, run_jobs
 from mld_nav.harness import run_episode
-from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
-
+import pytest
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, SCENARIO_DIR
 
 # Known failures as strict xfails (the suite notices when one is mended). The paper protocol
 # (seeds 0..99) has 11 collisions and 2 stuck runs in 2000, none on seeds 0-2 (docs/mld.md).

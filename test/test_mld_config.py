@@ -17,9 +17,8 @@
 import dataclasses
 import pathlib
 
-import pytest
-
 from mld_nav.mld.config import ConfigError, MLDConfig, robot_limits_from_dict
+import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 

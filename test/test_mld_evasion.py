@@ -16,17 +16,16 @@
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from mld_nav.mld.config import MLDConfig
-from mld_nav.mld.evasion import (SQUARE_FLOOR, SQUARE_MIN, StaticContact, evasive_command,
-                                 held_contact, rollout, shield, square_distance)
+from mld_nav.mld.evasion import (evasive_command, held_contact, rollout, shield, square_distance,
+                                 SQUARE_FLOOR, SQUARE_MIN, StaticContact)
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Scan, Twist2D
+import numpy as np
+import pytest
 from sim_world.robot import integrate_arc
 
 LIM = RobotLimits()  # 0.3 m square, 2 m/s, 3 m/s^2, 10 Hz

@@ -16,11 +16,6 @@
 
 import math
 
-import numpy as np
-import pytest
-from shapely import affinity
-from shapely.geometry import LineString, Point, Polygon, box
-
 from mld_nav.footprint import FootprintError, parse_footprint, polygon_distance
 from mld_nav.harness import run_episode
 from mld_nav.mld.evasion import StaticContact
@@ -29,6 +24,10 @@ from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.priority import polygon_free_distances
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D
+import numpy as np
+import pytest
+from shapely import affinity
+from shapely.geometry import box, LineString, Point, Polygon
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
 
 RECT = ((0.5, 0.2), (0.5, -0.2), (-0.1, -0.2), (-0.1, 0.2))  # the offset rectangle

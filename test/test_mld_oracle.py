@@ -18,10 +18,9 @@ import importlib.util
 import pathlib
 import sys
 
+from mld_nav.harness import run_episode
 import numpy as np
 import pytest
-
-from mld_nav.harness import run_episode
 from sim_world.scenario import load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

@@ -16,16 +16,14 @@
 
 import math
 
-import numpy as np
-import pytest
-
-from shapely import affinity
-from shapely.geometry import Point, box
-
 from mld_nav.mld.perception import scan_problem, scan_to_points
 from mld_nav.mld.segmentation import body_discs, segment_scan
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.types import Pose2D, Scan
+import numpy as np
+import pytest
+from shapely import affinity
+from shapely.geometry import box, Point
 from sim_world.geometry import polygon_segments
 from sim_world.lidar import cast_rays
 

@@ -16,16 +16,15 @@
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from mld_nav.mld.command import brake
-from mld_nav.mld.evasion import StaticContact, shield
+from mld_nav.mld.evasion import shield, StaticContact
 from mld_nav.mld.planner import MLDPlanner
-from mld_nav.planner_base import RobotLimits, make_planner
+from mld_nav.planner_base import make_planner, RobotLimits
 from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
+import numpy as np
+import pytest
 
 LIMITS = RobotLimits()
 EPS = 1e-9

@@ -21,11 +21,10 @@ import pathlib
 import pickle
 import sys
 
+from mld_nav.types import Pose2D
 import numpy as np
 import pytest
-from shapely.geometry import Point, box
-
-from mld_nav.types import Pose2D
+from shapely.geometry import box, Point
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

@@ -16,18 +16,16 @@
 
 import math
 
-import numpy as np
-import pytest
-from shapely.geometry import Point, box
-
 from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, shift_covariance
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.types import Pose2D, Scan, Twist2D
+import numpy as np
+import pytest
+from shapely.geometry import box, Point
 from sim_world.geometry import polygon_segments
 from sim_world.lidar import cast_rays
-from sim_world.spec import (DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec,
-                            WorldSpec)
+from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 
 N_BEAMS = 360

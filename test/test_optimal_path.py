@@ -18,15 +18,14 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.types import Pose2D
 import numpy as np
 import pytest
-import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
+import shapely
 from shapely import affinity
-from shapely.geometry import LineString, Point, box
-
-from mld_nav.types import Pose2D
+from shapely.geometry import box, LineString, Point
 from sim_world.optimal import main, optimal_path, shortest_path
 from sim_world.scenario import load_scenario
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec

@@ -22,15 +22,14 @@ import matplotlib
 
 matplotlib.use('Agg')
 
+from matplotlib.colors import to_rgb  # noqa: E402
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from matplotlib.colors import to_rgb  # noqa: E402
-
 from sim_world import render  # noqa: E402
 from sim_world.optimal import optimal_path  # noqa: E402
-from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario  # noqa: E402
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, SCENARIO_DIR  # noqa: E402
 from sim_world.world import World  # noqa: E402
 
 

@@ -18,14 +18,14 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, TrackedObstacle, Twist2D
+from msg_adapters.errors import AdapterError
+from msg_adapters.rosbags_adapters import (goal_to_rosbags, markers_from_decision,
+                                           odometry_from_rosbags, odometry_to_rosbags,
+                                           safety_from_rosbags, scan_from_rosbags, scan_to_rosbags,
+                                           twist_from_rosbags, twist_to_rosbags, TYPESTORE)
 import numpy as np
 import pytest
-
-from msg_adapters.errors import AdapterError
-from msg_adapters.rosbags_adapters import TYPESTORE, goal_to_rosbags, markers_from_decision, \
-    odometry_from_rosbags, odometry_to_rosbags, safety_from_rosbags, scan_from_rosbags, \
-    scan_to_rosbags, twist_from_rosbags, twist_to_rosbags
-from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, TrackedObstacle, Twist2D
 
 rclpy_serialization = pytest.importorskip('rclpy.serialization')
 

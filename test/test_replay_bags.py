@@ -20,18 +20,17 @@ import math
 import shutil
 import tracemalloc
 
-import numpy as np
-import pytest
-
 from mld_nav.planner_base import Planner
 from mld_nav.replay import ReplayError
 from mld_nav.replay.bag_metrics import metrics_from_bag
 from mld_nav.replay.cli import main as replay_main
-from mld_nav.replay.offline import ReplayConfig, replay_bag
+from mld_nav.replay.offline import replay_bag, ReplayConfig
 from mld_nav.replay.reader import BagReader, TopicNames
 from mld_nav.replay.synth import BagWriter, synthetic_run, write_synthetic_bag
 from mld_nav.types import Decision, Goal, Twist2D
 from msg_adapters.rosbags_adapters import TYPESTORE
+import numpy as np
+import pytest
 
 GOAL = Goal(-3.0, 0.0, 0.3)
 

@@ -23,11 +23,10 @@ from __future__ import annotations
 
 import json
 
-import pytest
-
 from mld_nav.replay.bag_metrics import metrics_from_bag
-from mld_nav.replay.offline import ReplayConfig, replay_bag
+from mld_nav.replay.offline import replay_bag, ReplayConfig
 from mld_nav.types import Goal
+import pytest
 
 sim_scenario = pytest.importorskip('sim_world.scenario')
 harness = pytest.importorskip('mld_nav.harness')
@@ -120,9 +119,8 @@ def test_mld_replay_is_deterministic(tmp_path, episode):
 
 @pytest.mark.ros
 def test_recorder_bag_replays_step_for_step(tmp_path):
-    from rosbags.highlevel import AnyReader
-
     from mld_nav.nodes.bringup import run_scenario
+    from rosbags.highlevel import AnyReader
     spec = sim_scenario.load_scenario(SCENARIO).instantiate(0)
     recorded = run_scenario(SCENARIO, 0, tmp_path, picture=False, timeout=120.0)
     assert recorded.reason == 'reached'

@@ -18,13 +18,12 @@ import json
 import struct
 import zlib
 
-import pytest
-
 from mld_nav.replay.cli import main as replay_main
 from mld_nav.replay.integrity import check_bag
 from mld_nav.replay.mcap_walk import check_mcap
 from mld_nav.replay.reader import BagReader
 from mld_nav.replay.synth import write_synthetic_bag
+import pytest
 
 GOAL = ['--goal', '-3', '0']
 

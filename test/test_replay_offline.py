@@ -21,21 +21,19 @@ import importlib.metadata
 import json
 import math
 
+from mld_nav.metrics import compute_metrics, Trajectory
+from mld_nav.planner_base import Planner, RobotLimits
+from mld_nav.replay.bag_metrics import metrics_from_bag, scan_clearance
+from mld_nav.replay.cli import main as replay_main
+from mld_nav.replay.offline import published_command, replay_bag, ReplayConfig
+from mld_nav.replay.outputs import AnnotatedBagSink, CSV_COLUMNS, CsvSink, PictureSink
+from mld_nav.replay.synth import (room_ranges, WireFaithful, write_recorded_steps,
+                                  write_synthetic_bag)
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, Status, TrackedObstacle,
+                           Twist2D, wrap_angle)
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
-
-from mld_nav.metrics import Trajectory, compute_metrics
-from mld_nav.planner_base import Planner
-from mld_nav.replay.bag_metrics import metrics_from_bag, scan_clearance
-from mld_nav.replay.cli import main as replay_main
-from mld_nav.planner_base import RobotLimits
-from mld_nav.replay.offline import ReplayConfig, published_command, replay_bag
-from mld_nav.replay.outputs import CSV_COLUMNS, AnnotatedBagSink, CsvSink, PictureSink
-from mld_nav.replay.synth import WireFaithful, room_ranges, write_recorded_steps, \
-    write_synthetic_bag
-from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, Status, TrackedObstacle, \
-    Twist2D, wrap_angle
 
 GOAL = Goal(-3.0, 2.0, 0.3)
 DT = 0.1  # [s]

@@ -16,10 +16,9 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from mld_nav.replay.pairing import CommandWindows, OdomSample, ScanOdomPairer
 from mld_nav.types import Pose2D, Scan, Twist2D
+import numpy as np
 
 MS = 1_000_000  # [ns]
 

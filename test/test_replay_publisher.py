@@ -19,11 +19,10 @@ from __future__ import annotations
 import threading
 import time
 
-import numpy as np
-import pytest
-
 from mld_nav.replay.synth import synthetic_run, write_synthetic_bag
 from mld_nav.types import Goal
+import numpy as np
+import pytest
 
 rclpy = pytest.importorskip('rclpy')
 
@@ -32,14 +31,13 @@ N = 25
 
 @pytest.mark.ros
 def test_publish_mode_replays_scans_odometry_clock_and_goal(tmp_path):
+    from geometry_msgs.msg import PoseStamped
+    from mld_nav.nodes.replay_publisher_node import ReplayPublisherNode
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import LaserScan
-    from geometry_msgs.msg import PoseStamped
-
-    from mld_nav.nodes.replay_publisher_node import ReplayPublisherNode
 
     bag = write_synthetic_bag(tmp_path / 'bag', N, beams=90, goal=Goal(1.0, 2.0))
     rclpy.init()
@@ -85,9 +83,6 @@ def test_a_live_planner_node_answers_the_replayed_bag_as_recorded(tmp_path):
     """Publish a recorded MLD run to a live planner node (use_sim_time): same commands."""
     scenario = pytest.importorskip('sim_world.scenario')
     from geometry_msgs.msg import TwistStamped
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.parameter import Parameter
-
     from mld_nav.harness import limits_for, run_episode
     from mld_nav.nodes.planner_node import PlannerNode
     from mld_nav.nodes.replay_publisher_node import ReplayPublisherNode
@@ -95,6 +90,8 @@ def test_a_live_planner_node_answers_the_replayed_bag_as_recorded(tmp_path):
     from mld_nav.planner_base import make_planner
     from mld_nav.replay.offline import published_command
     from mld_nav.replay.synth import WireFaithful, write_recorded_steps
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
 
     spec = scenario.load_scenario('convex_1').instantiate(0)
     run = WireFaithful(make_planner('mld', limits_for(spec), seed=spec.seed))

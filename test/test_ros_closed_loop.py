@@ -18,11 +18,10 @@ import json
 import math
 import os
 
-import pytest
-from rosbags.highlevel import AnyReader
-
 from mld_nav.harness import run_episode
 from mld_nav.nodes.bringup import run_scenario
+import pytest
+from rosbags.highlevel import AnyReader
 from sim_world.scenario import load_scenario
 
 pytestmark = pytest.mark.ros

@@ -20,16 +20,15 @@ import signal
 import subprocess
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from mld_nav.nodes.probe import Probe, spin_until
+from msg_adapters import status_from_msg
 import pytest
 import rclpy
 import rclpy.duration
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile
-
-from msg_adapters import status_from_msg
-from mld_nav.nodes.probe import Probe, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 ROOT = pathlib.Path(__file__).resolve().parents[1]

@@ -18,23 +18,22 @@ import math
 import os
 import time
 
-import numpy as np
-import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
-
-from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg, transform_to_msg
 from mld_nav.nodes import planner_node
 from mld_nav.nodes.frames import BaseFrame, TransformError, Transforms
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg, transform_to_msg
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
 
 NS = f'/h4f{os.getpid()}'
 

@@ -18,22 +18,21 @@ import math
 import os
 import time
 
+from geometry_msgs.msg import PoseStamped, Twist
+from mld_nav.nodes.lifecycle_node import ManagedPlannerNode
+from mld_nav.nodes.probe import Probe, spin_until
+from mld_nav.planner_base import Planner
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 import rclpy
-from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
-
-from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg
-from mld_nav.nodes.lifecycle_node import ManagedPlannerNode
-from mld_nav.nodes.probe import Probe, spin_until
-from mld_nav.planner_base import Planner
-from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
 
 pytestmark = pytest.mark.ros
 NS = f'/h4l{os.getpid()}'

@@ -17,25 +17,24 @@
 import math
 import os
 
-import numpy as np
-import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-
-from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg,
-                          stamp_to_sec, status_from_msg)
 from mld_nav.nodes.params import ParameterError
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
+from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg, stamp_to_sec,
+                          status_from_msg)
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 
 pytestmark = pytest.mark.ros
 NS = f'/h4p{os.getpid()}'  # our own topics, even if another session shares the domain

@@ -19,22 +19,20 @@ import json
 import math
 import os
 
-import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rosbags.highlevel import AnyReader
-from std_msgs.msg import Float64MultiArray
-
-from msg_adapters import goal_to_msg, odometry_to_msg, safety_to_msg, twist_to_msg
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.nodes.recorder_node import RecorderNode
 from mld_nav.recording import RunRecorder, write_metrics
 from mld_nav.types import Goal, Pose2D, Twist2D
-
+from msg_adapters import goal_to_msg, odometry_to_msg, safety_to_msg, twist_to_msg
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosbags.highlevel import AnyReader
+from std_msgs.msg import Float64MultiArray
 
 NS = f'/h4r{os.getpid()}'  # our own topics, even if another session shares the domain
 

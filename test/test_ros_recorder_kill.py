@@ -21,16 +21,15 @@ import subprocess
 import sys
 import time
 
-import pytest
-import rclpy
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-
-from msg_adapters import odometry_to_msg, stamp_to_ns
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.replay.cli import main as replay_main
 from mld_nav.replay.reader import BagReader, TopicNames
 from mld_nav.types import Pose2D, Twist2D
+from msg_adapters import odometry_to_msg, stamp_to_ns
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
 
 pytestmark = pytest.mark.ros
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

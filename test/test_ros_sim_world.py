@@ -17,22 +17,21 @@
 import math
 import os
 
-import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Float64MultiArray
-
-from msg_adapters import odometry_from_msg, safety_from_msg, twist_to_msg
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.types import Twist2D
-from sim_world.scenario import ScenarioError, load_scenario
+from msg_adapters import odometry_from_msg, safety_from_msg, twist_to_msg
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from sensor_msgs.msg import LaserScan
+from sim_world.scenario import load_scenario, ScenarioError
 from sim_world.sim_world_node import SimWorldNode
 from sim_world.world import World
+from std_msgs.msg import Float64MultiArray
 
 pytestmark = pytest.mark.ros
 NS = f'/h4s{os.getpid()}'  # our own topics, even if another session shares the domain

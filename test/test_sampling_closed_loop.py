@@ -16,15 +16,14 @@
 
 from __future__ import annotations
 
+from mld_nav.harness import limits_for, run_episode
+from mld_nav.planner_base import make_planner
+from mld_nav.types import Goal, Pose2D, Status, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import box
-
-from mld_nav.harness import limits_for, run_episode
-from mld_nav.planner_base import make_planner
-from mld_nav.types import Goal, Pose2D, Status, Twist2D
-from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError, load_scenario, scenario_path
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, scenario_path, ScenarioError
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 

@@ -18,21 +18,21 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-import pytest
-import shapely
-from hypothesis import given, settings, strategies as st
-from shapely.geometry import Point, box
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from mld_nav.planner_base import RobotLimits
 from mld_nav.sampling.collision import InflatedMap, MapError
-from mld_nav.sampling.config import SamplingConfig, config_from_params
+from mld_nav.sampling.config import config_from_params, SamplingConfig
 from mld_nav.sampling.geometry import escape_point, points_near_polyline, scan_points_world
 from mld_nav.sampling.gs import gaussian_pairs
 from mld_nav.sampling.rbb import bridge_test
-from mld_nav.sampling.roadmap import Roadmap, path_length, shortcut_path
+from mld_nav.sampling.roadmap import path_length, Roadmap, shortcut_path
 from mld_nav.sampling.tracker import PathTracker
 from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import box, Point
 
 R = 0.25  # [m] clearance used by these tests
 

@@ -18,13 +18,12 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.planner_base import make_planner, RobotLimits
+from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Status, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import box
-
-from mld_nav.planner_base import RobotLimits, make_planner
-from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Status, Twist2D
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
 CHORD = 5e-4  # [m] the buffered obstacles' polygonal arcs cut up to 0.3 mm into the circle

@@ -16,12 +16,11 @@
 
 from __future__ import annotations
 
-import yaml
 import pytest
-
 from sim_world import render
-from sim_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, parse_scenario
+from sim_world.scenario import load_scenario, parse_scenario, SCENARIO_DIR, ScenarioError
 from sim_world.scenario_schema import file_stem
+import yaml
 
 CONVEX_1 = (SCENARIO_DIR / 'convex_1.yaml').read_text()
 

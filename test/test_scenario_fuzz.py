@@ -22,20 +22,18 @@ import copy
 import math
 from pathlib import Path
 
+from geometry_msgs.msg import PoseStamped
+from hypothesis import event, given, HealthCheck, settings
+from hypothesis import strategies as st
+from mld_nav.input_gate import coverage
+from msg_adapters import AdapterError, goal_from_msg, odometry_from_msg, scan_from_msg
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-import yaml
-from hypothesis import HealthCheck, event, given, settings
-from hypothesis import strategies as st
 from sensor_msgs.msg import LaserScan
-from nav_msgs.msg import Odometry
-from geometry_msgs.msg import PoseStamped
-
-from msg_adapters import AdapterError, goal_from_msg, odometry_from_msg, scan_from_msg
-from mld_nav.input_gate import coverage
-from sim_world.scenario import SCENARIO_DIR, Scenario, ScenarioError, load_scenario, \
-    parse_scenario
+from sim_world.scenario import load_scenario, parse_scenario, Scenario, SCENARIO_DIR, ScenarioError
 from sim_world.scenario_yaml import MAX_YAML_NODES
+import yaml
 
 FUZZ = settings(max_examples=120, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

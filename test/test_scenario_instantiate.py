@@ -22,8 +22,7 @@ import math
 import pytest
 import shapely
 from shapely import affinity
-
-from sim_world.scenario import SCENARIO_DIR, load_scenario, scenario_path
+from sim_world.scenario import load_scenario, SCENARIO_DIR, scenario_path
 from sim_world.spec import WorldSpec
 
 EXAMPLE = SCENARIO_DIR / 'example_annotated.yaml'

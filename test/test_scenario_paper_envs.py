@@ -21,10 +21,9 @@ import math
 import pytest
 import shapely
 from shapely import affinity
-
 from sim_world.optimal import optimal_path, reachable
-from sim_world.scenario import (PAPER_ENVIRONMENTS, PAPER_OPTIMAL_LENGTH, SCENARIO_DIR,
-                                load_scenario)
+from sim_world.scenario import (load_scenario, PAPER_ENVIRONMENTS, PAPER_OPTIMAL_LENGTH,
+                                SCENARIO_DIR)
 
 SEEDS = range(100)
 KEEP_CLEAR = 1.5  # [m] moving obstacles start this far from start and goal

@@ -19,10 +19,9 @@ from __future__ import annotations
 import math
 
 import pytest
-import yaml
-
 from sim_world.optimal import optimal_path, reachable
-from sim_world.scenario import ScenarioError, parse_scenario
+from sim_world.scenario import parse_scenario, ScenarioError
+import yaml
 
 SIDE = 0.47  # [m] square robot, circumradius 0.332 m
 R = SIDE * math.sqrt(0.5)

@@ -21,9 +21,8 @@ import math
 
 import numpy as np
 import pytest
+from sim_world.scenario import load_scenario, parse_scenario, scenario_path, ScenarioError
 import yaml
-
-from sim_world.scenario import ScenarioError, load_scenario, parse_scenario, scenario_path
 
 BASE = {
     'name': 'tiny', 'category': 'custom', 'bounds': [0, 0, 10, 10],

@@ -19,10 +19,9 @@ from __future__ import annotations
 import hashlib
 import math
 
+from mld_nav.types import Twist2D
 import numpy as np
 import pytest
-
-from mld_nav.types import Twist2D
 from sim_world.scenario import load_scenario
 from sim_world.world import World
 

@@ -19,7 +19,6 @@ import math
 import numpy as np
 import pytest
 import shapely
-
 from sim_world.crowd import Crowd, SocialForceParams
 from sim_world.geometry import circle, polygon_segments, rectangle, wall_polygons
 from sim_world.motion import ABSENT_XY

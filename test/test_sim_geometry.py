@@ -16,12 +16,11 @@
 
 import math
 
+from mld_nav.types import Pose2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
-
-from mld_nav.types import Pose2D
 from sim_world.geometry import (check_polygon, circle, oriented, polygon_segments, rectangle,
                                 regular_polygon, transform, translate, wall_polygons)
 

@@ -16,12 +16,11 @@
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import LineString
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world.geometry import circle, rectangle, regular_polygon, wall_polygons
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World

@@ -16,12 +16,11 @@
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely import affinity
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world.geometry import circle, rectangle
 from sim_world.motion import RANDOM_WALK_TICK
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec

@@ -16,15 +16,14 @@
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world import motion, movers
 from sim_world.geometry import circle, rectangle
 from sim_world.lidar import Lidar
-from sim_world.movers import HORIZON_MARGIN, Horizon
+from sim_world.movers import Horizon, HORIZON_MARGIN
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 

@@ -19,11 +19,10 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 from shapely.geometry import box
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world.geometry import circle
 from sim_world.simulation import Simulation
 from sim_world.spec import (DynamicObstacleSpec, LidarSpec, MotionSpec, OdometrySpec, RobotSpec,

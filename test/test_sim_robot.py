@@ -16,9 +16,8 @@
 
 import math
 
-import pytest
-
 from mld_nav.types import Pose2D, Twist2D
+import pytest
 from sim_world.robot import footprint_corners, integrate_arc, limit_command
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
 from sim_world.world import World

@@ -18,12 +18,11 @@ import dataclasses
 import math
 import warnings
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world.collision import CONTACT_TOLERANCE
 from sim_world.geometry import circle, rectangle
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec

@@ -23,11 +23,10 @@ validation and test seeds (`sim_world.families.suite`).
 
 from __future__ import annotations
 
-from sim_world.families import (cluttered_room, corridor, crossing, crowd, doors,
-                                obstacle_field)
-from sim_world.families.base import LEVELS, Family, FamilyError, name_parts
+from sim_world.families import cluttered_room, corridor, crossing, crowd, doors, obstacle_field
+from sim_world.families.base import Family, FamilyError, LEVELS, name_parts
 from sim_world.families.profiles import ARENA_SCALE, LIDAR_PROFILES, ROBOT_PROFILES
-from sim_world.families.suite import SPLITS, SUITES, split_pairs, split_seeds
+from sim_world.families.suite import split_pairs, split_seeds, SPLITS, SUITES
 
 __all__ = ['FAMILIES', 'get_family', 'Family', 'FamilyError', 'LEVELS', 'name_parts',
            'ROBOT_PROFILES', 'LIDAR_PROFILES', 'ARENA_SCALE', 'SUITES', 'SPLITS', 'split_pairs',

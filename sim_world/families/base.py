@@ -33,17 +33,16 @@ speed, plus `TIME_SLACK`, rounded up to a whole second.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, replace
 import functools
 import math
 import numbers
-import zlib
-from dataclasses import dataclass, field, replace
 from typing import Callable
-
-import numpy as np
-from shapely.geometry import Polygon
+import zlib
 
 from mld_nav.types import Pose2D
+import numpy as np
+from shapely.geometry import Polygon
 from sim_world.families.check import freeze, world_problem
 from sim_world.families.profiles import ARENA_SCALE, LIDAR_PROFILES, ROBOT_PROFILES
 from sim_world.optimal import optimal_lengths

@@ -47,8 +47,7 @@ from dataclasses import replace
 import numpy as np
 import shapely
 from shapely.geometry import LineString
-
-from sim_world.motion import KeyframeMotion, PatrolMotion, TransitMotion, route_points
+from sim_world.motion import KeyframeMotion, PatrolMotion, route_points, TransitMotion
 from sim_world.optimal import reachable
 from sim_world.spec import DynamicObstacleSpec, MotionSpec, WorldSpec
 from sim_world.validate import validate_spec

@@ -36,7 +36,6 @@ import math
 import shapely
 from shapely import affinity
 from shapely.geometry import Polygon
-
 from sim_world.families.base import Context, Draft, Family, Reject
 from sim_world.families.traffic import free_mover, free_point, patrol, place, start_pose
 

@@ -34,7 +34,6 @@ transits along one lane (a side drawn per mover), with a slight wobble:
 from __future__ import annotations
 
 import shapely
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.check import START_CLEAR
 from sim_world.families.traffic import place, start_pose, transit

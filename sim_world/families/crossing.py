@@ -32,11 +32,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.check import scripted_path
-from sim_world.families.traffic import (inside, keyframe_loop, place, scatter, start_pose,
-                                        transit)
+from sim_world.families.traffic import inside, keyframe_loop, place, scatter, start_pose, transit
 from sim_world.geometry import circle
 
 __all__ = ['FAMILY', 'SPEED', 'TRANSITS', 'LOOPS', 'PILLARS']

@@ -33,7 +33,6 @@ import math
 
 import shapely
 from shapely.geometry import LineString
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.check import reach
 from sim_world.families.traffic import place, scatter, social, start_pose

@@ -34,7 +34,6 @@ import math
 
 import shapely
 from shapely.geometry import Polygon
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.traffic import patrol, place, start_pose, transit
 

@@ -31,7 +31,6 @@ driving through clutter.
 from __future__ import annotations
 
 import numpy as np
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.traffic import start_pose
 from sim_world.geometry import regular_polygon

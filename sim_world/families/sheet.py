@@ -26,13 +26,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
+import sys
 
 from sim_world.families import FAMILIES, FamilyError, get_family, name_parts
 from sim_world.families.check import scripted_path
 from sim_world.optimal import optimal_path
-from sim_world.render import DYNAMIC_COLOUR, draw_world
+from sim_world.render import draw_world, DYNAMIC_COLOUR
 
 __all__ = ['SHEET_SEEDS', 'draw_sheet', 'main']
 

@@ -25,11 +25,10 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.types import Pose2D
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.types import Pose2D
 from sim_world.families.base import Context, Draft, Reject
 from sim_world.families.check import mover_problem, placed_at_zero
 from sim_world.geometry import circle
