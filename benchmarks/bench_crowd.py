@@ -42,7 +42,7 @@ RADIUS = 0.25  # [m] the pedestrians' bodies
 
 
 def room() -> tuple[np.ndarray, shapely.Geometry]:
-    """A 15 x 15 m walled room with four round pillars and a slanted block; and their union."""
+    """Return a 15 x 15 m walled room with four round pillars and a slanted block; their union."""
     polys = list(wall_polygons((0.0, 0.0, SIDE, SIDE), 0.1))
     polys += [circle(x, y, 0.5, 64) for x in (4.0, 11.0) for y in (4.0, 11.0)]
     polys.append(rectangle(7.5, 7.5, 1.2, 0.8, 0.4))
@@ -50,7 +50,7 @@ def room() -> tuple[np.ndarray, shapely.Geometry]:
 
 
 def crowd(n: int, union) -> list[DynamicObstacleSpec]:
-    """n pedestrians on a circle, each looping to the far side and back across the room."""
+    """Return n pedestrians on a circle, each looping to the far side and back across the room."""
     rng = np.random.default_rng(7)
     members = []
     for k in range(n):

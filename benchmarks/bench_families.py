@@ -106,13 +106,14 @@ def _closed_loop(names: list[str], seeds: list[int], workers: int) -> None:
     groups = collections.defaultdict(list)
     for r in recs:
         groups[(r.key.scenario, r.key.faults)].append(r)
-    for (name, faults), rs in sorted(groups.items(), key=lambda kv: (names.index(kv[0][0]),
-                                                                      kv[0][1])):
+    for (name, faults), rs in sorted(groups.items(),
+                                     key=lambda kv: (names.index(kv[0][0]), kv[0][1])):
         reasons = collections.Counter(r.metrics.reason for r in rs)
         other = len(rs) - sum(reasons[k] for k in ('reached', 'collision', 'stuck', 'timeout'))
         print(f'| {name} | {faults} | {len(rs)} | {reasons["reached"]} | '
               f'{reasons["collision"]} | {reasons["stuck"]} | {reasons["timeout"]} | {other} | '
-              f'{_by_level(rs)} | {statistics.mean(r.timing.get("episode", 0.0) for r in rs):.2f} | '
+              f'{_by_level(rs)} | '
+              f'{statistics.mean(r.timing.get("episode", 0.0) for r in rs):.2f} | '
               f'{statistics.mean(r.metrics.sim_time for r in rs):.1f} |')
     errors = collections.Counter(r.error.split(':')[0] for r in recs if r.error)
     if errors:

@@ -137,8 +137,8 @@ def signal_delay(prefix: pathlib.Path, ns: str, sig: int, after: float) -> tuple
 
 
 def clear_cache(prefix: pathlib.Path) -> int:
-    files = [f for f in (prefix / 'lib').glob('python3*/site-packages/mld_nav/mld/kernels/'
-                                               '__pycache__/*') if f.suffix in ('.nbi', '.nbc')]
+    pattern = 'python3*/site-packages/mld_nav/mld/kernels/__pycache__/*'
+    files = [f for f in (prefix / 'lib').glob(pattern) if f.suffix in ('.nbi', '.nbc')]
     for f in files:
         f.unlink()
     return len(files)

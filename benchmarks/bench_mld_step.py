@@ -70,8 +70,11 @@ def crowd(beams: int, seed: int = 0) -> WorldSpec:
 
 def measure(beams: int, steps: int, seed: int, clock=time.perf_counter,
             read_debug: bool = False) -> list[float]:
-    """Step times [s] of one run (restarted at the start when it ends early); with
-    `read_debug` each step's time includes building its debug records."""
+    """
+    Return the step times [s] of one run (restarted at the start when it ends early).
+
+    With `read_debug` each step's time includes building its debug records.
+    """
     times: list[float] = []
     while len(times) < steps:
         spec = crowd(beams, seed)
@@ -96,7 +99,7 @@ def main(argv=None) -> int:
     ap.add_argument('--steps', type=int, default=300)
     ap.add_argument('--seed', type=int, default=0)
     ap.add_argument('--repeat', type=int, default=0,
-                    help='also time the same run this many times: each step\'s least CPU time')
+                    help="also time the same run this many times: each step's least CPU time")
     args = ap.parse_args(argv)
     ok = True
     for beams in (360, 1081):

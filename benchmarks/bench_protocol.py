@@ -13,9 +13,11 @@
 # limitations under the License.
 
 """
-The full-protocol budget: 20 environments x 100 runs of MLD, moving obstacles, <= 10 minutes
-on 2 cores (DESIGN.md). Runs a sample (every environment, a few seeds), measures where the time
-goes (drawing the world, optimal path, simulation, planner) and projects the full protocol.
+Check the full-protocol budget: 20 environments x 100 runs of MLD in <= 10 minutes on 2 cores.
+
+The runs have moving obstacles (docs/design.md). The script runs a sample (every environment,
+a few seeds), measures where the time goes (drawing the world, optimal path, simulation,
+planner) and projects the full protocol.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_protocol.py [--planner mld] [--seeds 3]
         [--workers 2]

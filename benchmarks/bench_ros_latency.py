@@ -71,8 +71,10 @@ BUDGET_P99 = 0.005  # [s]
 
 def _match(ns: int, keys: list[int]) -> int | None:
     """
-    The sent stamp [ns] an answer's stamp belongs to (`keys` sorted), or None: wall-clock
-    stamps (1.8e9 s) pass through the node as float seconds, which keep them to ~250 ns.
+    Return the sent stamp [ns] an answer's stamp belongs to (`keys` sorted), or None.
+
+    Wall-clock stamps (1.8e9 s) pass through the node as float seconds, which keep them to
+    ~250 ns.
     """
     i = bisect.bisect_left(keys, ns)
     near = [k for k in keys[max(i - 1, 0):i + 1] if abs(k - ns) < 1000]
@@ -81,8 +83,11 @@ def _match(ns: int, keys: list[int]) -> int | None:
 
 def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int,
                     step_times: list | None = None):
-    """(scan, pose, velocity) of a headless MLD run with the lidar changed, n steps; the
-    planner's step times [s] (thread CPU time) appended to `step_times` when given."""
+    """
+    Return (scan, pose, velocity) of a headless MLD run of n steps with the lidar changed.
+
+    The planner's step times [s] (thread CPU time) are appended to `step_times` when given.
+    """
     sc = load_scenario(scenario)
     spec = sc.instantiate(0)
     lidar = dataclasses.replace(spec.lidar, beams=beams, fov=fov, angle_min=-fov / 2
@@ -146,7 +151,7 @@ except BaseException:
 
 
 def start_echo() -> subprocess.Popen:
-    """A minimal node: each scan answered with a TwistStamped of its stamp (same QoS)."""
+    """Start a minimal node: each scan answered with a TwistStamped of its stamp (same QoS)."""
     return subprocess.Popen([sys.executable, '-c', ECHO], cwd=ROOT,
                             env=dict(os.environ, PYTHONPATH=str(ROOT)),
                             stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)

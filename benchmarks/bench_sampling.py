@@ -76,7 +76,7 @@ def first_plan(name: str, spec) -> tuple[float, bool, int, str]:
 
 
 def large_map(seed: int) -> StaticMap:
-    """A 40 x 40 m world: three walls with one 0.6-0.7 m passage each, 60 boxes between."""
+    """Return a 40 x 40 m world: three walls with one 0.6-0.7 m passage each, 60 boxes between."""
     rng = np.random.default_rng(seed)
     obstacles = []
     for y, gap, width in ((10.0, 33.0, 0.6), (20.0, 6.0, 0.7), (30.0, 24.0, 0.65)):
@@ -170,12 +170,13 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
                               f'{"dynamic" if dynamic else "static"}: {m.reason}')
                     extra = dict(ep.decisions[-1].debug.extra) if ep.decisions else {}
                     clear = np.asarray(ep.trajectory.clearance, float)
-                    rows[(name, dynamic)].append(dict(
-                        ok=m.success, opt=m.optimality, near=m.time_near / max(m.sim_time, 1e-9),
-                        mean_clear=float(np.median(clear[np.isfinite(clear)])),
-                        runtime=m.runtime_planner, plans=extra.get('plans', math.nan),
-                        crowd=crowding(ep),
-                        reason=m.reason.split(':')[0]))
+                    rows[(name, dynamic)].append({
+                        'ok': m.success, 'opt': m.optimality,
+                        'near': m.time_near / max(m.sim_time, 1e-9),
+                        'mean_clear': float(np.median(clear[np.isfinite(clear)])),
+                        'runtime': m.runtime_planner, 'plans': extra.get('plans', math.nan),
+                        'crowd': crowding(ep),
+                        'reason': m.reason.split(':')[0]})
     print(f'\n## closed loop over {len(envs)} envs x {seeds} seeds')
     print('| planner | world | success | optimality (ok runs) | median clearance [m] | '
           f'time within 0.2 m | obstacles within {CROWD_RADIUS:g} m (mean) | '
@@ -194,7 +195,7 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
 
 
 def trajectory_figure(path: str, env: str, seed: int, dynamic: bool) -> None:
-    """The runs of every sampling planner (and MLD, if present) in one world, like Fig. 24."""
+    """Draw the runs of every sampling planner (and MLD, if present) in one world, like Fig. 24."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt

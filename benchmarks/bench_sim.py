@@ -41,7 +41,7 @@ SCAN_BUDGET = 1e-3  # [s] median, 360 beams, 50 obstacles
 
 def fifty_obstacle_world(beams: int = 360, fov: float = 2.0 * math.pi, seed: int = 0,
                          static_only: bool = False) -> WorldSpec:
-    """A 15 x 15 m world with 30 static and 20 moving obstacles of mixed shapes."""
+    """Return a 15 x 15 m world with 30 static and 20 moving obstacles of mixed shapes."""
     rng = np.random.default_rng(1234)
     statics, moving = [], []
     for i in range(30):
@@ -105,7 +105,7 @@ def drive_20m(spec: WorldSpec) -> tuple[float, int, float]:
 
 def drive_world(beams: int = 360) -> WorldSpec:
     """
-    A 24 x 22 m world the robot crosses along y = 11 at 2 m/s (20 m, ~110 steps).
+    Return a 24 x 22 m world the robot crosses along y = 11 at 2 m/s (20 m, ~110 steps).
 
     30 static obstacles in bands beside the lane, 10 moving ones: bouncing along lanes
     parallel to it, patrols and keyframed loops beside it, slow random walks far from it.
@@ -138,7 +138,7 @@ def drive_world(beams: int = 360) -> WorldSpec:
 
 
 def draw_figure(path: str) -> None:
-    """The 50-obstacle world: a scan's rays, and 8 s of every moving obstacle's path."""
+    """Draw the 50-obstacle world: a scan's rays, and 8 s of every moving obstacle's path."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -176,7 +176,7 @@ def draw_figure(path: str) -> None:
 
 def closed_loop(names: list[str], seed: int, repeats: int) -> None:
     """
-    The simulator's CPU time per closed-loop step, per environment.
+    Measure the simulator's CPU time per closed-loop step, per environment.
 
     One `run_episode(spec, 'mld')` records the planner's commands; then the world alone
     replays them `repeats` times, calling clearance(), scan() and step() as the harness does

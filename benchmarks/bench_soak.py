@@ -80,7 +80,7 @@ def rss_mib(pid: int) -> float:
 
 
 def start_node(module: str, node: str, params, folder: pathlib.Path) -> subprocess.Popen:
-    """A node's `main` in its own process, with `params` (rclpy Parameters) in a file."""
+    """Start a node's `main` in its own process, with `params` (rclpy Parameters) in a file."""
     values = {p.name: p.value for p in params}
     path = folder / f'{node}.yaml'
     path.write_text(yaml.safe_dump({node: {'ros__parameters': values}}))

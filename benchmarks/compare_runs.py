@@ -60,8 +60,8 @@ def _group(key, rec, by: str) -> tuple[str, str]:
 
 def compare(before: dict, after: dict, planner: str, by: str = 'family') -> list[dict]:
     """One row per group and one over all: counts before and after, discordant pairs."""
-    rows: dict[tuple[str, str], dict] = defaultdict(lambda: dict(
-        n=0, ok_a=0, ok_b=0, col_a=0, col_b=0, won=0, lost=0))
+    rows: dict[tuple[str, str], dict] = defaultdict(lambda: {
+        'n': 0, 'ok_a': 0, 'ok_b': 0, 'col_a': 0, 'col_b': 0, 'won': 0, 'lost': 0})
     for key, a in before.items():
         b = after.get(key)
         if b is None or key.planner != planner:

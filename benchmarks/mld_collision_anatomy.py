@@ -197,8 +197,11 @@ def predictions(args) -> int:
 
 
 def _truth(named, k0, moving, centre):
-    """The centroids (LOOK + 1, 2) and headings, from snapshot `k0` on (`named`: `_by_name`),
-    of the moving obstacle nearest `centre` (None when none is within 0.3 m)."""
+    """
+    Return the centroids (LOOK + 1, 2) and headings of the mover nearest `centre`.
+
+    From snapshot `k0` on (`named`: `_by_name`); None when no moving obstacle is within 0.3 m.
+    """
     if not moving:
         return None
     cs = np.array([[o.polygon.centroid.x, o.polygon.centroid.y] for o in moving])

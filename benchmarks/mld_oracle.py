@@ -108,7 +108,7 @@ class Truth:
 
     @staticmethod
     def of_states(t: float, states) -> Truth:
-        """The moving ones of `states` (World.obstacle_states, or a run's snapshot) at t."""
+        """Return the moving ones of `states` (World.obstacle_states, or a run's snapshot) at t."""
         movers = [o for o in states if o.dynamic]
         polys = np.array([o.polygon for o in movers], dtype=object)
         circle = shapely.minimum_bounding_circle(polys)
@@ -119,9 +119,12 @@ class Truth:
 
 
 def surface_samples(segs: np.ndarray):
-    """Points every SURFACE_STEP or less along segments (n, 4) (the reflections need no
-    normals of the surface: a disc's contact normal is the line from the point to its
-    centre, departure 28)."""
+    """
+    Return points every SURFACE_STEP or less along segments (n, 4).
+
+    The reflections need no normals of the surface: a disc's contact normal is the line from
+    the point to its centre (departure 28).
+    """
     xy = []
     for x0, y0, x1, y1 in segs:
         length = float(np.hypot(x1 - x0, y1 - y0))
@@ -147,7 +150,7 @@ class Twin:
         self.surface_seen = np.zeros(self.surface_xy.shape[0], dtype=bool)
 
     def at(self, t: float) -> tuple[Truth, np.ndarray]:
-        """The obstacles at time t [s], and their true future centres (n, K, 2)."""
+        """Return the obstacles at time t [s], and their true future centres (n, K, 2)."""
         while len(self.buffer) > 1 and self.buffer[0].t < t - 1e-9:
             self.buffer.pop(0)
         if abs(self.buffer[0].t - t) > 1e-9:
@@ -183,8 +186,11 @@ class View:
 
 
 def covering_tracks(polygons: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """Per obstacle polygon, the row of the nearest of the predicted tracks' `centres`
-    (k, 2) when within MATCH of it, else -1."""
+    """
+    Return, per obstacle polygon, the row of the nearest predicted track in `centres` (k, 2).
+
+    -1 when no predicted track is within MATCH of it.
+    """
     track = np.full(len(polygons), -1)
     if centres.shape[0] and len(polygons):
         d = shapely.distance(polygons[:, None], shapely.points(centres)[None, :])
@@ -229,8 +235,12 @@ class OraclePlanner(MLDPlanner):
         self.watched.append((truth.names, view.in_view, track, error))
 
     def timeline(self, name: str, scans: int = 20) -> tuple[str, list[float]]:
-        """The last `scans` of obstacle `name`: P predicted and in view, c predicted unseen,
-        v in view unpredicted, h neither; and the error [m] of its predicted 1 s displacement."""
+        """
+        Return the last `scans` of obstacle `name`, and the error of its predicted displacement.
+
+        Each scan is one mark: P predicted and in view, c predicted unseen, v in view unpredicted,
+        h neither; the error [m] is that of its predicted 1 s displacement.
+        """
         marks, errors = '', []
         for names, in_view, track, error in self.watched[-scans:]:
             j = names.index(name)
@@ -271,7 +281,7 @@ class OraclePlanner(MLDPlanner):
         self.twin.surface_seen[seen[1]] = True
 
     def _surfaces(self, seg, tree):
-        """The static surface points the oracle's predictions reflect off."""
+        """Return the static surface points the oracle's predictions reflect off."""
         tw = self.twin
         if self.oracle == 'truth_now_map':
             return tw.surface_xy
@@ -283,7 +293,7 @@ class OraclePlanner(MLDPlanner):
         return seg.chord_mid[keep]
 
     def _corrected(self, frame, truth, view, surfaces):
-        """The tracker's frame with the corrections of a `tracked_*` oracle."""
+        """Return the tracker's frame with the corrections of a `tracked_*` oracle."""
         c, v, r = frame.dyn_centre.copy(), frame.dyn_velocity.copy(), frame.dyn_radius.copy()
         covered = np.zeros(len(truth.polygons), dtype=bool)  # some track within MATCH
         if c.shape[0]:
@@ -321,8 +331,11 @@ class OraclePlanner(MLDPlanner):
 
 
 def one_run(job) -> dict:
-    """One run of (env, seed, oracle[, watch]): its outcome, and what hit the robot (with
-    `watch`, the last 20 scans of it: `OraclePlanner.timeline`)."""
+    """
+    Run (env, seed, oracle[, watch]) once: its outcome, and what hit the robot.
+
+    With `watch`, the last 20 scans of what hit it (`OraclePlanner.timeline`).
+    """
     env, seed, oracle, *watch = job
     spec = load_scenario(env).instantiate(seed, dynamic=True)
     try:
@@ -345,8 +358,8 @@ def one_run(job) -> dict:
         if planner.watched is not None and nearest.name in planner.watched[-1][0]:
             marks, errors = planner.timeline(nearest.name)
             hit += f' {marks} {errors[-12:]}'
-    return dict(env=env, seed=seed, oracle=oracle, success=bool(m.success), hit=hit,
-                collision=bool(m.collisions), optimality=float(m.optimality))
+    return {'env': env, 'seed': seed, 'oracle': oracle, 'success': bool(m.success), 'hit': hit,
+            'collision': bool(m.collisions), 'optimality': float(m.optimality)}
 
 
 def summary(rows: list[dict], oracles, envs) -> str:

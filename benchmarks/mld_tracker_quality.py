@@ -82,17 +82,21 @@ def record_run(job) -> dict:
 
 
 def record_spec(spec) -> dict:
-    """One closed-loop run of the shipped planner in `spec`: its tracker's inputs (scan,
-    pose, time per step) and the truth (mld_oracle.Truth per time, rounded to the us)."""
+    """
+    Run the shipped planner in `spec` once, closed loop: its tracker's inputs and the truth.
+
+    The inputs are scan, pose and time per step; the truth is an mld_oracle.Truth per time,
+    rounded to the us.
+    """
     planner = _Recorder(spec)
     episode = run_episode(spec, planner, dynamic=True, snapshot_every=1)
     truth = {round(t, 6): Truth.of_states(t, states) for t, states in episode.snapshots}
-    return dict(env=spec.name, seed=spec.seed, collision=bool(episode.metrics.collisions),
-                dt=1.0 / spec.lidar.rate, inputs=planner.inputs, truth=truth)
+    return {'env': spec.name, 'seed': spec.seed, 'collision': bool(episode.metrics.collisions),
+            'dt': 1.0 / spec.lidar.rate, 'inputs': planner.inputs, 'truth': truth}
 
 
 def score_run(run: dict, near: float) -> dict:
-    """A fresh tracker over the run's inputs, scored against its truth (module docstring)."""
+    """Score a fresh tracker over the run's inputs against its truth (module docstring)."""
     tracker = ObstacleTracker()
     ahead = int(round(AHEAD / run['dt']))
     k_ahead = int(round(AHEAD / tracker.config.prediction_dt)) - 1  # index of t + 1 s
@@ -121,12 +125,12 @@ def score_run(run: dict, near: float) -> dict:
         true = future[rows] - now.centre[rows]
         disp_err.extend(np.hypot(*(moved - true).T).tolist())
         vel_err.extend(np.hypot(*(frame.dyn_velocity[track] - now.velocity[rows]).T).tolist())
-    return dict(env=run['env'], seed=run['seed'], seen=seen, unpredicted=unpredicted,
-                disp=disp_err, vel=vel_err)
+    return {'env': run['env'], 'seed': run['seed'], 'seen': seen, 'unpredicted': unpredicted,
+            'disp': disp_err, 'vel': vel_err}
 
 
 def report(scores: list[dict]) -> str:
-    """The pooled figures of `score_run`'s results."""
+    """Report the pooled figures of `score_run`'s results."""
     seen = sum(s['seen'] for s in scores)
     unpredicted = sum(s['unpredicted'] for s in scores)
     disp = np.array([e for s in scores for e in s['disp']])
@@ -146,7 +150,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     mode = ap.add_mutually_exclusive_group(required=True)
     mode.add_argument('--record', metavar='FILE', help='run the shipped planner, save inputs')
-    mode.add_argument('--evaluate', metavar='FILE', help='score this checkout\'s tracker')
+    mode.add_argument('--evaluate', metavar='FILE', help="score this checkout's tracker")
     ap.add_argument('--envs', default='mix_4', help='comma-separated environments')
     ap.add_argument('--first-seed', type=int, default=0)
     ap.add_argument('--seeds', type=int, default=100)
@@ -166,7 +170,7 @@ def main(argv=None) -> int:
             print(f'error: {exc}', file=sys.stderr)
             return 2
         with open(args.record, 'wb') as f:
-            pickle.dump(dict(format=FORMAT, runs=runs), f)
+            pickle.dump({'format': FORMAT, 'runs': runs}, f)
         print(f'{len(runs)} runs recorded to {args.record} '
               f'({sum(r["collision"] for r in runs)} with a collision)')
         return 0

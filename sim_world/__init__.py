@@ -12,4 +12,4 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""sim_world: a ROS-free simulated world (walls, static and moving obstacles, lidar, diff drive)."""
+"""sim_world: a ROS-free simulated world (walls, static and moving obstacles, lidar, drive)."""

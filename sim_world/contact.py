@@ -80,7 +80,7 @@ class Environment:
         return grid
 
     def box_is_free(self, lo, hi) -> bool:
-        """True when no segment reaches the box [lo, hi] (corners (x, y)) [m]."""
+        """Return True when no segment reaches the box [lo, hi] (corners (x, y)) [m]."""
         cell, (ox, oy), sat = self._cell, self._origin, self._sat
         nx, ny = len(sat) - 1, len(sat[0]) - 1
         i0 = min(max(int((lo[0] - ox) // cell), 0), nx)

@@ -122,8 +122,8 @@ class SocialForceParams:
             value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f'SocialForceParams.{f.name}: must be finite, got {value!r}')
-            if value < 0.0 or (value == 0.0 and f.name in ('dt', 'tau', 'agent_range',
-                                                             'wall_range')):
+            positive = ('dt', 'tau', 'agent_range', 'wall_range')
+            if value < 0.0 or (value == 0.0 and f.name in positive):
                 raise ValueError(f'SocialForceParams.{f.name}: must be > 0, got {value!r}')
 
 
@@ -161,19 +161,19 @@ class Crowd:
         self._t_in, self._t_out = np.full(n, np.inf), np.full(n, np.inf)
         self._z, self._w = self._start.copy(), np.zeros(n, dtype=complex)  # x + iy, vx + i vy
         self._t, self._next_start = 0.0, 0.0  # [s] no member waits to enter before _next_start
-        robot = None if robot_xy is None else (_point(robot_xy, 'robot_xy'),
-                                                _radius(robot_radius))
+        robot = None if robot_xy is None else (
+            _point(robot_xy, 'robot_xy'), _radius(robot_radius))
         self._enter(0.0, robot)
         self._ts, self._zs, self._ws = [0.0], self._z[None].copy(), np.zeros((0, n), complex)
 
     # ---------------------------------------------------------------- queries
     @property
     def knot_times(self) -> tuple[float, ...]:
-        """Times [s] of the last advance's sub-step knots, t0 first and t1 last."""
+        """Return Times [s] of the last advance's sub-step knots, t0 first and t1 last."""
         return tuple(self._ts)
 
     def present(self, k: int, t: float) -> bool:
-        """True while member k is in the arena at time t [s]."""
+        """Return True while member k is in the arena at time t [s]."""
         return bool(self._t_in[k] <= t < self._t_out[k])
 
     def position(self, k: int, t: float) -> tuple[float, float]:
@@ -290,7 +290,7 @@ class Crowd:
         self._progress(idx, tb)
 
     def _reach(self, idx: np.ndarray, rr: float) -> np.ndarray:
-        """(a, a + 1) sums of body radii [m] of the members idx and them and the robot."""
+        """Return (a, a + 1) sums of body radii [m]: members idx with them and with the robot."""
         key = (idx.tobytes(), rr)
         if self._reach_cache[0] != key:
             r = self._r[idx]
@@ -342,7 +342,7 @@ def _pedestrian_pairs(z: np.ndarray, r: np.ndarray, i: np.ndarray, j: np.ndarray
 
 
 def _unit(d: np.ndarray) -> np.ndarray:
-    """d (k,) scaled to length 1 (shorter than 1e-12 m: nearly zero, zeros stay zero)."""
+    """Scale d (k,) to length 1 (shorter than 1e-12 m: nearly zero, zeros stay zero)."""
     return d / np.maximum(np.abs(d), 1e-12)
 
 
@@ -370,7 +370,7 @@ def _check_radii(radii, n: int) -> np.ndarray:
 
 
 def _segments(static_segments) -> tuple[np.ndarray, np.ndarray, shapely.STRtree | None]:
-    """The segments, their boundary ring numbers (a ring is a chain) and an STRtree of them."""
+    """Return the segments, their ring numbers (a ring is a chain) and an STRtree of them."""
     segs = np.asarray(static_segments, dtype=np.float64)
     segs = segs.reshape(0, 4) if segs.size == 0 else segs
     if segs.ndim != 2 or segs.shape[1] != 4 or not np.all(np.isfinite(segs)):
@@ -386,11 +386,11 @@ def _segments(static_segments) -> tuple[np.ndarray, np.ndarray, shapely.STRtree 
 
 
 def _route(spec: DynamicObstacleSpec, k: int) -> np.ndarray:
-    """The points x + iy member k walks to, in order: its waypoints (its start too if loop)."""
+    """Return the points x + iy member k walks to in order: its waypoints (and start if loop)."""
     m = spec.motion
     where = f'Crowd: member {k}' + (f' ({spec.name})' if spec.name else '')
     if m.kind != 'social':
-        raise ValueError(f'{where}: motion kind must be \'social\', got {m.kind!r}')
+        raise ValueError(f"{where}: motion kind must be 'social', got {m.kind!r}")
     pts = np.asarray(m.waypoints, dtype=np.float64).reshape(-1, 2) if len(m.waypoints) else (
         np.zeros((0, 2)))
     values = (spec.x, spec.y, m.speed, m.start_time)

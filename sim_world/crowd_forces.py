@@ -61,7 +61,7 @@ class Segments:
         return out
 
     def pairs(self, rows: np.ndarray, which: np.ndarray) -> Segments:
-        """The segments `which` (bool or indices), paired with the pedestrians `rows`."""
+        """Return the segments `which` (bool or indices), paired with the pedestrians `rows`."""
         out = Segments()
         out.rows, out.ring_count = rows, self.ring_count
         for name in self._FIELDS:
@@ -77,7 +77,7 @@ class Segments:
 
 
 def first_per_key(key: np.ndarray, value: np.ndarray) -> np.ndarray:
-    """Indices of the smallest value of each key (the first index on ties), by key."""
+    """Return Indices of the smallest value of each key (the first index on ties), by key."""
     if key.size == 0:
         return np.zeros(0, dtype=np.int64)
     order = np.lexsort((value, key))  # stable: ties keep index order
@@ -102,7 +102,7 @@ def _per_row(rows: np.ndarray, f: np.ndarray, n: int) -> np.ndarray:
 def near_pairs(z: np.ndarray, sz: np.ndarray, sw: np.ndarray, reach: np.ndarray,
                cutoff: float, anticipation: float) -> tuple:
     """
-    The (target, source) pairs whose repulsion is worth computing, with their offsets.
+    Return the (target, source) pairs whose repulsion is worth computing, with their offsets.
 
     The ellipse's semi-minor axis is at least |d| - |v_b dt|, so a pair with
     |d| - |v_b dt| - r_ab > cutoff is pushed about V0 / sigma exp(-cutoff / sigma) or less. Source
@@ -125,16 +125,25 @@ def agent_forces(i: np.ndarray, j: np.ndarray, dz: np.ndarray, reach: np.ndarray
 
     Parameters
     ----------
-    i, j, dz : pairs from `near_pairs`: target i, source j, d = x_i - x_j [m]
-    reach : (k,) [m] the pairs' sums of body radii
-    w : (a,) the targets' velocities; sw : (b,) the sources' velocities [m/s]
-    e : (a,) the targets' desired directions (unit or zero)
+    i, j, dz : np.ndarray
+        Pairs from `near_pairs`: target i, source j, d = x_i - x_j [m].
+    reach : np.ndarray
+        (k,) [m] the pairs' sums of body radii.
+    w : np.ndarray
+        (a,) the targets' velocities [m/s].
+    sw : np.ndarray
+        (b,) the sources' velocities [m/s].
+    e : np.ndarray
+        (a,) the targets' desired directions (unit or zero).
     p : SocialForceParams
+        The social force model's parameters.
 
     Returns
     -------
-    The elliptical repulsion with its field-of-view weight, the sidestep, and the body and
-    sliding-friction terms of bodies that overlap, summed per target.
+    np.ndarray
+        The elliptical repulsion with its field-of-view weight, the sidestep, and the body and
+        sliding-friction terms of bodies that overlap, summed per target.
+
     """
     a = w.shape[0]
     if i.size == 0:
@@ -210,7 +219,7 @@ def _limits(q: np.ndarray, r: np.ndarray, segs: Segments, robot: complex,
 def slide_or_stop(z: np.ndarray, step: np.ndarray, r: np.ndarray, segs: Segments,
                   wall_now: np.ndarray, robot: complex, robot_radius: float) -> np.ndarray:
     """
-    The steps (a,) [m] the walls and the robot allow: a pedestrian is never pushed into either.
+    Return the steps (a,) [m] the walls and the robot allow: no pedestrian is pushed into either.
 
     A step is kept when it leaves the body's clearance to the walls, and its gap to the robot
     at the step's end, at least min(0, what they are without the step). Otherwise its part
@@ -252,7 +261,7 @@ def slide_or_stop(z: np.ndarray, step: np.ndarray, r: np.ndarray, segs: Segments
 def revert_overlaps(z: np.ndarray, step: np.ndarray, radii: np.ndarray, i: np.ndarray,
                     j: np.ndarray, gap: np.ndarray) -> np.ndarray:
     """
-    (a,) bool: the pedestrians that must stay at z so that no two bodies overlap more.
+    Return (a,) bool: the pedestrians that must stay at z so that no two bodies overlap more.
 
     A pair's gap after the steps must be at least min(0, its gap at z); both of a pair that
     fails stay where they were, and the test repeats until every pair passes (when all stay,

@@ -59,7 +59,7 @@ _DELAY = Fault('the command applied 100 ms late', control_delay=0.1)
 _DRIFT = Fault('odometry over-reports distance and rotation by 1 %', odom_scale=0.01)
 
 FAULT_PRESETS: dict[str, Fault] = {
-    'clean': Fault('no fault beyond the world\'s own'),
+    'clean': Fault("no fault beyond the world's own"),
     'dropout20_noise5cm': _DROPOUT,
     'delay100ms': _DELAY,
     'odom_drift1pct': _DRIFT,
@@ -75,7 +75,7 @@ def _compose(e: float, fault: float) -> float:
 
 
 def apply_faults(spec: WorldSpec, preset: str) -> WorldSpec:
-    """The world with the faults of `preset` added (see the module docstring)."""
+    """Return the world with the faults of `preset` added (see the module docstring)."""
     if not isinstance(preset, str) or preset not in FAULT_PRESETS:
         raise ValueError(f'faults: must be one of {", ".join(FAULT_PRESETS)}, got {preset!r}')
     f = FAULT_PRESETS[preset]

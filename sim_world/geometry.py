@@ -35,7 +35,7 @@ __all__ = ['circle', 'regular_polygon', 'rectangle', 'transform', 'translate',
 
 def regular_polygon(sides: int, radius: float, cx: float = 0.0, cy: float = 0.0,
                     rotation: float = 0.0) -> Polygon:
-    """A regular polygon with `sides` vertices on a circle of `radius` [m] around (cx, cy)."""
+    """Return a regular polygon of `sides` vertices on a circle of `radius` [m] around (cx, cy)."""
     if sides < 3 or not radius > 0.0:
         raise ValueError(f'regular polygon needs sides >= 3 and radius > 0, got {sides}, '
                          f'{radius}')
@@ -44,12 +44,12 @@ def regular_polygon(sides: int, radius: float, cx: float = 0.0, cy: float = 0.0,
 
 
 def circle(cx: float, cy: float, radius: float, segments: int = 24) -> Polygon:
-    """A circle of `radius` [m] around (cx, cy), as a regular polygon inscribed in it."""
+    """Return a circle of `radius` [m] around (cx, cy), as a regular polygon inscribed in it."""
     return regular_polygon(segments, radius, cx, cy)
 
 
 def rectangle(cx: float, cy: float, width: float, height: float, angle: float = 0.0) -> Polygon:
-    """A `width` x `height` [m] rectangle centred on (cx, cy), rotated by `angle` [rad]."""
+    """Return a `width` x `height` [m] rectangle centred on (cx, cy), rotated by `angle` [rad]."""
     if not (width > 0.0 and height > 0.0):
         raise ValueError(f'rectangle needs width and height > 0, got {width}, {height}')
     hw, hh = width / 2.0, height / 2.0
@@ -105,7 +105,7 @@ def oriented(geom):
 
 def polygon_segments(geoms) -> np.ndarray:
     """
-    The boundary segments of one polygon or a sequence of them, oriented.
+    Return the boundary segments of one polygon or a sequence of them, oriented.
 
     Returns an (m, 4) float64 array of (x0, y0, x1, y1) [m]; zero-length edges are dropped.
     Exteriors run counter-clockwise and holes clockwise, so the polygon's interior is always on

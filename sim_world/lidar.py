@@ -82,7 +82,7 @@ def cast_rays(ox: float, oy: float, heading: float, segs: np.ndarray, beams: int
               angle_min: float, increment: float, range_max: float,
               full_circle: bool) -> np.ndarray:
     """
-    True ranges [m] of `beams` rays from (ox, oy) against segments (m, 4); +inf for no hit.
+    Return true ranges [m] of `beams` rays from (ox, oy) against segments (m, 4); +inf: no hit.
 
     Ray k leaves at heading + angle_min + k * increment (world frame, increment > 0).
     """
@@ -129,7 +129,7 @@ class Lidar:
         return self.corrupt(true)
 
     def corrupt(self, true: np.ndarray) -> np.ndarray:
-        """True ranges -> reported ranges: noise, clipping, +inf beyond range and dropouts."""
+        """Turn true ranges into reported ones: noise, clipping, +inf beyond range and dropouts."""
         sp = self.spec
         far = ~(true <= sp.range_max)  # no return within range (also +inf)
         out = true + self._noise_rng.normal(0.0, sp.noise_std, true.size) if (

@@ -77,7 +77,7 @@ class Motion:
         return 0.0, 0.0
 
     def present(self, t: float) -> bool:
-        """True while the obstacle is in the arena at time t [s]."""
+        """Return True while the obstacle is in the arena at time t [s]."""
         return True
 
 
@@ -266,7 +266,7 @@ class KeyframeMotion(Motion):
 
 
 def route_points(spec: DynamicObstacleSpec) -> list[tuple[float, float]]:
-    """The route of a transit from its start (x, y): the waypoints, or a spline through them."""
+    """Return the route of a transit from its start (x, y): waypoints, or a spline through them."""
     pts = [(float(spec.x), float(spec.y))] + [tuple(map(float, w)) for w in spec.motion.waypoints]
     pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
     if not spec.motion.smooth or len(pts) < 3:
@@ -319,7 +319,7 @@ class TransitMotion(Motion):
 
 def make_motion(spec: DynamicObstacleSpec, local_verts: np.ndarray, local_segs: np.ndarray,
                 env: Environment, rng: np.random.Generator) -> Motion:
-    """The motion model of one moving obstacle (spec validated beforehand)."""
+    """Return the motion model of one moving obstacle (spec validated beforehand)."""
     kind = spec.motion.kind
     if kind == 'bounce':
         return BounceMotion(spec, local_verts, local_segs, env)

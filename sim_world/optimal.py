@@ -65,7 +65,7 @@ _ON_BOUNDARY = 1e-7  # [m] a midpoint this close to F counts as in F (rounding)
 def free_space(bounds, obstacles, radius: float, quad_segs: int = QUAD_SEGS,
                tol: float = SIMPLIFY_TOL):
     """
-    The free space F of a disc of `radius` [m]: a Polygon or MultiPolygon (maybe empty).
+    Return the free space F of a disc of `radius` [m]: a Polygon or MultiPolygon (maybe empty).
 
     The obstacles grow by (radius + tol) / cos(pi / (4 quad_segs)) with `quad_segs` chords per
     quarter circle and are then simplified by `tol` [m]: the grown polygons contain the exact
@@ -92,7 +92,7 @@ def fine_free_space(bounds, obstacles, radius: float):
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """z of the 2D cross product a x b, row-wise."""
+    """Return z of the 2D cross product a x b, row-wise."""
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
@@ -107,14 +107,14 @@ def _parts(free) -> list[Polygon]:
 
 
 def _part_holding(free, start, goal) -> Polygon | None:
-    """The connected part of F holding both start and goal, or None."""
+    """Return the connected part of F holding both start and goal, or None."""
     return next((p for p in _parts(free)
                  if shapely.intersects_xy(p, *start) and shapely.intersects_xy(p, *goal)), None)
 
 
 def reachable(bounds, obstacles, radius: float, start, goal) -> bool:
     """
-    True when start and goal lie in the same connected part of the free space.
+    Return True when start and goal lie in the same connected part of the free space.
 
     The fine inflation: a passage wider than 2.0024 radius is open (a corridor 1 cm wider than
     the robot's diameter, for any robot under 4 m across).
@@ -141,7 +141,7 @@ def _reflex_vertices(part: Polygon) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def _tangent(origin, direction, prev, nxt) -> np.ndarray:
-    """True where the line through origin along direction leaves corner prev-origin-nxt aside."""
+    """Return True where the line from origin along direction is tangent to prev-origin-nxt."""
     a = _cross(direction, prev - origin)
     b = _cross(direction, nxt - origin)
     return a * b >= -1e-12
@@ -158,7 +158,7 @@ class _Visibility:
         shapely.prepare(part)
 
     def visible(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where segment a -> b[k] stays in F (no proper crossing, midpoint in F)."""
+        """Return True where segment a -> b[k] stays in F (no proper crossing, midpoint in F)."""
         if not len(b):
             return np.zeros(0, dtype=bool)
         d = b - a  # all candidate segments against all edges, broadcast (k, E)
@@ -202,7 +202,7 @@ def _candidates(u: int, nodes, prev, nxt, inward, g, h, parent, closed):
 
 def _lazy_astar(nodes, prev, nxt, vis: _Visibility) -> tuple[float, list[int]]:
     """
-    A* from node 0 to node 1 over the visibility graph, built lazily.
+    Search A* from node 0 to node 1 over the visibility graph, built lazily.
 
     Nodes >= 2 are reflex vertices of F; an edge u-v is a candidate only if it is tangent at each
     reflex end (a shortest path never leaves a corner into the obstacle's side), keeps the path
@@ -259,7 +259,7 @@ def shortest_path(bounds, obstacles, radius: float, start, goal):
 
 def optimal_path(spec, *, to_tolerance: bool = False) -> tuple[float, list[tuple[float, float]]]:
     """
-    The optimal path of a WorldSpec: (length [m], waypoints); (inf, []) when unreachable.
+    Return the optimal path of a WorldSpec: (length [m], waypoints); (inf, []) when unreachable.
 
     The path ends at the goal point (DESIGN.md's optimal length). With `to_tolerance` it ends
     where it first enters the goal's tolerance disc, as a run does when it is judged arrived
@@ -286,7 +286,7 @@ def optimal_lengths(spec) -> tuple[float, float]:
 
 
 def path_until_within(path, goal, tol: float) -> tuple[float, list[tuple[float, float]]]:
-    """The prefix of a polyline up to its first point within `tol` of `goal`, and its length."""
+    """Return a polyline's prefix up to its first point within `tol` of `goal`, and its length."""
     g = np.asarray(goal, dtype=float)
     done, out = 0.0, [path[0]]
     if math.dist(path[0], goal) <= tol:
@@ -330,7 +330,7 @@ def main(argv: list[str] | None = None) -> int:
     from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError
     ap = argparse.ArgumentParser(prog='mld_nav optimal',
                                  description='optimal path length of scenarios (Markdown table)')
-    ap.add_argument('scenarios', nargs='*', help='files or names (default: the paper\'s 20)')
+    ap.add_argument('scenarios', nargs='*', help="files or names (default: the paper's 20)")
     ap.add_argument('--seeds', type=int, default=100, help='seeds 0..N-1 (default 100)')
     args = ap.parse_args(argv)
     if args.seeds < 1:

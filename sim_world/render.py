@@ -67,11 +67,11 @@ def _draw_walls(ax, bounds, thickness: float) -> None:
 def _arrow(ax, x: float, y: float, vx: float, vy: float) -> None:
     if math.hypot(vx, vy) > 1e-6:
         ax.annotate('', xy=(x + vx * ARROW_SECONDS, y + vy * ARROW_SECONDS), xytext=(x, y),
-                    arrowprops=dict(arrowstyle='->', color='black', lw=1.0))
+                    arrowprops={'arrowstyle': '->', 'color': 'black', 'lw': 1.0})
 
 
 def _initial_velocity(motion, x: float, y: float) -> tuple[float, float]:
-    """The velocity [m/s] a moving obstacle starts with (for the arrow at t = 0)."""
+    """Return the velocity [m/s] a moving obstacle starts with (for the arrow at t = 0)."""
     if motion.kind in ('bounce', 'random_walk'):
         return motion.speed * math.cos(motion.heading), motion.speed * math.sin(motion.heading)
     if motion.kind in ('patrol', 'transit', 'social') and motion.waypoints:
@@ -117,7 +117,7 @@ def draw_world(ax, spec, *, t: float = 0.0, optimal=None, arrows: bool = True,
 
 
 def robot_outline(robot, x: float, y: float, theta: float) -> list[tuple[float, float]]:
-    """The corners [m] of the robot's footprint at pose (x, y, theta), world frame."""
+    """Return the corners [m] of the robot's footprint at pose (x, y, theta), world frame."""
     c, si = math.cos(theta), math.sin(theta)
     return [(x + c * a - si * b, y + si * a + c * b) for a, b in robot.outline()]
 
@@ -145,10 +145,10 @@ def draw_obstacle_states(ax, states, *, arrows: bool = True, alpha: float = 0.85
 
 
 def draw_trajectory(ax, xs, ys=None, **kw) -> None:
-    """Plot a robot trajectory: draw_trajectory(ax, xs, ys) or draw_trajectory(ax, [(x, y)])."""
+    """Plot a robot trajectory, given as (ax, xs, ys) or as (ax, [(x, y)])."""
     if ys is None:
         xs, ys = zip(*xs) if len(xs) else ((), ())
-    style = dict(color='#1a1a1a', lw=1.5, zorder=6)
+    style = {'color': '#1a1a1a', 'lw': 1.5, 'zorder': 6}
     style.update(kw)
     ax.plot(xs, ys, **style)
 
@@ -238,7 +238,7 @@ def contact_sheet_main(argv: list[str] | None = None) -> int:
     ap.add_argument('--out', default='.', help='output folder (writes contact_sheet.png)')
     ap.add_argument('--seed', type=int, default=0)
     ap.add_argument('--dir', default=None, help='a folder of scenario files '
-                    '(default: the paper\'s 20 environments, one category per row)')
+                    "(default: the paper's 20 environments, one category per row)")
     args = ap.parse_args(argv)
     rows = _sheet_names(args.dir)
     if not rows:

@@ -44,7 +44,7 @@ def _finite_or_zero(value: float) -> float:
 
 def limit_command(cmd: Twist2D, current: Twist2D, robot: RobotSpec, dt: float) -> Twist2D:
     """
-    The velocity the robot actually reaches over a step of `dt` [s] when asked for `cmd`.
+    Return the velocity the robot actually reaches over a step of `dt` [s] when asked for `cmd`.
 
     A NaN or infinite component is replaced by 0 (a safe stop request). The request is clamped
     to the velocity limits (min_v..max_v, +-max_omega), then the change from `current` is
@@ -61,7 +61,7 @@ def limit_command(cmd: Twist2D, current: Twist2D, robot: RobotSpec, dt: float) -
 
 def lagged(target: Twist2D, current: Twist2D, lag: float, h: float) -> Twist2D:
     """
-    The velocity after `h` [s] of a first-order response of time constant `lag` [s] to `target`.
+    Return the velocity after `h` [s] of a first-order lag (time constant `lag` [s]) to `target`.
 
     v(h) = target + (current - target) exp(-h / lag), held constant over the sub-step that
     follows (the simulator's sub-steps are short next to `lag`). lag = 0 reaches it at once.
@@ -103,12 +103,12 @@ def footprint_corners(pose: Pose2D, side: float) -> np.ndarray:
 
 
 def footprint_polygon(pose: Pose2D, side: float) -> Polygon:
-    """The square footprint at `pose` as a shapely Polygon."""
+    """Return the square footprint at `pose` as a shapely Polygon."""
     return shapely.polygons(footprint_corners(pose, side))
 
 
 def outline_polygon(pose: Pose2D, outline: np.ndarray) -> Polygon:
-    """A footprint given by its corners (k, 2) [m] in the base frame, placed at `pose`."""
+    """Return a footprint given by its corners (k, 2) [m] in the base frame, placed at `pose`."""
     c, s = math.cos(pose.theta), math.sin(pose.theta)
     rot = np.array([[c, s], [-s, c]])
     return shapely.polygons(outline @ rot + (pose.x, pose.y))

@@ -108,7 +108,7 @@ class Scenario:
 
 
 def scenario_path(name: str | Path) -> Path:
-    """A scenario file by path, or by name ('mix_1') in config/scenarios or the share dir."""
+    """Find a scenario file by path, or by name ('mix_1') in config/scenarios or the share dir."""
     p = Path(name)
     if p.suffix in ('.yaml', '.yml') or p.exists():
         return p
@@ -175,7 +175,7 @@ def _template_vertices(p: dict) -> int:
 
 
 def _check_budget(sc: Scenario, top: Where) -> None:
-    """The counts together: obstacles, their vertices and the steps of a run stay bounded."""
+    """Check the counts together: obstacles, their vertices and the steps of a run stay bounded."""
     extras = [e for e in (sc.randomisation.extra_static, sc.randomisation.extra_dynamic) if e]
     obstacles = len(sc.static) + len(sc.dynamic) + sum(e.count[1] for e in extras)
     if obstacles > MAX_OBSTACLES:
@@ -238,7 +238,7 @@ def _check_nominal(sc: Scenario, top: Where) -> None:
 
 
 def _check_lanes(sc: Scenario, top: Where, polys, names) -> None:
-    """A patrol or keyframed path must not run through a static obstacle (nominal world)."""
+    """Check that no patrol or keyframed path runs through a static obstacle (nominal world)."""
     from sim_world.scenario_random import path_lane
     for i, item in enumerate(sc.dynamic):
         lane = path_lane(item, 0.0)

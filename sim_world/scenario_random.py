@@ -49,7 +49,7 @@ class _Reject(Exception):
 
 
 def _draw(rng: np.random.Generator, v, integer: bool = False):
-    """A value that may be a [lo, hi] range: drawn uniformly (integers inclusive)."""
+    """Return a value that may be a [lo, hi] range: drawn uniformly (integers inclusive)."""
     if not isinstance(v, tuple):
         return v
     lo, hi = v
@@ -99,7 +99,7 @@ def _reach(shape: Polygon) -> float:
 
 
 def path_lane(item, margin: float):
-    """The area a scripted mover (patrol, keyframes) sweeps, grown by margin [m]; else None."""
+    """Return the area a scripted mover (patrol, keyframes) sweeps grown by margin [m], or None."""
     m = item.motion
     if m['kind'] in ROUTE_KINDS:
         if m['kind'] == 'social':
@@ -182,7 +182,7 @@ def _footprint_ok(sc, swept: Polygon, start_shape: Polygon, statics, movers,
 
 
 def _draw_motion(sc, rng, m: dict, dx: float, dy: float) -> MotionSpec:
-    """The concrete motion of a moving obstacle: ranges drawn, path shifted by (dx, dy)."""
+    """Return the concrete motion of a moving obstacle: ranges drawn, path shifted by (dx, dy)."""
     rz, kind = sc.randomisation, m['kind']
     speed = m.get('speed')
     if speed is None:
@@ -262,7 +262,7 @@ def _draw_dynamics(sc, rng, statics) -> list[DynamicObstacleSpec]:
 
 
 def instantiate(sc, seed: int, dynamic: bool = True) -> WorldSpec:
-    """The concrete WorldSpec of scenario `sc` for `seed`; dynamic=False freezes the movers."""
+    """Draw the concrete WorldSpec of scenario `sc` for `seed`; dynamic=False freezes movers."""
     if not isinstance(seed, numbers.Integral) or isinstance(seed, bool) or seed < 0:
         raise ScenarioError(f'{sc.source}: seed: must be an integer >= 0, got {seed!r}')
     rng = np.random.Generator(np.random.PCG64(int(seed)))

@@ -34,7 +34,8 @@ from sim_world.spec import LidarSpec, MOTION_KINDS, OdometrySpec, RobotSpec
 
 __all__ = ['read_bounds', 'read_robot', 'read_odometry', 'read_lidar', 'read_dynamic',
            'read_randomisation',
-           'Randomisation', 'ExtraObstacles', 'StaticItem', 'DynamicItem', 'MOTION_FIELDS', 'ROUTE_KINDS']
+           'Randomisation', 'ExtraObstacles', 'StaticItem', 'DynamicItem', 'MOTION_FIELDS',
+           'ROUTE_KINDS']
 
 _ROBOT_LIMITS = {'side': {'gt': 0.0}, 'max_v': {'gt': 0.0}, 'min_v': {'le': 0.0},
                  'max_omega': {'gt': 0.0}, 'acc_v': {'gt': 0.0}, 'acc_omega': {'gt': 0.0},
@@ -93,7 +94,7 @@ class DynamicItem:
 
 
 def read_bounds(v, where: Where) -> tuple[float, float, float, float]:
-    """A rectangle [xmin, ymin, xmax, ymax] [m] with xmin < xmax and ymin < ymax."""
+    """Read a rectangle [xmin, ymin, xmax, ymax] [m] with xmin < xmax and ymin < ymax."""
     ok = isinstance(v, list) and len(v) == 4 and all(
         isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in v)
     if not ok:
@@ -105,7 +106,7 @@ def read_bounds(v, where: Where) -> tuple[float, float, float, float]:
 
 
 def read_robot(data, where: Where) -> RobotSpec:
-    """The `robot` section; defaults are the paper profile (RobotSpec's defaults)."""
+    """Read the `robot` section; defaults are the paper profile (RobotSpec's defaults)."""
     default = RobotSpec()
     table = {name: Field('number', default=getattr(default, name), **limits)
              for name, limits in _ROBOT_LIMITS.items()}
@@ -142,15 +143,15 @@ def _read_footprint(data, where: Where, side_given: bool) -> dict:
 
 
 def read_odometry(data, where: Where) -> OdometrySpec:
-    """The `odometry` section: how odometry errs (defaults: it is the true pose)."""
-    scale, noise = Field('number', default=0.0, ge=-0.5, le=0.5), Field('number', default=0.0,
-                                                                         ge=0.0)
+    """Read the `odometry` section: how odometry errs (defaults: it is the true pose)."""
+    scale = Field('number', default=0.0, ge=-0.5, le=0.5)
+    noise = Field('number', default=0.0, ge=0.0)
     table = {f.name: noise if f.name.endswith('_noise') else scale for f in fields(OdometrySpec)}
     return OdometrySpec(**check_mapping(data, where, table))
 
 
 def read_lidar(data, where: Where) -> LidarSpec:
-    """The `lidar` section (angles in degrees); defaults are the paper profile."""
+    """Read the `lidar` section (angles in degrees); defaults are the paper profile."""
     d = LidarSpec()
     table = {'beams': Field('int', default=d.beams, ge=1, le=MAX_BEAMS),
              'fov_deg': Field('number', default=360.0, gt=0.0, le=360.0),
@@ -176,7 +177,8 @@ def read_lidar(data, where: Where) -> LidarSpec:
                      angle_min=-fov / 2.0 if amin is None else math.radians(amin),
                      range_min=v['range_min'], range_max=v['range_max'],
                      noise_std=v['noise_std'], dropout=v['dropout'], rate=v['rate'],
-                     latency=v['latency'], spurious=v['spurious'], mount=Pose2D(mount['x'], mount['y'], math.radians(mount['theta_deg'])))
+                     latency=v['latency'], spurious=v['spurious'],
+                     mount=Pose2D(mount['x'], mount['y'], math.radians(mount['theta_deg'])))
 
 
 def _read_keyframes(m: dict, where: Where) -> None:
@@ -202,7 +204,7 @@ def _read_keyframes(m: dict, where: Where) -> None:
 
 
 def read_motion(data, where: Where, robot: RobotSpec) -> dict:
-    """A `motion` mapping: kind plus the fields of that kind (others are errors)."""
+    """Read a `motion` mapping: kind plus the fields of that kind (others are errors)."""
     kind = data.get('kind') if isinstance(data, dict) else None
     if kind not in MOTION_KINDS:
         raise where.key('kind').error(f'must be one of {", ".join(MOTION_KINDS)}; got {kind!r}')
@@ -313,8 +315,8 @@ def _read_extra(data, where: Where, bounds, robot: RobotSpec, moving: bool):
                      turn_rate=Field('number', default=0.5, ge=0.0))
     d = check_mapping(data, where, table)
     region = read_bounds(d['region'], where.key('region'))
-    extra = dict(count=_int_range(d['count'], where.key('count')), region=region,
-                 shapes=_read_templates(d['shapes'], where.key('shapes')), gap=d['gap'])
+    extra = {'count': _int_range(d['count'], where.key('count')), 'region': region,
+             'shapes': _read_templates(d['shapes'], where.key('shapes')), 'gap': d['gap']}
     if moving:
         for i, k in enumerate(d['motions']):
             if k not in ('bounce', 'random_walk'):
@@ -325,7 +327,7 @@ def _read_extra(data, where: Where, bounds, robot: RobotSpec, moving: bool):
 
 
 def read_randomisation(data, where: Where, bounds, robot: RobotSpec) -> Randomisation:
-    """The `randomisation` block; an absent block means nothing is re-drawn."""
+    """Read the `randomisation` block; an absent block means nothing is re-drawn."""
     d = check_mapping(data, where, {
         'static': Field('mapping', default={}), 'dynamic': Field('mapping', default={}),
         'extra_static': Field('mapping'), 'extra_dynamic': Field('mapping'),

@@ -35,9 +35,11 @@ import re
 import reprlib
 from typing import Any
 
-__all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value', 'load_yaml',
-           'decode_text', 'show', 'file_stem', 'MAX_ABS', 'MAX_INT', 'MAX_ITEMS', 'MAX_STRING',
-           'MAX_NAME', 'MAX_BEAMS']
+# load_yaml and decode_text come from the module __getattr__ below (scenario_yaml imports this
+# module, so they cannot be imported at the top): pyflakes cannot see them.
+__all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value',  # noqa: F822
+           'load_yaml', 'decode_text', 'show', 'file_stem', 'MAX_ABS', 'MAX_INT', 'MAX_ITEMS',
+           'MAX_STRING', 'MAX_NAME', 'MAX_BEAMS']
 
 MAX_ABS = 1e6  # |number| (m, s, deg, m/s, ...): anything larger is a mistake
 MAX_INT = 1000  # integers (segments, sides, attempts) unless their field sets `le`
@@ -55,7 +57,7 @@ class ScenarioError(ValueError):
 
 
 def show(v: Any) -> str:
-    """A value for an error message, shortened (a huge or deeply nested one stays short)."""
+    """Return a value for an error message, shortened (a huge or deeply nested one stays short)."""
     return _SHOW.repr(v)
 
 
@@ -73,7 +75,7 @@ class Where:
     path: str = ''
 
     def key(self, name: str) -> Where:
-        """The field `name` of this mapping."""
+        """Return the field `name` of this mapping."""
         return Where(self.source, f'{self.path}.{name}' if self.path else name)
 
     def index(self, i: int) -> Where:
@@ -81,7 +83,7 @@ class Where:
         return Where(self.source, f'{self.path}[{i}]')
 
     def error(self, reason: str) -> ScenarioError:
-        """A ScenarioError for this place."""
+        """Return a ScenarioError for this place."""
         return ScenarioError(f'{self.source}: {self.path or "<top level>"}: {reason}')
 
 

@@ -72,7 +72,7 @@ SHAPE_TYPES: dict[str, dict[str, Field]] = {
 
 
 def shape_fields(kind: str, template: bool = False) -> dict[str, Field]:
-    """The Fields of a shape type; in a template (extra obstacles) numbers may be ranges."""
+    """Return the Fields of a shape type; in a template (extra obstacles) numbers may be ranges."""
     fields = dict(_COMMON, **SHAPE_TYPES[kind])
     if template:  # (an integer keeps its cap as a range)
         fields = {k: replace(f, kind='number_or_range', le=MAX_INT if f.kind == 'int' and
@@ -106,7 +106,7 @@ def _circle_points(cx: float, cy: float, r: float, a0: float, a1: float, n: int)
 
 
 def _u_trap(p: dict, where: Where) -> Polygon:
-    """A U whose opening faces `angle_deg`: back wall and two arms of `thickness`."""
+    """Return a U whose opening faces `angle_deg`: back wall and two arms of `thickness`."""
     w, d, t = p['width'], p['depth'], p['thickness']
     if t >= w / 2.0 or t >= d:
         raise where.key('thickness').error(
@@ -118,7 +118,7 @@ def _u_trap(p: dict, where: Where) -> Polygon:
 
 
 def _l_shape(p: dict, where: Where) -> Polygon:
-    """An L: arm a along `angle_deg`, arm b 90 deg counter-clockwise of it, from `corner`."""
+    """Return an L: arm a along `angle_deg`, arm b 90 deg counter-clockwise of it, at `corner`."""
     a, b, t = p['length_a'], p['length_b'], p['thickness']
     if t >= a or t >= b:
         raise where.key('thickness').error(
@@ -127,7 +127,7 @@ def _l_shape(p: dict, where: Where) -> Polygon:
 
 
 def _bowl(p: dict) -> Polygon:
-    """An arc of a ring whose hollow side faces `angle_deg` (a bowl facing that way)."""
+    """Return an arc of a ring whose hollow side faces `angle_deg` (a bowl facing that way)."""
     r, t, n = p['radius'], p['thickness'], p['segments']
     half = math.radians(p['span_deg']) / 2.0
     outer = _circle_points(0.0, 0.0, r + t, math.pi - half, math.pi + half, n + 1)
@@ -136,7 +136,7 @@ def _bowl(p: dict) -> Polygon:
 
 
 def _local_shape(p: dict, where: Where) -> Polygon:
-    """The shape around its reference point, before rotation by angle_deg and translation."""
+    """Return the shape about its reference point, before rotation by angle_deg and translation."""
     kind = p['type']
     if kind == 'circle':
         n = p['segments']

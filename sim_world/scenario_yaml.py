@@ -73,9 +73,11 @@ def _expanded_size(root) -> int:
 
 class _StrictLoader(getattr(yaml, 'CSafeLoader', yaml.SafeLoader)):
     """
-    PyYAML's safe loader (on libyaml when PyYAML has it: ten times faster), but a key given
-    twice in one mapping is an error, not the last; a document larger than MAX_YAML_NODES
-    with its aliases expanded is refused before it is built.
+    PyYAML's safe loader, refusing duplicate keys and oversized documents.
+
+    It runs on libyaml when PyYAML has it (ten times faster). A key given twice in one mapping
+    is an error, not the last; a document larger than MAX_YAML_NODES with its aliases expanded
+    is refused before it is built.
     """
 
     def get_single_data(self):
@@ -115,7 +117,7 @@ _StrictLoader.add_constructor('tag:yaml.org,2002:int', _StrictLoader.construct_y
 
 
 def decode_text(data: bytes, source: str) -> str:
-    """A scenario file's bytes as text: at most MAX_FILE_BYTES, UTF-8, else a ScenarioError."""
+    """Decode a scenario file's bytes: at most MAX_FILE_BYTES of UTF-8, else a ScenarioError."""
     if len(data) > MAX_FILE_BYTES:
         raise ScenarioError(f'{source}: <top level>: the file has {len(data)} bytes, more than '
                             f'the {MAX_FILE_BYTES} a scenario may have')
@@ -127,7 +129,7 @@ def decode_text(data: bytes, source: str) -> str:
 
 
 def _flow_depth(text: str) -> int:
-    """The deepest nesting of [ and { (an over-estimate: brackets in strings count too)."""
+    """Return the deepest nesting of [ and { (an over-estimate: brackets in strings count too)."""
     b = np.frombuffer(text.encode('utf-8', 'replace'), dtype=np.uint8)
     steps = (b == ord('[')).astype(np.int32) + (b == ord('{')) - (b == ord(']')) - (b == ord('}'))
     return int(np.cumsum(steps).max(initial=0))

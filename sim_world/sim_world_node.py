@@ -229,7 +229,7 @@ class SimWorldNode(Node):
         self._check_end()
 
     def _check_end(self) -> None:
-        """The harness's end rules (the recorder adds 'stuck'); lock-step stops stepping."""
+        """Apply the harness's end rules (the recorder adds 'stuck'); lock-step stops stepping."""
         w = self.world
         if self._collided:
             why = 'collision'

@@ -74,7 +74,7 @@ class RobotSpec:
         return max(math.hypot(x, y) for x, y in self.points)
 
     def outline(self) -> tuple[tuple[float, float], ...]:
-        """The footprint's corners [m] in the base frame, counter-clockwise."""
+        """Return the footprint's corners [m] in the base frame, counter-clockwise."""
         if self.footprint == 'square':
             h = self.side / 2.0
             return ((h, h), (-h, h), (-h, -h), (h, -h))
@@ -127,7 +127,7 @@ class OdometrySpec:
 
     @property
     def perfect(self) -> bool:
-        """True when odometry is the true pose."""
+        """Return True when odometry is the true pose."""
         return not (self.v_scale or self.omega_scale or self.v_noise or self.omega_noise)
 
 

@@ -117,7 +117,7 @@ def _check_keyframes(kf, period: float, where: str) -> None:
                'is 0, so the last keyframe must close the loop (same x, y as the first)')
     else:
         _check(period >= span - 1e-9, f'{where}.period',
-               f'must be >= the keyframes\' time span {span:g}, got {period:g}')
+               f"must be >= the keyframes' time span {span:g}, got {period:g}")
 
 
 def _check_motion(ob: DynamicObstacleSpec, where: str) -> None:

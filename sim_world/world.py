@@ -184,7 +184,7 @@ class World:
 
     # ---------------------------------------------------------------- sensing
     def footprint(self, pose: Pose2D | None = None) -> Polygon:
-        """The robot's footprint at `pose` (default: now) [m]."""
+        """Return the robot's footprint at `pose` (default: now) [m]."""
         if pose is None:
             if self._footprint_cache[0] is not self.pose:
                 self._footprint_cache = (self.pose, self._footprint_at(self.pose))
@@ -198,16 +198,16 @@ class World:
 
     @property
     def odometry_pose(self) -> Pose2D:
-        """The pose the robot's odometry reports (odom frame = world frame at the start)."""
+        """Return the pose the robot's odometry reports (odom frame = world frame at the start)."""
         return self.pose if self._odometry is None else self._odometry[0]
 
     @property
     def odometry_velocity(self) -> Twist2D:
-        """The velocity the robot's odometry reports (robot frame)."""
+        """Return the velocity the robot's odometry reports (robot frame)."""
         return self.velocity if self._odometry is None else self._odometry[1]
 
     def scan(self) -> Scan:
-        """A lidar scan at the current time, from the sensor at spec.lidar.mount."""
+        """Return a lidar scan at the current time, from the sensor at spec.lidar.mount."""
         li = self.spec.lidar
         sensor = self.pose.compose(li.mount)
         segs = self._static_segs
@@ -249,7 +249,7 @@ class World:
         return states
 
     def static_map(self) -> StaticMap:
-        """The walled bounds and the static obstacles, for map-based planners."""
+        """Return the walled bounds and the static obstacles, for map-based planners."""
         return StaticMap(self.spec.bounds, tuple(self.spec.static_obstacles))
 
     # ---------------------------------------------------------------- stepping
@@ -279,7 +279,7 @@ class World:
         return self.collided
 
     def _pieces(self, t0: float, t1: float) -> list[tuple[float, float]]:
-        """The step cut where a delayed command takes effect, and into LAG_STEP under a lag."""
+        """Cut the step where a delayed command takes effect, and into LAG_STEP under a lag."""
         cuts = [t for t, _ in self._pending if t0 + 1e-9 < t < t1 - 1e-9]
         lag = self.spec.robot.actuator_lag
         if lag > 0.0:
@@ -312,7 +312,7 @@ class World:
         self._integrate_odometry(self.velocity, h, noise)
 
     def _odometry_noise(self) -> tuple[float, float]:
-        """The odometry's velocity errors over the next step, (v [m/s], omega [rad/s])."""
+        """Return the odometry's velocity errors over the next step, (v [m/s], omega [rad/s])."""
         o = self.spec.odometry
         if self._odometry is None or not (o.v_noise or o.omega_noise):
             return 0.0, 0.0
@@ -351,7 +351,7 @@ class World:
                 m.advance(t0, t1, f, s)
 
     def _advance_clock(self, dt: float) -> float:
-        """The time after one more step of dt [s]: a compensated (Neumaier) sum of the steps."""
+        """Return the time after one more step of dt [s], a compensated (Neumaier) sum of steps."""
         total, err = self._clock
         new = total + dt
         err += (total - new) + dt if abs(total) >= abs(dt) else (dt - new) + total
@@ -385,4 +385,3 @@ class World:
             return d
 
         return first_collision(distance, dt, bound)
-

@@ -24,7 +24,8 @@ import pathlib
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
-os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(ROOT / 'config' / 'dds' / 'fastdds_shm_only.xml')
+DDS_PROFILE = ROOT / 'config' / 'dds' / 'fastdds_shm_only.xml'
+os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(DDS_PROFILE)
 os.environ['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'

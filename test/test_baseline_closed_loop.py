@@ -20,7 +20,7 @@ from sim_world.scenario import parse_scenario
 
 END_STATES = ('reached', 'collision', 'timeout', 'stuck', 'planner_failed')
 
-BLOCK = '''
+BLOCK = """
 name: block
 category: custom
 bounds: [0, 0, 10, 6]
@@ -29,10 +29,10 @@ goal: {x: 9, y: 3, tolerance: 0.3}
 time_limit: 40
 static_obstacles:
   - {type: rectangle, center: [5, 3.2], width: 1.0, height: 1.6}
-'''
+"""
 
 # a cup open toward the robot: the classic local minimum of goal-greedy planners
-CUP = '''
+CUP = """
 name: cup
 category: custom
 bounds: [0, 0, 12, 10]
@@ -43,10 +43,10 @@ static_obstacles:
   - {type: rectangle, center: [6.5, 5], width: 0.3, height: 4.0}
   - {type: rectangle, center: [5.25, 6.85], width: 2.5, height: 0.3}
   - {type: rectangle, center: [5.25, 3.15], width: 2.5, height: 0.3}
-'''
+"""
 
 # a ball rolling head-on at the robot along its straight line to the goal
-HEAD_ON = '''
+HEAD_ON = """
 name: head_on
 category: custom
 bounds: [0, 0, 12, 6]
@@ -58,7 +58,7 @@ dynamic_obstacles:
     shape: {type: circle, radius: 0.35, segments: 16}
     position: [8, 3]
     motion: {kind: bounce, speed: 1.0, heading_deg: 180}
-'''
+"""
 
 
 def run(text, planner, seed=0, dynamic=True):

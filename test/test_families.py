@@ -45,7 +45,7 @@ SEEDS = [s for split in ('train', 'validation', 'test') for s in SPLITS[split][:
 
 @pytest.fixture(scope='module')
 def worlds():
-    """family -> [WorldSpec] for the first PER_SPLIT seeds of each split."""
+    """Map each family to [WorldSpec] for the first PER_SPLIT seeds of each split."""
     return {name: [fam.instantiate(seed) for seed in SEEDS] for name, fam in FAMILIES.items()}
 
 
@@ -233,7 +233,7 @@ def test_registry_and_bad_input():
 
 
 def _boxed_goal(ctx):
-    """A layout whose goal is walled in: never solvable."""
+    """Return a layout whose goal is walled in: never solvable."""
     ring = shapely.box(6.0, 1.0, 9.0, 4.0).difference(shapely.box(6.5, 1.5, 8.5, 3.5))
     return Draft((0.0, 0.0, 10.0, 5.0), Pose2D(1.0, 2.5, 0.0), (7.5, 2.5), [ring])
 
@@ -246,10 +246,10 @@ def test_no_solvable_world_is_a_clear_error():
 
 
 def _spec(**kw) -> WorldSpec:
-    base = dict(name='t', category='custom', bounds=(0.0, 0.0, 10.0, 5.0),
-                start=Pose2D(1.0, 2.5, 0.0), goal=(9.0, 2.5), goal_tolerance=0.3,
-                time_limit=60.0, robot=ROBOT_PROFILES['paper'], lidar=LIDAR_PROFILES['lds'],
-                static_obstacles=(), dynamic_obstacles=())
+    base = {'name': 't', 'category': 'custom', 'bounds': (0.0, 0.0, 10.0, 5.0),
+            'start': Pose2D(1.0, 2.5, 0.0), 'goal': (9.0, 2.5), 'goal_tolerance': 0.3,
+            'time_limit': 60.0, 'robot': ROBOT_PROFILES['paper'], 'lidar': LIDAR_PROFILES['lds'],
+            'static_obstacles': (), 'dynamic_obstacles': ()}
     base.update(kw)
     return WorldSpec(**base)
 

@@ -38,7 +38,7 @@ def core_modules():
     return mods
 
 
-BLOCKER = '''
+BLOCKER = """
 import importlib.abc, sys
 BLOCKED = {blocked!r}
 class Block(importlib.abc.MetaPathFinder):
@@ -59,7 +59,7 @@ for mod in {mods!r}:
     if bad:
         failed.append((mod, 'imported ' + ', '.join(bad)))
 print(repr(failed))
-'''
+"""
 
 
 def _run_blocked(mods, blocked):

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The impact velocity of a collision: what the robot met the obstacle with, and whether it stood."""
+"""The impact velocity of a collision: the robot's speed at the obstacle, and if it stood."""
 
 import math
 

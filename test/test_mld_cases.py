@@ -66,9 +66,12 @@ def test_named_case_reaches_the_goal_safely(name):
 
 
 def test_fig2_obstacle_velocity_is_predicted_and_the_path_left_to_priority():
-    """Paper Fig. 2: the obstacle's velocity vector is estimated and, while its predicted
-    trajectory lies on the way to the goal, the robot is in the priority behaviour, not
-    driving straight at the goal (Fig. 6 'intersects the path?')."""
+    """
+    Paper Fig. 2: the obstacle's velocity is estimated and the robot turns to priority.
+
+    While the obstacle's predicted trajectory lies on the way to the goal, the robot is in the
+    priority behaviour, not driving straight at the goal (Fig. 6 'intersects the path?').
+    """
     ep = run_episode(CASES['fig2_same_speed_ahead'], 'mld', keep_decisions=True)
     assert ep.metrics.success
     movers = [[t for t in d.debug.tracks if t.dynamic] for d in ep.decisions[5:40]]
@@ -102,8 +105,12 @@ def test_turtlebot3_profile_leaves_a_u_trap_past_a_slow_walker():
 
 
 def test_debug_read_after_the_run_equals_the_debug_read_at_each_step():
-    """The debug records are built when first read (debug.Deferred), from a snapshot of their
-    step: read after the run they are the ones read while it ran, and the run is the same."""
+    """
+    Debug records read after the run are those read at each step, and the run is the same.
+
+    The debug records are built when first read (debug.Deferred), from a snapshot of their
+    step.
+    """
     from mld_nav.harness import limits_for
     from mld_nav.mld.planner import MLDPlanner
 

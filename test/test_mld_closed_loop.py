@@ -12,7 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""MLD in closed loop in the paper's 20 environments (reduced: one seed each, moving obstacles).
+"""
+MLD in closed loop in the paper's 20 environments (reduced: one seed each, moving obstacles).
 
 The full table (20 seeds, optimality beside the paper's Table 1) is
 `benchmarks/mld_closed_loop.py`.

@@ -165,13 +165,13 @@ def crossing(t0, times, start, velocity):
 
 
 def evade_loop(contact, start, velocity, radius, steps=20, lim=LIM):
-    """The robot evading every step; returns the smallest gap to the obstacle [m]."""
+    """Run the robot evading every step; return the smallest gap to the obstacle [m]."""
     times = 0.1 * np.arange(1, 21)
     pose, vel, worst = Pose2D(0, 0, 0), Twist2D(), math.inf
     for k in range(steps):
         future = crossing(0.1 * k, times, start, velocity)
         vel = evasive_command(pose, vel, lim, contact, future, np.array([radius]),
-                                    times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
+                              times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
         pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
         worst = min(worst, math.hypot(pose.x - future[0, 0, 0], pose.y - future[0, 0, 1])
                     - radius)
@@ -235,7 +235,7 @@ def test_evasion_backs_away_when_pinned_and_the_base_can_reverse(min_v, escapes)
 
 
 def flat_wall_scan(n=360):
-    """A flat wall along y = 1 (x in -1..1) seen from the origin."""
+    """Return a flat wall along y = 1 (x in -1..1) seen from the origin."""
     ang = -math.pi + 2 * math.pi / n * np.arange(n)
     with np.errstate(divide='ignore'):
         r = np.where(np.sin(ang) > 0, 1.0 / np.sin(ang), np.inf)

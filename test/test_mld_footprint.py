@@ -168,8 +168,12 @@ def test_offset_rectangle_drives_through_the_door_the_bounding_square_refuses():
 
 
 def test_offset_rectangle_up_to_a_wall_keeps_its_real_front_clear():
-    """A goal just before a wall: the square model thinks its front 0.3 m ahead and drives
-    the real front (0.5 m) into the wall; the true footprint stops short of it."""
+    """
+    A goal just before a wall: the true footprint stops short of the wall.
+
+    The square model thinks its front 0.3 m ahead and drives the real front (0.5 m) into the
+    wall.
+    """
     spec = world('wall_ahead', [], (1.0, 1.5, 0.0), (5.62, 1.5), (0.0, 0.0, 6.0, 3.0),
                  tolerance=0.12, time_limit=30.0)
     true = drive(spec, footprint=RECT)

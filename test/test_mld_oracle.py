@@ -38,11 +38,13 @@ def oracle():
 
 @pytest.fixture(scope='module')
 def mix_4_seed_1210():
-    """A run MLD loses: a ball that bounces runs into it, and perfect prediction avoids it.
-    It is outside the acceptance set, where MLD has lost no run since the seventeenth
-    session's surface memory; the fixture was that set's mix_4 seed 7 until then (16 until
-    the sixteenth session's turn rule, 7 until the fifteenth's young-track rule, 9 until the
-    fourteenth's carving)."""
+    """
+    Return mix_4 seed 1210, a run MLD loses: a ball that bounces runs into it.
+
+    Perfect prediction avoids it.
+
+    The run is outside the acceptance set, on which MLD loses no run.
+    """
     return load_scenario('mix_4').instantiate(1210, dynamic=True)
 
 

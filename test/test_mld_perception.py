@@ -133,8 +133,11 @@ def test_on_a_partial_scan_the_ends_at_the_field_of_view_are_hidden():
 
 
 def polygon_scan(shape, beams=720):
-    """A noise-free 360-degree scan (to 6 m) of a shapely polygon from the origin, by the
-    simulator's ray caster."""
+    """
+    Return a noise-free 360-degree scan (to 6 m) of a shapely polygon from the origin.
+
+    The scan comes from the simulator's ray caster.
+    """
     ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments([shape]), beams, -math.pi,
                        2 * math.pi / beams, 6.0, True)
     return Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0)

@@ -41,8 +41,12 @@ def planner(goal=(5.0, 0.0)):
 
 
 def within_limits(cmd: Twist2D, ref: Twist2D, limits=LIMITS) -> bool:
-    """Velocity limits, and acceleration limits around the reference (itself clipped into the
-    velocity limits: a measured speed above max_v is answered with max_v)."""
+    """
+    Return the velocity limits, and the acceleration limits around the reference.
+
+    The reference is itself clipped into the velocity limits: a measured speed above max_v is
+    answered with max_v.
+    """
     dt = limits.control_period
     ref = Twist2D(min(max(ref.v, limits.min_v), limits.max_v),
                   min(max(ref.omega, -limits.max_omega), limits.max_omega))
@@ -95,7 +99,7 @@ def test_nan_inf_and_negative_beams_are_ignored():
     r[120:240] = -1.0
     r[240:250] = 0.0
     d = planner().step(free_scan(r=0.0) if False else Scan(r, -math.pi, 2 * math.pi / 360,
-                                                              0.05, 6.0),
+                                                           0.05, 6.0),
                        Pose2D(), Twist2D(), 0.0)
     assert d.reason == '' and d.debug.mode == 'goal_seeking' and d.cmd.v > 0.0
 
@@ -162,8 +166,8 @@ def test_slower_near_obstacles():
     assert v_near < v_free
 
 
-ranges = st.lists(st.one_of(st.floats(-1.0, 8.0), st.sampled_from([math.nan, math.inf,
-                                                                     -math.inf, 0.0])),
+ranges = st.lists(st.one_of(st.floats(-1.0, 8.0),
+                            st.sampled_from([math.nan, math.inf, -math.inf, 0.0])),
                   min_size=0, max_size=120)
 
 
@@ -186,7 +190,7 @@ def test_step_never_raises_and_respects_the_limits(r, inc, amin, x, y, th, v, w,
 
 
 def _scan_of_points(points: np.ndarray, n=360) -> Scan:
-    """A 360-beam scan from the origin (heading 0) that sees `points` (nearest per beam)."""
+    """Return a 360-beam scan from the origin (heading 0) that sees `points` (nearest per beam)."""
     ranges = np.full(n, np.inf)
     beam = np.floor((np.arctan2(points[:, 1], points[:, 0]) + math.pi) / (2 * math.pi / n))
     for b, r in zip(beam.astype(int) % n, np.hypot(points[:, 0], points[:, 1])):
@@ -195,10 +199,14 @@ def _scan_of_points(points: np.ndarray, n=360) -> Scan:
 
 
 def test_a_stop_while_turning_clear_of_a_wall_keeps_the_turn_it_needs():
-    """Braking with no admissible position goes through the stopping shield: at 2 m/s,
-    turning right (-1 rad/s) beside a wall that closes in from the left, the hardest brake
-    (which also releases the turn) would stop against the wall, the shielded stop keeps
-    turning (mix_4 seed 1 hit a wall this way at 2 m/s until the sixth session)."""
+    """
+    A stop while turning beside a wall goes through the stopping shield and keeps turning.
+
+    Braking with no admissible position at 2 m/s, turning right (-1 rad/s) beside a wall that
+    closes in from the left: the hardest brake (which also releases the turn) would stop
+    against the wall; the shielded stop keeps turning (mix_4 seed 1 hit a wall this way at
+    2 m/s without the shield).
+    """
     xs = np.arange(0.0, 1.6, 0.01)
     wall = np.stack((xs, 0.45 - 0.5 * xs), axis=1)  # closing in from the left
     p = planner(goal=(5.0, 0.0))

@@ -49,8 +49,12 @@ def quality():
 
 @pytest.fixture(scope='module')
 def recorded(quality):
-    """A walled 10 x 10 m room, the robot crossing it, one ball crossing its way at 0.6 m/s
-    in the open (no bounce within the run's 1 s look-ahead until it nears a wall)."""
+    """
+    Record a run in a walled 10 x 10 m room: the robot crossing it, a ball crossing its way.
+
+    The ball moves at 0.6 m/s in the open (no bounce within the run's 1 s look-ahead until it
+    nears a wall).
+    """
     ball = DynamicObstacleSpec(Point(0, 0).buffer(0.25, 16), 5.0, 1.5,
                                MotionSpec('bounce', speed=0.6, heading=math.pi / 2),
                                name='ball')

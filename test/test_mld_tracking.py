@@ -85,11 +85,14 @@ def test_a_static_circle_stays_static_while_the_robot_drives_and_turns():
 
 @pytest.mark.parametrize('young_speed', [0.3, 0.0])
 def test_a_fast_ball_is_predicted_from_its_second_scan(young_speed):
-    """A track seen twice, faster than `young_speed` and than 3 sigma, is predicted at once
-    (the decision layers read the predicted tracks), a scan before it can be called moving
-    (three scans): on mix_4 a third of the moving obstacles in view near the robot that the
-    tracker did not predict were such tracks (0.89 of 2.78 %). With the rule off it waits for
-    the third."""
+    """
+    A track seen twice, faster than `young_speed` and than 3 sigma, is predicted at once.
+
+    The decision layers read the predicted tracks, so this is a scan before it can be called
+    moving (three scans): on mix_4 a third of the moving obstacles in view near the robot
+    that the tracker did not predict were such tracks (0.89 of 2.78 %). With the rule off it
+    waits for the third.
+    """
     tracker = ObstacleTracker(MLDConfig(young_speed=young_speed))
     rng = np.random.default_rng(4)
     pose = Pose2D(0.0, 0.0, 0.0)
@@ -165,8 +168,12 @@ def test_a_disc_coming_out_from_behind_a_nearer_one_is_measured_by_its_free_end(
 
 
 def _converged_track():
-    """A tracker with one track of a disc at 1 m/s seen for 8 scans: (tracker, its row, the
-    `ok` mask selecting it, a good alignment's measurement covariance [m^2/s^2])."""
+    """
+    Return a tracker with one track of a disc at 1 m/s seen for 8 scans.
+
+    Returns (tracker, its row, the `ok` mask selecting it, a good alignment's measurement
+    covariance [m^2/s^2]).
+    """
     tracker = ObstacleTracker(MLDConfig())
     rng = np.random.default_rng(6)
     for k in range(8):
@@ -202,11 +209,15 @@ def test_a_suspect_measurement_restarts_the_filter_only_when_the_next_favours_it
 
 
 def test_a_bounce_between_two_scans_is_taken_at_the_next_scan():
-    """A disc at 1 m/s reverses at t = 0.85 s, between the scans at 0.8 and 0.9: the
-    measurement of 0.9 straddles the bounce (about zero) and is odd; the one of 1.0, the first
-    wholly after it, is odd too and disagrees with it, but is far nearer it than the track:
-    the velocity points the new way from the scan at 1.0 (until the thirteenth session, from
-    the scan at 1.1: the two odd ones had to agree)."""
+    """
+    A bounce between two scans is taken at the next scan that is wholly after it.
+
+    A disc at 1 m/s reverses at t = 0.85 s, between the scans at 0.8 and 0.9: the measurement
+    of 0.9 straddles the bounce (about zero) and is odd; the one of 1.0, the first wholly
+    after it, is odd too and disagrees with it, but is far nearer it than the track: the
+    velocity points the new way from the scan at 1.0 (not at 1.1, as when the two odd ones
+    had to agree).
+    """
     tracker = ObstacleTracker(MLDConfig())
     rng = np.random.default_rng(8)
 
@@ -222,11 +233,15 @@ def test_a_bounce_between_two_scans_is_taken_at_the_next_scan():
 
 
 def test_a_turn_at_the_same_speed_is_taken_at_the_first_scan_after_it():
-    """A disc at 1 m/s turns by 90 degrees at t = 0.8 s, at a scan, keeping its speed (a
-    bounce off a surface the robot does not see): the measurement of 0.9, wholly after the
-    turn, is odd and turns the velocity at about its speed, so the filter restarts from it
-    at once (the turn rule, sixteenth session; before it, the next scan had to confirm it and
-    the velocity pointed the new way only from the scan at 1.0)."""
+    """
+    A turn at the same speed is taken at the first scan after it.
+
+    A disc at 1 m/s turns by 90 degrees at t = 0.8 s, at a scan, keeping its speed (a bounce
+    off a surface the robot does not see): the measurement of 0.9, wholly after the turn, is
+    odd and turns the velocity at about its speed, so the filter restarts from it at once
+    (the turn rule; without it, the next scan has to confirm it and the velocity points the
+    new way only from the scan at 1.0).
+    """
     tracker = ObstacleTracker(MLDConfig())
     rng = np.random.default_rng(8)
 
@@ -244,9 +259,13 @@ def test_a_turn_at_the_same_speed_is_taken_at_the_first_scan_after_it():
 
 
 def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measurement_disagrees():
-    """The first match of a segment coming out of clutter restarts the filter (it may have
+    """
+    A restart on coming back from clutter is undone when the next measurement disagrees.
+
+    The first match of a segment coming out of clutter restarts the filter (it may have
     bounced there), but the old velocity stays the alternative: a bad first match costs one
-    scan, not the two it takes two odd measurements to agree."""
+    scan, not the two it takes two odd measurements to agree.
+    """
     tracker, row, ok, meas_cov = _converged_track()
     before = tracker._vel[row].copy()
     tracker._coast[row] = 4  # it coasted merged into a wall for four scans
@@ -260,10 +279,14 @@ def test_a_restart_on_coming_back_from_clutter_is_undone_when_the_next_measureme
 
 
 def test_an_obstacle_that_reversed_while_unseen_is_measured_when_seen_again():
-    """A disc at 0.8 m/s unseen for three scans reverses meanwhile; its first scan back has
+    """
+    An obstacle that reversed while unseen is measured when seen again.
+
+    A disc at 0.8 m/s unseen for three scans reverses meanwhile; its first scan back has
     nothing to align with, so its centroid's displacement since it was last seen is the
     measurement, and the next scan's alignment, agreeing with it, restarts the filter: the
-    velocity points the new way one scan after it is back (without it, two)."""
+    velocity points the new way one scan after it is back (without it, two).
+    """
     tracker = ObstacleTracker(MLDConfig())
     rng = np.random.default_rng(3)
 
@@ -285,10 +308,13 @@ def test_an_obstacle_that_reversed_while_unseen_is_measured_when_seen_again():
 
 def _velocity_errors(seed: int, name: str, scans: range, near: float,
                      predicted: bool = False) -> list[float]:
-    """Velocity error [m/s] of the track nearest the mover `name` on the `scans` of the
-    velocity fixture's run `seed` (the track must lie within `near` [m] of it): of the tracks
-    seen in the scan (their records), or with `predicted` of the tracks the decision layers
-    predict (the frame's arrays, which hold tracks coasting unseen too)."""
+    """
+    Return the velocity errors [m/s] of the track nearest the mover `name`.
+
+    On the `scans` of the velocity fixture's run `seed` (the track must lie within `near` [m]
+    of it): of the tracks seen in the scan (their records), or with `predicted` of the tracks
+    the decision layers predict (the frame's arrays, which hold tracks coasting unseen too).
+    """
     world = World(_world(seed))
     tracker = ObstacleTracker(MLDConfig())
     errors = []
@@ -310,35 +336,46 @@ def _velocity_errors(seed: int, name: str, scans: range, near: float,
 
 
 def test_a_far_box_coming_out_from_behind_another_is_measured_by_its_free_end():
-    """Seed 118 of the velocity fixture: a 0.6 x 0.4 m box at 1.9 m/s, 4 m away, comes out
-    from behind another obstacle; the alignment matches too few of its points for three
-    scans, so its track kept its first velocity, zero, until the box was whole (1.87 m/s of
-    error). Half-hidden, it is measured by its free end's displacement: on its second scan
-    in view the estimate is within 0.3 m/s of the truth."""
+    """
+    A far box coming out from behind another is measured by its free end.
+
+    Seed 118 of the velocity fixture: a 0.6 x 0.4 m box at 1.9 m/s, 4 m away, comes out from
+    behind another obstacle; the alignment matches too few of its points for three scans, so
+    without the free-end measurement its track keeps its first velocity, zero, until the box
+    is whole (1.87 m/s of error). Half-hidden, it is measured by its free end's displacement:
+    on its second scan in view the estimate is within 0.3 m/s of the truth.
+    """
     first, second = _velocity_errors(118, 'mover_1', range(27, 29), 0.05)
     assert first > 1.5  # its first scan: no velocity yet
     assert second < 0.3
 
 
 def test_a_mover_merging_with_another_obstacle_keeps_its_velocity():
-    """Seed 273 of the velocity fixture: a box at 1.95 m/s, back in view after hiding, merges
+    """
+    A mover merging with another obstacle for two scans keeps its velocity.
+
+    Seed 273 of the velocity fixture: a box at 1.95 m/s, back in view after hiding, merges
     with another obstacle for two scans (its segment's radius grows 0.34 -> 0.52 -> 0.72 m)
-    and comes out of it. The alignments across the merge read it at 0.7 m/s, and restarted the
-    filter there (1.2 m/s of error for four scans); an extent that changes between the scans
-    makes the alignment that much less sure (`EXTENT_CHANGE`), so the filter keeps its speed.
-    Since the fourteenth session's carving the two are parted in the scan (departure 25), and
-    for a scan the blob they still make is a new, static track while the mover's coasts on
-    its prediction: so the test reads what the decisions read, the predicted tracks (the
-    thirteenth session's tracker had the nearest 0.3 m off the mover at scan 37)."""
+    and comes out of it. The alignments across the merge read it at 0.7 m/s, which would
+    restart the filter there (1.2 m/s of error for four scans); an extent that changes
+    between the scans makes the alignment that much less sure (`EXTENT_CHANGE`), so the
+    filter keeps its speed. Carving parts the two in the scan (departure 25), and for a scan
+    the blob they still make is a new, static track while the mover's coasts on its
+    prediction: so the test reads what the decisions read, the predicted tracks.
+    """
     errors = _velocity_errors(273, 'mover_5', range(35, 41), 0.1, predicted=True)
     assert max(errors) < 0.3, errors
 
 
 def test_a_ball_seen_twice_before_it_passes_just_in_front_of_a_wall_is_tracked_along_it():
-    """convex_4 seed 9: a ball seen for two scans, then passing a wall less than the segment
-    gap in front of it, was one segment with the wall for five scans and was taken for
-    moving 0.55 m from the robot, which it hit. Carved out of the wall by its predicted disc
-    (segmentation.carve_starts), it stays one track, moving, with its velocity."""
+    """
+    A ball passing just in front of a wall is carved out of it and tracked along it.
+
+    convex_4 seed 9: a ball seen for two scans, then passing a wall less than the segment gap
+    in front of it, would be one segment with the wall for five scans and be taken for moving
+    0.55 m from the robot, which it hits. Carved out of the wall by its predicted disc
+    (segmentation.carve_starts), it stays one track, moving, with its velocity.
+    """
     wall = box(2.11, -0.35, 2.31, 2.0)
     for seed in range(3):
         rng = np.random.default_rng(seed)
@@ -358,8 +395,12 @@ def test_a_ball_seen_twice_before_it_passes_just_in_front_of_a_wall_is_tracked_a
 
 
 def test_a_scan_with_only_stray_points_and_no_track_gives_no_tracks():
-    """A single return (too few points for a segment) with no track alive: no tracks, and no
-    error (it raised IndexError, which the planner turned into a braking stop)."""
+    """
+    A scan with only stray points and no track alive gives no tracks and no error.
+
+    A single return is too few points for a segment; it must not raise (an IndexError there
+    would turn into a braking stop in the planner).
+    """
     tracker = ObstacleTracker(MLDConfig())
     ranges = np.full(360, np.inf)
     ranges[10] = 2.0
@@ -369,9 +410,13 @@ def test_a_scan_with_only_stray_points_and_no_track_gives_no_tracks():
 
 
 def test_the_shift_covariance_along_an_open_direction_is_the_priors():
-    """A flat face seen head-on (every normal along x) constrains the shift along x only;
-    along y the shift is the prior displacement's, whose noise is ANCHOR_NOISE, not the
-    range noise (the old model, range_var / PRIOR_WEIGHT, gave about half this sigma)."""
+    """
+    The shift covariance along an open direction is the prior displacement's.
+
+    A flat face seen head-on (every normal along x) constrains the shift along x only; along
+    y the shift is the prior displacement's, whose noise is ANCHOR_NOISE, not the range noise
+    (range_var / PRIOR_WEIGHT would give about half this sigma).
+    """
     n, var = 30, 2.0 * 0.01 ** 2
     info = np.array([[[n + PRIOR_WEIGHT, 0.0], [0.0, PRIOR_WEIGHT]]])
     (cov,) = shift_covariance(info, var)
@@ -415,7 +460,7 @@ def _world(seed: int) -> WorldSpec:
 
 
 def _clean(state, states, bounds=15.0, gap=0.4) -> bool:
-    """True when an obstacle touches neither a wall nor another obstacle (no merged segment)."""
+    """Return True when `state` touches neither a wall nor another obstacle (no merged segment)."""
     x0, y0, x1, y1 = state.polygon.bounds
     if min(x0, y0, bounds - x1, bounds - y1) <= gap:
         return False
@@ -490,9 +535,13 @@ def test_prediction_reflects_off_a_wall_it_moves_into():
 
 
 def test_prediction_reflects_off_a_corner_about_the_line_to_the_centre():
-    """Departure 28: the reflection's normal is the line from the surface point met to the
-    disc's centre, so a disc that meets a corner off its axis glances off to that side, and
-    one that meets it head-on comes straight back, at its speed either way."""
+    """
+    Departure 28: the prediction reflects off a corner about the line to the disc's centre.
+
+    The reflection's normal is the line from the surface point met to the disc's centre, so
+    a disc that meets a corner off its axis glances off to that side, and one that meets it
+    head-on comes straight back, at its speed either way.
+    """
     from mld_nav.mld.prediction import predict_with_bounces, prediction_times
 
     corner = np.array([[2.0, 0.0]])
@@ -508,8 +557,11 @@ def test_prediction_reflects_off_a_corner_about_the_line_to_the_centre():
 
 
 def _memory_scan(*shapes):
-    """Origin, free angles, free ranges and beam spacing of a 360-beam scan from (0, 0) of
-    `shapes` (6 m where a beam meets none)."""
+    """
+    Return origin, free angles, free ranges and beam spacing of a scan of `shapes`.
+
+    A 360-beam scan from (0, 0); 6 m where a beam meets none.
+    """
     inc = 2 * math.pi / N_BEAMS
     ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments(list(shapes)), N_BEAMS, -math.pi, inc,
                        6.0, True)
@@ -559,8 +611,12 @@ def test_the_surface_memory_drops_its_oldest_points_beyond_its_cap():
 
 
 def test_the_surface_memory_clears_the_same_points_whatever_the_order_of_the_beams():
-    """A scan turning either way (negative angle_increment), or starting anywhere on the turn,
-    clears what one in ascending order clears: the upper half of a wall the beams now pass."""
+    """
+    The surface memory clears the same points whatever the order of the beams.
+
+    A scan turning either way (negative angle_increment), or starting anywhere on the turn,
+    clears what one in ascending order clears: the upper half of a wall the beams now pass.
+    """
     from mld_nav.mld.prediction import MEMORY_CELL, SurfaceMemory
 
     wall = np.stack((np.full(20, 2.05), (np.arange(-10, 10) + 0.5) * MEMORY_CELL), axis=1)
@@ -577,9 +633,13 @@ def test_the_surface_memory_clears_the_same_points_whatever_the_order_of_the_bea
 
 
 def test_a_wall_that_stops_returning_still_reflects_a_ball_coming_at_it():
-    """Departure 28: a ball heading for a wall the lidar saw but no longer gets returns from
-    (NaN beams: no sign it has gone) is predicted to bounce off it; a wall the beams now pass
-    through is forgotten and the prediction goes straight on."""
+    """
+    Departure 28: a wall that stops returning still reflects a ball coming at it.
+
+    A ball heading for a wall the lidar saw but no longer gets returns from (NaN beams: no
+    sign it has gone) is predicted to bounce off it; a wall the beams now pass through is
+    forgotten and the prediction goes straight on.
+    """
     wall = box(3.0, -2.0, 3.2, 2.0)
     inc = 2 * math.pi / N_BEAMS
     for gone in ('no returns', 'seen through'):

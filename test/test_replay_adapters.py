@@ -31,7 +31,7 @@ rclpy_serialization = pytest.importorskip('rclpy.serialization')
 
 
 def _to_ros(msg):
-    """The same message as an rclpy message, through CDR."""
+    """Return the same message as an rclpy message, through CDR."""
     import importlib
     pkg, _, name = msg.__msgtype__.split('/')
     cls = getattr(importlib.import_module(f'{pkg}.msg'), name)

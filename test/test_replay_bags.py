@@ -137,8 +137,8 @@ def test_undecodable_message_names_topic_and_position(tmp_path, storage):
             w.odom(pose, vel, t_ns)
             w.scan(scan, t_ns)
         w.write_raw('/scan', 'sensor_msgs/msg/LaserScan', 10**9, b'\x00\x01\x00\x00\x07')
-    with pytest.raises(ReplayError, match=r"unreadable at message 11 \(/scan, log time "
-                                          r"1000000000 ns\)"):
+    with pytest.raises(ReplayError, match=r'unreadable at message 11 \(/scan, log time '
+                                          r'1000000000 ns\)'):
         collect(tmp_path / 'bag')
 
 
@@ -147,13 +147,13 @@ def test_missing_topic_and_wrong_type(tmp_path):
         for t_ns, _, pose, vel in synthetic_run(3, beams=8):
             w.odom(pose, vel, t_ns)
     with pytest.raises(ReplayError, match=r"missing topic '/scan' \(sensor_msgs/msg/LaserScan\)"
-                                          r" for the scan; topics in the bag: /odom"):
+                                          r' for the scan; topics in the bag: /odom'):
         collect(tmp_path / 'no_scan')
     with BagWriter(tmp_path / 'wrong') as w:
         w.write_msg('/scan', TYPESTORE.types['std_msgs/msg/String'](data='x'), 1)
         w.write_msg('/odom', TYPESTORE.types['std_msgs/msg/String'](data='x'), 1)
     with pytest.raises(ReplayError, match=r"topic '/scan' has type std_msgs/msg/String, "
-                                          r"expected sensor_msgs/msg/LaserScan"):
+                                          r'expected sensor_msgs/msg/LaserScan'):
         collect(tmp_path / 'wrong')
     # through the command: exit status 2, and no partial output bag
     out = tmp_path / 'out'

@@ -117,7 +117,7 @@ def test_reindex_makes_a_killed_bag_whole(bag, tmp_path, capsys):
     (['--goal', '1'], 'expected 2 arguments'),
     (['--footprint-side', '-1'], "must be > 0, got '-1'"),
     (['--frobnicate'], 'unrecognized arguments'),
-    (['--param', 'noequals'], "expected NAME=VALUE"),
+    (['--param', 'noequals'], 'expected NAME=VALUE'),
     (['--param', 'no_such_field=1'], "planner 'mld' with parameters"),
     (['--scenario', 'no_such_world'], 'no such scenario'),
 ])

@@ -75,7 +75,7 @@ class ToyAvoider(Planner):
 
 
 def closed_loop(steps: int = 150) -> WireFaithful:
-    """A lock-step closed loop: unicycle robot in the synthetic room, scans by ray casting."""
+    """Run a lock-step closed loop: unicycle robot in the synthetic room, scans by ray casting."""
     run = WireFaithful(ToyAvoider())
     run.reset(GOAL)
     pose, vel = Pose2D(2.5, -2.5, 2.0), Twist2D()

@@ -53,7 +53,7 @@ def test_mld_through_ros_reaches_the_goal_like_the_headless_harness(tmp_path, sc
 
 
 def stamp_of(topic, msg):
-    """The sim time [ns] a recorded message belongs to."""
+    """Return the sim time [ns] a recorded message belongs to."""
     if topic == '/clock':
         stamp = msg.clock
     elif topic == '/sim/safety':
@@ -116,6 +116,8 @@ def test_realtime_mode_reaches_the_goal_too(tmp_path):
 def test_a_control_rate_above_the_scan_rate_and_drifting_odometry_match_the_headless_run(
         tmp_path):
     """
+    A 20 Hz world, 10 Hz scans and drifting odometry: ROS and headless runs end alike.
+
     The world ticks at 20 Hz, scans come at 10 Hz, odometry over-reports by 1 %: the planner
     stops where its odometry says the goal is, short of the true goal, on both paths alike.
     """

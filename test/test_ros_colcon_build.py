@@ -59,7 +59,7 @@ def installed_env(prefix):
 
 
 def resolve(prefix, exe):
-    """What `ros2 run mld_nav <exe>` does: the package prefix from the ament index."""
+    """Resolve `<exe>` as `ros2 run mld_nav <exe>` does: the prefix from the ament index."""
     code = ('from ament_index_python.packages import get_package_prefix; '
             'print(get_package_prefix("mld_nav"))')
     out = subprocess.run([sys.executable, '-c', code], env=installed_env(prefix),

@@ -71,7 +71,7 @@ def ros():
 
 
 def make(ros, overrides=(), stamped=False):
-    """A planner node on sim time (`feed` sets the clock) and a probe around it."""
+    """Make a planner node on sim time (`feed` sets the clock) and a probe around it."""
     params = [Parameter('planner', value='stand_in'), Parameter('cmd_vel_stamped', value=stamped),
               *overrides]
     for name, value in (('sync_odom', True), ('use_sim_time', True)):
@@ -98,7 +98,7 @@ def scan_msg(t, value=2.0, n=360):
 
 
 def set_clock(probe, t):
-    """The node's sim time to `t` [s] (never back: the node would start its run over)."""
+    """Set the node's sim time to `t` [s] (never back: the node would start its run over)."""
     probe.pubs['/clock'].publish(clock_to_msg(t))
     assert spin_until(probe.ex, lambda: probe.node._now() >= t - 1e-9)
 

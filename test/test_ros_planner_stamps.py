@@ -59,7 +59,7 @@ class Driver(Planner):
 
 @pytest.fixture
 def rig():
-    """A planner node on sim time, a probe publishing its inputs, the goal (5, 0) set."""
+    """Return a planner node on sim time, a probe publishing its inputs, the goal (5, 0) set."""
     rclpy.init()
     node = PlannerNode(factory=Driver, namespace=NS, parameter_overrides=[
         Parameter('planner', value='driver'), Parameter('cmd_vel_stamped', value=True),

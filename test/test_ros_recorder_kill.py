@@ -50,9 +50,11 @@ def start_recorder(out_dir):
 
 def publish_then_kill(probe, ex, proc, seconds, idle):
     """
-    Odometry stamped with the wall clock for `seconds`, `idle` s of silence, SIGKILL. Sent on
-    /odom (best effort for the recorder: its metrics) and, to count what the bag keeps, on
-    sim/ground_truth (reliable: DDS itself drops nothing).
+    Publish odometry for `seconds`, stay silent for `idle` s, then SIGKILL the recorder.
+
+    The odometry is stamped with the wall clock. Sent on /odom (best effort for the recorder:
+    its metrics) and, to count what the bag keeps, on sim/ground_truth (reliable: DDS itself
+    drops nothing).
     """
     pubs = [probe.publisher(Odometry, 'odom'), probe.publisher(Odometry, 'sim/ground_truth')]
     assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs),
@@ -108,4 +110,3 @@ def test_a_killed_recorder_loses_at_most_one_flush_period(tmp_path, idle):
     if idle:
         assert got[-1] == sent[-1]  # silent two flush periods before the kill: all kept
     assert progress['sim_time'] >= (got[-1] - got[0]) * 1e-9 - 1.0  # at most 1 s behind
-

@@ -76,7 +76,7 @@ def test_closed_loop_reaches_the_goal_through_the_narrow_passages(name):
 
 
 def _corridor(dynamic: tuple[DynamicObstacleSpec, ...]) -> WorldSpec:
-    """A 12 x 6 m room, start on the left, goal on the right, one pillar, the given movers."""
+    """Return a 12 x 6 m room: start left, goal right, one pillar and the given movers."""
     return WorldSpec(name='corridor', category='custom', bounds=(0.0, 0.0, 12.0, 6.0),
                      start=Pose2D(1.0, 3.0, 0.0), goal=(11.0, 3.0), goal_tolerance=0.2,
                      time_limit=40.0, robot=RobotSpec(), lidar=LidarSpec(),

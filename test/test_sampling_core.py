@@ -42,7 +42,7 @@ def _one_box() -> StaticMap:
 
 
 def _slit() -> StaticMap:
-    """A wall across x = 5 with a 0.7 m gap at y = 5 (a narrow passage)."""
+    """Return a wall across x = 5 with a 0.7 m gap at y = 5 (a narrow passage)."""
     return StaticMap((0.0, 0.0, 10.0, 10.0),
                      (box(4.9, 0.0, 5.1, 4.65), box(4.9, 5.35, 5.1, 10.0)))
 

@@ -13,9 +13,11 @@
 # limitations under the License.
 
 """
-Fuzzing the scenario loader and the message adapters (hypothesis, derandomised: the same cases
-every run). A hostile input gives a ScenarioError / AdapterError or a valid result, never
-another exception; and the loader's caps hold (no alias bomb is built, no count is unbounded).
+Fuzzing the scenario loader and the message adapters with hypothesis.
+
+The fuzzing is derandomised: the same cases every run. A hostile input gives a ScenarioError /
+AdapterError or a valid result, never another exception; and the loader's caps hold (no alias
+bomb is built, no count is unbounded).
 """
 
 import copy
@@ -43,8 +45,8 @@ HOSTILE = st.one_of(
     st.none(), st.booleans(), st.integers(-10**40, 10**40), st.floats(), st.text(max_size=20),
     st.sampled_from(['../../x', '', '\x00', 10**8, 1e30, -1, 0, 1e-300, [], {}, [[0, 0]] * 1500,
                      'a' * 20_000, [1e300, 1e300], [math.nan, 0]]),
-    st.lists(st.floats(), max_size=4), st.dictionaries(st.text(max_size=6), st.integers(),
-                                                      max_size=3))
+    st.lists(st.floats(), max_size=4),
+    st.dictionaries(st.text(max_size=6), st.integers(), max_size=3))
 
 
 def _paths(node, prefix=()):
@@ -75,7 +77,7 @@ def _mutate(doc, path, op, value):
 
 
 def loads_or_refuses(text: str):
-    """The loader's contract: a Scenario or a ScenarioError naming the place."""
+    """Check the loader's contract: a Scenario or a ScenarioError naming the place."""
     try:
         sc = parse_scenario(text, source='fuzz.yaml')
     except ScenarioError as exc:

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The loader's reachability check: exact enough that a corridor 1 cm wider than the robot opens."""
+"""The loader's reachability check: exact enough to open a corridor 1 cm wider than the robot."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ R = SIDE * math.sqrt(0.5)
 
 
 def corridor_file(width: float) -> str:
-    """A wall across the arena with one gap of `width` [m]; start and goal either side."""
+    """Return a wall across the arena with one gap of `width` [m]; start and goal either side."""
     gap_lo, gap_hi = 5.0 - width / 2.0, 5.0 + width / 2.0
     return yaml.safe_dump({
         'name': 'slot', 'category': 'custom', 'bounds': [0, 0, 10, 10],

@@ -48,7 +48,7 @@ def parse(d: dict, source: str = 'convex_1.yaml'):
 
 
 def changed(path: str, value):
-    """A copy of BASE with the dotted/indexed field `path` set to value (None deletes it)."""
+    """Copy BASE with the dotted/indexed field `path` set to value (None deletes it)."""
     d = copy.deepcopy(BASE)
     keys = [int(k) if k.isdigit() else k for k in path.replace('[', '.').replace(']', '')
             .split('.')]
@@ -82,7 +82,7 @@ def test_malformed_yaml():
 
 def test_duplicate_keys_are_errors_not_silently_the_last():
     text = 'name: a\ncategory: custom\nname: b\n'
-    with pytest.raises(ScenarioError, match=r"dup\.yaml: malformed YAML: line 3, column 1: "
+    with pytest.raises(ScenarioError, match=r'dup\.yaml: malformed YAML: line 3, column 1: '
                        r"duplicate key 'name'"):
         parse_scenario(text, 'dup.yaml')
 

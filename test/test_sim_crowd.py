@@ -140,7 +140,7 @@ def test_two_pedestrians_head_on_in_a_corridor_pass_without_touching():
 
 
 def crowd_in_a_room_with_pillars(n=30, seed=5):
-    """n looping pedestrians with random routes in a 12 x 12 m room with five pillars."""
+    """Return n looping pedestrians with random routes in a 12 x 12 m room with five pillars."""
     pillars = [circle(3.0, 3.0, 0.4, 64), circle(9.0, 3.0, 0.4, 64), circle(3.0, 9.0, 0.4, 64),
                circle(9.0, 9.0, 0.4, 64), rectangle(6.0, 6.0, 1.0, 1.0, 0.3)]
     segs, union = room((0.0, 0.0, 12.0, 12.0), pillars)
@@ -187,7 +187,7 @@ def test_a_standing_robot_in_the_way_is_passed_at_a_clearance():
 
 
 def head_on_with_robot(robot_speed, seconds=16.0):
-    """A pedestrian walking +x at 1 m/s towards a robot at (8, 5) driving -x at robot_speed."""
+    """Return a pedestrian walking +x at 1 m/s to a robot at (8, 5) driving -x at robot_speed."""
     segs, _ = room((0.0, 0.0, 12.0, 10.0))
     crowd = Crowd([ped(1.0, 5.0, [(10.5, 5.0)], speed=1.0)], [R], segs)
     run, robot, dt = Run(crowd), np.array([8.0, 5.0]), 0.1

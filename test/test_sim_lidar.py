@@ -37,7 +37,7 @@ def make_spec(static=(), dynamic=(), start=Pose2D(2.0, 5.0, 0.0), bounds=ROOM, s
 
 
 def oracle_ranges(world: World) -> np.ndarray:
-    """True ranges by shapely: each beam as a long line, nearest intersection with anything."""
+    """Return the true ranges by shapely: each beam a long line, its nearest intersection."""
     spec, scan = world.spec, world.scan()
     sensor = world.pose.compose(spec.lidar.mount)
     obstacles = list(wall_polygons(spec.bounds, spec.wall_thickness))

@@ -43,7 +43,7 @@ def state(world, name='ob'):
 
 
 def origin(world, name='ob'):
-    """Position of the obstacle's local origin (its square's centre)."""
+    """Return the position of the obstacle's local origin, its square's centre."""
     c = state(world, name).polygon.centroid
     return c.x, c.y
 

@@ -29,7 +29,7 @@ from sim_world.world import World
 
 
 def crowded_spec(seed=0, noise=0.0):
-    """A 6 x 6 m room with pillars and 16 bouncing / random-walking obstacles near walls."""
+    """Return a 6 x 6 m room with pillars and 16 bouncing / random-walking obstacles near walls."""
     rng = np.random.default_rng(seed)
     static = [rectangle(1.5, 1.5, 0.6, 0.6), circle(4.5, 1.5, 0.4, 12),
               rectangle(3.0, 3.0, 1.2, 0.2, 0.5), circle(1.5, 4.5, 0.3, 8)]
@@ -117,7 +117,7 @@ def test_horizon_of_an_obstacle_inside_a_fixed_polygon_is_none():
 
 
 def _reference_corrupt(spec, true, noise_rng, dropout_rng):
-    """The first implementation of Lidar.corrupt, kept as the reference."""
+    """Corrupt ranges the straightforward way: the reference for Lidar.corrupt."""
     out = np.where(true <= spec.range_max, true, np.inf)
     if spec.noise_std > 0.0:
         noise = noise_rng.normal(0.0, spec.noise_std, out.size)

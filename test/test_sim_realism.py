@@ -29,7 +29,7 @@ from sim_world.spec import (DynamicObstacleSpec, LidarSpec, MotionSpec, Odometry
                             WorldSpec)
 from sim_world.world import World
 
-FAST = dict(acc_v=1e9, acc_omega=1e9)  # reaches any command within one step
+FAST = {'acc_v': 1e9, 'acc_omega': 1e9}  # reaches any command within one step
 
 
 def spec_with(robot=None, lidar=None, static=(), dynamic=(), start=Pose2D(2.0, 5.0, 0.0),

@@ -37,7 +37,7 @@ FAMILIES: dict[str, Family] = {m.FAMILY.name: m.FAMILY for m in (
 
 
 def get_family(name: str) -> Family:
-    """The family called `name`; FamilyError listing the valid names otherwise."""
+    """Return the family called `name`; FamilyError listing the valid names otherwise."""
     try:
         return FAMILIES[name]
     except (KeyError, TypeError):

@@ -13,8 +13,10 @@
 # limitations under the License.
 
 """
-What every family shares: the seeded draw, the robot and lidar per seed, the difficulty level,
-the redraw loop and the assembled `WorldSpec`.
+What every family shares: the seeded draw, robot, lidar, level, redraws and `WorldSpec`.
+
+The seeded draw gives the robot and lidar per seed and the difficulty level; the redraw loop
+retries failed layouts, and the result is assembled into a `WorldSpec`.
 
 A family's seed gives one `numpy.random.Generator(PCG64(SeedSequence([crc32(name), seed])))`
 (seed 5 of two families are unrelated draws). From it, in this order: the robot profile, the
@@ -86,12 +88,12 @@ class Context:
 
     @property
     def r(self) -> float:
-        """The robot's circumradius [m]."""
+        """Return the robot's circumradius [m]."""
         return self.robot.circumradius
 
     @property
     def v(self) -> float:
-        """The robot's top speed [m/s]."""
+        """Return the robot's top speed [m/s]."""
         return self.robot.max_v
 
     @property
@@ -104,11 +106,11 @@ class Context:
         return float(self.rng.uniform(lo, hi))
 
     def by_level(self, ranges: dict[str, tuple[float, float]]) -> float:
-        """A uniform draw from this level's (lo, hi)."""
+        """Draw uniformly from this level's (lo, hi)."""
         return self.uniform(*ranges[self.level])
 
     def count(self, ranges: dict[str, tuple[int, int]]) -> int:
-        """An integer drawn uniformly from this level's [lo, hi] (inclusive)."""
+        """Draw an integer uniformly from this level's [lo, hi] (inclusive)."""
         lo, hi = ranges[self.level]
         return int(self.rng.integers(lo, hi + 1))
 
@@ -125,7 +127,7 @@ class Draft:
 
 
 def name_parts(name: str) -> dict:
-    """The draw a family world's name records: family, level, robot, lidar and seed."""
+    """Return the draw a family world's name records: family, level, robot, lidar and seed."""
     for robot in ROBOT_PROFILES:
         for lidar in LIDAR_PROFILES:
             for level in LEVELS:
@@ -145,7 +147,7 @@ def goal_tolerance(robot: RobotSpec) -> float:
 
 @functools.lru_cache(maxsize=DRAW_CACHE)
 def _draw(family: Family, seed: int) -> WorldSpec:
-    """The world of a family's seed, drawn once for the last DRAW_CACHE asked."""
+    """Return the world of a family's seed, drawn once for the last DRAW_CACHE asked."""
     return family.draw(seed)
 
 
@@ -174,7 +176,7 @@ class Family:
             raise FamilyError(f'{self.name}: seed: must be an integer >= 0, got {seed!r}')
 
     def context(self, seed: int) -> Context:
-        """The generator of `seed`, with the robot, the lidar and the level drawn from it."""
+        """Return the generator of `seed`, with the robot, lidar and level drawn from it."""
         self._check_seed(seed)
         rng = _generator(self.name, seed)
         robot_name = tuple(ROBOT_PROFILES)[int(rng.integers(len(ROBOT_PROFILES)))]
@@ -184,7 +186,7 @@ class Family:
                        LIDAR_PROFILES[lidar_name])
 
     def instantiate(self, seed: int, dynamic: bool = True) -> WorldSpec:
-        """The solvable world of `seed`; dynamic=False freezes the movers."""
+        """Return the solvable world of `seed`; dynamic=False freezes the movers."""
         self._check_seed(seed)
         spec = _draw(self, int(seed))
         return spec if dynamic else freeze(spec)
@@ -202,7 +204,7 @@ class Family:
                           f'attempts; last: {why}')
 
     def _assemble(self, ctx: Context, draft: Draft, seed: int) -> WorldSpec:
-        """The WorldSpec of a draft, checked; its time limit from the optimal length."""
+        """Return the WorldSpec of a draft, checked; its time limit from the optimal length."""
         spec = WorldSpec(
             name=f'{self.name}_{ctx.level}_{ctx.robot_name}_{ctx.lidar_name}_{seed:06d}',
             category=self.name,
@@ -217,5 +219,5 @@ class Family:
         length = optimal_lengths(spec)[0]
         if not math.isfinite(length):
             raise Reject('no optimal path (the visibility graph found none)')
-        return replace(spec, time_limit=float(math.ceil(TIME_FACTOR * length / ctx.v
-                                                         + TIME_SLACK)))
+        limit = math.ceil(TIME_FACTOR * length / ctx.v + TIME_SLACK)
+        return replace(spec, time_limit=float(limit))

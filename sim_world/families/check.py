@@ -86,7 +86,7 @@ def _position_at_zero(ob: DynamicObstacleSpec) -> tuple[float, float] | None:
 
 
 def frozen_at_start(spec: WorldSpec) -> list[tuple[DynamicObstacleSpec, float, float]]:
-    """The movers in the arena at t = 0, with where they are then: (mover, x, y)."""
+    """Return the movers in the arena at t = 0, with where they are then: (mover, x, y)."""
     out = []
     for ob in spec.dynamic_obstacles:
         if placed_at_zero(ob, spec.bounds) is not None:
@@ -95,15 +95,15 @@ def frozen_at_start(spec: WorldSpec) -> list[tuple[DynamicObstacleSpec, float, f
 
 
 def freeze(spec: WorldSpec) -> WorldSpec:
-    """The world with its movers frozen as they are at t = 0 (see the module docstring)."""
-    movers = tuple(replace(ob, x=float(x), y=float(y), motion=MotionSpec(kind='static',
-                                                                          speed=0.0))
+    """Return the world with its movers frozen as they are at t = 0 (see the module docstring)."""
+    still = MotionSpec(kind='static', speed=0.0)
+    movers = tuple(replace(ob, x=float(x), y=float(y), motion=still)
                    for ob, x, y in frozen_at_start(spec))
     return replace(spec, dynamic_obstacles=movers)
 
 
 def scripted_path(ob: DynamicObstacleSpec) -> list[tuple[float, float]] | None:
-    """The polyline a scripted mover's origin follows, or None for free movers."""
+    """Return the polyline a scripted mover's origin follows, or None for free movers."""
     m = ob.motion
     if m.kind == 'transit':
         return route_points(ob)
@@ -153,7 +153,7 @@ def _clear_of_start(ob: DynamicObstacleSpec, start, goal, keep_clear: float) -> 
 
 
 def placed_at_zero(ob: DynamicObstacleSpec, bounds):
-    """The mover's polygon at t = 0 when it is in the arena then, else None."""
+    """Return the mover's polygon at t = 0 when it is in the arena then, else None."""
     xy = _position_at_zero(ob)
     if xy is None:
         return None
@@ -218,4 +218,3 @@ def world_problem(spec: WorldSpec, keep_clear: float, margin: float) -> str:
     if frozen and reachable(spec.bounds, list(spec.static_obstacles), r, *ends):
         return 'goal: unreachable with the movers frozen at t = 0'
     return 'goal: unreachable through the static obstacles'
-

@@ -52,7 +52,7 @@ _TRIES = 60
 
 
 def _piece(ctx: Context, x: float, y: float) -> tuple[Polygon, bool]:
-    """A piece of furniture about (x, y), and whether it goes against a wall (a shelf)."""
+    """Return a piece of furniture about (x, y), and whether it goes against a wall (a shelf)."""
     s, u = ctx.scale, ctx.uniform
     kind = int(ctx.rng.integers(5))
     turn = 90.0 * int(ctx.rng.integers(4)) + (u(-10.0, 10.0) if ctx.level != 'easy' else 0.0)
@@ -109,7 +109,7 @@ def _furnish(ctx: Context, draft: Draft, keep_off) -> None:
 
 
 def _partition(ctx: Context, draft: Draft) -> list:
-    """A wall across the room with a door (medium and hard, probability PARTITION)."""
+    """Return a wall across the room with a door (medium and hard, probability PARTITION)."""
     if ctx.level == 'easy' or ctx.rng.random() >= PARTITION:
         return []
     s, (x0, y0, x1, y1) = ctx.scale, draft.bounds

@@ -53,7 +53,7 @@ _BLOCK = 0.2  # [m] wall behind the deepest alcove
 
 def _lane_points(ctx: Context, draft: Draft, y_mid: float, width: float, rad: float,
                  xs: tuple[float, float]) -> list[tuple[float, float]]:
-    """A lane along the corridor, on a side drawn now, from xs[0] to xs[1] with a wobble."""
+    """Return a lane along the corridor, on a side drawn now, from xs[0] to xs[1] with a wobble."""
     side = 1.0 if ctx.rng.random() < 0.5 else -1.0
     edge = EDGE * ctx.scale
     y = y_mid + side * (0.5 * width - edge - rad)

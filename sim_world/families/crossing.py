@@ -51,7 +51,7 @@ def _radius(ctx: Context) -> float:
 
 
 def _transit(ctx: Context, draft: Draft, name: str):
-    s, (x0, y0, length, width) = ctx.scale, draft.bounds
+    s, (_, _, length, width) = ctx.scale, draft.bounds
     rad, speed = _radius(ctx), ctx.by_level(SPEED) * ctx.v
     xc = ctx.uniform(0.2, 0.85) * length
     lo, hi = -rad - 0.2, width + rad + 0.2
@@ -80,8 +80,8 @@ def _loop(ctx: Context, draft: Draft, name: str):
     s = ctx.scale
     rad, speed = _radius(ctx), ctx.by_level(SPEED) * ctx.v
     b = draft.bounds
-    cx, cy = ctx.uniform(b[0] + 3.0 * s, b[2] - 3.0 * s), ctx.uniform(b[1] + 1.5 * s,
-                                                                        b[3] - 1.5 * s)
+    cx = ctx.uniform(b[0] + 3.0 * s, b[2] - 3.0 * s)
+    cy = ctx.uniform(b[1] + 1.5 * s, b[3] - 1.5 * s)
     rx, ry = ctx.uniform(0.8, 2.0) * s, ctx.uniform(0.8, 2.0) * s
     n = int(ctx.rng.integers(5, 8))
     a = ctx.uniform(0.0, 2.0 * math.pi) + np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
@@ -113,8 +113,8 @@ def _build(ctx: Context) -> Draft:
 
 FAMILY = Family(
     name='crossing',
-    description='traffic crossing the robot\'s way on smooth curves (transits entering and '
-                'leaving the arena, keyframed loops) at 0.3-2x the robot\'s speed',
+    description="traffic crossing the robot's way on smooth curves (transits entering and "
+                "leaving the arena, keyframed loops) at 0.3-2x the robot's speed",
     levels='mover speed (easy 0.3-0.8, medium 0.5-1.4, hard 0.8-2.0 x max_v), 3-5 / 6-8 / '
            '9-12 transits, 0-1 / 1-2 / 2-3 loops, 0 / 0-2 / 1-3 pillars; medium and hard '
            'transits timed to meet the robot',

@@ -81,7 +81,7 @@ def _walker(ctx: Context, draft: Draft, t_straight: float, name: str):
 
 
 def _crowded_entry(draft: Draft, ob) -> bool:
-    """True when a crosser would appear on another one that appears within ENTRY_GAP s."""
+    """Return True when a crosser would appear on another one that appears within ENTRY_GAP s."""
     rad = reach(ob.shape)
     for other in draft.movers:
         m = other.motion

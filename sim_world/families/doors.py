@@ -50,7 +50,7 @@ AIM_JITTER = 2.0  # [s] hard level
 
 def _wall(ctx: Context, x: float, y_lo: float, y_hi: float, length: float,
           height: float) -> list[Polygon]:
-    """A wall at x from the south to the north wall with a door from y_lo to y_hi."""
+    """Return a wall at x from the south to the north wall with a door from y_lo to y_hi."""
     t = ctx.uniform(0.1, 0.2) * ctx.scale
     if ctx.rng.random() >= FUNNEL:
         return [shapely.box(x - 0.5 * t, 0.0, x + 0.5 * t, y_lo),
@@ -67,7 +67,7 @@ def _wall(ctx: Context, x: float, y_lo: float, y_hi: float, length: float,
 
 
 def _through(ctx: Context, draft: Draft, door, rooms, t_straight: float, name: str):
-    """A transit from outside one room through `door` (x, y, width) to outside the next."""
+    """Return a transit from outside one room through `door` (x, y, width) to outside the next."""
     s, (_, _, _, height) = ctx.scale, draft.bounds
     (xd, yd, width), (west, east) = door, rooms
     rad = min(ctx.uniform(0.15, 0.25) * s, 0.5 * width - 0.03)
@@ -88,7 +88,7 @@ def _through(ctx: Context, draft: Draft, door, rooms, t_straight: float, name: s
 
 
 def _along(ctx: Context, draft: Draft, door, name: str):
-    """A patrol along the wall of `door`, 0.3-1 m off it, on a side drawn now."""
+    """Return a patrol along the wall of `door`, 0.3-1 m off it, on a side drawn now."""
     s, (_, _, _, height) = ctx.scale, draft.bounds
     rad = ctx.uniform(0.15, 0.25) * s
     x = door[0] + (1.0 if ctx.rng.random() < 0.5 else -1.0) * (
@@ -112,8 +112,7 @@ def _build(ctx: Context) -> Draft:
     for x in xs:
         width = 2.0 * ctx.r + ctx.by_level(SPARE) * s
         yd = ctx.uniform(0.15 * height + 0.5 * width, 0.85 * height - 0.5 * width)
-        draft.statics.extend(_wall(ctx, x, yd - 0.5 * width, yd + 0.5 * width, length,
-                                     height))
+        draft.statics.extend(_wall(ctx, x, yd - 0.5 * width, yd + 0.5 * width, length, height))
         doors.append((x, yd, width))
     edges = [0.0] + xs + [length]
     t_straight = math.dist(start, goal) / ctx.v
@@ -135,7 +134,7 @@ FAMILY = Family(
     name='doors',
     description='rooms joined by doors and funnel-shaped bottlenecks, with passers-by '
                 'through the doors and along the walls',
-    levels='the door\'s room to spare beyond the robot\'s diameter (easy 0.4-0.7, medium '
+    levels="the door's room to spare beyond the robot's diameter (easy 0.4-0.7, medium "
            '0.2-0.4, hard 0.08-0.2 m, scaled), 1 / 1-2 / 2-3 walls, passer speed (0.3-0.8 / '
            '0.5-1.2 / 0.8-1.6 x max_v), 1-2 / 2-3 / 3-5 through the doors (timed to meet the '
            'robot on hard), 0-1 / 1 / 1-2 along the walls',

@@ -52,7 +52,7 @@ _OCTAGON_R = 0.5 * CELL / np.cos(np.pi / 8.0)  # [m] circumradius of the touchin
 
 def cellular_field(rng: np.random.Generator, shape: tuple[int, int], fill: float,
                    steps: int) -> np.ndarray:
-    """A boolean grid (rows, cols): random fill, then `steps` passes of BORN / SURVIVE."""
+    """Return a boolean grid (rows, cols): random fill, then `steps` passes of BORN / SURVIVE."""
     grid = rng.random(shape) < fill
     for _ in range(steps):
         padded = np.pad(grid, 1).astype(np.int8)
@@ -63,7 +63,7 @@ def cellular_field(rng: np.random.Generator, shape: tuple[int, int], fill: float
 
 
 def _visible(grid: np.ndarray) -> np.ndarray:
-    """Filled cells with at least one empty 4-neighbour (or on the grid's edge)."""
+    """Return the filled cells with at least one empty 4-neighbour (or on the grid's edge)."""
     p = np.pad(grid, 1)
     inner = p[:-2, 1:-1] & p[2:, 1:-1] & p[1:-1, :-2] & p[1:-1, 2:]
     return grid & ~inner

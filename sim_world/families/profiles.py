@@ -57,7 +57,8 @@ _SQRT2 = math.sqrt(2.0)
 
 ROBOT_PROFILES: dict[str, RobotSpec] = {
     'turtlebot3': RobotSpec(footprint='circle', radius=0.1, side=0.1 * _SQRT2, max_v=0.22,
-                            min_v=-0.22, max_omega=2.84, acc_v=2.5, acc_omega=3.2, wheel_separation=0.16),
+                            min_v=-0.22, max_omega=2.84, acc_v=2.5, acc_omega=3.2,
+                            wheel_separation=0.16),
     'jackal': RobotSpec(footprint='polygon', side=math.hypot(*_JACKAL_HALF) * _SQRT2,
                         max_v=1.0, min_v=-1.0, max_omega=2.0, acc_v=2.0, acc_omega=4.0,
                         wheel_separation=0.37,
@@ -66,8 +67,8 @@ ROBOT_PROFILES: dict[str, RobotSpec] = {
     'paper': RobotSpec(),
 }
 
-_HOKUYO = dict(fov=math.radians(270.0), angle_min=math.radians(-135.0), range_min=0.06,
-               range_max=30.0, noise_std=0.01, rate=SCAN_RATE)
+_HOKUYO = {'fov': math.radians(270.0), 'angle_min': math.radians(-135.0), 'range_min': 0.06,
+           'range_max': 30.0, 'noise_std': 0.01, 'rate': SCAN_RATE}
 
 LIDAR_PROFILES: dict[str, LidarSpec] = {
     'lds': LidarSpec(beams=360, fov=2.0 * math.pi, angle_min=-math.pi, range_min=0.12,

@@ -34,11 +34,11 @@ SUITES: dict[str, tuple[str, ...]] = {
                        'cluttered_room'),
 }
 SPLITS: dict[str, range] = {'train': range(0, 10_000), 'validation': range(10_000, 10_100),
-                           'test': range(20_000, 20_100)}
+                            'test': range(20_000, 20_100)}
 
 
 def split_seeds(split: str, family: str) -> range:
-    """The seeds of `family` in `split`; ValueError naming the valid splits or families."""
+    """Return the seeds of `family` in `split`; ValueError naming the valid splits or families."""
     if split not in SPLITS:
         raise ValueError(f'split: must be one of {", ".join(SPLITS)}, got {split!r}')
     families = SUITES['generalisation']
@@ -48,7 +48,7 @@ def split_seeds(split: str, family: str) -> range:
 
 
 def split_pairs(split: str, suite: str = 'generalisation') -> list[tuple[str, int]]:
-    """The (family, seed) pairs of a split of a suite, family by family, seeds ascending."""
+    """Return the (family, seed) pairs of a split of a suite, family by family, seeds ascending."""
     if suite not in SUITES:
         raise ValueError(f'suite: must be one of {", ".join(SUITES)}, got {suite!r}')
     return [(family, seed) for family in SUITES[suite] for seed in split_seeds(split, family)]

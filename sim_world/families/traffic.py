@@ -44,7 +44,7 @@ _SPEED_SAMPLES = 400  # points per period where a keyframed loop's speed is meas
 
 
 def disc(radius: float) -> Polygon:
-    """A round mover of `radius` [m] about its origin."""
+    """Return a round mover of `radius` [m] about its origin."""
     return circle(0.0, 0.0, radius, DISC_SEGMENTS)
 
 
@@ -71,7 +71,7 @@ def patrol(name: str, radius: float, points, speed: float,
 
 def social(name: str, radius: float, points, speed: float, start_time: float = 0.0,
            loop: bool = False) -> DynamicObstacleSpec:
-    """A pedestrian from points[0] through the others at preferred `speed`."""
+    """Return a pedestrian from points[0] through the others at preferred `speed`."""
     pts = _pts(points)
     return DynamicObstacleSpec(disc(radius), pts[0][0], pts[0][1], MotionSpec(
         kind='social', speed=float(speed), waypoints=pts[1:], loop=loop,
@@ -80,13 +80,13 @@ def social(name: str, radius: float, points, speed: float, start_time: float = 0
 
 def free_mover(name: str, radius: float, xy, kind: str, speed: float, heading: float,
                turn_rate: float = 0.5) -> DynamicObstacleSpec:
-    """A bouncing or random-walking mover."""
+    """Return a bouncing or random-walking mover."""
     return DynamicObstacleSpec(disc(radius), float(xy[0]), float(xy[1]), MotionSpec(
         kind=kind, speed=float(speed), heading=float(heading), turn_rate=float(turn_rate)), name)
 
 
 def keyframe_loop(name: str, radius: float, points, speed: float) -> DynamicObstacleSpec:
-    """A periodic spline through `points` whose fastest point moves at `speed` [m/s]."""
+    """Return a periodic spline through `points` whose fastest point moves at `speed` [m/s]."""
     pts = np.asarray(_pts(points))
     closed = np.vstack([pts, pts[:1]])
     chord = np.hypot(*np.diff(closed, axis=0).T)
@@ -131,13 +131,13 @@ def place(ctx: Context, draft: Draft, make, label: str) -> DynamicObstacleSpec:
 
 
 def start_pose(ctx: Context, xy, goal, spread: float = math.pi / 3.0) -> Pose2D:
-    """The start at `xy`, heading towards the goal within +-spread [rad]."""
+    """Return the start at `xy`, heading towards the goal within +-spread [rad]."""
     heading = math.atan2(goal[1] - xy[1], goal[0] - xy[0]) + ctx.uniform(-spread, spread)
     return Pose2D(float(xy[0]), float(xy[1]), math.atan2(math.sin(heading), math.cos(heading)))
 
 
 def inside(points, bounds, gap: float) -> bool:
-    """True when every point (x, y) lies inside `bounds` by at least `gap` [m]."""
+    """Return True when every point (x, y) lies inside `bounds` by at least `gap` [m]."""
     p = np.asarray(points, dtype=float)
     x0, y0, x1, y1 = bounds
     return bool((p[:, 0] >= x0 + gap).all() and (p[:, 0] <= x1 - gap).all()
@@ -147,8 +147,10 @@ def inside(points, bounds, gap: float) -> bool:
 def free_point(ctx: Context, region, statics, clearance: float, avoid=(),
                avoid_gap: float = 0.0, tries: int = 50) -> tuple[float, float]:
     """
-    A uniform point of `region` (x0, y0, x1, y1) at least `clearance` from every static
-    obstacle and `avoid_gap` from every point of `avoid`; Reject after `tries` draws.
+    Draw a uniform point of `region` (x0, y0, x1, y1) clear of the obstacles and of `avoid`.
+
+    The point is at least `clearance` from every static obstacle and `avoid_gap` from every
+    point of `avoid`; Reject after `tries` draws.
     """
     x0, y0, x1, y1 = region
     for _ in range(tries):
