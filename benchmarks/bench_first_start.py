@@ -27,7 +27,7 @@ process publishes a TB3's topics (odometry in base_footprint, a 5 Hz scan, a goa
   the node answering zero Twist while it compiles in the background;
 - SIGINT and SIGTERM sent at chosen moments after the start, compiling or not: the time to
   exit and the exit status.
-Budgets (issue 30): first answer <= 10 s on a fresh install; a signal honoured within 1 s.
+Budgets: first answer <= 10 s on a fresh install; a signal honoured within 1 s.
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ MLD step time: p50 / p99 for 360 and 1081 beams with 20 moving obstacles in view
 
 A 16 x 16 m walled world with 20 moving obstacles (circles and boxes, 0.3-1.5 m/s) around the
 robot, a few static ones, the robot driving through it with MLD in closed loop. Only
-planner.step is timed. Budgets (DESIGN.md): p99 <= 2 ms at 360 beams, <= 5 ms at 1081.
+planner.step is timed. Budgets (docs/design.md): p99 <= 2 ms at 360 beams, <= 5 ms at 1081.
 Wall-clock and thread CPU time are both printed: on a shared machine the wall clock includes
 time the process waited for a core, the CPU time does not (the budget verdict uses CPU time).
 On a virtual machine whose host is busy even the CPU time includes time the virtual core was

@@ -19,7 +19,7 @@ The planner node runs in its own process (`mld_nav.nodes.planner_node:main`, MLD
 so each command carries the stamp of the scan it answers); this process replays scans and
 odometry recorded from a headless run and times each answer. A minimal echo node (a scan in,
 its stamp out, same QoS and DDS profile) runs the same replay after it: the planner's target
-is p50 <= echo p50 + offline step p50 + 0.5 ms. Budgets (DESIGN.md): p99 <= 5 ms
+is p50 <= echo p50 + offline step p50 + 0.5 ms. Budgets (docs/design.md): p99 <= 5 ms
 scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan. Figures are noisy on a
 shared machine: run it on an idle one, and read the medians. "offline step p50" is the
 planner's step on the same scans in this process before the node starts (the recorded run):

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Speed of the simulated world against DESIGN.md's budgets (timings are medians of many calls).
+Speed of the simulated world against docs/design.md's budgets (timings are medians of many calls).
 
 Budget: a 360-beam scan in a world of 50 obstacles <= 1 ms median. Also printed: the 1081-beam
 scan, clearance(), world steps per second, and a ~20 m drive like a planner's run.
@@ -74,7 +74,7 @@ def median_time(fn, repeats: int) -> float:
     Median CPU time [s] of fn() over `repeats` calls (after a warm-up call).
 
     CPU time of this process, not wall time: on a shared machine the wall time of a call
-    includes the time other sessions hold the core, which says nothing about our code.
+    includes the time other processes hold the core, which says nothing about our code.
     """
     fn()
     times = []

@@ -24,8 +24,7 @@ How MLD's collisions happen, and how well it predicts obstacles that change cour
 collision, prints the obstacle that hit, when it last changed course by more than
 `COURSE_CHANGE` (and how far from the robot it was then), the robot's mean speed over the
 last second and its distance to the nearest static obstacle or wall of the bounds
-(docs/mld.md, "What the collisions have in common"; until the fifteenth session the walls
-were left out).
+(docs/mld.md, "What the collisions have in common").
 
 `predictions` compares, at every scan, the predicted centre of each moving track within
 `NEAR` of the robot with where its obstacle really is 0.5 s and 1.0 s later (the truth

@@ -20,14 +20,14 @@ How well the tracker predicts the moving obstacles near the robot, on recorded r
     PYTHONPATH=. .venv/bin/python benchmarks/mld_tracker_quality.py --evaluate runs.pkl
 
 A closed-loop collision count is a noisy judge of a tracker change: one collision in seven
-mix_4 runs, and any change moves the robot, so the runs compared are different runs (the
-twelfth session's oracle study, benchmarks/mld_oracle.py, needed 100-200 runs per cell to
-see anything). This script judges the tracker alone on the same inputs. `--record` drives the
-shipped MLD planner through the runs and keeps what its tracker saw at every step (scan, pose,
-time) and where every moving obstacle really was. `--evaluate` feeds those scans to a fresh
-`ObstacleTracker` of the code checked out now and scores its frames against the truth:
-a tracker change is measured on the very scans it would have to read, pair by pair with the
-code it replaces (record once, evaluate in each checkout).
+mix_4 runs, and any change moves the robot, so the runs compared are different runs (the oracle
+study, benchmarks/mld_oracle.py, needs 100-200 runs per cell to see anything). This script
+judges the tracker alone on the same inputs. `--record` drives the shipped MLD planner through
+the runs and keeps what its tracker saw at every step (scan, pose, time) and where every moving
+obstacle really was. `--evaluate` feeds those scans to a fresh `ObstacleTracker` of the code
+checked out now and scores its frames against the truth: a tracker change is measured on the
+very scans it would have to read, pair by pair with the code it replaces (record once, evaluate
+in each checkout).
 
 Scored, at every step, for each moving obstacle that is in view (scan points on it), near
 the robot (its polygon within `--near` m) and moving (faster than 0.1 m/s):

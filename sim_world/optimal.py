@@ -15,7 +15,7 @@
 """
 The optimal path length of a world: the shortest collision-free path for the robot.
 
-DESIGN.md's definition: the shortest path from start to goal through the static obstacles
+docs/design.md's definition: the shortest path from start to goal through the static obstacles
 inflated by the robot's circumradius, by visibility graph. The configuration space of the disc
 that encloses the square robot is the free space
     F = box(bounds shrunk by r) - union(obstacle.buffer(r)).
@@ -261,7 +261,7 @@ def optimal_path(spec, *, to_tolerance: bool = False) -> tuple[float, list[tuple
     """
     Return the optimal path of a WorldSpec: (length [m], waypoints); (inf, []) when unreachable.
 
-    The path ends at the goal point (DESIGN.md's optimal length). With `to_tolerance` it ends
+    The path ends at the goal point (docs/design.md's optimal length). With `to_tolerance` it ends
     where it first enters the goal's tolerance disc, as a run does when it is judged arrived
     (then the length is shorter by up to `goal_tolerance`).
     """
@@ -276,7 +276,7 @@ def optimal_lengths(spec) -> tuple[float, float]:
     """
     Both optimal lengths of a WorldSpec from one search: (to the goal point, to the goal disc).
 
-    The first is DESIGN.md's optimal length (Table 1); the second is what a run that stops on
+    The first is docs/design.md's optimal length (Table 1); the second is what a run that stops on
     entering the tolerance disc is compared with (optimality). (inf, inf) when unreachable.
     """
     length, path = optimal_path(spec)

@@ -16,7 +16,7 @@
 Session-wide test set-up.
 
 DDS stays on this machine: the shared-memory-only Fast DDS profile and a ROS_DOMAIN_ID chosen
-per test session (DESIGN.md), set before anything imports rclpy.
+per test session (docs/design.md), set before anything imports rclpy.
 """
 
 import os

@@ -61,9 +61,9 @@ def small_benchmark(tmp_path_factory):
 
 
 def test_the_figures_rerun_each_run_with_its_recorded_time_cap(small_benchmark):
-    # concave_1 with MLD takes 16 s, longer than this run's --time-limit 10: the figures'
-    # re-run gave 'reached' against the record's 'timeout' and marked it stale (until the
-    # ninth session), though the code had not changed
+    # concave_1 with MLD takes 16 s, longer than this run's --time-limit 10: a figure re-run
+    # without the recorded cap would give 'reached' against the record's 'timeout' and mark it
+    # stale, though the code has not changed
     said = (small_benchmark / 'warnings.txt').read_text()
     assert 'the re-run for the figure' not in said, said
     assert 'marked (*)' not in said
@@ -114,8 +114,8 @@ def test_a_rerun_resumes_and_does_no_new_runs(small_benchmark, capsys):
 
 
 def test_a_rerun_over_runs_of_other_code_warns_and_redoes_them_on_request(tmp_path, capsys):
-    # a planner changed since the runs in runs.jsonl were made: resuming mixed old runs with
-    # new ones in one table, silently, until the sixteenth session
+    # a planner changed since the runs in runs.jsonl were made: resuming must not mix old runs
+    # with new ones in one table, silently
     argv = ['--planners', 'vfh', '--envs', 'convex_1', '--runs', '2', '--obstacles', 'dynamic',
             '--workers', '1', '--time-limit', '5', '--no-progress', '--no-figures',
             '--out', str(tmp_path)]

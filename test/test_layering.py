@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""DESIGN.md rules 1 and 2: only msg_adapters/ and node modules import ROS; cores stay apart."""
+"""docs/design.md rules 1 and 2: only msg_adapters/ and nodes import ROS; cores stay apart."""
 
 import pathlib
 import re

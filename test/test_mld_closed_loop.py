@@ -56,8 +56,8 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail: none since the seventeenth session's surface memory
-# (docs/mld.md, departure 28), which mended mix_4 7 and 11 (bounces near the robot). On fresh
+# The acceptance runs known to fail: none, with the surface memory (docs/mld.md, departure 28)
+# that keeps mix_4 7 and 11 (bounces near the robot) clear. On fresh
 # seeds the paper protocol still collides in some runs (mix_4 above all), so a change that
 # brings a failure back here may be the closed loop's noise: look at the protocol too.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {}
@@ -65,7 +65,7 @@ ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {}
 
 @pytest.mark.slow
 def test_the_acceptance_set_no_collision_and_99_percent_success(tmp_path):
-    # issue 3's target: all 20 environments x seeds 0..19 with moving obstacles, no collision
+    # the acceptance target: all 20 environments x seeds 0..19 with moving obstacles, no collision
     # and >= 99 % success (the benchmark runner, two workers; mld_closed_loop.py prints it).
     # The runs that fail must be exactly the known ones, none now (a new failure fails the
     # test, and so does a known one that passes, so the list stays true)

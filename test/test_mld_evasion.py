@@ -125,8 +125,8 @@ def test_when_no_command_keeps_the_margin_the_shield_keeps_the_turn_that_clears(
 
 def test_shield_lets_a_robot_stopped_inside_its_margin_turn_until_the_floor():
     # stopped with its front 4.5 cm from a wall, inside the 5 cm margin: turning in place
-    # swings a front corner closer. The shield lets it turn (it used to allow only a stop,
-    # for good) but never lets the footprint come within SQUARE_FLOOR of the wall
+    # swings a front corner closer. The shield lets it turn (allowing only a stop would hold
+    # it there for good) but never lets the footprint come within SQUARE_FLOOR of the wall
     points = np.stack((np.full(60, 0.195), np.linspace(-0.6, 0.6, 60)), axis=1)
     contact = StaticContact(points, LIM)
     pose, vel = Pose2D(0.0, 0.0, 0.0), Twist2D()

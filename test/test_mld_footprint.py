@@ -160,7 +160,7 @@ def test_offset_rectangle_drives_through_the_door_the_bounding_square_refuses():
     true = drive(spec, footprint=RECT)
     assert true.metrics.success, true.metrics.reason
     assert first_contact(spec, true.trajectory, RECT_OUTLINE) == math.inf
-    square = drive(spec, footprint_side=0.6)  # the model the node used to make of it
+    square = drive(spec, footprint_side=0.6)  # the bounding-square model of it
     crossed = max(square.trajectory.x) > 4.0
     touched = first_contact(spec, square.trajectory, RECT_OUTLINE) < math.inf
     assert not square.metrics.success or touched, square.metrics.reason

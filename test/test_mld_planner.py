@@ -214,7 +214,7 @@ def test_a_stop_while_turning_clear_of_a_wall_keeps_the_turn_it_needs():
     p.step(_scan_of_points(wall), Pose2D(), ref, 0.0)
     frame = p.tracker.frame
     contact = StaticContact(frame.segments.xy, LIMITS)
-    hardest = brake(LIMITS, ref)  # what the planner commanded here until the sixth session
+    hardest = brake(LIMITS, ref)  # the unshielded hardest brake
     assert hardest.omega > -0.5
     assert shield(hardest, Pose2D(), ref, LIMITS, contact, 0.05)[1]  # its stop hits the wall
     cmd = p._shielded_stop(frame, Pose2D(), ref, 'waiting: no admissible position').cmd

@@ -26,7 +26,7 @@ from sim_world.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
 
-NS = f'/h4l{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4l{os.getpid()}'  # our own topics, even if another test run shares the domain
 SCENARIOS = ['convex_1', 'mix_1']  # concave_1: see docs/ros.md (MLD is chaotic there)
 STAMPED_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
                   '/scan', '/planner_markers')

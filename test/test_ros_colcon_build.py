@@ -33,7 +33,7 @@ from rclpy.qos import QoSDurabilityPolicy, QoSProfile
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BIN = pathlib.Path(sys.executable).parent
-NS = f'/h4c{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4c{os.getpid()}'  # our own topics, even if another test run shares the domain
 EXECUTABLES = ('planner', 'managed_planner', 'sim_world', 'recorder', 'bringup', 'mld_nav')
 
 

@@ -37,7 +37,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
 pytestmark = pytest.mark.ros
-NS = f'/h4p{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4p{os.getpid()}'  # our own topics, even if another test run shares the domain
 STATUS_QOS = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
 

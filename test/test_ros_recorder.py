@@ -34,7 +34,7 @@ from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
 from std_msgs.msg import Float64MultiArray
 
-NS = f'/h4r{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4r{os.getpid()}'  # our own topics, even if another test run shares the domain
 
 
 def straight_run(rec, n, speed=1.0, dt=0.1, collide_at=None):

@@ -34,7 +34,7 @@ from sim_world.world import World
 from std_msgs.msg import Float64MultiArray
 
 pytestmark = pytest.mark.ros
-NS = f'/h4s{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4s{os.getpid()}'  # our own topics, even if another test run shares the domain
 LATCHED = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
 
