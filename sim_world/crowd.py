@@ -169,7 +169,7 @@ class Crowd:
     # ---------------------------------------------------------------- queries
     @property
     def knot_times(self) -> tuple[float, ...]:
-        """Return Times [s] of the last advance's sub-step knots, t0 first and t1 last."""
+        """Return the times [s] of the last advance's sub-step knots, t0 first and t1 last."""
         return tuple(self._ts)
 
     def present(self, k: int, t: float) -> bool:

@@ -77,7 +77,7 @@ class Segments:
 
 
 def first_per_key(key: np.ndarray, value: np.ndarray) -> np.ndarray:
-    """Return Indices of the smallest value of each key (the first index on ties), by key."""
+    """Return the indices of the smallest value of each key (the first index on ties), by key."""
     if key.size == 0:
         return np.zeros(0, dtype=np.int64)
     order = np.lexsort((value, key))  # stable: ties keep index order
