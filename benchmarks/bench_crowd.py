@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Speed of the crowd's social force model (`sim_world.crowd`): milliseconds per 0.1 s step.
 
@@ -18,7 +32,6 @@ import time
 
 import numpy as np
 import shapely
-
 from sim_world.crowd import Crowd, SocialForceParams
 from sim_world.geometry import circle, polygon_segments, rectangle, wall_polygons
 from sim_world.spec import DynamicObstacleSpec, MotionSpec
@@ -29,7 +42,7 @@ RADIUS = 0.25  # [m] the pedestrians' bodies
 
 
 def room() -> tuple[np.ndarray, shapely.Geometry]:
-    """A 15 x 15 m walled room with four round pillars and a slanted block; and their union."""
+    """Return a 15 x 15 m walled room with four round pillars and a slanted block; their union."""
     polys = list(wall_polygons((0.0, 0.0, SIDE, SIDE), 0.1))
     polys += [circle(x, y, 0.5, 64) for x in (4.0, 11.0) for y in (4.0, 11.0)]
     polys.append(rectangle(7.5, 7.5, 1.2, 0.8, 0.4))
@@ -37,7 +50,7 @@ def room() -> tuple[np.ndarray, shapely.Geometry]:
 
 
 def crowd(n: int, union) -> list[DynamicObstacleSpec]:
-    """n pedestrians on a circle, each looping to the far side and back across the room."""
+    """Return n pedestrians on a circle, each looping to the far side and back across the room."""
     rng = np.random.default_rng(7)
     members = []
     for k in range(n):

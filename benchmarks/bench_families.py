@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The generalisation suite's costs: drawing a family world, its optimal length, and MLD runs.
 
@@ -20,15 +34,15 @@ from __future__ import annotations
 import argparse
 import collections
 import os
+from pathlib import Path
 import resource
 import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 from mld_nav.benchmark.runner import FAMILY_PREFIX, make_jobs, read_results, run_jobs
-from sim_world.families import FAMILIES, LEVELS, SPLITS, name_parts
+from sim_world.families import FAMILIES, LEVELS, name_parts, SPLITS
 from sim_world.optimal import optimal_lengths
 
 BUDGET = 900.0  # [s] validation split, faults clean and all, 2 workers
@@ -92,13 +106,14 @@ def _closed_loop(names: list[str], seeds: list[int], workers: int) -> None:
     groups = collections.defaultdict(list)
     for r in recs:
         groups[(r.key.scenario, r.key.faults)].append(r)
-    for (name, faults), rs in sorted(groups.items(), key=lambda kv: (names.index(kv[0][0]),
-                                                                      kv[0][1])):
+    for (name, faults), rs in sorted(groups.items(),
+                                     key=lambda kv: (names.index(kv[0][0]), kv[0][1])):
         reasons = collections.Counter(r.metrics.reason for r in rs)
         other = len(rs) - sum(reasons[k] for k in ('reached', 'collision', 'stuck', 'timeout'))
         print(f'| {name} | {faults} | {len(rs)} | {reasons["reached"]} | '
               f'{reasons["collision"]} | {reasons["stuck"]} | {reasons["timeout"]} | {other} | '
-              f'{_by_level(rs)} | {statistics.mean(r.timing.get("episode", 0.0) for r in rs):.2f} | '
+              f'{_by_level(rs)} | '
+              f'{statistics.mean(r.timing.get("episode", 0.0) for r in rs):.2f} | '
               f'{statistics.mean(r.metrics.sim_time for r in rs):.1f} |')
     errors = collections.Counter(r.error.split(':')[0] for r in recs if r.error)
     if errors:

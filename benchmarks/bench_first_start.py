@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 First start of the installed planner, and how fast it obeys SIGINT / SIGTERM at any moment.
 
@@ -13,7 +27,7 @@ process publishes a TB3's topics (odometry in base_footprint, a 5 Hz scan, a goa
   the node answering zero Twist while it compiles in the background;
 - SIGINT and SIGTERM sent at chosen moments after the start, compiling or not: the time to
   exit and the exit status.
-Budgets (issue 30): first answer <= 10 s on a fresh install; a signal honoured within 1 s.
+Budgets: first answer <= 10 s on a fresh install; a signal honoured within 1 s.
 """
 
 from __future__ import annotations
@@ -34,17 +48,16 @@ os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE',
 os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 
+from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402
+from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
+from mld_nav.types import Goal, Pose2D, Scan, Twist2D  # noqa: E402
+from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
-from geometry_msgs.msg import PoseStamped, Twist  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import qos_profile_sensor_data  # noqa: E402
 from sensor_msgs.msg import LaserScan  # noqa: E402
-
-from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg  # noqa: E402
-from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
-from mld_nav.types import Goal, Pose2D, Scan, Twist2D  # noqa: E402
 
 BIN = pathlib.Path(sys.executable).parent
 
@@ -124,8 +137,8 @@ def signal_delay(prefix: pathlib.Path, ns: str, sig: int, after: float) -> tuple
 
 
 def clear_cache(prefix: pathlib.Path) -> int:
-    files = [f for f in (prefix / 'lib').glob('python3*/site-packages/mld_nav/mld/kernels/'
-                                               '__pycache__/*') if f.suffix in ('.nbi', '.nbc')]
+    pattern = 'python3*/site-packages/mld_nav/mld/kernels/__pycache__/*'
+    files = [f for f in (prefix / 'lib').glob(pattern) if f.suffix in ('.nbi', '.nbc')]
     for f in files:
         f.unlink()
     return len(files)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 MLD step time: p50 / p99 for 360 and 1081 beams with 20 moving obstacles in view.
 
@@ -5,7 +19,7 @@ MLD step time: p50 / p99 for 360 and 1081 beams with 20 moving obstacles in view
 
 A 16 x 16 m walled world with 20 moving obstacles (circles and boxes, 0.3-1.5 m/s) around the
 robot, a few static ones, the robot driving through it with MLD in closed loop. Only
-planner.step is timed. Budgets (DESIGN.md): p99 <= 2 ms at 360 beams, <= 5 ms at 1081.
+planner.step is timed. Budgets (docs/design.md): p99 <= 2 ms at 360 beams, <= 5 ms at 1081.
 Wall-clock and thread CPU time are both printed: on a shared machine the wall clock includes
 time the process waited for a core, the CPU time does not (the budget verdict uses CPU time).
 On a virtual machine whose host is busy even the CPU time includes time the virtual core was
@@ -24,12 +38,11 @@ import math
 import sys
 import time
 
-import numpy as np
-from shapely.geometry import Point, box
-
 from mld_nav.harness import limits_for
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.types import Goal, Pose2D
+import numpy as np
+from shapely.geometry import box, Point
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 
@@ -57,8 +70,11 @@ def crowd(beams: int, seed: int = 0) -> WorldSpec:
 
 def measure(beams: int, steps: int, seed: int, clock=time.perf_counter,
             read_debug: bool = False) -> list[float]:
-    """Step times [s] of one run (restarted at the start when it ends early); with
-    `read_debug` each step's time includes building its debug records."""
+    """
+    Return the step times [s] of one run (restarted at the start when it ends early).
+
+    With `read_debug` each step's time includes building its debug records.
+    """
     times: list[float] = []
     while len(times) < steps:
         spec = crowd(beams, seed)
@@ -83,7 +99,7 @@ def main(argv=None) -> int:
     ap.add_argument('--steps', type=int, default=300)
     ap.add_argument('--seed', type=int, default=0)
     ap.add_argument('--repeat', type=int, default=0,
-                    help='also time the same run this many times: each step\'s least CPU time')
+                    help="also time the same run this many times: each step's least CPU time")
     args = ap.parse_args(argv)
     ok = True
     for beams in (360, 1081):

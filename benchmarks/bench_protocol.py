@@ -1,7 +1,23 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The full-protocol budget: 20 environments x 100 runs of MLD, moving obstacles, <= 10 minutes
-on 2 cores (DESIGN.md). Runs a sample (every environment, a few seeds), measures where the time
-goes (drawing the world, optimal path, simulation, planner) and projects the full protocol.
+Check the full-protocol budget: 20 environments x 100 runs of MLD in <= 10 minutes on 2 cores.
+
+The runs have moving obstacles (docs/design.md). The script runs a sample (every environment,
+a few seeds), measures where the time goes (drawing the world, optimal path, simulation,
+planner) and projects the full protocol.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_protocol.py [--planner mld] [--seeds 3]
         [--workers 2]
@@ -12,11 +28,11 @@ Timings on a shared machine are noisy: the script prints medians and says what i
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import statistics
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 from mld_nav.benchmark.cli import resolve_envs
 from mld_nav.benchmark.runner import make_jobs, read_results, run_jobs

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Replay throughput (scans per second) and peak memory on long bags.
 
@@ -50,7 +64,7 @@ class NullPlanner(Planner):
 def child(bag: str, planner: str, outputs: bool) -> None:
     """Replay one bag in this process; print a JSON line of figures."""
     import mld_nav.harness  # noqa: F401 - imported up front (scipy): not replay time
-    from mld_nav.replay.offline import ReplayConfig, build_planner, replay_bag
+    from mld_nav.replay.offline import build_planner, replay_bag, ReplayConfig
     from mld_nav.replay.outputs import AnnotatedBagSink, CsvSink
     from mld_nav.types import Goal
     sinks, out = [], pathlib.Path(bag).parent / f'out_{planner}'

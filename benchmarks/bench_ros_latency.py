@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Scan -> cmd_vel latency of the planner node through DDS, and whether it keeps up at 40 Hz.
 
@@ -5,7 +19,7 @@ The planner node runs in its own process (`mld_nav.nodes.planner_node:main`, MLD
 so each command carries the stamp of the scan it answers); this process replays scans and
 odometry recorded from a headless run and times each answer. A minimal echo node (a scan in,
 its stamp out, same QoS and DDS profile) runs the same replay after it: the planner's target
-is p50 <= echo p50 + offline step p50 + 0.5 ms. Budgets (DESIGN.md): p99 <= 5 ms
+is p50 <= echo p50 + offline step p50 + 0.5 ms. Budgets (docs/design.md): p99 <= 5 ms
 scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan. Figures are noisy on a
 shared machine: run it on an idle one, and read the medians. "offline step p50" is the
 planner's step on the same scans in this process before the node starts (the recorded run):
@@ -35,22 +49,20 @@ os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
-import numpy as np  # noqa: E402
-import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile,  # noqa: E402
-                       qos_profile_sensor_data)
-from sensor_msgs.msg import LaserScan  # noqa: E402
-
-from msg_adapters import (goal_to_msg, odometry_to_msg, scan_to_msg,  # noqa: E402
-                          stamp_to_ns, status_from_msg)
 from mld_nav.harness import limits_for  # noqa: E402
 from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
 from mld_nav.planner_base import make_planner  # noqa: E402
 from mld_nav.types import Goal, Scan  # noqa: E402
+from msg_adapters import (goal_to_msg, odometry_to_msg, scan_to_msg, stamp_to_ns,  # noqa: E402
+                          status_from_msg)
+from nav_msgs.msg import Odometry  # noqa: E402
+import numpy as np  # noqa: E402
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile  # noqa: E402
+from sensor_msgs.msg import LaserScan  # noqa: E402
 from sim_world.scenario import load_scenario  # noqa: E402
 from sim_world.world import World  # noqa: E402
 
@@ -59,8 +71,10 @@ BUDGET_P99 = 0.005  # [s]
 
 def _match(ns: int, keys: list[int]) -> int | None:
     """
-    The sent stamp [ns] an answer's stamp belongs to (`keys` sorted), or None: wall-clock
-    stamps (1.8e9 s) pass through the node as float seconds, which keep them to ~250 ns.
+    Return the sent stamp [ns] an answer's stamp belongs to (`keys` sorted), or None.
+
+    Wall-clock stamps (1.8e9 s) pass through the node as float seconds, which keep them to
+    ~250 ns.
     """
     i = bisect.bisect_left(keys, ns)
     near = [k for k in keys[max(i - 1, 0):i + 1] if abs(k - ns) < 1000]
@@ -69,8 +83,11 @@ def _match(ns: int, keys: list[int]) -> int | None:
 
 def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int,
                     step_times: list | None = None):
-    """(scan, pose, velocity) of a headless MLD run with the lidar changed, n steps; the
-    planner's step times [s] (thread CPU time) appended to `step_times` when given."""
+    """
+    Return (scan, pose, velocity) of a headless MLD run of n steps with the lidar changed.
+
+    The planner's step times [s] (thread CPU time) are appended to `step_times` when given.
+    """
     sc = load_scenario(scenario)
     spec = sc.instantiate(0)
     lidar = dataclasses.replace(spec.lidar, beams=beams, fov=fov, angle_min=-fov / 2
@@ -134,7 +151,7 @@ except BaseException:
 
 
 def start_echo() -> subprocess.Popen:
-    """A minimal node: each scan answered with a TwistStamped of its stamp (same QoS)."""
+    """Start a minimal node: each scan answered with a TwistStamped of its stamp (same QoS)."""
     return subprocess.Popen([sys.executable, '-c', ECHO], cwd=ROOT,
                             env=dict(os.environ, PYTHONPATH=str(ROOT)),
                             stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The sampling planners (PRM, RRT, RBB, GS) on the paper's 20 environments.
 
@@ -21,15 +35,14 @@ import math
 import statistics
 import time
 
+from mld_nav.harness import limits_for, run_episode
+from mld_nav.planner_base import make_planner, planner_names, RobotLimits
+from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Twist2D
 import numpy as np
 import shapely
 from shapely.geometry import box
-
-from mld_nav.harness import limits_for, run_episode
-from mld_nav.planner_base import RobotLimits, make_planner, planner_names
-from mld_nav.types import Goal, Pose2D, Scan, StaticMap, Twist2D
 from sim_world.optimal import optimal_path
-from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError, load_scenario, scenario_path
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, scenario_path, ScenarioError
 from sim_world.world import World
 
 PLANNERS = ('prm', 'rrt', 'rbb', 'gs')
@@ -63,7 +76,7 @@ def first_plan(name: str, spec) -> tuple[float, bool, int, str]:
 
 
 def large_map(seed: int) -> StaticMap:
-    """A 40 x 40 m world: three walls with one 0.6-0.7 m passage each, 60 boxes between."""
+    """Return a 40 x 40 m world: three walls with one 0.6-0.7 m passage each, 60 boxes between."""
     rng = np.random.default_rng(seed)
     obstacles = []
     for y, gap, width in ((10.0, 33.0, 0.6), (20.0, 6.0, 0.7), (30.0, 24.0, 0.65)):
@@ -157,12 +170,13 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
                               f'{"dynamic" if dynamic else "static"}: {m.reason}')
                     extra = dict(ep.decisions[-1].debug.extra) if ep.decisions else {}
                     clear = np.asarray(ep.trajectory.clearance, float)
-                    rows[(name, dynamic)].append(dict(
-                        ok=m.success, opt=m.optimality, near=m.time_near / max(m.sim_time, 1e-9),
-                        mean_clear=float(np.median(clear[np.isfinite(clear)])),
-                        runtime=m.runtime_planner, plans=extra.get('plans', math.nan),
-                        crowd=crowding(ep),
-                        reason=m.reason.split(':')[0]))
+                    rows[(name, dynamic)].append({
+                        'ok': m.success, 'opt': m.optimality,
+                        'near': m.time_near / max(m.sim_time, 1e-9),
+                        'mean_clear': float(np.median(clear[np.isfinite(clear)])),
+                        'runtime': m.runtime_planner, 'plans': extra.get('plans', math.nan),
+                        'crowd': crowding(ep),
+                        'reason': m.reason.split(':')[0]})
     print(f'\n## closed loop over {len(envs)} envs x {seeds} seeds')
     print('| planner | world | success | optimality (ok runs) | median clearance [m] | '
           f'time within 0.2 m | obstacles within {CROWD_RADIUS:g} m (mean) | '
@@ -181,11 +195,10 @@ def closed_loop_table(envs, seeds: int, planners) -> None:
 
 
 def trajectory_figure(path: str, env: str, seed: int, dynamic: bool) -> None:
-    """The runs of every sampling planner (and MLD, if present) in one world, like Fig. 24."""
+    """Draw the runs of every sampling planner (and MLD, if present) in one world, like Fig. 24."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.render import draw_trajectory, draw_world
     spec = load_scenario(scenario_path(env)).instantiate(seed, dynamic=dynamic)
     fig, ax = plt.subplots(figsize=(7, 7))

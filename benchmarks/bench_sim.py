@@ -1,5 +1,19 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-Speed of the simulated world against DESIGN.md's budgets (timings are medians of many calls).
+Speed of the simulated world against docs/design.md's budgets (timings are medians of many calls).
 
 Budget: a 360-beam scan in a world of 50 obstacles <= 1 ms median. Also printed: the 1081-beam
 scan, clearance(), world steps per second, and a ~20 m drive like a planner's run.
@@ -16,9 +30,8 @@ import math
 import statistics
 import time
 
-import numpy as np
-
 from mld_nav.types import Pose2D, Twist2D
+import numpy as np
 from sim_world.geometry import circle, rectangle, regular_polygon
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
@@ -28,7 +41,7 @@ SCAN_BUDGET = 1e-3  # [s] median, 360 beams, 50 obstacles
 
 def fifty_obstacle_world(beams: int = 360, fov: float = 2.0 * math.pi, seed: int = 0,
                          static_only: bool = False) -> WorldSpec:
-    """A 15 x 15 m world with 30 static and 20 moving obstacles of mixed shapes."""
+    """Return a 15 x 15 m world with 30 static and 20 moving obstacles of mixed shapes."""
     rng = np.random.default_rng(1234)
     statics, moving = [], []
     for i in range(30):
@@ -61,7 +74,7 @@ def median_time(fn, repeats: int) -> float:
     Median CPU time [s] of fn() over `repeats` calls (after a warm-up call).
 
     CPU time of this process, not wall time: on a shared machine the wall time of a call
-    includes the time other sessions hold the core, which says nothing about our code.
+    includes the time other processes hold the core, which says nothing about our code.
     """
     fn()
     times = []
@@ -92,7 +105,7 @@ def drive_20m(spec: WorldSpec) -> tuple[float, int, float]:
 
 def drive_world(beams: int = 360) -> WorldSpec:
     """
-    A 24 x 22 m world the robot crosses along y = 11 at 2 m/s (20 m, ~110 steps).
+    Return a 24 x 22 m world the robot crosses along y = 11 at 2 m/s (20 m, ~110 steps).
 
     30 static obstacles in bands beside the lane, 10 moving ones: bouncing along lanes
     parallel to it, patrols and keyframed loops beside it, slow random walks far from it.
@@ -125,7 +138,7 @@ def drive_world(beams: int = 360) -> WorldSpec:
 
 
 def draw_figure(path: str) -> None:
-    """The 50-obstacle world: a scan's rays, and 8 s of every moving obstacle's path."""
+    """Draw the 50-obstacle world: a scan's rays, and 8 s of every moving obstacle's path."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -163,7 +176,7 @@ def draw_figure(path: str) -> None:
 
 def closed_loop(names: list[str], seed: int, repeats: int) -> None:
     """
-    The simulator's CPU time per closed-loop step, per environment.
+    Measure the simulator's CPU time per closed-loop step, per environment.
 
     One `run_episode(spec, 'mld')` records the planner's commands; then the world alone
     replays them `repeats` times, calling clearance(), scan() and step() as the harness does

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Paired comparison of two benchmark result files (the same keys run by two versions of the code).
 
@@ -15,10 +29,10 @@ worlds (from the drawn world's name).
 from __future__ import annotations
 
 import argparse
-import math
-import sys
 from collections import defaultdict
+import math
 from pathlib import Path
+import sys
 
 from mld_nav.benchmark.runner import read_results
 
@@ -46,8 +60,8 @@ def _group(key, rec, by: str) -> tuple[str, str]:
 
 def compare(before: dict, after: dict, planner: str, by: str = 'family') -> list[dict]:
     """One row per group and one over all: counts before and after, discordant pairs."""
-    rows: dict[tuple[str, str], dict] = defaultdict(lambda: dict(
-        n=0, ok_a=0, ok_b=0, col_a=0, col_b=0, won=0, lost=0))
+    rows: dict[tuple[str, str], dict] = defaultdict(lambda: {
+        'n': 0, 'ok_a': 0, 'ok_b': 0, 'col_a': 0, 'col_b': 0, 'won': 0, 'lost': 0})
     for key, a in before.items():
         b = after.get(key)
         if b is None or key.planner != planner:

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 How MLD's collisions happen, and how well it predicts obstacles that change course.
 
@@ -10,8 +24,7 @@ How MLD's collisions happen, and how well it predicts obstacles that change cour
 collision, prints the obstacle that hit, when it last changed course by more than
 `COURSE_CHANGE` (and how far from the robot it was then), the robot's mean speed over the
 last second and its distance to the nearest static obstacle or wall of the bounds
-(docs/mld.md, "What the collisions have in common"; until the fifteenth session the walls
-were left out).
+(docs/mld.md, "What the collisions have in common").
 
 `predictions` compares, at every scan, the predicted centre of each moving track within
 `NEAR` of the robot with where its obstacle really is 0.5 s and 1.0 s later (the truth
@@ -26,16 +39,15 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from multiprocessing import Pool
-
-import numpy as np
-import shapely
+import sys
 
 from mld_nav.harness import run_episode
 from mld_nav.mld import tracking
 from mld_nav.types import wrap_angle
-from sim_world.scenario import PAPER_ENVIRONMENTS, load_scenario
+import numpy as np
+import shapely
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS
 
 COURSE_CHANGE = 0.35  # [rad] (20 degrees) a change of heading that counts as a turn
 NEAR = 2.0  # [m] tracks this close to the robot are scored
@@ -184,8 +196,11 @@ def predictions(args) -> int:
 
 
 def _truth(named, k0, moving, centre):
-    """The centroids (LOOK + 1, 2) and headings, from snapshot `k0` on (`named`: `_by_name`),
-    of the moving obstacle nearest `centre` (None when none is within 0.3 m)."""
+    """
+    Return the centroids (LOOK + 1, 2) and headings of the mover nearest `centre`.
+
+    From snapshot `k0` on (`named`: `_by_name`); None when no moving obstacle is within 0.3 m.
+    """
     if not moving:
         return None
     cs = np.array([[o.polygon.centroid.x, o.polygon.centroid.y] for o in moving])

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 How well the tracker predicts the moving obstacles near the robot, on recorded runs.
 
@@ -6,14 +20,14 @@ How well the tracker predicts the moving obstacles near the robot, on recorded r
     PYTHONPATH=. .venv/bin/python benchmarks/mld_tracker_quality.py --evaluate runs.pkl
 
 A closed-loop collision count is a noisy judge of a tracker change: one collision in seven
-mix_4 runs, and any change moves the robot, so the runs compared are different runs (the
-twelfth session's oracle study, benchmarks/mld_oracle.py, needed 100-200 runs per cell to
-see anything). This script judges the tracker alone on the same inputs. `--record` drives the
-shipped MLD planner through the runs and keeps what its tracker saw at every step (scan, pose,
-time) and where every moving obstacle really was. `--evaluate` feeds those scans to a fresh
-`ObstacleTracker` of the code checked out now and scores its frames against the truth:
-a tracker change is measured on the very scans it would have to read, pair by pair with the
-code it replaces (record once, evaluate in each checkout).
+mix_4 runs, and any change moves the robot, so the runs compared are different runs (the oracle
+study, benchmarks/mld_oracle.py, needs 100-200 runs per cell to see anything). This script
+judges the tracker alone on the same inputs. `--record` drives the shipped MLD planner through
+the runs and keeps what its tracker saw at every step (scan, pose, time) and where every moving
+obstacle really was. `--evaluate` feeds those scans to a fresh `ObstacleTracker` of the code
+checked out now and scores its frames against the truth: a tracker change is measured on the
+very scans it would have to read, pair by pair with the code it replaces (record once, evaluate
+in each checkout).
 
 Scored, at every step, for each moving obstacle that is in view (scan points on it), near
 the robot (its polygon within `--near` m) and moving (faster than 0.1 m/s):
@@ -30,20 +44,19 @@ ones you made.
 from __future__ import annotations
 
 import argparse
+from multiprocessing import Pool
 import pickle
 import sys
-from multiprocessing import Pool
-
-import numpy as np
-import shapely
-from tqdm import tqdm
 
 from mld_nav.harness import limits_for, run_episode
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.tracking import ObstacleTracker
-from mld_oracle import Truth, View, covering_tracks  # (benchmarks/: the truth, what is seen,
+from mld_oracle import covering_tracks, Truth, View  # (benchmarks/: the truth, what is seen,
+import numpy as np
+import shapely
 # which track covers an obstacle)
 from sim_world.scenario import load_scenario
+from tqdm import tqdm
 
 MOVING = 0.1  # [m/s] slower obstacles are not scored
 AHEAD = 1.0  # [s] the horizon of the scored displacement
@@ -69,17 +82,21 @@ def record_run(job) -> dict:
 
 
 def record_spec(spec) -> dict:
-    """One closed-loop run of the shipped planner in `spec`: its tracker's inputs (scan,
-    pose, time per step) and the truth (mld_oracle.Truth per time, rounded to the us)."""
+    """
+    Run the shipped planner in `spec` once, closed loop: its tracker's inputs and the truth.
+
+    The inputs are scan, pose and time per step; the truth is an mld_oracle.Truth per time,
+    rounded to the us.
+    """
     planner = _Recorder(spec)
     episode = run_episode(spec, planner, dynamic=True, snapshot_every=1)
     truth = {round(t, 6): Truth.of_states(t, states) for t, states in episode.snapshots}
-    return dict(env=spec.name, seed=spec.seed, collision=bool(episode.metrics.collisions),
-                dt=1.0 / spec.lidar.rate, inputs=planner.inputs, truth=truth)
+    return {'env': spec.name, 'seed': spec.seed, 'collision': bool(episode.metrics.collisions),
+            'dt': 1.0 / spec.lidar.rate, 'inputs': planner.inputs, 'truth': truth}
 
 
 def score_run(run: dict, near: float) -> dict:
-    """A fresh tracker over the run's inputs, scored against its truth (module docstring)."""
+    """Score a fresh tracker over the run's inputs against its truth (module docstring)."""
     tracker = ObstacleTracker()
     ahead = int(round(AHEAD / run['dt']))
     k_ahead = int(round(AHEAD / tracker.config.prediction_dt)) - 1  # index of t + 1 s
@@ -108,12 +125,12 @@ def score_run(run: dict, near: float) -> dict:
         true = future[rows] - now.centre[rows]
         disp_err.extend(np.hypot(*(moved - true).T).tolist())
         vel_err.extend(np.hypot(*(frame.dyn_velocity[track] - now.velocity[rows]).T).tolist())
-    return dict(env=run['env'], seed=run['seed'], seen=seen, unpredicted=unpredicted,
-                disp=disp_err, vel=vel_err)
+    return {'env': run['env'], 'seed': run['seed'], 'seen': seen, 'unpredicted': unpredicted,
+            'disp': disp_err, 'vel': vel_err}
 
 
 def report(scores: list[dict]) -> str:
-    """The pooled figures of `score_run`'s results."""
+    """Report the pooled figures of `score_run`'s results."""
     seen = sum(s['seen'] for s in scores)
     unpredicted = sum(s['unpredicted'] for s in scores)
     disp = np.array([e for s in scores for e in s['disp']])
@@ -133,7 +150,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     mode = ap.add_mutually_exclusive_group(required=True)
     mode.add_argument('--record', metavar='FILE', help='run the shipped planner, save inputs')
-    mode.add_argument('--evaluate', metavar='FILE', help='score this checkout\'s tracker')
+    mode.add_argument('--evaluate', metavar='FILE', help="score this checkout's tracker")
     ap.add_argument('--envs', default='mix_4', help='comma-separated environments')
     ap.add_argument('--first-seed', type=int, default=0)
     ap.add_argument('--seeds', type=int, default=100)
@@ -153,7 +170,7 @@ def main(argv=None) -> int:
             print(f'error: {exc}', file=sys.stderr)
             return 2
         with open(args.record, 'wb') as f:
-            pickle.dump(dict(format=FORMAT, runs=runs), f)
+            pickle.dump({'format': FORMAT, 'runs': runs}, f)
         print(f'{len(runs)} runs recorded to {args.record} '
               f'({sum(r["collision"] for r in runs)} with a collision)')
         return 0

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Time of first contact of a translating polygon with fixed segments, for bouncing obstacles.
 
@@ -66,7 +80,7 @@ class Environment:
         return grid
 
     def box_is_free(self, lo, hi) -> bool:
-        """True when no segment reaches the box [lo, hi] (corners (x, y)) [m]."""
+        """Return True when no segment reaches the box [lo, hi] (corners (x, y)) [m]."""
         cell, (ox, oy), sat = self._cell, self._origin, self._sat
         nx, ny = len(sat) - 1, len(sat[0]) - 1
         i0 = min(max(int((lo[0] - ox) // cell), 0), nx)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 A crowd of pedestrians (moving obstacles of kind 'social'), moved by a social force model.
 
@@ -64,14 +78,13 @@ mass of 80 kg (used per unit mass).
 from __future__ import annotations
 
 import bisect
-import math
 from dataclasses import dataclass, fields
+import math
 from typing import Sequence
 
 import numpy as np
 import shapely
-
-from sim_world.crowd_forces import (Segments, agent_forces, near_pairs, revert_overlaps,
+from sim_world.crowd_forces import (agent_forces, near_pairs, revert_overlaps, Segments,
                                     slide_or_stop, wall_forces)
 from sim_world.motion import ABSENT_XY
 from sim_world.spec import DynamicObstacleSpec
@@ -109,8 +122,8 @@ class SocialForceParams:
             value = getattr(self, f.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise ValueError(f'SocialForceParams.{f.name}: must be finite, got {value!r}')
-            if value < 0.0 or (value == 0.0 and f.name in ('dt', 'tau', 'agent_range',
-                                                             'wall_range')):
+            positive = ('dt', 'tau', 'agent_range', 'wall_range')
+            if value < 0.0 or (value == 0.0 and f.name in positive):
                 raise ValueError(f'SocialForceParams.{f.name}: must be > 0, got {value!r}')
 
 
@@ -148,19 +161,19 @@ class Crowd:
         self._t_in, self._t_out = np.full(n, np.inf), np.full(n, np.inf)
         self._z, self._w = self._start.copy(), np.zeros(n, dtype=complex)  # x + iy, vx + i vy
         self._t, self._next_start = 0.0, 0.0  # [s] no member waits to enter before _next_start
-        robot = None if robot_xy is None else (_point(robot_xy, 'robot_xy'),
-                                                _radius(robot_radius))
+        robot = None if robot_xy is None else (
+            _point(robot_xy, 'robot_xy'), _radius(robot_radius))
         self._enter(0.0, robot)
         self._ts, self._zs, self._ws = [0.0], self._z[None].copy(), np.zeros((0, n), complex)
 
     # ---------------------------------------------------------------- queries
     @property
     def knot_times(self) -> tuple[float, ...]:
-        """Times [s] of the last advance's sub-step knots, t0 first and t1 last."""
+        """Return the times [s] of the last advance's sub-step knots, t0 first and t1 last."""
         return tuple(self._ts)
 
     def present(self, k: int, t: float) -> bool:
-        """True while member k is in the arena at time t [s]."""
+        """Return True while member k is in the arena at time t [s]."""
         return bool(self._t_in[k] <= t < self._t_out[k])
 
     def position(self, k: int, t: float) -> tuple[float, float]:
@@ -277,7 +290,7 @@ class Crowd:
         self._progress(idx, tb)
 
     def _reach(self, idx: np.ndarray, rr: float) -> np.ndarray:
-        """(a, a + 1) sums of body radii [m] of the members idx and them and the robot."""
+        """Return (a, a + 1) sums of body radii [m]: members idx with them and with the robot."""
         key = (idx.tobytes(), rr)
         if self._reach_cache[0] != key:
             r = self._r[idx]
@@ -329,7 +342,7 @@ def _pedestrian_pairs(z: np.ndarray, r: np.ndarray, i: np.ndarray, j: np.ndarray
 
 
 def _unit(d: np.ndarray) -> np.ndarray:
-    """d (k,) scaled to length 1 (shorter than 1e-12 m: nearly zero, zeros stay zero)."""
+    """Scale d (k,) to length 1 (shorter than 1e-12 m: nearly zero, zeros stay zero)."""
     return d / np.maximum(np.abs(d), 1e-12)
 
 
@@ -357,7 +370,7 @@ def _check_radii(radii, n: int) -> np.ndarray:
 
 
 def _segments(static_segments) -> tuple[np.ndarray, np.ndarray, shapely.STRtree | None]:
-    """The segments, their boundary ring numbers (a ring is a chain) and an STRtree of them."""
+    """Return the segments, their ring numbers (a ring is a chain) and an STRtree of them."""
     segs = np.asarray(static_segments, dtype=np.float64)
     segs = segs.reshape(0, 4) if segs.size == 0 else segs
     if segs.ndim != 2 or segs.shape[1] != 4 or not np.all(np.isfinite(segs)):
@@ -373,11 +386,11 @@ def _segments(static_segments) -> tuple[np.ndarray, np.ndarray, shapely.STRtree 
 
 
 def _route(spec: DynamicObstacleSpec, k: int) -> np.ndarray:
-    """The points x + iy member k walks to, in order: its waypoints (its start too if loop)."""
+    """Return the points x + iy member k walks to in order: its waypoints (and start if loop)."""
     m = spec.motion
     where = f'Crowd: member {k}' + (f' ({spec.name})' if spec.name else '')
     if m.kind != 'social':
-        raise ValueError(f'{where}: motion kind must be \'social\', got {m.kind!r}')
+        raise ValueError(f"{where}: motion kind must be 'social', got {m.kind!r}")
     pts = np.asarray(m.waypoints, dtype=np.float64).reshape(-1, 2) if len(m.waypoints) else (
         np.zeros((0, 2)))
     values = (spec.x, spec.y, m.speed, m.start_time)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Fault presets: what the benchmark does to a world's sensing and actuation on top of its own.
 
@@ -21,8 +35,8 @@ exactly):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
+import math
 
 from sim_world.spec import WorldSpec
 
@@ -45,7 +59,7 @@ _DELAY = Fault('the command applied 100 ms late', control_delay=0.1)
 _DRIFT = Fault('odometry over-reports distance and rotation by 1 %', odom_scale=0.01)
 
 FAULT_PRESETS: dict[str, Fault] = {
-    'clean': Fault('no fault beyond the world\'s own'),
+    'clean': Fault("no fault beyond the world's own"),
     'dropout20_noise5cm': _DROPOUT,
     'delay100ms': _DELAY,
     'odom_drift1pct': _DRIFT,
@@ -61,7 +75,7 @@ def _compose(e: float, fault: float) -> float:
 
 
 def apply_faults(spec: WorldSpec, preset: str) -> WorldSpec:
-    """The world with the faults of `preset` added (see the module docstring)."""
+    """Return the world with the faults of `preset` added (see the module docstring)."""
     if not isinstance(preset, str) or preset not in FAULT_PRESETS:
         raise ValueError(f'faults: must be one of {", ".join(FAULT_PRESETS)}, got {preset!r}')
     f = FAULT_PRESETS[preset]

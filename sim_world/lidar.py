@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 A planar 2D lidar: vectorised ray casting against segments, with LaserScan conventions.
 
@@ -20,7 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from sim_world.spec import LidarSpec
 
 __all__ = ['Lidar', 'cast_rays']
@@ -69,7 +82,7 @@ def cast_rays(ox: float, oy: float, heading: float, segs: np.ndarray, beams: int
               angle_min: float, increment: float, range_max: float,
               full_circle: bool) -> np.ndarray:
     """
-    True ranges [m] of `beams` rays from (ox, oy) against segments (m, 4); +inf for no hit.
+    Return true ranges [m] of `beams` rays from (ox, oy) against segments (m, 4); +inf: no hit.
 
     Ray k leaves at heading + angle_min + k * increment (world frame, increment > 0).
     """
@@ -116,7 +129,7 @@ class Lidar:
         return self.corrupt(true)
 
     def corrupt(self, true: np.ndarray) -> np.ndarray:
-        """True ranges -> reported ranges: noise, clipping, +inf beyond range and dropouts."""
+        """Turn true ranges into reported ones: noise, clipping, +inf beyond range and dropouts."""
         sp = self.spec
         far = ~(true <= sp.range_max)  # no return within range (also +inf)
         out = true + self._noise_rng.normal(0.0, sp.noise_std, true.size) if (

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Motion models of the moving obstacles (`MotionSpec.kind`).
 
@@ -27,7 +41,6 @@ import math
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-
 from sim_world.contact import Environment, first_contact, reflect, swept_box
 from sim_world.spec import DynamicObstacleSpec
 
@@ -64,7 +77,7 @@ class Motion:
         return 0.0, 0.0
 
     def present(self, t: float) -> bool:
-        """True while the obstacle is in the arena at time t [s]."""
+        """Return True while the obstacle is in the arena at time t [s]."""
         return True
 
 
@@ -253,7 +266,7 @@ class KeyframeMotion(Motion):
 
 
 def route_points(spec: DynamicObstacleSpec) -> list[tuple[float, float]]:
-    """The route of a transit from its start (x, y): the waypoints, or a spline through them."""
+    """Return the route of a transit from its start (x, y): waypoints, or a spline through them."""
     pts = [(float(spec.x), float(spec.y))] + [tuple(map(float, w)) for w in spec.motion.waypoints]
     pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
     if not spec.motion.smooth or len(pts) < 3:
@@ -306,7 +319,7 @@ class TransitMotion(Motion):
 
 def make_motion(spec: DynamicObstacleSpec, local_verts: np.ndarray, local_segs: np.ndarray,
                 env: Environment, rng: np.random.Generator) -> Motion:
-    """The motion model of one moving obstacle (spec validated beforehand)."""
+    """Return the motion model of one moving obstacle (spec validated beforehand)."""
     kind = spec.motion.kind
     if kind == 'bounce':
         return BounceMotion(spec, local_verts, local_segs, env)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Pictures of worlds: `mld_nav render` (one scenario and seed) and `mld_nav contact-sheet`.
 
@@ -10,12 +24,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 from shapely import affinity
-
 from sim_world.scenario_schema import file_stem
 
 __all__ = ['draw_world', 'draw_obstacle_states', 'draw_trajectory', 'draw_polygon',
@@ -54,11 +67,11 @@ def _draw_walls(ax, bounds, thickness: float) -> None:
 def _arrow(ax, x: float, y: float, vx: float, vy: float) -> None:
     if math.hypot(vx, vy) > 1e-6:
         ax.annotate('', xy=(x + vx * ARROW_SECONDS, y + vy * ARROW_SECONDS), xytext=(x, y),
-                    arrowprops=dict(arrowstyle='->', color='black', lw=1.0))
+                    arrowprops={'arrowstyle': '->', 'color': 'black', 'lw': 1.0})
 
 
 def _initial_velocity(motion, x: float, y: float) -> tuple[float, float]:
-    """The velocity [m/s] a moving obstacle starts with (for the arrow at t = 0)."""
+    """Return the velocity [m/s] a moving obstacle starts with (for the arrow at t = 0)."""
     if motion.kind in ('bounce', 'random_walk'):
         return motion.speed * math.cos(motion.heading), motion.speed * math.sin(motion.heading)
     if motion.kind in ('patrol', 'transit', 'social') and motion.waypoints:
@@ -104,13 +117,14 @@ def draw_world(ax, spec, *, t: float = 0.0, optimal=None, arrows: bool = True,
 
 
 def robot_outline(robot, x: float, y: float, theta: float) -> list[tuple[float, float]]:
-    """The corners [m] of the robot's footprint at pose (x, y, theta), world frame."""
+    """Return the corners [m] of the robot's footprint at pose (x, y, theta), world frame."""
     c, si = math.cos(theta), math.sin(theta)
     return [(x + c * a - si * b, y + si * a + c * b) for a, b in robot.outline()]
 
 
 def _draw_start_goal(ax, spec) -> None:
-    from matplotlib.patches import Circle, Polygon as MplPolygon
+    from matplotlib.patches import Circle
+    from matplotlib.patches import Polygon as MplPolygon
     s = spec.start
     ax.add_patch(MplPolygon(robot_outline(spec.robot, s.x, s.y, s.theta), closed=True,
                             facecolor=START_COLOUR, edgecolor='black', lw=0.6, zorder=5))
@@ -131,10 +145,10 @@ def draw_obstacle_states(ax, states, *, arrows: bool = True, alpha: float = 0.85
 
 
 def draw_trajectory(ax, xs, ys=None, **kw) -> None:
-    """Plot a robot trajectory: draw_trajectory(ax, xs, ys) or draw_trajectory(ax, [(x, y)])."""
+    """Plot a robot trajectory, given as (ax, xs, ys) or as (ax, [(x, y)])."""
     if ys is None:
         xs, ys = zip(*xs) if len(xs) else ((), ())
-    style = dict(color='#1a1a1a', lw=1.5, zorder=6)
+    style = {'color': '#1a1a1a', 'lw': 1.5, 'zorder': 6}
     style.update(kw)
     ax.plot(xs, ys, **style)
 
@@ -145,7 +159,6 @@ def render_png(spec, path, *, optimal: bool = True, title: str | None = None,
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.optimal import optimal_path
     length, waypoints = optimal_path(spec) if optimal else (math.nan, None)
     fig, ax = plt.subplots(figsize=(size, size))
@@ -171,7 +184,7 @@ def _title(spec, length: float) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """`mld_nav render <scenario> --seed N --out x.png`."""
-    from sim_world.scenario import ScenarioError, load_scenario
+    from sim_world.scenario import load_scenario, ScenarioError
     ap = argparse.ArgumentParser(prog='mld_nav render', description=__doc__.splitlines()[1])
     ap.add_argument('scenario', help="scenario file or name, e.g. 'mix_1'")
     ap.add_argument('--seed', type=int, default=0)
@@ -219,14 +232,13 @@ def contact_sheet_main(argv: list[str] | None = None) -> int:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-
     from sim_world.scenario import ScenarioError
     ap = argparse.ArgumentParser(prog='mld_nav contact-sheet',
                                  description='draw all scenarios on one PNG')
     ap.add_argument('--out', default='.', help='output folder (writes contact_sheet.png)')
     ap.add_argument('--seed', type=int, default=0)
     ap.add_argument('--dir', default=None, help='a folder of scenario files '
-                    '(default: the paper\'s 20 environments, one category per row)')
+                    "(default: the paper's 20 environments, one category per row)")
     args = ap.parse_args(argv)
     rows = _sheet_names(args.dir)
     if not rows:

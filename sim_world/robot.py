@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The differential-drive robot: command limits and the exact motion of paper eqs. 1-8.
 
@@ -11,11 +25,10 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D, wrap_angle
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.types import Pose2D, Twist2D, wrap_angle
 from sim_world.spec import RobotSpec
 
 __all__ = ['limit_command', 'lagged', 'integrate_arc', 'footprint_corners', 'footprint_polygon',
@@ -31,7 +44,7 @@ def _finite_or_zero(value: float) -> float:
 
 def limit_command(cmd: Twist2D, current: Twist2D, robot: RobotSpec, dt: float) -> Twist2D:
     """
-    The velocity the robot actually reaches over a step of `dt` [s] when asked for `cmd`.
+    Return the velocity the robot actually reaches over a step of `dt` [s] when asked for `cmd`.
 
     A NaN or infinite component is replaced by 0 (a safe stop request). The request is clamped
     to the velocity limits (min_v..max_v, +-max_omega), then the change from `current` is
@@ -48,7 +61,7 @@ def limit_command(cmd: Twist2D, current: Twist2D, robot: RobotSpec, dt: float) -
 
 def lagged(target: Twist2D, current: Twist2D, lag: float, h: float) -> Twist2D:
     """
-    The velocity after `h` [s] of a first-order response of time constant `lag` [s] to `target`.
+    Return the velocity after `h` [s] of a first-order lag (time constant `lag` [s]) to `target`.
 
     v(h) = target + (current - target) exp(-h / lag), held constant over the sub-step that
     follows (the simulator's sub-steps are short next to `lag`). lag = 0 reaches it at once.
@@ -90,12 +103,12 @@ def footprint_corners(pose: Pose2D, side: float) -> np.ndarray:
 
 
 def footprint_polygon(pose: Pose2D, side: float) -> Polygon:
-    """The square footprint at `pose` as a shapely Polygon."""
+    """Return the square footprint at `pose` as a shapely Polygon."""
     return shapely.polygons(footprint_corners(pose, side))
 
 
 def outline_polygon(pose: Pose2D, outline: np.ndarray) -> Polygon:
-    """A footprint given by its corners (k, 2) [m] in the base frame, placed at `pose`."""
+    """Return a footprint given by its corners (k, 2) [m] in the base frame, placed at `pose`."""
     c, s = math.cos(pose.theta), math.sin(pose.theta)
     rot = np.array([[c, s], [-s, c]])
     return shapely.polygons(outline @ rot + (pose.x, pose.y))

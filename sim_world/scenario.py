@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Scenario files: one YAML file describes one of the paper's "arbitrary environments".
 
@@ -10,20 +24,19 @@ annotated example, in `docs/scenarios.md` and `config/scenarios/example_annotate
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from pathlib import Path
 
-import shapely
-
 from mld_nav.types import Pose2D
+import shapely
 from sim_world.optimal import reachable
-from sim_world.scenario_read import (DynamicItem, Randomisation, StaticItem, read_bounds,
-                                     read_dynamic, read_lidar, read_odometry,
-                                     read_randomisation, read_robot)
-from sim_world.scenario_schema import MAX_NAME, Field, ScenarioError, Where, check_mapping
-from sim_world.scenario_yaml import MAX_FILE_BYTES, decode_text, load_yaml
+from sim_world.scenario_read import (DynamicItem, Randomisation, read_bounds, read_dynamic,
+                                     read_lidar, read_odometry, read_randomisation, read_robot,
+                                     StaticItem)
+from sim_world.scenario_schema import check_mapping, Field, MAX_NAME, ScenarioError, Where
 from sim_world.scenario_shapes import make_shape, read_shape
+from sim_world.scenario_yaml import decode_text, load_yaml, MAX_FILE_BYTES
 from sim_world.spec import LidarSpec, OdometrySpec, RobotSpec, WorldSpec
 
 __all__ = ['Scenario', 'ScenarioError', 'StaticItem', 'DynamicItem', 'load_scenario',
@@ -95,7 +108,7 @@ class Scenario:
 
 
 def scenario_path(name: str | Path) -> Path:
-    """A scenario file by path, or by name ('mix_1') in config/scenarios or the share dir."""
+    """Find a scenario file by path, or by name ('mix_1') in config/scenarios or the share dir."""
     p = Path(name)
     if p.suffix in ('.yaml', '.yml') or p.exists():
         return p
@@ -162,7 +175,7 @@ def _template_vertices(p: dict) -> int:
 
 
 def _check_budget(sc: Scenario, top: Where) -> None:
-    """The counts together: obstacles, their vertices and the steps of a run stay bounded."""
+    """Check the counts together: obstacles, their vertices and the steps of a run stay bounded."""
     extras = [e for e in (sc.randomisation.extra_static, sc.randomisation.extra_dynamic) if e]
     obstacles = len(sc.static) + len(sc.dynamic) + sum(e.count[1] for e in extras)
     if obstacles > MAX_OBSTACLES:
@@ -225,7 +238,7 @@ def _check_nominal(sc: Scenario, top: Where) -> None:
 
 
 def _check_lanes(sc: Scenario, top: Where, polys, names) -> None:
-    """A patrol or keyframed path must not run through a static obstacle (nominal world)."""
+    """Check that no patrol or keyframed path runs through a static obstacle (nominal world)."""
     from sim_world.scenario_random import path_lane
     for i, item in enumerate(sc.dynamic):
         lane = path_lane(item, 0.0)

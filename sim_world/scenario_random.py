@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Drawing one concrete world from a scenario: the paper's "arbitrary environment" for a seed.
 
@@ -10,18 +24,17 @@ run out a `ScenarioError` says why the last attempt failed.
 
 from __future__ import annotations
 
+from dataclasses import replace
 import math
 import numbers
-from dataclasses import replace
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
-
 from sim_world.optimal import reachable
-from sim_world.scenario_read import ROUTE_KINDS, ExtraObstacles
+from sim_world.scenario_read import ExtraObstacles, ROUTE_KINDS
 from sim_world.scenario_schema import ScenarioError, Where
-from sim_world.scenario_shapes import SHAPE_TYPES, make_shape
+from sim_world.scenario_shapes import make_shape, SHAPE_TYPES
 from sim_world.spec import DynamicObstacleSpec, MotionSpec, WorldSpec
 
 __all__ = ['instantiate', 'PLACE_TRIES', 'DEFAULT_SPEED']
@@ -36,7 +49,7 @@ class _Reject(Exception):
 
 
 def _draw(rng: np.random.Generator, v, integer: bool = False):
-    """A value that may be a [lo, hi] range: drawn uniformly (integers inclusive)."""
+    """Return a value that may be a [lo, hi] range: drawn uniformly (integers inclusive)."""
     if not isinstance(v, tuple):
         return v
     lo, hi = v
@@ -86,7 +99,7 @@ def _reach(shape: Polygon) -> float:
 
 
 def path_lane(item, margin: float):
-    """The area a scripted mover (patrol, keyframes) sweeps, grown by margin [m]; else None."""
+    """Return the area a scripted mover (patrol, keyframes) sweeps grown by margin [m], or None."""
     m = item.motion
     if m['kind'] in ROUTE_KINDS:
         if m['kind'] == 'social':
@@ -169,7 +182,7 @@ def _footprint_ok(sc, swept: Polygon, start_shape: Polygon, statics, movers,
 
 
 def _draw_motion(sc, rng, m: dict, dx: float, dy: float) -> MotionSpec:
-    """The concrete motion of a moving obstacle: ranges drawn, path shifted by (dx, dy)."""
+    """Return the concrete motion of a moving obstacle: ranges drawn, path shifted by (dx, dy)."""
     rz, kind = sc.randomisation, m['kind']
     speed = m.get('speed')
     if speed is None:
@@ -249,7 +262,7 @@ def _draw_dynamics(sc, rng, statics) -> list[DynamicObstacleSpec]:
 
 
 def instantiate(sc, seed: int, dynamic: bool = True) -> WorldSpec:
-    """The concrete WorldSpec of scenario `sc` for `seed`; dynamic=False freezes the movers."""
+    """Draw the concrete WorldSpec of scenario `sc` for `seed`; dynamic=False freezes movers."""
     if not isinstance(seed, numbers.Integral) or isinstance(seed, bool) or seed < 0:
         raise ScenarioError(f'{sc.source}: seed: must be an integer >= 0, got {seed!r}')
     rng = np.random.Generator(np.random.PCG64(int(seed)))

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Field-by-field checking of scenario files, with errors that name the file, the field and why.
 
@@ -15,15 +29,17 @@ encoding, aliases, nesting) is bounded by `sim_world.scenario_yaml`, whose `load
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 import math
 import re
 import reprlib
-from dataclasses import dataclass
 from typing import Any
 
-__all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value', 'load_yaml',
-           'decode_text', 'show', 'file_stem', 'MAX_ABS', 'MAX_INT', 'MAX_ITEMS', 'MAX_STRING',
-           'MAX_NAME', 'MAX_BEAMS']
+# load_yaml and decode_text come from the module __getattr__ below (scenario_yaml imports this
+# module, so they cannot be imported at the top): pyflakes cannot see them.
+__all__ = ['ScenarioError', 'Where', 'Field', 'check_mapping', 'check_value',  # noqa: F822
+           'load_yaml', 'decode_text', 'show', 'file_stem', 'MAX_ABS', 'MAX_INT', 'MAX_ITEMS',
+           'MAX_STRING', 'MAX_NAME', 'MAX_BEAMS']
 
 MAX_ABS = 1e6  # |number| (m, s, deg, m/s, ...): anything larger is a mistake
 MAX_INT = 1000  # integers (segments, sides, attempts) unless their field sets `le`
@@ -41,7 +57,7 @@ class ScenarioError(ValueError):
 
 
 def show(v: Any) -> str:
-    """A value for an error message, shortened (a huge or deeply nested one stays short)."""
+    """Return a value for an error message, shortened (a huge or deeply nested one stays short)."""
     return _SHOW.repr(v)
 
 
@@ -59,7 +75,7 @@ class Where:
     path: str = ''
 
     def key(self, name: str) -> Where:
-        """The field `name` of this mapping."""
+        """Return the field `name` of this mapping."""
         return Where(self.source, f'{self.path}.{name}' if self.path else name)
 
     def index(self, i: int) -> Where:
@@ -67,7 +83,7 @@ class Where:
         return Where(self.source, f'{self.path}[{i}]')
 
     def error(self, reason: str) -> ScenarioError:
-        """A ScenarioError for this place."""
+        """Return a ScenarioError for this place."""
         return ScenarioError(f'{self.source}: {self.path or "<top level>"}: {reason}')
 
 

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Obstacle shapes of scenario files: polygon, circle, rectangle, ngon, wall, u_trap, l_shape, bowl.
 
@@ -8,15 +22,14 @@ origin (its `position` places it). `make_shape` builds the shapely Polygon.
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
+import math
 
 import numpy as np
 import shapely
 from shapely import affinity
 from shapely.geometry import LineString, Polygon
-
-from sim_world.scenario_schema import MAX_INT, Field, Where, check_mapping, show
+from sim_world.scenario_schema import check_mapping, Field, MAX_INT, show, Where
 
 __all__ = ['SHAPE_TYPES', 'shape_fields', 'read_shape', 'make_shape']
 
@@ -59,7 +72,7 @@ SHAPE_TYPES: dict[str, dict[str, Field]] = {
 
 
 def shape_fields(kind: str, template: bool = False) -> dict[str, Field]:
-    """The Fields of a shape type; in a template (extra obstacles) numbers may be ranges."""
+    """Return the Fields of a shape type; in a template (extra obstacles) numbers may be ranges."""
     fields = dict(_COMMON, **SHAPE_TYPES[kind])
     if template:  # (an integer keeps its cap as a range)
         fields = {k: replace(f, kind='number_or_range', le=MAX_INT if f.kind == 'int' and
@@ -93,7 +106,7 @@ def _circle_points(cx: float, cy: float, r: float, a0: float, a1: float, n: int)
 
 
 def _u_trap(p: dict, where: Where) -> Polygon:
-    """A U whose opening faces `angle_deg`: back wall and two arms of `thickness`."""
+    """Return a U whose opening faces `angle_deg`: back wall and two arms of `thickness`."""
     w, d, t = p['width'], p['depth'], p['thickness']
     if t >= w / 2.0 or t >= d:
         raise where.key('thickness').error(
@@ -105,7 +118,7 @@ def _u_trap(p: dict, where: Where) -> Polygon:
 
 
 def _l_shape(p: dict, where: Where) -> Polygon:
-    """An L: arm a along `angle_deg`, arm b 90 deg counter-clockwise of it, from `corner`."""
+    """Return an L: arm a along `angle_deg`, arm b 90 deg counter-clockwise of it, at `corner`."""
     a, b, t = p['length_a'], p['length_b'], p['thickness']
     if t >= a or t >= b:
         raise where.key('thickness').error(
@@ -114,7 +127,7 @@ def _l_shape(p: dict, where: Where) -> Polygon:
 
 
 def _bowl(p: dict) -> Polygon:
-    """An arc of a ring whose hollow side faces `angle_deg` (a bowl facing that way)."""
+    """Return an arc of a ring whose hollow side faces `angle_deg` (a bowl facing that way)."""
     r, t, n = p['radius'], p['thickness'], p['segments']
     half = math.radians(p['span_deg']) / 2.0
     outer = _circle_points(0.0, 0.0, r + t, math.pi - half, math.pi + half, n + 1)
@@ -123,7 +136,7 @@ def _bowl(p: dict) -> Polygon:
 
 
 def _local_shape(p: dict, where: Where) -> Polygon:
-    """The shape around its reference point, before rotation by angle_deg and translation."""
+    """Return the shape about its reference point, before rotation by angle_deg and translation."""
     kind = p['type']
     if kind == 'circle':
         n = p['segments']

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Reading a scenario file's YAML as untrusted text, in bounded time and memory.
 
@@ -15,9 +29,8 @@ import math
 from typing import Any
 
 import numpy as np
-import yaml
-
 from sim_world.scenario_schema import ScenarioError, show
+import yaml
 
 __all__ = ['load_yaml', 'decode_text', 'MAX_FILE_BYTES', 'MAX_YAML_NODES', 'MAX_DEPTH',
            'MAX_FLOW_DEPTH']
@@ -60,9 +73,11 @@ def _expanded_size(root) -> int:
 
 class _StrictLoader(getattr(yaml, 'CSafeLoader', yaml.SafeLoader)):
     """
-    PyYAML's safe loader (on libyaml when PyYAML has it: ten times faster), but a key given
-    twice in one mapping is an error, not the last; a document larger than MAX_YAML_NODES
-    with its aliases expanded is refused before it is built.
+    PyYAML's safe loader, refusing duplicate keys and oversized documents.
+
+    It runs on libyaml when PyYAML has it (ten times faster). A key given twice in one mapping
+    is an error, not the last; a document larger than MAX_YAML_NODES with its aliases expanded
+    is refused before it is built.
     """
 
     def get_single_data(self):
@@ -102,7 +117,7 @@ _StrictLoader.add_constructor('tag:yaml.org,2002:int', _StrictLoader.construct_y
 
 
 def decode_text(data: bytes, source: str) -> str:
-    """A scenario file's bytes as text: at most MAX_FILE_BYTES, UTF-8, else a ScenarioError."""
+    """Decode a scenario file's bytes: at most MAX_FILE_BYTES of UTF-8, else a ScenarioError."""
     if len(data) > MAX_FILE_BYTES:
         raise ScenarioError(f'{source}: <top level>: the file has {len(data)} bytes, more than '
                             f'the {MAX_FILE_BYTES} a scenario may have')
@@ -114,7 +129,7 @@ def decode_text(data: bytes, source: str) -> str:
 
 
 def _flow_depth(text: str) -> int:
-    """The deepest nesting of [ and { (an over-estimate: brackets in strings count too)."""
+    """Return the deepest nesting of [ and { (an over-estimate: brackets in strings count too)."""
     b = np.frombuffer(text.encode('utf-8', 'replace'), dtype=np.uint8)
     steps = (b == ord('[')).astype(np.int32) + (b == ord('{')) - (b == ord(']')) - (b == ord('}'))
     return int(np.cumsum(steps).max(initial=0))

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The simulated-world node: a `World` behind /scan, /odom, /clock and /cmd_vel.
 
@@ -31,25 +45,24 @@ import sys
 import threading
 import time
 
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Float64MultiArray
-from visualization_msgs.msg import MarkerArray
-
+from mld_nav.types import Goal, Twist2D
 from msg_adapters import (AdapterError, clock_to_msg, goal_to_msg, obstacles_to_markers,
                           odometry_to_msg, safety_to_msg, scan_to_msg, twist_from_msg)
 from msg_adapters.transforms import tf_message, tf_message_type, transform_to_msg
-from mld_nav.types import Goal, Twist2D
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 from sim_world.scenario import load_scenario
 from sim_world.simulation import Simulation
 from sim_world.spec import WorldSpec
+from std_msgs.msg import Float64MultiArray
+from visualization_msgs.msg import MarkerArray
 
 __all__ = ['SimWorldNode', 'main', 'SIM_PARAMETERS']
 
@@ -216,7 +229,7 @@ class SimWorldNode(Node):
         self._check_end()
 
     def _check_end(self) -> None:
-        """The harness's end rules (the recorder adds 'stuck'); lock-step stops stepping."""
+        """Apply the harness's end rules (the recorder adds 'stuck'); lock-step stops stepping."""
         w = self.world
         if self._collided:
             why = 'collision'

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Concrete world descriptions: what one run of the simulated world is made of.
 
@@ -11,12 +25,11 @@ Units: metres, seconds, radians. The world frame is the odometry frame (REP-105 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-
-from shapely.geometry import Polygon
+import math
 
 from mld_nav.types import Pose2D
+from shapely.geometry import Polygon
 
 __all__ = ['RobotSpec', 'LidarSpec', 'OdometrySpec', 'MotionSpec', 'DynamicObstacleSpec',
            'WorldSpec', 'MOTION_KINDS', 'FOOTPRINT_KINDS', 'CIRCLE_SEGMENTS']
@@ -61,7 +74,7 @@ class RobotSpec:
         return max(math.hypot(x, y) for x, y in self.points)
 
     def outline(self) -> tuple[tuple[float, float], ...]:
-        """The footprint's corners [m] in the base frame, counter-clockwise."""
+        """Return the footprint's corners [m] in the base frame, counter-clockwise."""
         if self.footprint == 'square':
             h = self.side / 2.0
             return ((h, h), (-h, h), (-h, -h), (h, -h))
@@ -114,7 +127,7 @@ class OdometrySpec:
 
     @property
     def perfect(self) -> bool:
-        """True when odometry is the true pose."""
+        """Return True when odometry is the true pose."""
         return not (self.v_scale or self.omega_scale or self.v_noise or self.omega_noise)
 
 

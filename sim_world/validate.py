@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Checks of a `WorldSpec` before it is simulated: every error is a ValueError naming the field.
 
@@ -10,9 +24,8 @@ import math
 
 import numpy as np
 from shapely.geometry import Polygon
-
 from sim_world.geometry import check_polygon
-from sim_world.spec import FOOTPRINT_KINDS, MOTION_KINDS, DynamicObstacleSpec, WorldSpec
+from sim_world.spec import DynamicObstacleSpec, FOOTPRINT_KINDS, MOTION_KINDS, WorldSpec
 
 __all__ = ['validate_spec']
 
@@ -104,7 +117,7 @@ def _check_keyframes(kf, period: float, where: str) -> None:
                'is 0, so the last keyframe must close the loop (same x, y as the first)')
     else:
         _check(period >= span - 1e-9, f'{where}.period',
-               f'must be >= the keyframes\' time span {span:g}, got {period:g}')
+               f"must be >= the keyframes' time span {span:g}, got {period:g}")
 
 
 def _check_motion(ob: DynamicObstacleSpec, where: str) -> None:

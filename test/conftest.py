@@ -1,8 +1,22 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Session-wide test set-up.
 
 DDS stays on this machine: the shared-memory-only Fast DDS profile and a ROS_DOMAIN_ID chosen
-per test session (DESIGN.md), set before anything imports rclpy.
+per test session (docs/design.md), set before anything imports rclpy.
 """
 
 import os
@@ -10,7 +24,8 @@ import pathlib
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
-os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(ROOT / 'config' / 'dds' / 'fastdds_shm_only.xml')
+DDS_PROFILE = ROOT / 'config' / 'dds' / 'fastdds_shm_only.xml'
+os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(DDS_PROFILE)
 os.environ['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'

@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """LaserScan <-> Scan: round trips and malformed messages with defined results."""
 
 import math
 
+from mld_nav.types import Pose2D, Scan
+from msg_adapters import AdapterError, scan_from_msg, scan_to_msg
 import numpy as np
 import pytest
 from sensor_msgs.msg import LaserScan
-
-from msg_adapters import AdapterError, scan_from_msg, scan_to_msg
-from mld_nav.types import Pose2D, Scan
 
 
 def hokuyo(n=1081, fov=math.radians(270.0), frame='base_scan'):

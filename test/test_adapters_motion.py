@@ -1,14 +1,27 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Odometry, Twist, TwistStamped and PoseStamped adapters: round trips and bad input."""
 
 import math
 
-import pytest
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-
+from mld_nav.types import Goal, Pose2D, Twist2D
 from msg_adapters import (AdapterError, goal_from_msg, goal_to_msg, odometry_from_msg,
                           odometry_to_msg, sec_to_stamp, stamp_to_sec, twist_from_msg,
                           twist_stamped_to_msg, twist_to_msg, yaw_from_quaternion)
-from mld_nav.types import Goal, Pose2D, Twist2D
+import pytest
 
 
 @pytest.mark.parametrize('theta', [0.0, 0.7, -2.9, math.pi - 1e-9])

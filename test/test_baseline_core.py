@@ -1,16 +1,29 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The baselines' building blocks, against analytic values; bad input gives a defined stop."""
 
 import math
 
+from mld_nav.baselines.common import braking_speed, corridor_clear, points_in_robot_frame
+from mld_nav.baselines.dwa import arc_poses, DWAPlanner
+from mld_nav.baselines.vfh import valleys, VFHPlanner
+from mld_nav.baselines.vo import time_to_collision
+from mld_nav.planner_base import make_planner, RobotLimits
+from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
 import numpy as np
 import pytest
-
-from mld_nav.baselines.common import braking_speed, corridor_clear, points_in_robot_frame
-from mld_nav.baselines.dwa import DWAPlanner, arc_poses
-from mld_nav.baselines.vfh import VFHPlanner, valleys
-from mld_nav.baselines.vo import time_to_collision
-from mld_nav.planner_base import RobotLimits, make_planner
-from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
 
 LIMITS = RobotLimits()
 BASELINES = ('bug2', 'dwa', 'vfh', 'vo')

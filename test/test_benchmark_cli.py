@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """`mld_nav benchmark`: bad input names the valid choices; a small run writes every output."""
 
 import csv
 import json
 import warnings
 
-import pytest
-
 from mld_nav.benchmark.cli import main
 from mld_nav.cli import main as mld_nav_main
+import pytest
 
 
 def test_unknown_planner_names_the_valid_ones(tmp_path, capsys):
@@ -48,9 +61,9 @@ def small_benchmark(tmp_path_factory):
 
 
 def test_the_figures_rerun_each_run_with_its_recorded_time_cap(small_benchmark):
-    # concave_1 with MLD takes 16 s, longer than this run's --time-limit 10: the figures'
-    # re-run gave 'reached' against the record's 'timeout' and marked it stale (until the
-    # ninth session), though the code had not changed
+    # concave_1 with MLD takes 16 s, longer than this run's --time-limit 10: a figure re-run
+    # without the recorded cap would give 'reached' against the record's 'timeout' and mark it
+    # stale, though the code has not changed
     said = (small_benchmark / 'warnings.txt').read_text()
     assert 'the re-run for the figure' not in said, said
     assert 'marked (*)' not in said
@@ -101,8 +114,8 @@ def test_a_rerun_resumes_and_does_no_new_runs(small_benchmark, capsys):
 
 
 def test_a_rerun_over_runs_of_other_code_warns_and_redoes_them_on_request(tmp_path, capsys):
-    # a planner changed since the runs in runs.jsonl were made: resuming mixed old runs with
-    # new ones in one table, silently, until the sixteenth session
+    # a planner changed since the runs in runs.jsonl were made: resuming must not mix old runs
+    # with new ones in one table, silently
     argv = ['--planners', 'vfh', '--envs', 'convex_1', '--runs', '2', '--obstacles', 'dynamic',
             '--workers', '1', '--time-limit', '5', '--no-progress', '--no-figures',
             '--out', str(tmp_path)]

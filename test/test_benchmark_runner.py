@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The runner: JSON lines appended at once, resume without redoing, corrupted lines skipped."""
 
 import json
 import warnings
 
-import pytest
-
-from mld_nav.benchmark.runner import (RunKey, RunRecord, code_version, make_jobs, read_results,
-                                      run_job, run_jobs)
+from mld_nav.benchmark.runner import (code_version, make_jobs, read_results, run_job, run_jobs,
+                                      RunKey, RunRecord)
 from mld_nav.metrics import RunMetrics
+import pytest
 from sim_world.scenario import scenario_path
 
 ENVS = {'convex_1': str(scenario_path('convex_1'))}
@@ -85,8 +98,8 @@ def test_a_different_time_cap_is_not_taken_for_a_finished_run(tmp_path):
 def test_a_hung_run_is_abandoned_with_an_error_record(monkeypatch):
     import time
 
-    import mld_nav.harness
     from mld_nav.benchmark import runner
+    import mld_nav.harness
 
     def hang(*args, **kwargs):
         time.sleep(30)

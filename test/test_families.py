@@ -1,23 +1,36 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The procedural families: valid, solvable, varied and deterministic worlds; registry; splits."""
 
 import hashlib
 import math
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
+from mld_nav.harness import run_episode
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
-
-from mld_nav.harness import run_episode
-from mld_nav.types import Pose2D, Twist2D
-from sim_world.families import (FAMILIES, LEVELS, LIDAR_PROFILES, ROBOT_PROFILES, SPLITS, SUITES,
-                                Family, FamilyError, get_family, name_parts, split_pairs,
-                                split_seeds)
-from sim_world.families.base import ARENA_SCALE, KEEP_CLEAR, MARGIN, Draft
-from sim_world.families.check import START_CLEAR, freeze, world_problem
+from sim_world.families import (FAMILIES, Family, FamilyError, get_family, LEVELS, LIDAR_PROFILES,
+                                name_parts, ROBOT_PROFILES, split_pairs, split_seeds, SPLITS,
+                                SUITES)
+from sim_world.families.base import ARENA_SCALE, Draft, KEEP_CLEAR, MARGIN
+from sim_world.families.check import freeze, START_CLEAR, world_problem
 from sim_world.families.traffic import transit
 from sim_world.motion import KeyframeMotion
 from sim_world.optimal import optimal_lengths, reachable
@@ -32,7 +45,7 @@ SEEDS = [s for split in ('train', 'validation', 'test') for s in SPLITS[split][:
 
 @pytest.fixture(scope='module')
 def worlds():
-    """family -> [WorldSpec] for the first PER_SPLIT seeds of each split."""
+    """Map each family to [WorldSpec] for the first PER_SPLIT seeds of each split."""
     return {name: [fam.instantiate(seed) for seed in SEEDS] for name, fam in FAMILIES.items()}
 
 
@@ -220,7 +233,7 @@ def test_registry_and_bad_input():
 
 
 def _boxed_goal(ctx):
-    """A layout whose goal is walled in: never solvable."""
+    """Return a layout whose goal is walled in: never solvable."""
     ring = shapely.box(6.0, 1.0, 9.0, 4.0).difference(shapely.box(6.5, 1.5, 8.5, 3.5))
     return Draft((0.0, 0.0, 10.0, 5.0), Pose2D(1.0, 2.5, 0.0), (7.5, 2.5), [ring])
 
@@ -233,10 +246,10 @@ def test_no_solvable_world_is_a_clear_error():
 
 
 def _spec(**kw) -> WorldSpec:
-    base = dict(name='t', category='custom', bounds=(0.0, 0.0, 10.0, 5.0),
-                start=Pose2D(1.0, 2.5, 0.0), goal=(9.0, 2.5), goal_tolerance=0.3,
-                time_limit=60.0, robot=ROBOT_PROFILES['paper'], lidar=LIDAR_PROFILES['lds'],
-                static_obstacles=(), dynamic_obstacles=())
+    base = {'name': 't', 'category': 'custom', 'bounds': (0.0, 0.0, 10.0, 5.0),
+            'start': Pose2D(1.0, 2.5, 0.0), 'goal': (9.0, 2.5), 'goal_tolerance': 0.3,
+            'time_limit': 60.0, 'robot': ROBOT_PROFILES['paper'], 'lidar': LIDAR_PROFILES['lds'],
+            'static_obstacles': (), 'dynamic_obstacles': ()}
     base.update(kw)
     return WorldSpec(**base)
 

@@ -1,14 +1,27 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Fault presets: each changes exactly its fields, combines with the world's own, and shows."""
 
 import dataclasses
 import math
 
+from mld_nav.types import Twist2D
 import numpy as np
 import pytest
-
-from mld_nav.types import Twist2D
-from sim_world.families import LIDAR_PROFILES, get_family
-from sim_world.faults import FAULT_PRESETS, apply_faults
+from sim_world.families import get_family, LIDAR_PROFILES
+from sim_world.faults import apply_faults, FAULT_PRESETS
 from sim_world.simulation import Simulation
 from sim_world.spec import LidarSpec, OdometrySpec, RobotSpec, WorldSpec
 from sim_world.world import World

@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The planner node's input rules without ROS: stamps, odometry jumps, blind scans."""
 
 import math
 
-import numpy as np
-import pytest
-
-from mld_nav.input_gate import (GateConfig, InputGate, coverage, scaled, speed_factor)
+from mld_nav.input_gate import coverage, GateConfig, InputGate, scaled, speed_factor
 from mld_nav.types import Pose2D, Scan, Twist2D
 from msg_adapters.rules import clean_ranges
+import numpy as np
+import pytest
 
 
 def scan_of(ranges, r_min=0.05, r_max=6.0):
@@ -114,7 +127,7 @@ def test_age_counts_from_the_last_used_message_of_the_older_stream():
 
 
 def test_mld_stops_for_a_scan_of_too_close_beams_even_with_range_min_zero():
-    from mld_nav.planner_base import RobotLimits, make_planner
+    from mld_nav.planner_base import make_planner, RobotLimits
     from mld_nav.types import Goal
     planner = make_planner('mld', RobotLimits())
     planner.reset(Goal(5.0, 0.0, 0.3))

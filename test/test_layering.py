@@ -1,4 +1,18 @@
-"""DESIGN.md rules 1 and 2: only msg_adapters/ and node modules import ROS; cores stay apart."""
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""docs/design.md rules 1 and 2: only msg_adapters/ and nodes import ROS; cores stay apart."""
 
 import pathlib
 import re
@@ -24,7 +38,7 @@ def core_modules():
     return mods
 
 
-BLOCKER = '''
+BLOCKER = """
 import importlib.abc, sys
 BLOCKED = {blocked!r}
 class Block(importlib.abc.MetaPathFinder):
@@ -45,7 +59,7 @@ for mod in {mods!r}:
     if bad:
         failed.append((mod, 'imported ' + ', '.join(bad)))
 print(repr(failed))
-'''
+"""
 
 
 def _run_blocked(mods, blocked):

@@ -1,15 +1,28 @@
-"""The impact velocity of a collision: what the robot met the obstacle with, and whether it stood."""
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The impact velocity of a collision: the robot's speed at the obstacle, and if it stood."""
 
 import math
-
-import pytest
 
 from mld_nav.benchmark.runner import RunKey, RunRecord
 from mld_nav.benchmark.table import summaries
 from mld_nav.harness import run_episode
-from mld_nav.metrics import RunMetrics, Trajectory, at_rest, compute_metrics, impact
+from mld_nav.metrics import at_rest, compute_metrics, impact, RunMetrics, Trajectory
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Pose2D, Twist2D
+import pytest
 from sim_world.geometry import circle, rectangle
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 

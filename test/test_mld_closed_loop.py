@@ -1,15 +1,28 @@
-"""MLD in closed loop in the paper's 20 environments (reduced: one seed each, moving obstacles).
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+MLD in closed loop in the paper's 20 environments (reduced: one seed each, moving obstacles).
 
 The full table (20 seeds, optimality beside the paper's Table 1) is
 `benchmarks/mld_closed_loop.py`.
 """
 
-import pytest
-
 from mld_nav.benchmark.runner import make_jobs, read_results, run_jobs
 from mld_nav.harness import run_episode
-from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario
-
+import pytest
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, SCENARIO_DIR
 
 # Known failures as strict xfails (the suite notices when one is mended). The paper protocol
 # (seeds 0..99) has 11 collisions and 2 stuck runs in 2000, none on seeds 0-2 (docs/mld.md).
@@ -43,8 +56,8 @@ def test_more_seeds(name, seed):
     assert m.collisions == 0 and m.success, f'{name} seed {seed}: {m.reason}'
 
 
-# The acceptance runs known to fail: none since the seventeenth session's surface memory
-# (docs/mld.md, departure 28), which mended mix_4 7 and 11 (bounces near the robot). On fresh
+# The acceptance runs known to fail: none, with the surface memory (docs/mld.md, departure 28)
+# that keeps mix_4 7 and 11 (bounces near the robot) clear. On fresh
 # seeds the paper protocol still collides in some runs (mix_4 above all), so a change that
 # brings a failure back here may be the closed loop's noise: look at the protocol too.
 ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {}
@@ -52,7 +65,7 @@ ACCEPTANCE_KNOWN: dict[tuple[str, int], str] = {}
 
 @pytest.mark.slow
 def test_the_acceptance_set_no_collision_and_99_percent_success(tmp_path):
-    # issue 3's target: all 20 environments x seeds 0..19 with moving obstacles, no collision
+    # the acceptance target: all 20 environments x seeds 0..19 with moving obstacles, no collision
     # and >= 99 % success (the benchmark runner, two workers; mld_closed_loop.py prints it).
     # The runs that fail must be exactly the known ones, none now (a new failure fails the
     # test, and so does a known one that passes, so the list stays true)

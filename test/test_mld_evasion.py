@@ -1,18 +1,31 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Evasion and the stopping shield (evasion.py): geometry, rollouts, the choices they make."""
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from mld_nav.mld.config import MLDConfig
-from mld_nav.mld.evasion import (SQUARE_FLOOR, SQUARE_MIN, StaticContact, evasive_command,
-                                 held_contact, rollout, shield, square_distance)
+from mld_nav.mld.evasion import (evasive_command, held_contact, rollout, shield, square_distance,
+                                 SQUARE_FLOOR, SQUARE_MIN, StaticContact)
 from mld_nav.mld.tracking import ObstacleTracker
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Scan, Twist2D
+import numpy as np
+import pytest
 from sim_world.robot import integrate_arc
 
 LIM = RobotLimits()  # 0.3 m square, 2 m/s, 3 m/s^2, 10 Hz
@@ -112,8 +125,8 @@ def test_when_no_command_keeps_the_margin_the_shield_keeps_the_turn_that_clears(
 
 def test_shield_lets_a_robot_stopped_inside_its_margin_turn_until_the_floor():
     # stopped with its front 4.5 cm from a wall, inside the 5 cm margin: turning in place
-    # swings a front corner closer. The shield lets it turn (it used to allow only a stop,
-    # for good) but never lets the footprint come within SQUARE_FLOOR of the wall
+    # swings a front corner closer. The shield lets it turn (allowing only a stop would hold
+    # it there for good) but never lets the footprint come within SQUARE_FLOOR of the wall
     points = np.stack((np.full(60, 0.195), np.linspace(-0.6, 0.6, 60)), axis=1)
     contact = StaticContact(points, LIM)
     pose, vel = Pose2D(0.0, 0.0, 0.0), Twist2D()
@@ -152,13 +165,13 @@ def crossing(t0, times, start, velocity):
 
 
 def evade_loop(contact, start, velocity, radius, steps=20, lim=LIM):
-    """The robot evading every step; returns the smallest gap to the obstacle [m]."""
+    """Run the robot evading every step; return the smallest gap to the obstacle [m]."""
     times = 0.1 * np.arange(1, 21)
     pose, vel, worst = Pose2D(0, 0, 0), Twist2D(), math.inf
     for k in range(steps):
         future = crossing(0.1 * k, times, start, velocity)
         vel = evasive_command(pose, vel, lim, contact, future, np.array([radius]),
-                                    times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
+                              times, np.array([5.0, 0.0]), 1.5, 0.03, (5, 13)).cmd
         pose = integrate_arc(pose, vel.v, vel.omega, 0.1)
         worst = min(worst, math.hypot(pose.x - future[0, 0, 0], pose.y - future[0, 0, 1])
                     - radius)
@@ -222,7 +235,7 @@ def test_evasion_backs_away_when_pinned_and_the_base_can_reverse(min_v, escapes)
 
 
 def flat_wall_scan(n=360):
-    """A flat wall along y = 1 (x in -1..1) seen from the origin."""
+    """Return a flat wall along y = 1 (x in -1..1) seen from the origin."""
     ang = -math.pi + 2 * math.pi / n * np.arange(n)
     with np.errstate(divide='ignore'):
         r = np.where(np.sin(ang) > 0, 1.0 / np.sin(ang), np.inf)

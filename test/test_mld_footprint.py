@@ -1,11 +1,20 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The true footprint in the MLD planner: a circle, an offset polygon, against the square."""
 
 import math
-
-import numpy as np
-import pytest
-from shapely import affinity
-from shapely.geometry import LineString, Point, Polygon, box
 
 from mld_nav.footprint import FootprintError, parse_footprint, polygon_distance
 from mld_nav.harness import run_episode
@@ -15,6 +24,10 @@ from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.priority import polygon_free_distances
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D
+import numpy as np
+import pytest
+from shapely import affinity
+from shapely.geometry import box, LineString, Point, Polygon
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
 
 RECT = ((0.5, 0.2), (0.5, -0.2), (-0.1, -0.2), (-0.1, 0.2))  # the issue's offset rectangle
@@ -147,7 +160,7 @@ def test_offset_rectangle_drives_through_the_door_the_bounding_square_refuses():
     true = drive(spec, footprint=RECT)
     assert true.metrics.success, true.metrics.reason
     assert first_contact(spec, true.trajectory, RECT_OUTLINE) == math.inf
-    square = drive(spec, footprint_side=0.6)  # the model the node used to make of it
+    square = drive(spec, footprint_side=0.6)  # the bounding-square model of it
     crossed = max(square.trajectory.x) > 4.0
     touched = first_contact(spec, square.trajectory, RECT_OUTLINE) < math.inf
     assert not square.metrics.success or touched, square.metrics.reason
@@ -155,8 +168,12 @@ def test_offset_rectangle_drives_through_the_door_the_bounding_square_refuses():
 
 
 def test_offset_rectangle_up_to_a_wall_keeps_its_real_front_clear():
-    """A goal just before a wall: the square model thinks its front 0.3 m ahead and drives
-    the real front (0.5 m) into the wall; the true footprint stops short of it."""
+    """
+    A goal just before a wall: the true footprint stops short of the wall.
+
+    The square model thinks its front 0.3 m ahead and drives the real front (0.5 m) into the
+    wall.
+    """
     spec = world('wall_ahead', [], (1.0, 1.5, 0.0), (5.62, 1.5), (0.0, 0.0, 6.0, 3.0),
                  tolerance=0.12, time_limit=30.0)
     true = drive(spec, footprint=RECT)

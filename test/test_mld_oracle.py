@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """benchmarks/mld_oracle.py: the oracle planners see what the world really holds, and no more."""
 
 import importlib.util
 import pathlib
 import sys
 
+from mld_nav.harness import run_episode
 import numpy as np
 import pytest
-
-from mld_nav.harness import run_episode
 from sim_world.scenario import load_scenario
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -25,11 +38,13 @@ def oracle():
 
 @pytest.fixture(scope='module')
 def mix_4_seed_1210():
-    """A run MLD loses: a ball that bounces runs into it, and perfect prediction avoids it.
-    It is outside the acceptance set, where MLD has lost no run since the seventeenth
-    session's surface memory; the fixture was that set's mix_4 seed 7 until then (16 until
-    the sixteenth session's turn rule, 7 until the fifteenth's young-track rule, 9 until the
-    fourteenth's carving)."""
+    """
+    Return mix_4 seed 1210, a run MLD loses: a ball that bounces runs into it.
+
+    Perfect prediction avoids it.
+
+    The run is outside the acceptance set, on which MLD loses no run.
+    """
     return load_scenario('mix_4').instantiate(1210, dynamic=True)
 
 

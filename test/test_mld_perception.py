@@ -1,17 +1,29 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Perception on hand-built scans: points, bad beams, sensing circles (eqs. 11-13), segments."""
 
 import math
-
-import numpy as np
-import pytest
-
-from shapely import affinity
-from shapely.geometry import Point, box
 
 from mld_nav.mld.perception import scan_problem, scan_to_points
 from mld_nav.mld.segmentation import body_discs, segment_scan
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.types import Pose2D, Scan
+import numpy as np
+import pytest
+from shapely import affinity
+from shapely.geometry import box, Point
 from sim_world.geometry import polygon_segments
 from sim_world.lidar import cast_rays
 
@@ -121,8 +133,11 @@ def test_on_a_partial_scan_the_ends_at_the_field_of_view_are_hidden():
 
 
 def polygon_scan(shape, beams=720):
-    """A noise-free 360-degree scan (to 6 m) of a shapely polygon from the origin, by the
-    simulator's ray caster."""
+    """
+    Return a noise-free 360-degree scan (to 6 m) of a shapely polygon from the origin.
+
+    The scan comes from the simulator's ray caster.
+    """
     ranges = cast_rays(0.0, 0.0, 0.0, polygon_segments([shape]), beams, -math.pi,
                        2 * math.pi / beams, 6.0, True)
     return Scan(ranges, -math.pi, 2 * math.pi / beams, 0.05, 6.0)

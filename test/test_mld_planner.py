@@ -1,17 +1,30 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """MLDPlanner.step: defined behaviour for bad input, limits always respected, goal handling."""
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from mld_nav.mld.command import brake
-from mld_nav.mld.evasion import StaticContact, shield
+from mld_nav.mld.evasion import shield, StaticContact
 from mld_nav.mld.planner import MLDPlanner
-from mld_nav.planner_base import RobotLimits, make_planner
+from mld_nav.planner_base import make_planner, RobotLimits
 from mld_nav.types import Goal, Pose2D, Scan, Status, Twist2D
+import numpy as np
+import pytest
 
 LIMITS = RobotLimits()
 EPS = 1e-9
@@ -28,8 +41,12 @@ def planner(goal=(5.0, 0.0)):
 
 
 def within_limits(cmd: Twist2D, ref: Twist2D, limits=LIMITS) -> bool:
-    """Velocity limits, and acceleration limits around the reference (itself clipped into the
-    velocity limits: a measured speed above max_v is answered with max_v)."""
+    """
+    Return the velocity limits, and the acceleration limits around the reference.
+
+    The reference is itself clipped into the velocity limits: a measured speed above max_v is
+    answered with max_v.
+    """
     dt = limits.control_period
     ref = Twist2D(min(max(ref.v, limits.min_v), limits.max_v),
                   min(max(ref.omega, -limits.max_omega), limits.max_omega))
@@ -82,7 +99,7 @@ def test_nan_inf_and_negative_beams_are_ignored():
     r[120:240] = -1.0
     r[240:250] = 0.0
     d = planner().step(free_scan(r=0.0) if False else Scan(r, -math.pi, 2 * math.pi / 360,
-                                                              0.05, 6.0),
+                                                           0.05, 6.0),
                        Pose2D(), Twist2D(), 0.0)
     assert d.reason == '' and d.debug.mode == 'goal_seeking' and d.cmd.v > 0.0
 
@@ -149,8 +166,8 @@ def test_slower_near_obstacles():
     assert v_near < v_free
 
 
-ranges = st.lists(st.one_of(st.floats(-1.0, 8.0), st.sampled_from([math.nan, math.inf,
-                                                                     -math.inf, 0.0])),
+ranges = st.lists(st.one_of(st.floats(-1.0, 8.0),
+                            st.sampled_from([math.nan, math.inf, -math.inf, 0.0])),
                   min_size=0, max_size=120)
 
 
@@ -173,7 +190,7 @@ def test_step_never_raises_and_respects_the_limits(r, inc, amin, x, y, th, v, w,
 
 
 def _scan_of_points(points: np.ndarray, n=360) -> Scan:
-    """A 360-beam scan from the origin (heading 0) that sees `points` (nearest per beam)."""
+    """Return a 360-beam scan from the origin (heading 0) that sees `points` (nearest per beam)."""
     ranges = np.full(n, np.inf)
     beam = np.floor((np.arctan2(points[:, 1], points[:, 0]) + math.pi) / (2 * math.pi / n))
     for b, r in zip(beam.astype(int) % n, np.hypot(points[:, 0], points[:, 1])):
@@ -182,10 +199,14 @@ def _scan_of_points(points: np.ndarray, n=360) -> Scan:
 
 
 def test_a_stop_while_turning_clear_of_a_wall_keeps_the_turn_it_needs():
-    """Braking with no admissible position goes through the stopping shield: at 2 m/s,
-    turning right (-1 rad/s) beside a wall that closes in from the left, the hardest brake
-    (which also releases the turn) would stop against the wall, the shielded stop keeps
-    turning (mix_4 seed 1 hit a wall this way at 2 m/s until the sixth session)."""
+    """
+    A stop while turning beside a wall goes through the stopping shield and keeps turning.
+
+    Braking with no admissible position at 2 m/s, turning right (-1 rad/s) beside a wall that
+    closes in from the left: the hardest brake (which also releases the turn) would stop
+    against the wall; the shielded stop keeps turning (mix_4 seed 1 hit a wall this way at
+    2 m/s without the shield).
+    """
     xs = np.arange(0.0, 1.6, 0.01)
     wall = np.stack((xs, 0.45 - 0.5 * xs), axis=1)  # closing in from the left
     p = planner(goal=(5.0, 0.0))
@@ -193,7 +214,7 @@ def test_a_stop_while_turning_clear_of_a_wall_keeps_the_turn_it_needs():
     p.step(_scan_of_points(wall), Pose2D(), ref, 0.0)
     frame = p.tracker.frame
     contact = StaticContact(frame.segments.xy, LIMITS)
-    hardest = brake(LIMITS, ref)  # what the planner commanded here until the sixth session
+    hardest = brake(LIMITS, ref)  # the unshielded hardest brake
     assert hardest.omega > -0.5
     assert shield(hardest, Pose2D(), ref, LIMITS, contact, 0.05)[1]  # its stop hits the wall
     cmd = p._shielded_stop(frame, Pose2D(), ref, 'waiting: no admissible position').cmd

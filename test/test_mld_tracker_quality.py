@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """benchmarks/mld_tracker_quality.py: the tracker scored on recorded scans against the truth."""
 
 import dataclasses
@@ -7,11 +21,10 @@ import pathlib
 import pickle
 import sys
 
+from mld_nav.types import Pose2D
 import numpy as np
 import pytest
-from shapely.geometry import Point, box
-
-from mld_nav.types import Pose2D
+from shapely.geometry import box, Point
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -36,8 +49,12 @@ def quality():
 
 @pytest.fixture(scope='module')
 def recorded(quality):
-    """A walled 10 x 10 m room, the robot crossing it, one ball crossing its way at 0.6 m/s
-    in the open (no bounce within the run's 1 s look-ahead until it nears a wall)."""
+    """
+    Record a run in a walled 10 x 10 m room: the robot crossing it, a ball crossing its way.
+
+    The ball moves at 0.6 m/s in the open (no bounce within the run's 1 s look-ahead until it
+    nears a wall).
+    """
     ball = DynamicObstacleSpec(Point(0, 0).buffer(0.25, 16), 5.0, 1.5,
                                MotionSpec('bounce', speed=0.6, heading=math.pi / 2),
                                name='ball')

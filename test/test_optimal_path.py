@@ -1,18 +1,31 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Optimal path length: analytic cases, a fine-grid search, unreachable goals and the table CLI."""
 
 from __future__ import annotations
 
 import math
 
+from mld_nav.types import Pose2D
 import numpy as np
 import pytest
-import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
+import shapely
 from shapely import affinity
-from shapely.geometry import LineString, Point, box
-
-from mld_nav.types import Pose2D
+from shapely.geometry import box, LineString, Point
 from sim_world.optimal import main, optimal_path, shortest_path
 from sim_world.scenario import load_scenario
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec

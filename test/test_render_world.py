@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Pictures: what draw_world and friends put on the axes, and the render / contact-sheet CLIs."""
 
 from __future__ import annotations
@@ -8,15 +22,14 @@ import matplotlib
 
 matplotlib.use('Agg')
 
+from matplotlib.colors import to_rgb  # noqa: E402
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from matplotlib.colors import to_rgb  # noqa: E402
-
 from sim_world import render  # noqa: E402
 from sim_world.optimal import optimal_path  # noqa: E402
-from sim_world.scenario import PAPER_ENVIRONMENTS, SCENARIO_DIR, load_scenario  # noqa: E402
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, SCENARIO_DIR  # noqa: E402
 from sim_world.world import World  # noqa: E402
 
 

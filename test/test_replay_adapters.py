@@ -1,23 +1,37 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The rosbags adapters convert exactly as the ROS adapters the planner node uses."""
 
 from __future__ import annotations
 
 import math
 
+from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, TrackedObstacle, Twist2D
+from msg_adapters.errors import AdapterError
+from msg_adapters.rosbags_adapters import (goal_to_rosbags, markers_from_decision,
+                                           odometry_from_rosbags, odometry_to_rosbags,
+                                           safety_from_rosbags, scan_from_rosbags, scan_to_rosbags,
+                                           twist_from_rosbags, twist_to_rosbags, TYPESTORE)
 import numpy as np
 import pytest
-
-from msg_adapters.errors import AdapterError
-from msg_adapters.rosbags_adapters import TYPESTORE, goal_to_rosbags, markers_from_decision, \
-    odometry_from_rosbags, odometry_to_rosbags, safety_from_rosbags, scan_from_rosbags, \
-    scan_to_rosbags, twist_from_rosbags, twist_to_rosbags
-from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, TrackedObstacle, Twist2D
 
 rclpy_serialization = pytest.importorskip('rclpy.serialization')
 
 
 def _to_ros(msg):
-    """The same message as an rclpy message, through CDR."""
+    """Return the same message as an rclpy message, through CDR."""
     import importlib
     pkg, _, name = msg.__msgtype__.split('/')
     cls = getattr(importlib.import_module(f'{pkg}.msg'), name)

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Bag reading in both storage formats, and every bad input the replay documents."""
 
 from __future__ import annotations
@@ -6,18 +20,17 @@ import math
 import shutil
 import tracemalloc
 
-import numpy as np
-import pytest
-
 from mld_nav.planner_base import Planner
 from mld_nav.replay import ReplayError
 from mld_nav.replay.bag_metrics import metrics_from_bag
 from mld_nav.replay.cli import main as replay_main
-from mld_nav.replay.offline import ReplayConfig, replay_bag
+from mld_nav.replay.offline import replay_bag, ReplayConfig
 from mld_nav.replay.reader import BagReader, TopicNames
 from mld_nav.replay.synth import BagWriter, synthetic_run, write_synthetic_bag
 from mld_nav.types import Decision, Goal, Twist2D
 from msg_adapters.rosbags_adapters import TYPESTORE
+import numpy as np
+import pytest
 
 GOAL = Goal(-3.0, 0.0, 0.3)
 
@@ -124,8 +137,8 @@ def test_undecodable_message_names_topic_and_position(tmp_path, storage):
             w.odom(pose, vel, t_ns)
             w.scan(scan, t_ns)
         w.write_raw('/scan', 'sensor_msgs/msg/LaserScan', 10**9, b'\x00\x01\x00\x00\x07')
-    with pytest.raises(ReplayError, match=r"unreadable at message 11 \(/scan, log time "
-                                          r"1000000000 ns\)"):
+    with pytest.raises(ReplayError, match=r'unreadable at message 11 \(/scan, log time '
+                                          r'1000000000 ns\)'):
         collect(tmp_path / 'bag')
 
 
@@ -134,13 +147,13 @@ def test_missing_topic_and_wrong_type(tmp_path):
         for t_ns, _, pose, vel in synthetic_run(3, beams=8):
             w.odom(pose, vel, t_ns)
     with pytest.raises(ReplayError, match=r"missing topic '/scan' \(sensor_msgs/msg/LaserScan\)"
-                                          r" for the scan; topics in the bag: /odom"):
+                                          r' for the scan; topics in the bag: /odom'):
         collect(tmp_path / 'no_scan')
     with BagWriter(tmp_path / 'wrong') as w:
         w.write_msg('/scan', TYPESTORE.types['std_msgs/msg/String'](data='x'), 1)
         w.write_msg('/odom', TYPESTORE.types['std_msgs/msg/String'](data='x'), 1)
     with pytest.raises(ReplayError, match=r"topic '/scan' has type std_msgs/msg/String, "
-                                          r"expected sensor_msgs/msg/LaserScan"):
+                                          r'expected sensor_msgs/msg/LaserScan'):
         collect(tmp_path / 'wrong')
     # through the command: exit status 2, and no partial output bag
     out = tmp_path / 'out'

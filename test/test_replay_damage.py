@@ -1,16 +1,29 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Damaged and killed bags, and every replay CLI error: one line, a defined exit status."""
 
 import json
 import struct
 import zlib
 
-import pytest
-
 from mld_nav.replay.cli import main as replay_main
 from mld_nav.replay.integrity import check_bag
 from mld_nav.replay.mcap_walk import check_mcap
 from mld_nav.replay.reader import BagReader
 from mld_nav.replay.synth import write_synthetic_bag
+import pytest
 
 GOAL = ['--goal', '-3', '0']
 
@@ -104,7 +117,7 @@ def test_reindex_makes_a_killed_bag_whole(bag, tmp_path, capsys):
     (['--goal', '1'], 'expected 2 arguments'),
     (['--footprint-side', '-1'], "must be > 0, got '-1'"),
     (['--frobnicate'], 'unrecognized arguments'),
-    (['--param', 'noequals'], "expected NAME=VALUE"),
+    (['--param', 'noequals'], 'expected NAME=VALUE'),
     (['--param', 'no_such_field=1'], "planner 'mld' with parameters"),
     (['--scenario', 'no_such_world'], 'no such scenario'),
 ])

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Offline replay on bags the tests write: same decisions as the recorded closed loop."""
 
 from __future__ import annotations
@@ -7,21 +21,19 @@ import importlib.metadata
 import json
 import math
 
+from mld_nav.metrics import compute_metrics, Trajectory
+from mld_nav.planner_base import Planner, RobotLimits
+from mld_nav.replay.bag_metrics import metrics_from_bag, scan_clearance
+from mld_nav.replay.cli import main as replay_main
+from mld_nav.replay.offline import published_command, replay_bag, ReplayConfig
+from mld_nav.replay.outputs import AnnotatedBagSink, CSV_COLUMNS, CsvSink, PictureSink
+from mld_nav.replay.synth import (room_ranges, WireFaithful, write_recorded_steps,
+                                  write_synthetic_bag)
+from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, Status, TrackedObstacle,
+                           Twist2D, wrap_angle)
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
-
-from mld_nav.metrics import Trajectory, compute_metrics
-from mld_nav.planner_base import Planner
-from mld_nav.replay.bag_metrics import metrics_from_bag, scan_clearance
-from mld_nav.replay.cli import main as replay_main
-from mld_nav.planner_base import RobotLimits
-from mld_nav.replay.offline import ReplayConfig, published_command, replay_bag
-from mld_nav.replay.outputs import CSV_COLUMNS, AnnotatedBagSink, CsvSink, PictureSink
-from mld_nav.replay.synth import WireFaithful, room_ranges, write_recorded_steps, \
-    write_synthetic_bag
-from mld_nav.types import DebugInfo, Decision, Goal, Pose2D, Scan, Status, TrackedObstacle, \
-    Twist2D, wrap_angle
 
 GOAL = Goal(-3.0, 2.0, 0.3)
 DT = 0.1  # [s]
@@ -63,7 +75,7 @@ class ToyAvoider(Planner):
 
 
 def closed_loop(steps: int = 150) -> WireFaithful:
-    """A lock-step closed loop: unicycle robot in the synthetic room, scans by ray casting."""
+    """Run a lock-step closed loop: unicycle robot in the synthetic room, scans by ray casting."""
     run = WireFaithful(ToyAvoider())
     run.reset(GOAL)
     pose, vel = Pose2D(2.5, -2.5, 2.0), Twist2D()

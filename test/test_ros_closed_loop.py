@@ -1,19 +1,32 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Closed loop through DDS: sim_world + planner + recorder, against the headless harness."""
 
 import json
 import math
 import os
 
-import pytest
-from rosbags.highlevel import AnyReader
-
 from mld_nav.harness import run_episode
 from mld_nav.nodes.bringup import run_scenario
+import pytest
+from rosbags.highlevel import AnyReader
 from sim_world.scenario import load_scenario
 
 pytestmark = pytest.mark.ros
 
-NS = f'/h4l{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4l{os.getpid()}'  # our own topics, even if another test run shares the domain
 SCENARIOS = ['convex_1', 'mix_1']  # concave_1: see docs/ros.md (MLD is chaotic there)
 STAMPED_TOPICS = ('/clock', '/sim/ground_truth', '/sim/safety', '/sim/obstacles', '/odom',
                   '/scan', '/planner_markers')
@@ -40,7 +53,7 @@ def test_mld_through_ros_reaches_the_goal_like_the_headless_harness(tmp_path, sc
 
 
 def stamp_of(topic, msg):
-    """The sim time [ns] a recorded message belongs to."""
+    """Return the sim time [ns] a recorded message belongs to."""
     if topic == '/clock':
         stamp = msg.clock
     elif topic == '/sim/safety':
@@ -103,6 +116,8 @@ def test_realtime_mode_reaches_the_goal_too(tmp_path):
 def test_a_control_rate_above_the_scan_rate_and_drifting_odometry_match_the_headless_run(
         tmp_path):
     """
+    A 20 Hz world, 10 Hz scans and drifting odometry: ROS and headless runs end alike.
+
     The world ticks at 20 Hz, scans come at 10 Hz, odometry over-reports by 1 %: the planner
     stops where its odometry says the goal is, short of the true goal, on both paths alike.
     """

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """colcon build in a temporary workspace, the installed layout `ros2 run` uses, and a start."""
 
 import os
@@ -6,21 +20,20 @@ import signal
 import subprocess
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from mld_nav.nodes.probe import Probe, spin_until
+from msg_adapters import status_from_msg
 import pytest
 import rclpy
 import rclpy.duration
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSDurabilityPolicy, QoSProfile
-
-from msg_adapters import status_from_msg
-from mld_nav.nodes.probe import Probe, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BIN = pathlib.Path(sys.executable).parent
-NS = f'/h4c{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4c{os.getpid()}'  # our own topics, even if another test run shares the domain
 EXECUTABLES = ('planner', 'managed_planner', 'sim_world', 'recorder', 'bringup', 'mld_nav')
 
 
@@ -46,7 +59,7 @@ def installed_env(prefix):
 
 
 def resolve(prefix, exe):
-    """What `ros2 run mld_nav <exe>` does: the package prefix from the ament index."""
+    """Resolve `<exe>` as `ros2 run mld_nav <exe>` does: the prefix from the ament index."""
     code = ('from ament_index_python.packages import get_package_prefix; '
             'print(get_package_prefix("mld_nav"))')
     out = subprocess.run([sys.executable, '-c', code], env=installed_env(prefix),

@@ -1,26 +1,39 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Frames and TF: the base frame adopted from odometry, tf2 lookups against a buffer double."""
 
 import math
 import os
 import time
 
-import numpy as np
-import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
-
-from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg, transform_to_msg
 from mld_nav.nodes import planner_node
 from mld_nav.nodes.frames import BaseFrame, TransformError, Transforms
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg, transform_to_msg
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
 
 NS = f'/h4f{os.getpid()}'
 

@@ -1,25 +1,38 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The managed (lifecycle) planner node: configure, activate, deactivate, cleanup."""
 
 import math
 import os
 import time
 
+from geometry_msgs.msg import PoseStamped, Twist
+from mld_nav.nodes.lifecycle_node import ManagedPlannerNode
+from mld_nav.nodes.probe import Probe, spin_until
+from mld_nav.planner_base import Planner
+from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 import rclpy
-from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
-
-from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg
-from mld_nav.nodes.lifecycle_node import ManagedPlannerNode
-from mld_nav.nodes.probe import Probe, spin_until
-from mld_nav.planner_base import Planner
-from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
 
 pytestmark = pytest.mark.ros
 NS = f'/h4l{os.getpid()}'

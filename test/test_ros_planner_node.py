@@ -1,30 +1,43 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The planner node through DDS, with a stand-in planner: commands, bad input, watchdog."""
 
 import math
 import os
 
-import numpy as np
-import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-
-from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg,
-                          stamp_to_sec, status_from_msg)
 from mld_nav.nodes.params import ParameterError
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
+from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg, stamp_to_sec,
+                          status_from_msg)
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 
 pytestmark = pytest.mark.ros
-NS = f'/h4p{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4p{os.getpid()}'  # our own topics, even if another test run shares the domain
 STATUS_QOS = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -58,7 +71,7 @@ def ros():
 
 
 def make(ros, overrides=(), stamped=False):
-    """A planner node on sim time (`feed` sets the clock) and a probe around it."""
+    """Make a planner node on sim time (`feed` sets the clock) and a probe around it."""
     params = [Parameter('planner', value='stand_in'), Parameter('cmd_vel_stamped', value=stamped),
               *overrides]
     for name, value in (('sync_odom', True), ('use_sim_time', True)):
@@ -85,7 +98,7 @@ def scan_msg(t, value=2.0, n=360):
 
 
 def set_clock(probe, t):
-    """The node's sim time to `t` [s] (never back: the node would start its run over)."""
+    """Set the node's sim time to `t` [s] (never back: the node would start its run over)."""
     probe.pubs['/clock'].publish(clock_to_msg(t))
     assert spin_until(probe.ex, lambda: probe.node._now() >= t - 1e-9)
 

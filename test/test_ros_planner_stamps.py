@@ -1,26 +1,39 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The planner node through DDS: odd stamps, jumps, blind scans, goal QoS (a stand-in core)."""
 
 import math
 import os
 
-import numpy as np
-import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import LaserScan
-
-from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg,
-                          stamp_to_sec, status_from_msg)
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.planner_base import Planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from msg_adapters import (clock_to_msg, goal_to_msg, odometry_to_msg, scan_to_msg, stamp_to_sec,
+                          status_from_msg)
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
 
 pytestmark = pytest.mark.ros
 NS = f'/stamps{os.getpid()}'
@@ -46,7 +59,7 @@ class Driver(Planner):
 
 @pytest.fixture
 def rig():
-    """A planner node on sim time, a probe publishing its inputs, the goal (5, 0) set."""
+    """Return a planner node on sim time, a probe publishing its inputs, the goal (5, 0) set."""
     rclpy.init()
     node = PlannerNode(factory=Driver, namespace=NS, parameter_overrides=[
         Parameter('planner', value='driver'), Parameter('cmd_vel_stamped', value=True),

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The recorder: the harness's end rules, metrics files, the bag, and Ctrl-C losing nothing."""
 
 import csv
@@ -5,24 +19,22 @@ import json
 import math
 import os
 
-import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rosbags.highlevel import AnyReader
-from std_msgs.msg import Float64MultiArray
-
-from msg_adapters import goal_to_msg, odometry_to_msg, safety_to_msg, twist_to_msg
 from mld_nav.metrics import RunMetrics
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.nodes.recorder_node import RecorderNode
 from mld_nav.recording import RunRecorder, write_metrics
 from mld_nav.types import Goal, Pose2D, Twist2D
+from msg_adapters import goal_to_msg, odometry_to_msg, safety_to_msg, twist_to_msg
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rosbags.highlevel import AnyReader
+from std_msgs.msg import Float64MultiArray
 
-
-NS = f'/h4r{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4r{os.getpid()}'  # our own topics, even if another test run shares the domain
 
 
 def straight_run(rec, n, speed=1.0, dt=0.1, collide_at=None):

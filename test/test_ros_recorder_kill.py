@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """A real recorder process killed with SIGKILL: at most one flush period of data is lost."""
 
 import json
@@ -7,16 +21,15 @@ import subprocess
 import sys
 import time
 
-import pytest
-import rclpy
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-
-from msg_adapters import odometry_to_msg, stamp_to_ns
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.replay.cli import main as replay_main
 from mld_nav.replay.reader import BagReader, TopicNames
 from mld_nav.types import Pose2D, Twist2D
+from msg_adapters import odometry_to_msg, stamp_to_ns
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
 
 pytestmark = pytest.mark.ros
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -37,9 +50,11 @@ def start_recorder(out_dir):
 
 def publish_then_kill(probe, ex, proc, seconds, idle):
     """
-    Odometry stamped with the wall clock for `seconds`, `idle` s of silence, SIGKILL. Sent on
-    /odom (best effort for the recorder: its metrics) and, to count what the bag keeps, on
-    sim/ground_truth (reliable: DDS itself drops nothing).
+    Publish odometry for `seconds`, stay silent for `idle` s, then SIGKILL the recorder.
+
+    The odometry is stamped with the wall clock. Sent on /odom (best effort for the recorder:
+    its metrics) and, to count what the bag keeps, on sim/ground_truth (reliable: DDS itself
+    drops nothing).
     """
     pubs = [probe.publisher(Odometry, 'odom'), probe.publisher(Odometry, 'sim/ground_truth')]
     assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs),
@@ -95,4 +110,3 @@ def test_a_killed_recorder_loses_at_most_one_flush_period(tmp_path, idle):
     if idle:
         assert got[-1] == sent[-1]  # silent two flush periods before the kill: all kept
     assert progress['sim_time'] >= (got[-1] - got[0]) * 1e-9 - 1.0  # at most 1 s behind
-

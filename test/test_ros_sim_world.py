@@ -1,27 +1,40 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The simulated-world node: lock-step stepping, real-time command timeout, bad parameters."""
 
 import math
 import os
 
-import pytest
-import rclpy
 from geometry_msgs.msg import PoseStamped, Twist
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, qos_profile_sensor_data
-from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Float64MultiArray
-
-from msg_adapters import odometry_from_msg, safety_from_msg, twist_to_msg
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.types import Twist2D
-from sim_world.scenario import ScenarioError, load_scenario
+from msg_adapters import odometry_from_msg, safety_from_msg, twist_to_msg
+from nav_msgs.msg import Odometry
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSDurabilityPolicy, QoSProfile
+from sensor_msgs.msg import LaserScan
+from sim_world.scenario import load_scenario, ScenarioError
 from sim_world.sim_world_node import SimWorldNode
 from sim_world.world import World
+from std_msgs.msg import Float64MultiArray
 
 pytestmark = pytest.mark.ros
-NS = f'/h4s{os.getpid()}'  # our own topics, even if another session shares the domain
+NS = f'/h4s{os.getpid()}'  # our own topics, even if another test run shares the domain
 LATCHED = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 
 

@@ -1,16 +1,29 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Sampling planners in the simulated world: every paper environment, closed loops, movers."""
 
 from __future__ import annotations
 
+from mld_nav.harness import limits_for, run_episode
+from mld_nav.planner_base import make_planner
+from mld_nav.types import Goal, Pose2D, Status, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import box
-
-from mld_nav.harness import limits_for, run_episode
-from mld_nav.planner_base import make_planner
-from mld_nav.types import Goal, Pose2D, Status, Twist2D
-from sim_world.scenario import PAPER_ENVIRONMENTS, ScenarioError, load_scenario, scenario_path
+from sim_world.scenario import load_scenario, PAPER_ENVIRONMENTS, scenario_path, ScenarioError
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 
@@ -63,7 +76,7 @@ def test_closed_loop_reaches_the_goal_through_the_narrow_passages(name):
 
 
 def _corridor(dynamic: tuple[DynamicObstacleSpec, ...]) -> WorldSpec:
-    """A 12 x 6 m room, start on the left, goal on the right, one pillar, the given movers."""
+    """Return a 12 x 6 m room: start left, goal right, one pillar and the given movers."""
     return WorldSpec(name='corridor', category='custom', bounds=(0.0, 0.0, 12.0, 6.0),
                      start=Pose2D(1.0, 3.0, 0.0), goal=(11.0, 3.0), goal_tolerance=0.2,
                      time_limit=40.0, robot=RobotSpec(), lidar=LidarSpec(),

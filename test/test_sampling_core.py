@@ -1,24 +1,38 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Sampling planners, the parts: inflated-footprint checks, samplers, roadmap, tracker."""
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-import pytest
-import shapely
-from hypothesis import given, settings, strategies as st
-from shapely.geometry import Point, box
-
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from mld_nav.planner_base import RobotLimits
 from mld_nav.sampling.collision import InflatedMap, MapError
-from mld_nav.sampling.config import SamplingConfig, config_from_params
+from mld_nav.sampling.config import config_from_params, SamplingConfig
 from mld_nav.sampling.geometry import escape_point, points_near_polyline, scan_points_world
 from mld_nav.sampling.gs import gaussian_pairs
 from mld_nav.sampling.rbb import bridge_test
-from mld_nav.sampling.roadmap import Roadmap, path_length, shortcut_path
+from mld_nav.sampling.roadmap import path_length, Roadmap, shortcut_path
 from mld_nav.sampling.tracker import PathTracker
 from mld_nav.types import Pose2D, Scan, StaticMap, Twist2D
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import box, Point
 
 R = 0.25  # [m] clearance used by these tests
 
@@ -28,7 +42,7 @@ def _one_box() -> StaticMap:
 
 
 def _slit() -> StaticMap:
-    """A wall across x = 5 with a 0.7 m gap at y = 5 (a narrow passage)."""
+    """Return a wall across x = 5 with a 0.7 m gap at y = 5 (a narrow passage)."""
     return StaticMap((0.0, 0.0, 10.0, 10.0),
                      (box(4.9, 0.0, 5.1, 4.65), box(4.9, 5.35, 5.1, 10.0)))
 

@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The scenario loader's caps on hostile files: each case of the fault campaign, by name."""
 
 from __future__ import annotations
 
-import yaml
 import pytest
-
 from sim_world import render
-from sim_world.scenario import SCENARIO_DIR, ScenarioError, load_scenario, parse_scenario
+from sim_world.scenario import load_scenario, parse_scenario, SCENARIO_DIR, ScenarioError
 from sim_world.scenario_schema import file_stem
+import yaml
 
 CONVEX_1 = (SCENARIO_DIR / 'convex_1.yaml').read_text()
 

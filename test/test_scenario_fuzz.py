@@ -1,27 +1,41 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-Fuzzing the scenario loader and the message adapters (hypothesis, derandomised: the same cases
-every run). A hostile input gives a ScenarioError / AdapterError or a valid result, never
-another exception; and the loader's caps hold (no alias bomb is built, no count is unbounded).
+Fuzzing the scenario loader and the message adapters with hypothesis.
+
+The fuzzing is derandomised: the same cases every run. A hostile input gives a ScenarioError /
+AdapterError or a valid result, never another exception; and the loader's caps hold (no alias
+bomb is built, no count is unbounded).
 """
 
 import copy
 import math
 from pathlib import Path
 
+from geometry_msgs.msg import PoseStamped
+from hypothesis import event, given, HealthCheck, settings
+from hypothesis import strategies as st
+from mld_nav.input_gate import coverage
+from msg_adapters import AdapterError, goal_from_msg, odometry_from_msg, scan_from_msg
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-import yaml
-from hypothesis import HealthCheck, event, given, settings
-from hypothesis import strategies as st
 from sensor_msgs.msg import LaserScan
-from nav_msgs.msg import Odometry
-from geometry_msgs.msg import PoseStamped
-
-from msg_adapters import AdapterError, goal_from_msg, odometry_from_msg, scan_from_msg
-from mld_nav.input_gate import coverage
-from sim_world.scenario import SCENARIO_DIR, Scenario, ScenarioError, load_scenario, \
-    parse_scenario
+from sim_world.scenario import load_scenario, parse_scenario, Scenario, SCENARIO_DIR, ScenarioError
 from sim_world.scenario_yaml import MAX_YAML_NODES
+import yaml
 
 FUZZ = settings(max_examples=120, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -31,8 +45,8 @@ HOSTILE = st.one_of(
     st.none(), st.booleans(), st.integers(-10**40, 10**40), st.floats(), st.text(max_size=20),
     st.sampled_from(['../../x', '', '\x00', 10**8, 1e30, -1, 0, 1e-300, [], {}, [[0, 0]] * 1500,
                      'a' * 20_000, [1e300, 1e300], [math.nan, 0]]),
-    st.lists(st.floats(), max_size=4), st.dictionaries(st.text(max_size=6), st.integers(),
-                                                      max_size=3))
+    st.lists(st.floats(), max_size=4),
+    st.dictionaries(st.text(max_size=6), st.integers(), max_size=3))
 
 
 def _paths(node, prefix=()):
@@ -63,7 +77,7 @@ def _mutate(doc, path, op, value):
 
 
 def loads_or_refuses(text: str):
-    """The loader's contract: a Scenario or a ScenarioError naming the place."""
+    """Check the loader's contract: a Scenario or a ScenarioError naming the place."""
     try:
         sc = parse_scenario(text, source='fuzz.yaml')
     except ScenarioError as exc:

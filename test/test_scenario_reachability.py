@@ -1,21 +1,34 @@
-"""The loader's reachability check: exact enough that a corridor 1 cm wider than the robot opens."""
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The loader's reachability check: exact enough to open a corridor 1 cm wider than the robot."""
 
 from __future__ import annotations
 
 import math
 
 import pytest
-import yaml
-
 from sim_world.optimal import optimal_path, reachable
-from sim_world.scenario import ScenarioError, parse_scenario
+from sim_world.scenario import parse_scenario, ScenarioError
+import yaml
 
 SIDE = 0.47  # [m] square robot, circumradius 0.332 m
 R = SIDE * math.sqrt(0.5)
 
 
 def corridor_file(width: float) -> str:
-    """A wall across the arena with one gap of `width` [m]; start and goal either side."""
+    """Return a wall across the arena with one gap of `width` [m]; start and goal either side."""
     gap_lo, gap_hi = 5.0 - width / 2.0, 5.0 + width / 2.0
     return yaml.safe_dump({
         'name': 'slot', 'category': 'custom', 'bounds': [0, 0, 10, 10],

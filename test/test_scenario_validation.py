@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Scenario files: every kind of bad input is a ScenarioError naming the file, field and reason."""
 
 from __future__ import annotations
@@ -7,9 +21,8 @@ import math
 
 import numpy as np
 import pytest
+from sim_world.scenario import load_scenario, parse_scenario, scenario_path, ScenarioError
 import yaml
-
-from sim_world.scenario import ScenarioError, load_scenario, parse_scenario, scenario_path
 
 BASE = {
     'name': 'tiny', 'category': 'custom', 'bounds': [0, 0, 10, 10],
@@ -35,7 +48,7 @@ def parse(d: dict, source: str = 'convex_1.yaml'):
 
 
 def changed(path: str, value):
-    """A copy of BASE with the dotted/indexed field `path` set to value (None deletes it)."""
+    """Copy BASE with the dotted/indexed field `path` set to value (None deletes it)."""
     d = copy.deepcopy(BASE)
     keys = [int(k) if k.isdigit() else k for k in path.replace('[', '.').replace(']', '')
             .split('.')]
@@ -69,7 +82,7 @@ def test_malformed_yaml():
 
 def test_duplicate_keys_are_errors_not_silently_the_last():
     text = 'name: a\ncategory: custom\nname: b\n'
-    with pytest.raises(ScenarioError, match=r"dup\.yaml: malformed YAML: line 3, column 1: "
+    with pytest.raises(ScenarioError, match=r'dup\.yaml: malformed YAML: line 3, column 1: '
                        r"duplicate key 'name'"):
         parse_scenario(text, 'dup.yaml')
 

@@ -1,13 +1,26 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Simulated lidar: analytic ranges, LaserScan conventions, mounting, noise and dropout."""
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
 from shapely.geometry import LineString
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world.geometry import circle, rectangle, regular_polygon, wall_polygons
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
@@ -24,7 +37,7 @@ def make_spec(static=(), dynamic=(), start=Pose2D(2.0, 5.0, 0.0), bounds=ROOM, s
 
 
 def oracle_ranges(world: World) -> np.ndarray:
-    """True ranges by shapely: each beam as a long line, nearest intersection with anything."""
+    """Return the true ranges by shapely: each beam a long line, its nearest intersection."""
     spec, scan = world.spec, world.scan()
     sensor = world.pose.compose(spec.lidar.mount)
     obstacles = list(wall_polygons(spec.bounds, spec.wall_thickness))

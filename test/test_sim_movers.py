@@ -1,22 +1,35 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The simulator's speed-ups change nothing: contact horizons, block draws, scan buffers."""
 
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 import shapely
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world import motion, movers
 from sim_world.geometry import circle, rectangle
 from sim_world.lidar import Lidar
-from sim_world.movers import HORIZON_MARGIN, Horizon
+from sim_world.movers import Horizon, HORIZON_MARGIN
 from sim_world.spec import DynamicObstacleSpec, LidarSpec, MotionSpec, RobotSpec, WorldSpec
 from sim_world.world import World
 
 
 def crowded_spec(seed=0, noise=0.0):
-    """A 6 x 6 m room with pillars and 16 bouncing / random-walking obstacles near walls."""
+    """Return a 6 x 6 m room with pillars and 16 bouncing / random-walking obstacles near walls."""
     rng = np.random.default_rng(seed)
     static = [rectangle(1.5, 1.5, 0.6, 0.6), circle(4.5, 1.5, 0.4, 12),
               rectangle(3.0, 3.0, 1.2, 0.2, 0.5), circle(1.5, 4.5, 0.3, 8)]
@@ -104,7 +117,7 @@ def test_horizon_of_an_obstacle_inside_a_fixed_polygon_is_none():
 
 
 def _reference_corrupt(spec, true, noise_rng, dropout_rng):
-    """The first implementation of Lidar.corrupt, kept as the reference."""
+    """Corrupt ranges the straightforward way: the reference for Lidar.corrupt."""
     out = np.where(true <= spec.range_max, true, np.inf)
     if spec.noise_std > 0.0:
         noise = noise_rng.normal(0.0, spec.noise_std, out.size)

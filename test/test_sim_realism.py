@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Simulator realism: footprints, control delay and lag, odometry errors, latency, false echoes."""
 
 from __future__ import annotations
@@ -5,18 +19,17 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from mld_nav.types import Pose2D, Twist2D
 import numpy as np
 import pytest
 from shapely.geometry import box
-
-from mld_nav.types import Pose2D, Twist2D
 from sim_world.geometry import circle
 from sim_world.simulation import Simulation
 from sim_world.spec import (DynamicObstacleSpec, LidarSpec, MotionSpec, OdometrySpec, RobotSpec,
                             WorldSpec)
 from sim_world.world import World
 
-FAST = dict(acc_v=1e9, acc_omega=1e9)  # reaches any command within one step
+FAST = {'acc_v': 1e9, 'acc_omega': 1e9}  # reaches any command within one step
 
 
 def spec_with(robot=None, lidar=None, static=(), dynamic=(), start=Pose2D(2.0, 5.0, 0.0),

@@ -1,6 +1,22 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-What every family shares: the seeded draw, the robot and lidar per seed, the difficulty level,
-the redraw loop and the assembled `WorldSpec`.
+What every family shares: the seeded draw, robot, lidar, level, redraws and `WorldSpec`.
+
+The seeded draw gives the robot and lidar per seed and the difficulty level; the redraw loop
+retries failed layouts, and the result is assembled into a `WorldSpec`.
 
 A family's seed gives one `numpy.random.Generator(PCG64(SeedSequence([crc32(name), seed])))`
 (seed 5 of two families are unrelated draws). From it, in this order: the robot profile, the
@@ -19,17 +35,16 @@ speed, plus `TIME_SLACK`, rounded up to a whole second.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field, replace
 import functools
 import math
 import numbers
-import zlib
-from dataclasses import dataclass, field, replace
 from typing import Callable
-
-import numpy as np
-from shapely.geometry import Polygon
+import zlib
 
 from mld_nav.types import Pose2D
+import numpy as np
+from shapely.geometry import Polygon
 from sim_world.families.check import freeze, world_problem
 from sim_world.families.profiles import ARENA_SCALE, LIDAR_PROFILES, ROBOT_PROFILES
 from sim_world.optimal import optimal_lengths
@@ -73,12 +88,12 @@ class Context:
 
     @property
     def r(self) -> float:
-        """The robot's circumradius [m]."""
+        """Return the robot's circumradius [m]."""
         return self.robot.circumradius
 
     @property
     def v(self) -> float:
-        """The robot's top speed [m/s]."""
+        """Return the robot's top speed [m/s]."""
         return self.robot.max_v
 
     @property
@@ -91,11 +106,11 @@ class Context:
         return float(self.rng.uniform(lo, hi))
 
     def by_level(self, ranges: dict[str, tuple[float, float]]) -> float:
-        """A uniform draw from this level's (lo, hi)."""
+        """Draw uniformly from this level's (lo, hi)."""
         return self.uniform(*ranges[self.level])
 
     def count(self, ranges: dict[str, tuple[int, int]]) -> int:
-        """An integer drawn uniformly from this level's [lo, hi] (inclusive)."""
+        """Draw an integer uniformly from this level's [lo, hi] (inclusive)."""
         lo, hi = ranges[self.level]
         return int(self.rng.integers(lo, hi + 1))
 
@@ -112,7 +127,7 @@ class Draft:
 
 
 def name_parts(name: str) -> dict:
-    """The draw a family world's name records: family, level, robot, lidar and seed."""
+    """Return the draw a family world's name records: family, level, robot, lidar and seed."""
     for robot in ROBOT_PROFILES:
         for lidar in LIDAR_PROFILES:
             for level in LEVELS:
@@ -132,7 +147,7 @@ def goal_tolerance(robot: RobotSpec) -> float:
 
 @functools.lru_cache(maxsize=DRAW_CACHE)
 def _draw(family: Family, seed: int) -> WorldSpec:
-    """The world of a family's seed, drawn once for the last DRAW_CACHE asked."""
+    """Return the world of a family's seed, drawn once for the last DRAW_CACHE asked."""
     return family.draw(seed)
 
 
@@ -161,7 +176,7 @@ class Family:
             raise FamilyError(f'{self.name}: seed: must be an integer >= 0, got {seed!r}')
 
     def context(self, seed: int) -> Context:
-        """The generator of `seed`, with the robot, the lidar and the level drawn from it."""
+        """Return the generator of `seed`, with the robot, lidar and level drawn from it."""
         self._check_seed(seed)
         rng = _generator(self.name, seed)
         robot_name = tuple(ROBOT_PROFILES)[int(rng.integers(len(ROBOT_PROFILES)))]
@@ -171,7 +186,7 @@ class Family:
                        LIDAR_PROFILES[lidar_name])
 
     def instantiate(self, seed: int, dynamic: bool = True) -> WorldSpec:
-        """The solvable world of `seed`; dynamic=False freezes the movers."""
+        """Return the solvable world of `seed`; dynamic=False freezes the movers."""
         self._check_seed(seed)
         spec = _draw(self, int(seed))
         return spec if dynamic else freeze(spec)
@@ -189,7 +204,7 @@ class Family:
                           f'attempts; last: {why}')
 
     def _assemble(self, ctx: Context, draft: Draft, seed: int) -> WorldSpec:
-        """The WorldSpec of a draft, checked; its time limit from the optimal length."""
+        """Return the WorldSpec of a draft, checked; its time limit from the optimal length."""
         spec = WorldSpec(
             name=f'{self.name}_{ctx.level}_{ctx.robot_name}_{ctx.lidar_name}_{seed:06d}',
             category=self.name,
@@ -204,5 +219,5 @@ class Family:
         length = optimal_lengths(spec)[0]
         if not math.isfinite(length):
             raise Reject('no optimal path (the visibility graph found none)')
-        return replace(spec, time_limit=float(math.ceil(TIME_FACTOR * length / ctx.v
-                                                         + TIME_SLACK)))
+        limit = math.ceil(TIME_FACTOR * length / ctx.v + TIME_SLACK)
+        return replace(spec, time_limit=float(limit))

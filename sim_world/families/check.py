@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 When a generated world counts as solvable, and what its movers become when frozen.
 
@@ -33,8 +47,7 @@ from dataclasses import replace
 import numpy as np
 import shapely
 from shapely.geometry import LineString
-
-from sim_world.motion import KeyframeMotion, PatrolMotion, TransitMotion, route_points
+from sim_world.motion import KeyframeMotion, PatrolMotion, route_points, TransitMotion
 from sim_world.optimal import reachable
 from sim_world.spec import DynamicObstacleSpec, MotionSpec, WorldSpec
 from sim_world.validate import validate_spec
@@ -73,7 +86,7 @@ def _position_at_zero(ob: DynamicObstacleSpec) -> tuple[float, float] | None:
 
 
 def frozen_at_start(spec: WorldSpec) -> list[tuple[DynamicObstacleSpec, float, float]]:
-    """The movers in the arena at t = 0, with where they are then: (mover, x, y)."""
+    """Return the movers in the arena at t = 0, with where they are then: (mover, x, y)."""
     out = []
     for ob in spec.dynamic_obstacles:
         if placed_at_zero(ob, spec.bounds) is not None:
@@ -82,15 +95,15 @@ def frozen_at_start(spec: WorldSpec) -> list[tuple[DynamicObstacleSpec, float, f
 
 
 def freeze(spec: WorldSpec) -> WorldSpec:
-    """The world with its movers frozen as they are at t = 0 (see the module docstring)."""
-    movers = tuple(replace(ob, x=float(x), y=float(y), motion=MotionSpec(kind='static',
-                                                                          speed=0.0))
+    """Return the world with its movers frozen as they are at t = 0 (see the module docstring)."""
+    still = MotionSpec(kind='static', speed=0.0)
+    movers = tuple(replace(ob, x=float(x), y=float(y), motion=still)
                    for ob, x, y in frozen_at_start(spec))
     return replace(spec, dynamic_obstacles=movers)
 
 
 def scripted_path(ob: DynamicObstacleSpec) -> list[tuple[float, float]] | None:
-    """The polyline a scripted mover's origin follows, or None for free movers."""
+    """Return the polyline a scripted mover's origin follows, or None for free movers."""
     m = ob.motion
     if m.kind == 'transit':
         return route_points(ob)
@@ -140,7 +153,7 @@ def _clear_of_start(ob: DynamicObstacleSpec, start, goal, keep_clear: float) -> 
 
 
 def placed_at_zero(ob: DynamicObstacleSpec, bounds):
-    """The mover's polygon at t = 0 when it is in the arena then, else None."""
+    """Return the mover's polygon at t = 0 when it is in the arena then, else None."""
     xy = _position_at_zero(ob)
     if xy is None:
         return None
@@ -205,4 +218,3 @@ def world_problem(spec: WorldSpec, keep_clear: float, margin: float) -> str:
     if frozen and reachable(spec.bounds, list(spec.static_obstacles), r, *ends):
         return 'goal: unreachable with the movers frozen at t = 0'
     return 'goal: unreachable through the static obstacles'
-

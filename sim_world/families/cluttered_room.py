@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `cluttered_room`: a furnished room (tables, shelves, desks, sofas, round tables) and a few movers.
 
@@ -22,7 +36,6 @@ import math
 import shapely
 from shapely import affinity
 from shapely.geometry import Polygon
-
 from sim_world.families.base import Context, Draft, Family, Reject
 from sim_world.families.traffic import free_mover, free_point, patrol, place, start_pose
 
@@ -39,7 +52,7 @@ _TRIES = 60
 
 
 def _piece(ctx: Context, x: float, y: float) -> tuple[Polygon, bool]:
-    """A piece of furniture about (x, y), and whether it goes against a wall (a shelf)."""
+    """Return a piece of furniture about (x, y), and whether it goes against a wall (a shelf)."""
     s, u = ctx.scale, ctx.uniform
     kind = int(ctx.rng.integers(5))
     turn = 90.0 * int(ctx.rng.integers(4)) + (u(-10.0, 10.0) if ctx.level != 'easy' else 0.0)
@@ -96,7 +109,7 @@ def _furnish(ctx: Context, draft: Draft, keep_off) -> None:
 
 
 def _partition(ctx: Context, draft: Draft) -> list:
-    """A wall across the room with a door (medium and hard, probability PARTITION)."""
+    """Return a wall across the room with a door (medium and hard, probability PARTITION)."""
     if ctx.level == 'easy' or ctx.rng.random() >= PARTITION:
         return []
     s, (x0, y0, x1, y1) = ctx.scale, draft.bounds

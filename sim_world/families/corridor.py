@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `corridor`: a straight corridor with head-on and overtaking traffic, and alcoves to step into.
 
@@ -20,7 +34,6 @@ transits along one lane (a side drawn per mover), with a slight wobble:
 from __future__ import annotations
 
 import shapely
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.check import START_CLEAR
 from sim_world.families.traffic import place, start_pose, transit
@@ -40,7 +53,7 @@ _BLOCK = 0.2  # [m] wall behind the deepest alcove
 
 def _lane_points(ctx: Context, draft: Draft, y_mid: float, width: float, rad: float,
                  xs: tuple[float, float]) -> list[tuple[float, float]]:
-    """A lane along the corridor, on a side drawn now, from xs[0] to xs[1] with a wobble."""
+    """Return a lane along the corridor, on a side drawn now, from xs[0] to xs[1] with a wobble."""
     side = 1.0 if ctx.rng.random() < 0.5 else -1.0
     edge = EDGE * ctx.scale
     y = y_mid + side * (0.5 * width - edge - rad)

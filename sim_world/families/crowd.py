@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `crowd`: a hall with 10-40 pedestrians of a social-force crowd (motion kind 'social').
 
@@ -19,7 +33,6 @@ import math
 
 import shapely
 from shapely.geometry import LineString
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.check import reach
 from sim_world.families.traffic import place, scatter, social, start_pose
@@ -68,7 +81,7 @@ def _walker(ctx: Context, draft: Draft, t_straight: float, name: str):
 
 
 def _crowded_entry(draft: Draft, ob) -> bool:
-    """True when a crosser would appear on another one that appears within ENTRY_GAP s."""
+    """Return True when a crosser would appear on another one that appears within ENTRY_GAP s."""
     rad = reach(ob.shape)
     for other in draft.movers:
         m = other.motion

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 `obstacle_field`: cellular-automaton fields of 0.15 m cylinders between start and goal (BARN).
 
@@ -17,7 +31,6 @@ driving through clutter.
 from __future__ import annotations
 
 import numpy as np
-
 from sim_world.families.base import Context, Draft, Family
 from sim_world.families.traffic import start_pose
 from sim_world.geometry import regular_polygon
@@ -39,7 +52,7 @@ _OCTAGON_R = 0.5 * CELL / np.cos(np.pi / 8.0)  # [m] circumradius of the touchin
 
 def cellular_field(rng: np.random.Generator, shape: tuple[int, int], fill: float,
                    steps: int) -> np.ndarray:
-    """A boolean grid (rows, cols): random fill, then `steps` passes of BORN / SURVIVE."""
+    """Return a boolean grid (rows, cols): random fill, then `steps` passes of BORN / SURVIVE."""
     grid = rng.random(shape) < fill
     for _ in range(steps):
         padded = np.pad(grid, 1).astype(np.int8)
@@ -50,7 +63,7 @@ def cellular_field(rng: np.random.Generator, shape: tuple[int, int], fill: float
 
 
 def _visible(grid: np.ndarray) -> np.ndarray:
-    """Filled cells with at least one empty 4-neighbour (or on the grid's edge)."""
+    """Return the filled cells with at least one empty 4-neighbour (or on the grid's edge)."""
     p = np.pad(grid, 1)
     inner = p[:-2, 1:-1] & p[2:, 1:-1] & p[1:-1, :-2] & p[1:-1, 2:]
     return grid & ~inner

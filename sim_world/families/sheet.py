@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 A contact sheet of the families: one world each, drawn with `sim_world.render`.
 
@@ -12,13 +26,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
+import sys
 
 from sim_world.families import FAMILIES, FamilyError, get_family, name_parts
 from sim_world.families.check import scripted_path
 from sim_world.optimal import optimal_path
-from sim_world.render import DYNAMIC_COLOUR, draw_world
+from sim_world.render import draw_world, DYNAMIC_COLOUR
 
 __all__ = ['SHEET_SEEDS', 'draw_sheet', 'main']
 

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The generalisation suite and its splits: fixed seed ranges per family, fixed in code.
 
@@ -20,11 +34,11 @@ SUITES: dict[str, tuple[str, ...]] = {
                        'cluttered_room'),
 }
 SPLITS: dict[str, range] = {'train': range(0, 10_000), 'validation': range(10_000, 10_100),
-                           'test': range(20_000, 20_100)}
+                            'test': range(20_000, 20_100)}
 
 
 def split_seeds(split: str, family: str) -> range:
-    """The seeds of `family` in `split`; ValueError naming the valid splits or families."""
+    """Return the seeds of `family` in `split`; ValueError naming the valid splits or families."""
     if split not in SPLITS:
         raise ValueError(f'split: must be one of {", ".join(SPLITS)}, got {split!r}')
     families = SUITES['generalisation']
@@ -34,7 +48,7 @@ def split_seeds(split: str, family: str) -> range:
 
 
 def split_pairs(split: str, suite: str = 'generalisation') -> list[tuple[str, int]]:
-    """The (family, seed) pairs of a split of a suite, family by family, seeds ascending."""
+    """Return the (family, seed) pairs of a split of a suite, family by family, seeds ascending."""
     if suite not in SUITES:
         raise ValueError(f'suite: must be one of {", ".join(SUITES)}, got {suite!r}')
     return [(family, seed) for family in SUITES[suite] for seed in split_seeds(split, family)]
