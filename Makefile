@@ -1,4 +1,5 @@
-# mld_nav: every target creates .venv from scratch on first use (only Python 3.11+ and pip needed).
+# mld_nav: every target creates .venv from scratch on first use (Python 3.11 or 3.12, pip, gcc).
+# The environment below keeps DDS on this machine (shared memory only), as the tests do.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -20,7 +21,7 @@ $(STAMP): requirements.txt setup.py
 
 venv: $(STAMP)
 
-## The main job: the closed-loop demo in the simulated world (metrics, bag and picture in results/).
+## The closed-loop demo in the simulated world (metrics, bag and picture in results/).
 demo: $(STAMP)
 	$(PY) -m mld_nav.cli demo --out $(RESULTS)/demo
 
@@ -28,7 +29,7 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q test
 
-## Speed and memory figures against the budgets in DESIGN.md.
+## Speed and memory figures against the budgets in docs/design.md.
 bench: $(STAMP)
 	$(PY) benchmarks/bench_sim.py
 	$(PY) benchmarks/bench_mld_step.py --steps 1500 --repeat 3
@@ -37,11 +38,14 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_replay.py --scans 10000,50000 --mld-scans 3000
 	$(PY) benchmarks/bench_protocol.py --seeds 3
 
+## The 20 environments drawn on one sheet.
 contact-sheet: $(STAMP)
 	$(PY) -m mld_nav.cli contact-sheet --out $(RESULTS)/scenarios
 
+## The default benchmark (docs/benchmark.md for the paper's protocol and the comparison).
 benchmark: $(STAMP)
 	$(PY) -m mld_nav.cli benchmark --out $(RESULTS)/benchmark
 
+## Remove the venv and the colcon and pytest outputs.
 clean:
 	rm -rf $(VENV) build install log .pytest_cache
