@@ -42,10 +42,12 @@ HISTORY = re.compile(
     r'\bthis\s+stop\b(?!\s+(?:the|a|an|it|them|its|all|any|every|when|if)\b)|'
     rf'\b(?:{ORDINALS})(?:\'s)?\s+(?:session|stop)s?\b',
     re.IGNORECASE)
-# pytest's own senses of 'session': the fixture scope, the hooks and a test run.
+# pytest's own senses of 'session' (the fixture scope, the hooks, a test run) and rmw_zenoh's
+# (a Zenoh session, what a ROS 2 node opens to the router).
 ALLOWED = re.compile(
     r'scope\s*=\s*[\'"]session[\'"]|\bsession(?:start|finish)\b|'
-    r'\b(?:test|pytest)[ -]session\b|\bsession[ -](?:scoped?|fixtures?|wide)\b',
+    r'\b(?:test|pytest)[ -]session\b|\bsession[ -](?:scoped?|fixtures?|wide)\b|'
+    r'\bzenoh\s+sessions?\b',
     re.IGNORECASE)
 
 
@@ -149,7 +151,8 @@ def test_history_words_are_caught(text):
 
 @pytest.mark.parametrize('text', [
     "@pytest.fixture(scope='session')", 'def pytest_sessionstart(config):',
-    'a ROS_DOMAIN_ID per test session', 'commands older than this stop the robot',
+    'a ROS_DOMAIN_ID per test session', 'each node opens a Zenoh session',
+    'commands older than this stop the robot',
     'the robot stops at the goal', 'a stop sign', 'sprintf-like formatting'])
 def test_ordinary_words_pass(text):
     assert not history_words(text)
