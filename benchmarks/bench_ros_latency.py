@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Scan -> cmd_vel latency of the planner node through DDS, and whether it keeps up at 40 Hz.
 
@@ -11,7 +25,10 @@ shared machine: run it on an idle one, and read the medians. "offline step p50" 
 planner's step on the same scans in this process before the node starts (the recorded run):
 beside it, "step p50" (in the node, with this process and the DDS threads busy on the other
 core) shows what sharing the machine costs (docs/mld.md: on a machine whose two vCPUs share a
-core, about twice the time).
+core, about twice the time); the step is also timed idle between steps, as the node runs it.
+Beside each node's latency: its CPU time per scan and how often its main thread was preempted
+(wall time it waited for a CPU), with the load average: on a loaded machine a node that
+computes for milliseconds per scan is preempted where a node that only echoes is not.
 
     PYTHONPATH=. .venv/bin/python benchmarks/bench_ros_latency.py [--seconds 10]
 """
@@ -35,32 +52,37 @@ os.environ.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
 os.environ.setdefault('ROS_DOMAIN_ID', str(150 + os.getpid() % 80))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
-import numpy as np  # noqa: E402
-import rclpy  # noqa: E402
+# the DDS settings above must be in the environment before rclpy loads: the imports follow them
+# (E402)
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import PoseStamped, TwistStamped  # noqa: E402
-from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import (QoSDurabilityPolicy, QoSProfile,  # noqa: E402
-                       qos_profile_sensor_data)
-from sensor_msgs.msg import LaserScan  # noqa: E402
-
-from msg_adapters import (goal_to_msg, odometry_to_msg, scan_to_msg,  # noqa: E402
-                          stamp_to_ns, status_from_msg)
 from mld_nav.harness import limits_for  # noqa: E402
 from mld_nav.nodes.probe import Probe, spin_until  # noqa: E402
 from mld_nav.planner_base import make_planner  # noqa: E402
 from mld_nav.types import Goal, Scan  # noqa: E402
+from msg_adapters import (goal_to_msg, odometry_to_msg, scan_to_msg,  # noqa: E402
+                          stamp_to_ns, status_from_msg)
+from nav_msgs.msg import Odometry  # noqa: E402
+import numpy as np  # noqa: E402
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import (qos_profile_sensor_data, QoSDurabilityPolicy,  # noqa: E402
+                       QoSProfile)
+from sensor_msgs.msg import LaserScan  # noqa: E402
 from sim_world.scenario import load_scenario  # noqa: E402
 from sim_world.world import World  # noqa: E402
 
 BUDGET_P99 = 0.005  # [s]
+NAN_FIGURES = ('p50', 'step_p50', 'overhead_p50', 'overhead_p99', 'p99', 'max',
+               'first_half_p50', 'second_half_p50')
 
 
 def _match(ns: int, keys: list[int]) -> int | None:
     """
-    The sent stamp [ns] an answer's stamp belongs to (`keys` sorted), or None: wall-clock
-    stamps (1.8e9 s) pass through the node as float seconds, which keep them to ~250 ns.
+    Find the sent stamp [ns] an answer's stamp belongs to (`keys` sorted), or None.
+
+    Wall-clock stamps (1.8e9 s) pass through the node as float seconds, which keep them to
+    ~250 ns.
     """
     i = bisect.bisect_left(keys, ns)
     near = [k for k in keys[max(i - 1, 0):i + 1] if abs(k - ns) < 1000]
@@ -69,8 +91,11 @@ def _match(ns: int, keys: list[int]) -> int | None:
 
 def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int,
                     step_times: list | None = None):
-    """(scan, pose, velocity) of a headless MLD run with the lidar changed, n steps; the
-    planner's step times [s] (thread CPU time) appended to `step_times` when given."""
+    """
+    Record (scan, pose, velocity) of a headless MLD run with the lidar changed, n steps.
+
+    The planner's step times [s] (thread CPU time) are appended to `step_times` when given.
+    """
     sc = load_scenario(scenario)
     spec = sc.instantiate(0)
     lidar = dataclasses.replace(spec.lidar, beams=beams, fov=fov, angle_min=-fov / 2
@@ -91,6 +116,44 @@ def recorded_inputs(scenario: str, beams: int, fov: float, rate: float, n: int,
             world = World(spec)
             planner.reset(Goal(*spec.goal, spec.goal_tolerance))
     return spec, out
+
+
+def idle_step_times(spec, inputs, rate: float, n: int = 50) -> list[float]:
+    """
+    Time the step (thread CPU time [s]) on the first n inputs, idle between steps as in the node.
+
+    After an idle period the step runs on cold caches: beside the back-to-back figure, this is
+    what the node's step can be expected to cost.
+    """
+    planner = make_planner('mld', limits_for(spec), seed=0)
+    planner.reset(Goal(*spec.goal, spec.goal_tolerance))
+    times = []
+    next_t = time.perf_counter()
+    for scan, pose, velocity in inputs[:n]:
+        next_t += 1.0 / rate
+        time.sleep(max(0.0, next_t - time.perf_counter()))
+        t0 = time.thread_time()
+        planner.step(scan, pose, velocity, scan.stamp)
+        times.append(time.thread_time() - t0)
+    return times
+
+
+def process_cpu(pid: int) -> tuple[float, int]:
+    """
+    (CPU time [s] of all threads, involuntary context switches of the main thread) of `pid`.
+
+    Read from /proc (Linux); (nan, -1) elsewhere. A switch the thread did not ask for is a
+    preemption: wall time that the node waited for a CPU while it had work to do.
+    """
+    try:
+        stat = pathlib.Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+        status = pathlib.Path(f'/proc/{pid}/status').read_text()
+    except OSError:
+        return math.nan, -1
+    ticks = int(stat[11]) + int(stat[12])  # utime, stime (all threads)
+    switches = next((int(line.split()[1]) for line in status.splitlines()
+                     if line.startswith('nonvoluntary_ctxt_switches')), -1)
+    return ticks / os.sysconf('SC_CLK_TCK'), switches
 
 
 def start_planner(rate: float, markers: bool = False) -> subprocess.Popen:
@@ -134,14 +197,19 @@ except BaseException:
 
 
 def start_echo() -> subprocess.Popen:
-    """A minimal node: each scan answered with a TwistStamped of its stamp (same QoS)."""
+    """Start a minimal node: each scan answered with a TwistStamped of its stamp (same QoS)."""
     return subprocess.Popen([sys.executable, '-c', ECHO], cwd=ROOT,
                             env=dict(os.environ, PYTHONPATH=str(ROOT)),
                             stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
 
 
-def replay(probe, ex, inputs, rate: float, seconds: float, goal) -> dict:
-    """Publish at `rate` for `seconds`; return latency figures (only answered scans)."""
+def replay(probe, ex, inputs, rate: float, seconds: float, goal, first: int = 0) -> dict:
+    """
+    Publish at `rate` for `seconds` from input `first` on; return latency figures.
+
+    Only answered scans count. A replay that goes on from where the last one ended
+    (`first`) starts without an odometry jump (which would restart the planner's run).
+    """
     scan_pub, odom_pub = probe.pubs['scan'], probe.pubs['odom']
     cmds = probe.got['cmd_vel']
     cmds.clear()
@@ -152,9 +220,9 @@ def replay(probe, ex, inputs, rate: float, seconds: float, goal) -> dict:
     t_start = time.perf_counter()
     t_wall = time.time()  # the planner runs on the wall clock: stamps near it
     n = int(seconds * rate)
-    for k in range(n):
+    for k in range(first, first + n):
         scan, pose, vel = inputs[k % len(inputs)]
-        t = t_wall + k * period  # stamps advance at the replay rate
+        t = t_wall + (k - first) * period  # stamps advance at the replay rate
         msg = scan_to_msg(Scan(scan.ranges, scan.angle_min, scan.angle_increment,
                                scan.range_min, scan.range_max, stamp=t))
         if k % len(inputs) == 0:
@@ -162,7 +230,7 @@ def replay(probe, ex, inputs, rate: float, seconds: float, goal) -> dict:
         odom_pub.publish(odometry_to_msg(pose, vel, t))
         sent[stamp_to_ns(msg.header.stamp)] = time.perf_counter()
         scan_pub.publish(msg)
-        deadline = t_start + (k + 1) * period
+        deadline = t_start + (k + 1 - first) * period
         while time.perf_counter() < deadline:
             ex.spin_once(timeout_sec=max(0.0, deadline - time.perf_counter()))
     spin_until(ex, lambda: False, timeout=0.5)  # collect the stragglers
@@ -179,6 +247,8 @@ def replay(probe, ex, inputs, rate: float, seconds: float, goal) -> dict:
             if math.isfinite(step.get(ns, math.nan)):
                 overhead.append(lat[-1] - step[ns])
     lat = np.array(lat)
+    if not len(lat):
+        return {'sent': n, 'answered': 0, **dict.fromkeys(NAN_FIGURES, math.nan)}
     half = len(lat) // 2
     overhead = overhead or [math.nan]
     return {'sent': n, 'answered': len(lat), 'p50': np.percentile(lat, 50),
@@ -203,9 +273,16 @@ def watchdog_delay(probe, ex, inputs, last: int) -> float:
     last = time.perf_counter()
     n = len(cmds)
 
-    def watchdog_zero(m) -> bool:  # not the answer to the scan (stamped t), a later zero
-        return m.twist.linear.x == 0.0 and m.twist.angular.z == 0.0 and \
-            abs(stamp_to_ns(m.header.stamp) - t * 1e9) > 1000
+    def is_answer(m) -> bool:  # the answer to the last scan (stamped t)
+        return abs(stamp_to_ns(m.header.stamp) - t * 1e9) < 1000
+
+    # zero Twists of the watchdog sent before this scan arrived may come first: count from
+    # the answer to the scan on
+    spin_until(ex, lambda: any(is_answer(m) for m in cmds[n:]), timeout=5.0)
+    n = next((i + 1 for i in range(n, len(cmds)) if is_answer(cmds[i])), len(cmds))
+
+    def watchdog_zero(m) -> bool:
+        return m.twist.linear.x == 0.0 and m.twist.angular.z == 0.0 and not is_answer(m)
     spin_until(ex, lambda: any(watchdog_zero(m) for m in cmds[n:]), timeout=5.0)
     for m, rx in zip(cmds[n:], probe.rx_time['cmd_vel'][n:]):
         if watchdog_zero(m):
@@ -240,8 +317,14 @@ def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner') -> d
         goal = goal_to_msg(Goal(*spec.goal, spec.goal_tolerance))
         probe.pubs['goal_pose'].publish(goal)
         replay(probe, ex, inputs, rate, 1.0, goal)  # warm-up
-        result = replay(probe, ex, inputs, rate, seconds, goal)
-        last = (int(seconds * rate) - 1) % len(inputs)
+        cpu0, switches0 = process_cpu(proc.pid)
+        result = replay(probe, ex, inputs, rate, seconds, goal, first=int(rate))
+        cpu1, switches1 = process_cpu(proc.pid)
+        result['node_cpu'] = (cpu1 - cpu0) / result['sent']
+        result['preempted'] = (switches1 - switches0) / result['sent'] \
+            if min(switches0, switches1) >= 0 else math.nan
+        result['load'] = os.getloadavg()[0]
+        last = (int(rate) + int(seconds * rate) - 1) % len(inputs)
         result['watchdog'] = watchdog_delay(probe, ex, inputs, last) if node != 'echo' \
             else math.nan
         probe.destroy_node()
@@ -251,7 +334,54 @@ def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner') -> d
         proc.wait(timeout=10)
     result['name'] = name if node == 'planner' else f'{name}, {node}'
     result['offline_step_p50'] = float(np.percentile(offline, 50))
+    result['idle_step_p50'] = float(np.percentile(idle_step_times(spec, inputs, rate), 50)) \
+        if node == 'planner' else math.nan
     return result
+
+
+CASES = (('360 beams @ 10 Hz', 360, 2 * math.pi, 10.0),
+         ('1081 beams / 270 deg @ 40 Hz', 1081, math.radians(270), 40.0))
+
+
+def print_table(pairs) -> None:
+    """Print each case's planner and echo rows next to each other."""
+    print(f'{"case":<36} {"sent":>5} {"answ.":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} '
+          f'{"step p50":>8} {"DDS+node p50/p99":>17} {"p50 1st/2nd half":>17} '
+          f'{"CPU/scan":>8} {"preempt/scan":>12} {"load":>5}')
+    for r, e in pairs:
+        for x in (r, e):
+            print(f'{x["name"]:<36} {x["sent"]:>5} {x["answered"]:>5} {1e3 * x["p50"]:>7.2f} '
+                  f'{1e3 * x["p99"]:>7.2f} {1e3 * x["max"]:>7.2f} {1e3 * x["step_p50"]:>8.2f} '
+                  f'{1e3 * x["overhead_p50"]:>8.2f}/{1e3 * x["overhead_p99"]:<8.2f} '
+                  f'{1e3 * x["first_half_p50"]:>8.2f}/{1e3 * x["second_half_p50"]:<8.2f} '
+                  f'{1e3 * x["node_cpu"]:>8.2f} {x["preempted"]:>12.1f} {x["load"]:>5.2f}')
+    print("(CPU/scan: the node process's CPU time [ms] per scan sent; preempt/scan: involuntary "
+          'context switches of its main thread per scan; load: 1-min load average)')
+
+
+def print_verdicts(pairs) -> None:
+    """Print the watchdog, the step offline, and the targets, case by case."""
+    for r, _ in pairs:
+        print(f'watchdog ({r["name"]}): zero Twist {1e3 * r["watchdog"]:.0f} ms after the last '
+              f'scan (timeout 300 ms + one control period)')
+    for r, _ in pairs:
+        print(f'offline step p50 ({r["name"]}, thread CPU time): '
+              f'{1e3 * r["offline_step_p50"]:.2f} ms back to back, '
+              f'{1e3 * r["idle_step_p50"]:.2f} ms idle between steps as in the node')
+    for r, e in pairs:
+        target = e['p50'] + r['offline_step_p50'] + 0.0005
+        print(f'target ({r["name"]}): p50 {1e3 * r["p50"]:.2f} ms <= echo p50 '
+              f'{1e3 * e["p50"]:.2f} + offline step p50 {1e3 * r["offline_step_p50"]:.2f} + '
+              f'0.5 = {1e3 * target:.2f} ms: {"met" if r["p50"] <= target else "NOT met"}; '
+              f'p99 {1e3 * r["p99"]:.2f} <= {1e3 * BUDGET_P99:.0f} ms: '
+              f'{"met" if r["p99"] <= BUDGET_P99 else "NOT met"}')
+    fast = pairs[1][0]
+    ok = fast['answered'] >= 0.98 * fast['sent'] and \
+        fast['second_half_p50'] < 2.0 * fast['first_half_p50'] + 0.005
+    print(f'keeps up with 40 Hz x 1081 beams (>= 98 % answered, no growing lag): '
+          f'{"yes" if ok else "NO"}')
+    print('load average (1, 5, 15 min) at the end: ' +
+          ', '.join(f'{v:.2f}' for v in os.getloadavg()))
 
 
 def main(argv=None) -> int:
@@ -259,36 +389,12 @@ def main(argv=None) -> int:
     ap.add_argument('--seconds', type=float, default=10.0)
     ap.add_argument('--scenario', default='convex_1')
     args = ap.parse_args(argv)
-    rows = [bench('360 beams @ 10 Hz', args.scenario, 360, 2 * math.pi, 10.0, args.seconds),
-            bench('1081 beams / 270 deg @ 40 Hz', args.scenario, 1081, math.radians(270),
-                  40.0, args.seconds)]
-    echoes = [bench('360 beams @ 10 Hz', args.scenario, 360, 2 * math.pi, 10.0, args.seconds,
-                    'echo'),
-              bench('1081 beams / 270 deg @ 40 Hz', args.scenario, 1081, math.radians(270),
-                    40.0, args.seconds, 'echo')]
-    print(f'{"case":<30} {"sent":>5} {"answered":>8} {"p50 ms":>7} {"p99 ms":>7} '
-          f'{"max ms":>7} {"step p50":>8} {"DDS+node p50/p99 ms":>20} {"p50 1st/2nd half":>17} '
-          f'{"offline step p50":>16}')
-    for r in rows + echoes:
-        print(f'{r["name"]:<30} {r["sent"]:>5} {r["answered"]:>8} {1e3 * r["p50"]:>7.2f} '
-              f'{1e3 * r["p99"]:>7.2f} {1e3 * r["max"]:>7.2f} {1e3 * r["step_p50"]:>8.2f} '
-              f'{1e3 * r["overhead_p50"]:>10.2f}/{1e3 * r["overhead_p99"]:<9.2f} '
-              f'{1e3 * r["first_half_p50"]:>8.2f}/{1e3 * r["second_half_p50"]:<8.2f} '
-              f'{1e3 * r["offline_step_p50"]:>16.2f}')
-    ok = rows[1]['answered'] >= 0.98 * rows[1]['sent'] and \
-        rows[1]['second_half_p50'] < 2.0 * rows[1]['first_half_p50'] + 0.005
-    for r in rows:
-        print(f'watchdog ({r["name"]}): zero Twist {1e3 * r["watchdog"]:.0f} ms after the last '
-              f'scan (timeout 300 ms + one control period)')
-    for r, e in zip(rows, echoes):
-        target = e['p50'] + r['offline_step_p50'] + 0.0005
-        print(f'target ({r["name"]}): p50 {1e3 * r["p50"]:.2f} ms <= echo p50 '
-              f'{1e3 * e["p50"]:.2f} + offline step p50 {1e3 * r["offline_step_p50"]:.2f} + '
-              f'0.5 = {1e3 * target:.2f} ms: {"met" if r["p50"] <= target else "NOT met"}')
-    print(f'budget p99 <= {1e3 * BUDGET_P99:.0f} ms (scan -> cmd_vel, planner step included): '
-          f'{"met" if all(r["p99"] <= BUDGET_P99 for r in rows) else "NOT met"}')
-    print(f'keeps up with 40 Hz x 1081 beams (>= 98 % answered, no growing lag): '
-          f'{"yes" if ok else "NO"}')
+    pairs = []
+    for name, beams, fov, rate in CASES:  # each case's planner and echo close in time
+        pairs.append((bench(name, args.scenario, beams, fov, rate, args.seconds),
+                      bench(name, args.scenario, beams, fov, rate, args.seconds, 'echo')))
+    print_table(pairs)
+    print_verdicts(pairs)
     return 0
 
 
