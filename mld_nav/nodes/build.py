@@ -12,6 +12,7 @@ start with its name.
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 import threading
@@ -21,7 +22,7 @@ from mld_nav.nodes.params import ParameterError
 from mld_nav.planner_base import planner_names
 from mld_nav.types import Goal
 
-__all__ = ['PlannerBuild', 'same_goal', 'abandon_builds', 'THREAD_NAME']
+__all__ = ['PlannerBuild', 'same_goal', 'abandon_builds', 'settle_heap', 'THREAD_NAME']
 
 THREAD_NAME = 'mld_nav-build'
 
@@ -40,6 +41,7 @@ class PlannerBuild:
                 self._planner = factory(cfg)
             except ValueError as exc:
                 raise ParameterError(str(exc)) from None
+            settle_heap()
             self.seconds = time.perf_counter() - self._t0
             return
         validate(cfg)
@@ -49,6 +51,7 @@ class PlannerBuild:
     def _run(self) -> None:
         try:
             self._planner = self._factory(self._cfg)
+            settle_heap()
         except Exception as exc:  # noqa: BLE001 - reported by `result` in the node's thread
             self._error = exc if isinstance(exc, ValueError) else ValueError(
                 f'{type(exc).__name__}: {exc}')
@@ -59,6 +62,22 @@ class PlannerBuild:
         if self._error is not None:
             raise self._error
         return self._planner
+
+
+def settle_heap() -> None:
+    """
+    Collect once, then freeze what exists: the start-up heap leaves the garbage collector.
+
+    Once the planner is built, the process holds the imported modules, numba's compiled
+    kernels and the planner: about 140 000 objects the collector tracks, whose full collection
+    takes 50-280 ms on a 2-core machine, a stall of the control loop whenever the collector
+    gets to its oldest generation. Frozen (`gc.freeze`), they are never traversed again (and
+    still freed when their last reference goes); what is made later is collected as before.
+    Once per process: a planner built again (lifecycle cleanup, then configure) is not frozen.
+    """
+    if gc.get_freeze_count() == 0:
+        gc.collect()
+        gc.freeze()
 
 
 def validate(cfg) -> None:
