@@ -40,6 +40,7 @@ from mld_nav.nodes.params import ParameterError, ParamSpec, declare_table, in_ra
 from mld_nav.nodes.planner_inputs import NodeInputs
 from mld_nav.nodes.planner_params import (DYNAMIC_NAMES, PlannerNodeConfig, config_from_values,
                                           planner_table)
+from mld_nav.nodes.quick_log import QuickThrottle
 from mld_nav.nodes.runner import run_node
 from mld_nav.planner_base import Planner, make_planner
 from mld_nav.types import Decision, Goal, Pose2D, Scan, Status, Twist2D
@@ -93,7 +94,10 @@ class PlannerNode(Node):
         self._pending: Scan | None = None
         self._odom: tuple[Pose2D, Twist2D, float] | None = None
         self.outcome: Status | None = None  # how the last goal ended (None: none ended yet)
-        self.inputs = NodeInputs(self.cfg, self.get_logger())
+        # warnings repeated on every scan while a condition lasts: throttled before rclpy
+        # spends its caller lookup on them (quick_log.py)
+        self._log = QuickThrottle(self.get_logger())
+        self.inputs = NodeInputs(self.cfg, self._log)
         self._stale = False
         self.bad_messages = 0
         self._wire()
@@ -128,8 +132,7 @@ class PlannerNode(Node):
         try:
             self.planner = self._build.result()
         except ValueError as exc:
-            self.get_logger().error(f'the planner could not be built: {exc}',
-                                    throttle_duration_sec=5.0)
+            self._log.error(f'the planner could not be built: {exc}', throttle_duration_sec=5.0)
             return False
         if self.planner is None:
             return False
@@ -227,8 +230,7 @@ class PlannerNode(Node):
 
     def _reject(self, what: str, exc: Exception) -> None:
         self.bad_messages += 1
-        self.get_logger().warning(f'ignored a malformed {what} message: {exc}',
-                                  throttle_duration_sec=1.0)
+        self._log.warning(f'ignored a malformed {what} message: {exc}', throttle_duration_sec=1.0)
         self.publish_cmd(ZERO)
 
     def _set_goal(self, goal: Goal) -> None:
@@ -268,8 +270,8 @@ class PlannerNode(Node):
             # the step's time is now: the pose's (the scan may be older, by the sensor latency)
             decision = self.planner.step(scan, pose, velocity, t)
         except Exception as exc:  # noqa: BLE001 - the callback boundary (DESIGN.md rule 5)
-            self.get_logger().error(f'planner core raised {type(exc).__name__}: {exc}; '
-                                    'answering with a zero Twist', throttle_duration_sec=1.0)
+            self._log.error(f'planner core raised {type(exc).__name__}: {exc}; '
+                            'answering with a zero Twist', throttle_duration_sec=1.0)
             decision = Decision(ZERO, Status.RUNNING, f'core error: {exc}')
         elapsed = time.perf_counter() - t0
         running = decision.status is Status.RUNNING
