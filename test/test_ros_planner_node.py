@@ -245,3 +245,28 @@ def test_goal_from_parameters_and_nav2_footprints(ros):
     with pytest.raises(ParameterError, match='goal_x, goal_y: give both'):
         PlannerNode(factory=StandIn, namespace=NS, parameter_overrides=[
             Parameter('planner', value='stand_in'), Parameter('goal_x', value=1.0)])
+
+
+def test_markers_are_built_for_a_listener_only(ros, monkeypatch):
+    from visualization_msgs.msg import MarkerArray
+
+    import mld_nav.nodes.planner_node as planner_node
+    built = []
+
+    def counted(*args):
+        built.append(args[2])  # the scan's stamp
+        return real(*args)
+    real = planner_node.planner_markers
+    monkeypatch.setattr(planner_node, 'planner_markers', counted)
+    node, probe, ex = make(ros)
+    probe.pubs['goal_pose'].publish(goal_to_msg(Goal(5.0, 0.0)))
+    assert spin_until(ex, lambda: node.planner.goal is not None)
+    feed(probe, 1.0)
+    assert spin_until(ex, lambda: len(node.planner.steps) == 1 and probe.got['cmd_vel'])
+    assert built == []  # nobody listens: the view is not built
+    markers = probe.collect(MarkerArray, 'planner_markers')
+    assert spin_until(ex, lambda: node.marker_pub.get_subscription_count() > 0)
+    feed(probe, 2.0)
+    assert spin_until(ex, lambda: markers)
+    assert built == [2.0] and markers[0].markers[0].header.stamp.sec == 2
+    teardown(node, probe, ex)

@@ -278,7 +278,8 @@ class PlannerNode(Node):
         cmd, reason = self.inputs.slowed(decision.cmd, decision.reason, cov, factor)
         self.publish_cmd(cmd if running else ZERO, scan.stamp)  # latency first
         self._publish_status(decision.status, reason, scan.stamp, decision.debug.mode, elapsed)
-        if self.cfg.publish_markers:
+        # the view is built for a listener only: it costs more CPU than the rest of the answer
+        if self.cfg.publish_markers and self.marker_pub.get_subscription_count():
             self.marker_pub.publish(planner_markers(decision, pose, scan.stamp, self.cfg.limits,
                                                     self.cfg.odom_frame))
         if not running:
