@@ -14,6 +14,8 @@ from assumptions. Readings follow REP-117: +inf is "no return", NaN is "invalid"
 
 from __future__ import annotations
 
+import array
+
 import numpy as np
 from sensor_msgs.msg import LaserScan
 
@@ -62,5 +64,7 @@ def scan_to_msg(scan: Scan, frame_id: str = 'base_scan') -> LaserScan:
     msg.angle_max = float(scan.angle_min + scan.angle_increment * (len(scan) - 1))
     msg.range_min = float(scan.range_min)
     msg.range_max = float(scan.range_max)
-    msg.ranges = np.asarray(scan.ranges, dtype=np.float32)
+    # from bytes: an array.array made from an ndarray converts beam by beam (0.2-0.4 ms for
+    # 1081 beams, against 5-11 us)
+    msg.ranges = array.array('f', np.asarray(scan.ranges, dtype=np.float32).tobytes())
     return msg
