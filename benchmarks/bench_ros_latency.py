@@ -331,7 +331,11 @@ def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner') -> d
     finally:
         rclpy.try_shutdown()
         proc.terminate()
-        proc.wait(timeout=10)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:  # stuck in its shutdown: its figures are in already
+            proc.kill()
+            proc.wait()
     result['name'] = name if node == 'planner' else f'{name}, {node}'
     result['offline_step_p50'] = float(np.percentile(offline, 50))
     result['idle_step_p50'] = float(np.percentile(idle_step_times(spec, inputs, rate), 50)) \
