@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Compiled loops of the planner's hot spots (numba, no fastmath: IEEE arithmetic as NumPy's).
 
@@ -17,26 +31,25 @@ cache) every kernel once per process.
 
 from __future__ import annotations
 
+from mld_nav.mld.kernels.filter import kalman_update, shift_covariances, velocity_measurements
+from mld_nav.mld.kernels.grid import footprint_clearance, shape_clearance
+from mld_nav.mld.kernels.motion import (bounce_predictions, candidate_gaps, candidate_steps,
+                                        clearance_timing, disc_stops, fan_outcome, path_gaps,
+                                        rollout)
+from mld_nav.mld.kernels.scan import (align_icp, association_costs, body_discs, carve_cuts,
+                                      circle_counts, classify_tracks, compact_tracks,
+                                      end_displacements, prune_tracks, scan_points,
+                                      segment_breaks, segment_stats, silhouette_flags,
+                                      still_residuals, surface_chords)
+from mld_nav.mld.kernels.surfaces import surface_memory_update
+from mld_nav.mld.kernels.sweep import polygon_stops
+from mld_nav.mld.kernels.wavefront import (line_blocked, memory_update, settle, surface_samples,
+                                           wall_costs, wavefront_aim, wavefront_costs,
+                                           wavefront_state)
 import numpy as np
 
-from mld_nav.mld.kernels.grid import footprint_clearance, shape_clearance
-from mld_nav.mld.kernels.sweep import polygon_stops
-from mld_nav.mld.kernels.motion import (candidate_steps, clearance_timing, rollout, fan_outcome,
-                                        disc_stops, candidate_gaps, path_gaps,
-                                        bounce_predictions)
-from mld_nav.mld.kernels.wavefront import (wavefront_state, wavefront_aim, settle,
-                                           wavefront_costs, wall_costs, memory_update,
-                                           line_blocked, surface_samples)
-from mld_nav.mld.kernels.scan import (scan_points, align_icp, still_residuals, segment_breaks,
-                                      segment_stats, surface_chords, circle_counts,
-                                      prune_tracks, compact_tracks, classify_tracks,
-                                      body_discs, end_displacements, silhouette_flags,
-                                      association_costs, carve_cuts)
-from mld_nav.mld.kernels.filter import shift_covariances, velocity_measurements, kalman_update
-from mld_nav.mld.kernels.surfaces import surface_memory_update
-
-__all__ = ['footprint_clearance', 'shape_clearance', 'candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome',
-           'disc_stops', 'polygon_stops', 'candidate_gaps',
+__all__ = ['footprint_clearance', 'shape_clearance', 'candidate_steps', 'clearance_timing',
+           'rollout', 'fan_outcome', 'disc_stops', 'polygon_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
            'wavefront_costs', 'wall_costs', 'memory_update', 'line_blocked',
            'surface_samples', 'scan_points', 'align_icp',

@@ -1,21 +1,35 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The tracker's velocity filter: the alignment's measurement covariance and the Kalman update.
 
 numba kernels. Unlike the package's other kernels these are not copies of a NumPy definition:
-they *are* the definition, with every 2x2 inverse and product written out (tenth session).
-Until then the filter used np.linalg.inv (LAPACK's LU) and the batched `@` (OpenBLAS, whose
-kernels use fused multiply-adds on some CPUs and not on others), so its last bits depended on
-the machine's BLAS. The written-out formulas give the same bits on every machine; the tests
-(test_mld_kernels_filter.py) check them against the LAPACK forms to rounding and check the
-gating decisions.
+they *are* the definition, with every 2x2 inverse and product written out. np.linalg.inv
+(LAPACK's LU) and the batched `@` (OpenBLAS, whose kernels use fused multiply-adds on some
+CPUs and not on others) would make the last bits depend on the machine's BLAS; the
+written-out formulas give the same bits on every machine. The tests
+(test_mld_kernels_filter.py) check them against the LAPACK forms (`reference.filter`) to
+rounding and check the gating decisions.
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 __all__ = ['shift_covariances', 'velocity_measurements', 'kalman_update']
 
@@ -49,7 +63,7 @@ def _nis(e0, e1, a, b, c, d):
 
 @njit(cache=True, inline='always')
 def _turned(v0, v1, z0, z1, r00, r11):
-    """The measurement (z0, z1) turns the velocity (v0, v1) at about the same speed."""
+    """Tell whether the measurement (z0, z1) turns the velocity (v0, v1) at its speed."""
     speed, seen = math.hypot(v0, v1), math.hypot(z0, z1)
     return (speed >= TURN_SPEED and abs(seen - speed) <= TURN_SPEED_RATIO * speed
             and v0 * z0 + v1 * z1 < TURN_COS * speed * seen and max(r00, r11) <= TURN_VARIANCE)
@@ -58,6 +72,8 @@ def _turned(v0, v1, z0, z1, r00, r11):
 @njit(cache=True)
 def shift_covariances(info, use, range_var, extra, scale):
     """
+    Return the alignment shifts' covariances, scaled per track.
+
     scale[k] (range_var H^-1 + extra H^-2) for each information matrix H = info[k] (k, 2, 2)
     where `use[k]`, zero elsewhere: `alignment.shift_covariance`'s formula (see there).
     """
@@ -80,6 +96,8 @@ def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, se
                           track_radius, extent_change, end_free, missed, seen, centre, vel,
                           centroid, t, centroid_var2, seen_velocity, anchor_var):
     """
+    Fill in the tracks' velocity measurements; return their covariances.
+
     The velocity measurements of `ObstacleTracker._measure` after the alignment, filling `ok`
     (k,) and `z` (k, 2) [m/s] in place and returning their covariances (k, 2, 2), for the
     track rows `rows` of the segments `segs`:
@@ -119,13 +137,15 @@ def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, se
 
 @njit(cache=True, inline='always')
 def _log_det(a, b, c, d):
-    """log det [[a, b], [c, d]] (positive definite)."""
+    """Return log det [[a, b], [c, d]] (positive definite)."""
     return math.log(a * d - b * c)
 
 
 @njit(cache=True)
 def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, max_speed):
     """
+    Update the tracks' velocities from their measurements, in place.
+
     Velocity update of the track rows `rows` from their measurements `z` (m, 2) [m/s] of
     covariance `meas_cov` (m, 2, 2) (both per track row; other rows unused), in place on the
     track arrays `vel`, `cov`, `coast` and `suspect` (see `ObstacleTracker._kalman_update`

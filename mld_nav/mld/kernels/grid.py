@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Nearest points on a grid of cells, and the square footprint's clearance to them.
 
@@ -8,8 +22,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 __all__ = ['footprint_clearance', 'shape_clearance', 'polygon_signed_distance']
 
@@ -17,6 +31,8 @@ __all__ = ['footprint_clearance', 'shape_clearance', 'polygon_signed_distance']
 @njit(cache=True)
 def _grid(points, use, cell):
     """
+    Bin the selected points into square cells.
+
     The points `use` selects binned into square cells of side `cell` or more (a counting
     sort; cells are doubled until there are not many more than points): (order, first, x0, y0,
     nx, ny, cell); the points of cell (i, j) are order[first[c]:first[c + 1]], c = j * nx + i.
@@ -75,6 +91,8 @@ def _nearest(grid, points, qx, qy, gate):
 @njit(cache=True)
 def footprint_clearance(points, poses, half, circ, cap):
     """
+    Return each pose's nearest-point distance and square clearance.
+
     Per pose (n, 3): the distance [m] to the nearest point within circ + cap (inf if none)
     and the square footprint's clearance, capped at `cap`.
 
@@ -89,7 +107,7 @@ def footprint_clearance(points, poses, half, circ, cap):
     bound = circ + cap
     cell = bound * 1.001 + 1e-9  # every point within `bound` is in the 3 x 3 cells around
     order, first, x0, y0, nx, ny, cell = _grid(points, np.ones(points.shape[0], np.bool_),
-                                                 cell)
+                                               cell)
     for p in range(n):
         px, py = poses[p, 0], poses[p, 1]
         fi, fj = (px - x0) / cell, (py - y0) / cell
@@ -141,6 +159,8 @@ def _square_clearance(points, order, first, nx, ny, i, j, pose, half, bound, cap
 @njit(cache=True)
 def shape_clearance(points, poses, verts, half, circ, cap):
     """
+    Return each pose's nearest-point distance and footprint clearance.
+
     `footprint_clearance` for a circle (no `verts`: radius `circ`) or a polygon (`verts`
     (k, 2) in the robot frame about the pose, which is the footprint's disc centre): the
     nearest distance within circ + cap and the footprint's clearance, capped at `cap`;
@@ -156,7 +176,7 @@ def shape_clearance(points, poses, verts, half, circ, cap):
     bound = circ + cap
     cell = bound * 1.001 + 1e-9
     order, first, x0, y0, nx, ny, cell = _grid(points, np.ones(points.shape[0], np.bool_),
-                                                 cell)
+                                               cell)
     for p in range(n):
         px, py = poses[p, 0], poses[p, 1]
         fi, fj = (px - x0) / cell, (py - y0) / cell
@@ -205,8 +225,11 @@ def _polygon_clearance(points, order, first, nx, ny, i, j, pose, verts, bound, c
 
 @njit(cache=True)
 def polygon_signed_distance(x, y, verts):
-    """Signed distance [m] of (x, y) to the polygon `verts`: positive outside, minus the depth
-    inside. Mirrors `footprint.polygon_distance`."""
+    """
+    Return the signed distance [m] of (x, y) to the polygon `verts`.
+
+    Positive outside, minus the depth inside. Mirrors `footprint.polygon_distance`.
+    """
     k = verts.shape[0]
     d, inside = np.inf, False
     for e in range(k):

@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Robot rollouts, the evasive fan's contacts, candidate sweeps and obstacle predictions.
 
@@ -8,10 +22,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
-
 from mld_nav.mld.kernels.grid import _grid, _nearest
+from numba import njit
+import numpy as np
 
 __all__ = ['candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome', 'disc_stops',
            'candidate_gaps', 'path_gaps', 'bounce_predictions']
@@ -20,6 +33,8 @@ __all__ = ['candidate_steps', 'clearance_timing', 'rollout', 'fan_outcome', 'dis
 @njit(cache=True)
 def rollout(start, v0, w0, vt, wt, dv, dw, dt, steps):
     """
+    Roll commands out with the robot's ramped dynamics.
+
     Poses (s, steps, 3) of each command ramping from (v0, w0) toward the (clipped) targets
     (vt, wt) by at most (dv, dw) per period `dt`, midpoint rule; and the final v, w.
     The robot's dynamics of paper eqs. 1-3. Mirrors `evasion.rollout_from` (after its clip of
@@ -45,6 +60,8 @@ def rollout(start, v0, w0, vt, wt, dv, dw, dt, steps):
 @njit(cache=True)
 def fan_outcome(poses, future, radius, wall, margin):
     """
+    Return each rollout's first contacts and its berth.
+
     Per rollout (s, steps, 3): the first step touching a static point (`wall`, (s, steps)) or
     a moving obstacle, the first touching a moving obstacle (steps when none), and the berth
     min(1, min gap). The gap at a step: min over obstacles of hypot(pose - centre) - radius,
@@ -74,6 +91,8 @@ def fan_outcome(poses, future, radius, wall, margin):
 @njit(cache=True)
 def disc_stops(rel, c, s, radii, reach):
     """
+    Return the free distance per disc radius and heading.
+
     Free distance [m] per disc radius (r, n: one per point) and heading (cosines c and sines
     s, (h,)) among the points `rel` (n, 2) relative to the origin: the least `along -
     sqrt(r^2 - lateral^2)` over the points ahead within the disc's half-width, 0 toward a
@@ -110,6 +129,8 @@ def disc_stops(rel, c, s, radii, reach):
 def candidate_steps(headings, n, theta, wide, tight, cos_h, sin_h, cos_t, sin_t, speed, want,
                     quarter, goal_gap, reach, cx, cy):
     """
+    Build eq. 14's candidates from their headings' free distances.
+
     Eq. 14's candidates from their headings' free distances: per heading of `headings` (h,)
     its `n` speeds, then waiting ('theta', free `reach`); the step available (the wide
     margin's free distance `wide`, or the tight one's `tight` where only that one leaves the
@@ -138,6 +159,8 @@ def candidate_steps(headings, n, theta, wide, tight, cos_h, sin_h, cos_t, sin_t,
 @njit(cache=True)
 def clearance_timing(heading, speed, theta, turn_in_place, max_omega, v0, acc, times):
     """
+    Return the robot's turn and braking timing per candidate.
+
     The robot's timing along each candidate for `candidate_gaps`: the time it first turns in
     place (|heading change| / max_omega, for a change of `turn_in_place` or more and for
     waiting, else 0), whether it does (1.0 / 0.0), and the braking run from v0 along the
@@ -162,6 +185,8 @@ def clearance_timing(heading, speed, theta, turn_in_place, max_omega, v0, acc, t
 def candidate_gaps(centre, cos_h, sin_h, speed, length, turn, turns, brake, cos_t, sin_t,
                    times, future, radius):
     """
+    Return each candidate's least gap to the predicted obstacles.
+
     Per candidate (c,): min over the predicted times and obstacles of the distance from the
     robot on the candidate to the predicted centre, minus that obstacle's radius at that time
     (radius (m, K)). The robot: along the candidate min(max(speed (t - turn), 0), length),
@@ -189,6 +214,8 @@ def candidate_gaps(centre, cos_h, sin_h, speed, length, turn, turns, brake, cos_
 @njit(cache=True)
 def path_gaps(centre, ends, points, rad, robot_radius):
     """
+    Return each candidate's least gap to the points past its end.
+
     Per candidate (c,): min over the points (p, 2) of the distance from the stretch from
     ends[c] on by ends[c] - centre, minus the point's radius and `robot_radius`.
     Priority 2 (eq. 16). Mirrors the gap of `priority.trajectory_penalty` (before the floor
@@ -209,6 +236,8 @@ def path_gaps(centre, ends, points, rad, robot_radius):
 @njit(cache=True)
 def bounce_predictions(centre, velocity, radius, times, surface_xy):
     """
+    Predict the tracks' centres, reflected off the surfaces.
+
     Predicted centres (m, K, 2): centre + velocity t, except for the tracks that come within
     radius + 0.05 of a surface point on that line: those are stepped, p += v dt, and v
     mirrored, v -= 2 (v . n) n, whenever it moves toward the nearest surface point, n the unit

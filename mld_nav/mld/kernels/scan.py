@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Scan processing: alignment, segmentation, surface chords, sensing circles, track arrays.
 
@@ -8,10 +22,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
-
 from mld_nav.mld.kernels.grid import _grid, _nearest
+from numba import njit
+import numpy as np
 
 __all__ = ['scan_points', 'align_icp', 'still_residuals', 'segment_breaks', 'segment_stats',
            'surface_chords', 'circle_counts', 'prune_tracks', 'compact_tracks',
@@ -22,6 +35,8 @@ __all__ = ['scan_points', 'align_icp', 'still_residuals', 'segment_breaks', 'seg
 @njit(cache=True)
 def scan_points(r, angle_min, increment, theta, sx, sy, range_min, range_max):
     """
+    Return a scan's returns as points, and its free beams.
+
     A scan's returns as points: per beam k its angle (angle_min + increment k) + theta; the
     beams with a finite range in [range_min, range_max) are points (xy [m] (n, 2) at
     (sx, sy) + range (cos, sin), their ranges and beam indices); those with a finite range
@@ -58,6 +73,8 @@ def scan_points(r, angle_min, increment, theta, sx, sy, range_min, range_max):
 @njit(cache=True)
 def align_icp(prev, cur, shift, anchor, iterations, gate, min_gate, prior):
     """
+    Align every track between two scans (symmetric point-to-line ICP).
+
     Symmetric point-to-line ICP of every track at once; `prev`, `cur`: (points, point rows,
     chord midpoints, chord normals, chord rows, chords used) of the two scans. Returns shift
     (m, 2) [m] (updated in place), the sums [n0^2, n0 n1, n1^2] (m, 3) of the last iteration's
@@ -87,6 +104,8 @@ def align_icp(prev, cur, shift, anchor, iterations, gate, min_gate, prior):
 @njit(cache=True)
 def _match_sums(xy, row, target, grid, shift, forward, gate, sums):
     """
+    Add each matched point's terms to its track's sums.
+
     Add each matched point's n n^T, n e and count to its track's `sums` (m, 6): a point of
     track r matches when the nearest chord of `target` to it, moved by -shift (forward: the
     current scan to the previous chords) or +shift, is within `gate` and of track r;
@@ -118,6 +137,8 @@ def _match_sums(xy, row, target, grid, shift, forward, gate, sums):
 @njit(cache=True)
 def still_residuals(prev, cur, m, gate, shift):
     """
+    Count the matches and residuals per track, unshifted and shifted.
+
     Per track: its current points (m,), how many find a previous chord of their track within
     `gate` without any shift (m,), and the sum of their squared residuals along the normals
     (m,): eq. 13's "counts unchanged", per obstacle; then the same two (found, squares) for
@@ -153,6 +174,8 @@ def still_residuals(prev, cur, m, gate, shift):
 @njit(cache=True)
 def segment_breaks(xy, beam, r, increment, full_beams, gap, gap_ratio):
     """
+    Return where the scan splits into segments.
+
     Where the scan splits: (first points of the segments after the first, rotation). A gap
     between consecutive returns splits when longer than gap + gap_ratio r dtheta (beams
     skipped, at most 3); on a full circle (full_beams > 0 beams) whose last and first returns
@@ -179,6 +202,8 @@ def segment_breaks(xy, beam, r, increment, full_beams, gap, gap_ratio):
 @njit(cache=True)
 def segment_stats(xy, start, count, keep):
     """
+    Return the kept segments' labels, centroids and radii.
+
     Labels (n,) of the kept segments (-1: dropped), their centroids and radii. A centroid is
     NumPy's reduceat over the kept starts of the points with the dropped ones zeroed: the
     first point plus the pairwise sum of the rest of the slice. Mirrors
@@ -212,7 +237,7 @@ def segment_stats(xy, start, count, keep):
 
 @njit(cache=True)
 def _pairwise(a, lo, n, col):
-    """NumPy's pairwise sum of a[lo:lo + n, col] (8 accumulators, blocks of 128)."""
+    """Sum a[lo:lo + n, col] pairwise as NumPy does (8 accumulators, blocks of 128)."""
     if n < 8:
         res = 0.0
         for i in range(n):
@@ -237,6 +262,8 @@ def _pairwise(a, lo, n, col):
 @njit(cache=True)
 def surface_chords(xy, label, ox, oy):
     """
+    Return the chords of a scan's segments.
+
     Chord midpoints, unit normals toward the sensor (ox, oy) and labels of consecutive
     points of one segment. Mirrors `segmentation.surface_chords`.
     """
@@ -262,6 +289,8 @@ def surface_chords(xy, label, ox, oy):
 @njit(cache=True)
 def circle_counts(xy, bearing, cx, cy, radii, samples, area):
     """
+    Count the sensing circles' samples inside obstacles (eqs. 12-13).
+
     Eqs. 12-13: N(i, q) (4, 4) of the points xy (their bearings from the centre given, NumPy's
     arctan2): sample k of every circle is inside an obstacle when the nearest point in its
     bearing bin is within R_i; `area` (samples, 4) assigns the samples to the areas. Mirrors
@@ -287,6 +316,8 @@ def circle_counts(xy, bearing, cx, cy, radii, samples, area):
 def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, seen, coast,
                  dynamic, t, max_missed, max_coast):
     """
+    Update the matched tracks and flag the ones to drop, in place.
+
     The bookkeeping of `ObstacleTracker._spawn_and_prune` before the arrays are compacted, in
     place: a track matched to segment s (rows[s] >= 0) takes its centroid and radius, grows
     a scan older, is unmissed and last seen at `t`; the others miss one more scan. A moving
@@ -336,6 +367,8 @@ def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, se
 def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, cov, radius,
                    age, missed, dynamic, still, still_run, anchor, suspect, coast, seen, t):
     """
+    Return the track arrays with the kept rows and the new tracks.
+
     The track arrays with the rows `keep` kept, then one new track per segment (centroid,
     radius) with the ids from `next_id`, covariance p0 and everything else zero (age 1); a
     kept track's run of unmoved scans grows by one where it was still, else restarts; a new
@@ -352,7 +385,7 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
     for q in range(n):
         r = rows[q]
         out[0][q], out[1][q], out[2][q], out[3][q], out[4][q] = (ids[r], centre[r], vel[r],
-                                                                  cov[r], radius[r])
+                                                                 cov[r], radius[r])
         out[5][q], out[6][q], out[7][q], out[8][q] = age[r], missed[r], dynamic[r], still[r]
         out[9][q] = still_run[r] + 1 if still[r] else 0
         out[10][q], out[11][q], out[12][q], out[13][q] = anchor[r], suspect[r], coast[r], seen[r]
@@ -366,6 +399,8 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
 def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor,
                     t, still_scans, small_radius, speeds):
     """
+    Return the moving and predicted flags per track.
+
     Moving and predicted flags per track; settled tracks' velocities zeroed and the anchors of
     runs of unmoved scans that start now set (centre, t), in place. speeds = (dynamic speed,
     dynamic confidence, static speed, young speed: > 0, a small track seen in its second scan
@@ -398,6 +433,8 @@ def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still
 @njit(cache=True)
 def body_discs(xy, start, count, centroid, ox, oy):
     """
+    Return the disc each slice's obstacle most likely fills.
+
     Per slice (start, count) of `xy` seen from (ox, oy): the centre (m, 2) and radius (m,) of
     the disc its obstacle most likely fills. In the frame of the line of sight u to the
     slice's `centroid` (m, 2), with l the lateral coordinate: half-width h = (max l - min l)
@@ -435,6 +472,8 @@ def body_discs(xy, start, count, centroid, ox, oy):
 def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, prev_row,
                       prev_end, prev_free, tracks):
     """
+    Return the alignment's prior displacement per matched segment.
+
     The alignment's prior per matched segment `segs` (track rows `rows`, previous centroids
     `before` per track row): the displacement of its centroid, or, where exactly one of its
     ends is free in both scans, of that end (the previous scan's segments: track rows
@@ -469,6 +508,8 @@ def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, 
 @njit(cache=True)
 def silhouette_flags(beam, r, start, count, full_beams, beams, margin):
     """
+    Flag the segment ends that are the obstacle's own silhouette.
+
     (m, 2) bool per segment (start, count): its first / last point is the obstacle's own
     silhouette. Mirrors `segmentation.silhouette_ends` as it was in NumPy.
     """
@@ -496,6 +537,8 @@ def silhouette_flags(beam, r, start, count, full_beams, beams, margin):
 @njit(cache=True)
 def association_costs(seg_centroid, seg_radius, centre, radius, gate):
     """
+    Return the cost of pairing each segment with each track.
+
     (segments, tracks) cost of pairing each segment with each track: the distance [m]
     between centroid and predicted centre (hypot), or 1e6 beyond the gate
     `gate` + 0.3 x the smaller of the two radii. Mirrors `ObstacleTracker._associate`'s
@@ -515,6 +558,8 @@ def association_costs(seg_centroid, seg_radius, centre, radius, gate):
 def carve_cuts(xy, start, count, centroid, radius, centres, radii, min_points, margin, depth,
                seam, reach):
     """
+    Return the cuts that carve the track discs out of the segments.
+
     The cuts (first points of new segments, unsorted, with repeats) that carve the discs
     (`centres`, `radii`) out of the segments (`start`, `count`, `centroid`, `radius`) they are
     merged into, with the constants of `segmentation.carve_starts` (margin CARVE_MARGIN,
@@ -592,8 +637,7 @@ def _push(cuts, nc, value):
 
 @njit(cache=True)
 def _widest_step(step, lo, hi):
-    """Index of the first widest of step[lo..hi] (clipped to the steps there are), -1 if
-    none."""
+    """Return the first widest of step[lo..hi] (clipped to the steps there are), -1 if none."""
     lo, hi = max(lo, 0), min(hi, step.size - 1)
     if hi < lo:
         return -1
@@ -606,8 +650,11 @@ def _widest_step(step, lo, hi):
 
 @njit(cache=True)
 def _cuts_between(inside, owners, step, min_points, seam, a, cuts, nc):
-    """The seam cuts between the discs `owners` (rows of `inside`) that hold a segment
-    wholly (`plain_between_tracks` of test_mld_kernels_scan.py)."""
+    """
+    Add the seam cuts between the discs `owners` (rows of `inside`).
+
+    Those discs hold a segment wholly (`reference.scan.between_tracks` defines it).
+    """
     no = owners.size
     firsts, lasts = np.empty(no, dtype=np.int64), np.empty(no, dtype=np.int64)
     for q in range(no):
@@ -634,8 +681,11 @@ def _cuts_between(inside, owners, step, min_points, seam, a, cuts, nc):
 
 @njit(cache=True)
 def _cuts_around(inside, step, min_points, depth, reach, a, cuts, nc):
-    """The cuts around each run of the points `inside` one disc, where the outline jumps
-    (`plain_around_track` of test_mld_kernels_scan.py)."""
+    """
+    Add the cuts around each run of the points `inside` one disc.
+
+    A run is cut where the outline jumps (`reference.scan.around_track` defines it).
+    """
     n = inside.size
     if inside.all():
         return cuts, nc

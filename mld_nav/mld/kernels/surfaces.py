@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The surface memory's update (prediction.SurfaceMemory), compiled.
 
@@ -9,8 +23,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 __all__ = ['surface_memory_update']
 
@@ -19,17 +33,20 @@ _TWO_PI = 2.0 * math.pi
 
 @njit(cache=True)
 def _angle_gap(a, b):
-    """|a - b| wrapped to [0, pi] [rad]."""
+    """Return |a - b| wrapped to [0, pi] [rad]."""
     d = (a - b) % _TWO_PI
     return min(d, _TWO_PI - d)
 
 
 @njit(cache=True)
 def _bearings_in_order(angles, ranges):
-    """The beams' `angles` wrapped to [0, 2 pi) and sorted, with their `ranges`. A scan's
-    angles rise over at most a turn, so wrapped they are sorted but for one step down (a
-    rotation, undone in one pass); any other order (a scan turning the other way, negative
-    angle_increment) is sorted outright."""
+    """
+    Return the beams' `angles` wrapped to [0, 2 pi) and sorted, with their `ranges`.
+
+    A scan's angles rise over at most a turn, so wrapped they are sorted but for one step
+    down (a rotation, undone in one pass); any other order (a scan turning the other way,
+    negative angle_increment) is sorted outright.
+    """
     n = angles.size
     a = np.empty(n)
     for k in range(n):
@@ -51,6 +68,8 @@ def _bearings_in_order(angles, ranges):
 def surface_memory_update(key, xy, seen, new_xy, t, max_age, cell, ox, oy, angles, ranges,
                           increment, through, max_points):
     """
+    Return the surface memory after a scan.
+
     The memory (cell keys `key` sorted, points `xy`, times seen `seen`) after a scan at `t`:
     the points older than `max_age` go, and so do those a beam passes by more than `through`
     (within 1.5 `increment` of a beam, odometry-frame `angles` [rad] in any order with their
@@ -106,7 +125,7 @@ def surface_memory_update(key, xy, seen, new_xy, t, max_age, cell, ox, oy, angle
             if i < m and new_key[j] == key[i]:
                 i += 1  # the cell seen again: the new point replaces the remembered one
             out_key[k], out_xy[k, 0], out_xy[k, 1], out_seen[k] = (new_key[j], new_xy[j, 0],
-                                                                  new_xy[j, 1], t)
+                                                                   new_xy[j, 1], t)
             r += 1
         else:
             out_key[k], out_xy[k, 0], out_xy[k, 1], out_seen[k] = key[i], xy[i, 0], xy[i, 1], \

@@ -1,6 +1,22 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-How far a polygon footprint can drive straight before it touches a point (a footprint off
-base_link, or far from round, whose enclosing disc would refuse what the robot fits through).
+How far a polygon footprint can drive straight before it touches a point.
+
+For a footprint off base_link, or far from round, whose enclosing disc would refuse what the
+robot fits through.
 
 numba kernels; see the package docstring for what they promise.
 """
@@ -9,10 +25,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
-
 from mld_nav.mld.kernels.grid import polygon_signed_distance
+from numba import njit
+import numpy as np
 
 __all__ = ['polygon_stops']
 
@@ -20,6 +35,8 @@ __all__ = ['polygon_stops']
 @njit(cache=True)
 def polygon_stops(rel, c, s, verts, margins, reach):
     """
+    Return the polygon footprint's free distance per margin and heading.
+
     Free distance [m] per margin (r,) and heading (cosines c and sines s, (h,)) of the
     polygon `verts` (k, 2), in the frame of the robot facing the heading and grown by the
     margin, driving along the heading among the points `rel` (n, 2) relative to base_link:
@@ -50,6 +67,8 @@ def polygon_stops(rel, c, s, verts, margins, reach):
 @njit(cache=True)
 def _ray_entry(px, py, verts, m):
     """
+    Return how far the grown polygon moves along +x before it covers a point.
+
     [m] How far the polygon grown by `m` moves along +x before it covers (px, py): 0 if it
     does already, inf if never. The grown polygon is the union of the discs of radius m at
     the vertices and the edges moved out by m: the ray from the point toward -x enters it

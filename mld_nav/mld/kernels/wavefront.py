@@ -1,3 +1,17 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The scan memory: occupancy updates and the bucket-queue wavefront (escape.py).
 
@@ -8,8 +22,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 __all__ = ['wavefront_state', 'wavefront_aim', 'settle', 'wavefront_costs', 'wall_costs',
            'memory_update', 'line_blocked', 'surface_samples']
@@ -20,6 +34,8 @@ BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in
 
 def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> list:
     """
+    Start a wavefront search from cell `src`.
+
     A wavefront search from cell `src` (flat index) over the grid `cost`: see `settle`; its
     heuristic is zero (Dijkstra) until `wavefront_aim` aims it. `reuse` may give a previous
     state of the same grid, whose arrays are then reset and reused.
@@ -49,6 +65,8 @@ def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> li
 @njit(cache=True)
 def wavefront_aim(heur, w, fi, fj, reach, lower):
     """
+    Set the search's heuristic toward a cell, in place.
+
     The search's heuristic (`settle`), in place over the flat grid `heur` of width `w`:
     lower x max(0, distance [cells] to the cell (fi, fj) - reach). With `lower` below the
     least edge cost per cell of length, it never overestimates what is left of a path to a cell
@@ -65,6 +83,8 @@ def wavefront_aim(heur, w, fi, fj, reach, lower):
 def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, floats, targets,
            diagonal_half, blocked_cost):
     """
+    Settle wavefront labels until those of the targets are final.
+
     Wavefront labels [cells] (priority 1, eq. 15, through the scan memory): the least path
     costs over the 8-connected grid from the source, found as far as the labels of `targets`
     (flat indices) are final, resumed from where the last call stopped. An edge costs half its
@@ -151,13 +171,15 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
 @njit(cache=True)
 def _verdict_key(c, heur, dist, v, least):
     """
+    Return the key the queue must pass for the label of `v` to be final.
+
     The key the queue must pass for the label of target `v` to be final (`settle`): its label
     + heur, less what the last edge into it costs at least beyond what the heuristic counts:
     a path from a queued cell y ends with an edge from a neighbour n, and costs at least
     (label of y + heur[y]) - heur[v] - 1.5 x `least` (heur changes by at most 0.99 x 1.41 x
     the least cell cost between n and v) + (least + c[v]) / 2 (the edge). Inside a wall that
     is about 500: a candidate there is settled as soon as those beside it are, where without
-    it the search went on over the whole grid first (ninth session: 0.8 ms a refresh).
+    it the search would go on over the whole grid first (about 0.8 ms a refresh).
     """
     return dist[v] + heur[v] - max(0.5 * (least + c[v]) - 1.5 * least, 0.0)
 
@@ -229,6 +251,8 @@ def _compact(dist, done, head, entries):
 @njit(cache=True)
 def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, width):
     """
+    Restart the empty ring at the least live overflow key.
+
     The ring is empty: restart it at the least live overflow key; returns free, used,
     overflow size (-1: nothing left) and the new key of bucket 0.
     """
@@ -252,6 +276,8 @@ def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, 
 @njit(cache=True)
 def wavefront_costs(dist, penalty, inflation, soft, blocked_cost):
     """
+    Return the wavefront's cost and blocked flag per cell.
+
     Per cell (h, w): the cost 1 + penalty + (blocked_cost where the wall distance `dist` [m]
     is within `inflation`, else 4 min(max((soft - dist) / soft, 0), 1)) and whether it is
     blocked. Mirrors the costs of `ScanMemory.refresh`.
@@ -277,6 +303,8 @@ def _cell_cost(dist, penalty, inflation, soft, blocked_cost):
 def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, back, wall_xy,
                   needed, mark, touched, before):
     """
+    Add one scan to the occupancy counts, in place.
+
     One scan into the occupancy counts `hits` (h, w), in place: every cell the beams cross at
     `samples` [m] short of their range minus `back` loses one hit (once per scan), then every
     cell in the grid holding a wall point of `wall_xy` (k, 2) [m] gains two (at most 8).
@@ -323,6 +351,8 @@ def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, bac
 @njit(cache=True)
 def line_blocked(hits, needed, origin, cell, a, b, clearance):
     """
+    Tell whether an occupied cell lies within `clearance` of a segment.
+
     Whether the centre of an occupied cell (hits >= needed) of the grid `hits` (h, w) lies
     within `clearance` [m] of the segment a-b [m]: only the cells of the segment's bounding
     box grown by `clearance` are looked at. Mirrors `ScanMemory.blocked_line` as it was in
@@ -350,6 +380,8 @@ def line_blocked(hits, needed, origin, cell, a, b, clearance):
 @njit(cache=True)
 def wall_costs(hits, needed, penalty, cell, k, rmax, inflation, soft, blocked_cost):
     """
+    Return the wavefront's costs of the occupancy grid.
+
     The wavefront's costs and blocked cells (`wavefront_costs`) of the occupancy `hits` (h, w)
     (a cell is occupied with `needed` hits or more), from the wall distance within reach: per
     cell the least di^2 + dj^2 <= rmax over the occupied cells at offset (di, dj),
@@ -383,6 +415,8 @@ def wall_costs(hits, needed, penalty, cell, k, rmax, inflation, soft, blocked_co
 @njit(cache=True)
 def surface_samples(xy, label, spacing, max_gap):
     """
+    Return the points and samples along the chords between them.
+
     The points, then samples a + (i / n) (b - a), i < n = ceil(|b - a| / spacing), along each
     chord a -> b between consecutive points of one segment no longer than `max_gap`.
     Mirrors `escape.surface_samples`.
