@@ -1,42 +1,34 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The vectorised fast paths of the MLD planner give the same numbers, bit for bit, as the plain
-definitions (the planner is chaotic: a last-bit difference changes whole runs).
+The MLD planner's fast paths give the same numbers, bit for bit, as their definitions.
+
+The definitions are mld_nav.mld.kernels.reference (the planner is chaotic: a last-bit
+difference changes whole runs).
 """
 
 import math
 
-import numpy as np
-import pytest
-from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
-from scipy.spatial import cKDTree
-
-from mld_nav.mld.escape import BLOCKED_COST, ScanMemory, _wall_costs
+from mld_nav.mld.escape import _wall_costs, BLOCKED_COST, ScanMemory
+from mld_nav.mld.kernels.reference import motion as ref_motion
+from mld_nav.mld.kernels.reference import wavefront as ref_wavefront
 from mld_nav.mld.prediction import predict_with_bounces
 from mld_nav.mld.priority import free_distance, free_distances
-
-
-def plain_free_distance(points, origin, headings, radius, reach):
-    """The definition, one (heading, point) pair at a time."""
-    out = []
-    radius = np.broadcast_to(np.asarray(radius, float), (points.shape[0],))
-    for h in headings:
-        c, s = np.cos(np.array([h]))[0], np.sin(np.array([h]))[0]
-        best = reach
-        for (x, y), r in zip(points - origin, radius):
-            if np.hypot(x, y) > reach + r:
-                continue
-            along, lateral2 = x * c + y * s, (x * s - y * c) ** 2
-            if x ** 2 + y ** 2 < r * r:
-                stop = 0.0 if along > 0.0 else math.inf
-            elif lateral2 < r * r and along > 0.0:
-                stop = along - np.sqrt(max(r * r - lateral2, 0.0))
-            else:
-                stop = math.inf
-            best = min(best, stop)
-        out.append(min(max(best, 0.0), reach))
-    return np.array(out)
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
 
 
 @pytest.mark.parametrize('seed', range(4))
@@ -47,11 +39,11 @@ def test_free_distance_equals_its_definition(seed):
     headings = np.append(rng.uniform(-1, 1) + np.linspace(-np.pi, np.pi, 36, endpoint=False),
                          rng.uniform(-np.pi, np.pi))
     wide, tight = free_distances(pts, origin, headings, (0.33, 0.24), 0.6)
-    assert np.array_equal(wide, plain_free_distance(pts, origin, headings, 0.33, 0.6))
-    assert np.array_equal(tight, plain_free_distance(pts, origin, headings, 0.24, 0.6))
+    assert np.array_equal(wide, ref_motion.free_distance(pts, origin, headings, 0.33, 0.6))
+    assert np.array_equal(tight, ref_motion.free_distance(pts, origin, headings, 0.24, 0.6))
     per_point = rng.uniform(0.1, 0.8, pts.shape[0])  # discs of their own radius
     assert np.array_equal(free_distance(pts, origin, headings[:3], per_point, 4.0),
-                          plain_free_distance(pts, origin, headings[:3], per_point, 4.0))
+                          ref_motion.free_distance(pts, origin, headings[:3], per_point, 4.0))
     assert np.all(tight >= wide)  # a thinner disc gets at least as far
     assert np.any((wide > 0.0) & (wide < 0.6))  # (the cases are not all trivial)
 
@@ -65,11 +57,7 @@ def test_wall_costs_equal_the_costs_of_the_distance_transform(fill):
     spread = seen_blocked = seen_soft = 0
     for cell, inflation, soft in ((0.25, 0.0, 0.35), (0.1, 0.2, 0.35), (0.3, 0.0, 0.9),
                                   (0.05, 0.3, 1.0), (0.25, 0.6, 0.35)):
-        exact = ndimage.distance_transform_edt(hits < 2) * cell if fill else np.full(
-            hits.shape, np.inf)
-        want = (1.0 + penalty + np.where(exact <= inflation, BLOCKED_COST,
-                                         np.clip((soft - exact) / soft, 0.0, 1.0) * 4.0),
-                exact <= inflation)
+        want = ref_wavefront.wall_costs(hits, 2, penalty, cell, inflation, soft)
         cost, blocked = _wall_costs(hits, 2, penalty, cell, inflation, soft)
         assert np.array_equal(cost, want[0]) and np.array_equal(blocked, want[1])
         spread += (max(soft, inflation) / cell) ** 2 * np.count_nonzero(hits >= 2) <= 20000
@@ -77,34 +65,6 @@ def test_wall_costs_equal_the_costs_of_the_distance_transform(fill):
         seen_soft += np.any(cost[~blocked] > 1.0 + penalty[~blocked])
     assert seen_blocked == 5 and seen_soft >= 2 if fill else seen_blocked == seen_soft == 0
     assert spread >= 2  # the spreading kernel is checked, not only the distance transform
-
-
-def plain_field(memory, hits, inflation, soft):
-    """Wavefront by the definition: undirected Dijkstra over each grid edge once."""
-    h, w = memory.shape
-    occ = memory.hits >= hits
-    dist = ndimage.distance_transform_edt(~occ) * memory.cell
-    cost = 1.0 + memory.penalty + np.where(
-        dist <= inflation, BLOCKED_COST, np.clip((soft - dist) / soft, 0.0, 1.0) * 4.0)
-    blocked = dist <= inflation
-    rows, cols, weights = [], [], []
-    for i in range(h):
-        for j in range(w):
-            for di, dj, length in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2)),
-                                   (1, -1, math.sqrt(2))):
-                a, b = (i, j), (i + di, j + dj)
-                if not (b[0] < h and 0 <= b[1] < w):
-                    continue
-                sides = ((i, j + dj), (i + di, j)) if di and dj else (a, b)
-                wt = length * 0.5 * (cost[a] + cost[b])
-                if blocked[sides[0]] and blocked[sides[1]]:
-                    wt *= BLOCKED_COST
-                rows.append(a[0] * w + a[1])
-                cols.append(b[0] * w + b[1])
-                weights.append(wt)
-    g = csr_matrix((weights, (rows, cols)), shape=(h * w, h * w))
-    gi, gj, _ = memory.cells(memory.goal[None, :])
-    return dijkstra(g, directed=False, indices=int(gi[0] * w + gj[0])).reshape(h, w) * memory.cell
 
 
 @pytest.mark.parametrize('inflation', [0.0, 0.3])
@@ -117,7 +77,7 @@ def test_wavefront_equals_the_undirected_dijkstra_of_its_definition(inflation):
         memory.penalty = np.where(rng.random(memory.shape) < 0.05, 3.0, 0.0)
         memory.dirty, memory.field_time = True, -math.inf
         memory.refresh(0.0, 1.0, 2, inflation, 0.35)
-        plain = plain_field(memory, 2, inflation, 0.35)
+        plain = ref_wavefront.field(memory, 2, inflation, 0.35)
         # the search runs only as far as the cells asked for: near the goal first, then far
         for xy in ([[3.9, 2.8], [4.2, 3.1]], [[-0.5, 0.3], [2.0, 1.0], [40.0, 0.0]]):
             xy = np.array(xy)
@@ -126,25 +86,6 @@ def test_wavefront_equals_the_undirected_dijkstra_of_its_definition(inflation):
             want[ok] = plain[i[ok], j[ok]]
             assert np.array_equal(memory.distance_to_goal(xy), want)
         assert np.array_equal(memory.field, plain)
-
-
-def plain_reflecting(centre, velocity, radius, times, tree, xy):
-    """Time step by time step, every track; reflection at the nearest surface point moved
-    toward, about the line from it to the centre."""
-    out = np.empty((centre.shape[0], times.size, 2))
-    pos, vel, prev_t = centre.astype(float), velocity.astype(float), 0.0
-    for i, t in enumerate(times):
-        pos = pos + vel * (t - prev_t)
-        prev_t = t
-        dist, j = tree.query(pos, k=1, distance_upper_bound=float(radius.max()) + 0.05)
-        for k in np.flatnonzero(np.isfinite(dist) & (dist <= radius + 0.05)):
-            d = pos[k] - xy[j[k]]
-            n = d / np.sqrt(d[0] * d[0] + d[1] * d[1])
-            vn = np.sum(vel[k] * n)
-            if vn < 0.0:
-                vel[k] = vel[k] - 2.0 * vn * n
-        out[:, i] = pos
-    return out
 
 
 def test_bounces_equal_the_step_by_step_prediction():
@@ -165,8 +106,8 @@ def test_bounces_equal_the_step_by_step_prediction():
     assert touching.any() and not touching.all()
     assert np.array_equal(fast[~touching], straight[~touching])
     rows = np.flatnonzero(touching)
-    assert np.array_equal(fast[rows], plain_reflecting(centre[rows], velocity[rows], radius[rows],
-                                                       times, tree, xy))
+    want = ref_motion.reflecting(centre[rows], velocity[rows], radius[rows], times, tree, xy)
+    assert np.array_equal(fast[rows], want)
     assert np.all((fast > -0.1) & (fast < 4.1))  # nobody leaves the room
 
 
@@ -183,7 +124,7 @@ def test_wavefront_with_small_queues_compacts_to_the_same_field():
     # ones are compacted away (the planner's queues hold 8 per cell, more than ever live)
     state[4] = tuple(a[:94] for a in state[4])
     kernels.settle(cost, blocked, *state, np.arange(n), 0.5 * math.sqrt(2), BLOCKED_COST)
-    plain = plain_field(memory, 2, 0.3, 0.35)
+    plain = ref_wavefront.field(memory, 2, 0.3, 0.35)
     assert np.array_equal(state[1].reshape(memory.shape) * memory.cell, plain)
 
 
@@ -200,7 +141,7 @@ def test_aimed_wavefront_gives_dijkstras_labels_and_settles_fewer_cells(seed):
     memory.penalty = np.where(rng.random(memory.shape) < 0.05, 3.0, 0.0)
     memory.dirty = True
     memory.refresh(0.0, 1.0, 2, 0.3, 0.35)
-    plain = plain_field(memory, 2, 0.3, 0.35)
+    plain = ref_wavefront.field(memory, 2, 0.3, 0.35)
     angles = np.linspace(-np.pi, np.pi, 24)
     for k, robot in enumerate(([1.0, 0.5], [1.8, 1.0], [5.0, 5.25])):
         xy = np.vstack((robot, np.asarray(robot) + 0.6 * np.c_[np.cos(angles), np.sin(angles)]))

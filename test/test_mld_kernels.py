@@ -1,38 +1,40 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The compiled kernels (the package mld_nav/mld/kernels/) give the same numbers, bit for bit, as
-the NumPy and KD-tree definitions they replaced (the planner is chaotic: a last-bit difference
-changes whole runs). Each `plain_*` below is such a definition.
+The compiled kernels give the same numbers, bit for bit, as their NumPy definitions.
+
+The definitions are mld_nav.mld.kernels.reference (the planner is chaotic: a last-bit
+difference changes whole runs).
 """
 
 import math
 
-import numpy as np
-import pytest
-from scipy.spatial import cKDTree
-
-from mld_nav.mld.evasion import StaticContact, evasive_command, rollout_from, square_distance
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from mld_nav.mld import kernels
+from mld_nav.mld.evasion import evasive_command, rollout_from, StaticContact
+from mld_nav.mld.kernels.reference import motion as ref_motion
+from mld_nav.mld.kernels.reference import tracks as ref_tracks
 from mld_nav.mld.priority import trajectory_penalty
-from mld_nav.mld.sensing_circles import _area_of_sample, circle_counts
+from mld_nav.mld.sensing_circles import circle_counts
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D
+import numpy as np
+import pytest
 
 LIM = RobotLimits(footprint_side=0.3, max_v=1.0, max_omega=2.0, acc_v=1.5, acc_omega=4.0)
-
-
-def plain_clearance(points, poses, half, circ, cap):
-    """Nearest distance (KD-tree, inf beyond circ + cap) and square clearance per pose."""
-    tree = cKDTree(points)
-    d = tree.query(poses[:, :2], k=1, distance_upper_bound=circ + cap)[0]
-    out = np.full(poses.shape[0], cap)
-    near = np.isfinite(d)
-    out[near] = np.minimum(d[near] - half, cap)
-    for p in np.flatnonzero(near & (d - circ < cap)):
-        idx = tree.query_ball_point(poses[p, :2], circ + cap)
-        rel = points[idx] - poses[p, :2]
-        c, s = np.cos(poses[p, 2]), np.sin(poses[p, 2])
-        local = np.stack((rel[:, 0] * c + rel[:, 1] * s, rel[:, 1] * c - rel[:, 0] * s), 1)
-        out[p] = min(cap, float(square_distance(local, half).min()))
-    return d, out
 
 
 @pytest.mark.parametrize('cap', [0.03, 0.2, 1.0])
@@ -41,24 +43,9 @@ def test_footprint_clearance_equals_the_kd_tree_definition(cap):
     points = rng.uniform(-2.0, 2.0, (300, 2))
     poses = np.column_stack((rng.uniform(-4.0, 4.0, (400, 2)), rng.uniform(-4, 4, 400)))
     d, clear = StaticContact(points, LIM)._query(poses, cap)
-    want_d, want = plain_clearance(points, poses, 0.15, LIM.radius, cap)
+    want_d, want = ref_motion.footprint_clearance(points, poses, 0.15, LIM.radius, cap)
     assert np.array_equal(d, want_d) and np.array_equal(clear, want)
     assert np.any(clear < cap) and np.any(np.isinf(d))  # (the cases are not all trivial)
-
-
-def plain_rollout(start, v0, w0, v_target, w_target, lim, dt, steps):
-    """Every command at once, period by period, with NumPy."""
-    out = np.empty((v_target.size, steps, 3))
-    x, y, th, v, w = start[:, 0], start[:, 1], start[:, 2], v0.astype(float), w0.astype(float)
-    vt = np.clip(v_target, lim.min_v, lim.max_v)
-    wt = np.clip(w_target, -lim.max_omega, lim.max_omega)
-    for k in range(steps):
-        v = np.clip(vt, v - lim.acc_v * dt, v + lim.acc_v * dt)
-        w = np.clip(wt, w - lim.acc_omega * dt, w + lim.acc_omega * dt)
-        mid = th + 0.5 * w * dt
-        x, y, th = x + v * dt * np.cos(mid), y + v * dt * np.sin(mid), th + w * dt
-        out[:, k, 0], out[:, k, 1], out[:, k, 2] = x, y, th
-    return out, v, w
 
 
 def test_rollout_equals_the_numpy_loop():
@@ -66,22 +53,8 @@ def test_rollout_equals_the_numpy_loop():
     start = rng.uniform(-3, 3, (50, 3))
     args = (start, rng.uniform(0, 1, 50), rng.uniform(-2, 2, 50), rng.uniform(-0.5, 1.5, 50),
             rng.uniform(-3, 3, 50), LIM, 0.1, 15)
-    for got, want in zip(rollout_from(*args), plain_rollout(*args)):
+    for got, want in zip(rollout_from(*args), ref_motion.rollout(*args)):
         assert np.array_equal(got, want)
-
-
-def plain_fan(poses, future, radius, wall, margin):
-    """First contact (static or moving), first moving contact and berth per rollout."""
-    steps = poses.shape[1]
-    gap = np.full(wall.shape, np.inf)
-    if future.shape[0]:
-        d = poses[:, None, :, :2] - future[None, :, :steps, :]
-        gap = (np.hypot(d[..., 0], d[..., 1]) - radius[None, :, None]).min(axis=1)
-    hit = gap < margin
-
-    def first(a):
-        return np.where(a.any(axis=-1), np.argmax(a, axis=-1), a.shape[-1])
-    return np.minimum(first(wall), first(hit)), first(hit), np.minimum(gap.min(axis=1), 1.0)
 
 
 @pytest.mark.parametrize('movers', [0, 1, 12])
@@ -93,7 +66,7 @@ def test_fan_outcome_equals_its_definition(movers):
     radius = rng.uniform(0.3, 0.6, movers)
     wall = rng.random((67, 15)) < 0.03
     got = kernels.fan_outcome(poses, np.ascontiguousarray(future[:, :15]), radius, wall, 0.05)
-    for a, b in zip(got, plain_fan(poses, future, radius, wall, 0.05)):
+    for a, b in zip(got, ref_motion.fan_outcome(poses, future, radius, wall, 0.05)):
         assert np.array_equal(a, b)
 
 
@@ -107,20 +80,6 @@ def test_the_cached_fan_is_shared_not_changed():
     assert evasive_command(*args) == first
 
 
-def plain_trajectory_penalty(centre, ends, future, radius, robot_radius, sigma):
-    """Priority 2 by broadcasting every candidate against every predicted position."""
-    pts = future[:, 1::2].reshape(-1, 2)
-    rad = np.repeat(radius, future[:, 1::2].shape[1])
-    s = ends - centre
-    r = pts[None, :, :] - ends[:, None, :]
-    t = (r[..., 0] * s[:, None, 0] + r[..., 1] * s[:, None, 1]) / np.maximum(
-        s[:, 0] * s[:, 0] + s[:, 1] * s[:, 1], 1e-12)[:, None]
-    t = np.clip(t, 0.0, 1.0)
-    rx, ry = r[..., 0] - t * s[:, None, 0], r[..., 1] - t * s[:, None, 1]
-    gap = np.sqrt(rx * rx + ry * ry) - rad[None, :] - robot_radius
-    return np.exp(-(np.maximum(gap.min(axis=1), 0.0) / sigma) ** 2)
-
-
 def test_trajectory_penalty_equals_its_definition():
     rng = np.random.default_rng(8)
     centre = np.array([0.3, -0.2])
@@ -129,20 +88,8 @@ def test_trajectory_penalty_equals_its_definition():
     future = rng.uniform(-3, 3, (9, 20, 2))
     radius = rng.uniform(0.2, 0.5, 9)
     got = trajectory_penalty(centre, ends, future, radius, 0.22, 0.5)
-    assert np.array_equal(got, plain_trajectory_penalty(centre, ends, future, radius, 0.22, 0.5))
-
-
-def plain_circle_counts(xy, centre, radii, samples):
-    """Eqs. 12-13 with NumPy: nearest point per bearing bin, compared with each R_i."""
-    dx, dy = xy[:, 0] - centre[0], xy[:, 1] - centre[1]
-    dist = np.hypot(dx, dy)
-    near = dist <= radii[3]
-    width = 2.0 * math.pi / samples
-    k = ((np.arctan2(dy[near], dx[near]) + math.pi) // width).astype(np.int64) % samples
-    nearest = np.full(samples, np.inf)
-    np.minimum.at(nearest, k, dist[near])
-    inside = nearest[None, :] <= np.asarray(radii, dtype=float)[:, None]
-    return inside.astype(np.int64) @ _area_of_sample(samples)
+    want = ref_motion.trajectory_penalty(centre, ends, future, radius, 0.22, 0.5)
+    assert np.array_equal(got, want)
 
 
 def test_circle_counts_equal_their_definition():
@@ -151,26 +98,7 @@ def test_circle_counts_equal_their_definition():
     for centre in ((0.0, 0.0), (0.7, -0.3)):
         radii = (0.4, 0.8, 1.2, 2.0)
         assert np.array_equal(circle_counts(xy, centre, radii, 72),
-                              plain_circle_counts(xy, centre, radii, 72))
-
-
-def plain_dynamic_clearance(cands, centre, theta, v0, lim, turn_in_place, future, radius,
-                            times):
-    """Eq. 16, time-synchronised, by broadcasting candidates x times x obstacles."""
-    dphi = np.abs((cands.heading - theta + math.pi) % (2 * math.pi) - math.pi)
-    turns = (dphi >= turn_in_place) | (cands.speed == 0.0)
-    turn = np.where(turns, dphi / lim.max_omega, 0.0)
-    a = max(lim.acc_v, 1e-6)
-    stop = v0 * v0 / (2.0 * a)
-    brake = np.where(times < v0 / a, np.minimum(v0 * times - 0.5 * a * times ** 2, stop), stop)
-    s = np.clip(cands.speed[:, None] * (times[None, :] - turn[:, None]), 0.0,
-                cands.length[:, None])
-    back = turns[:, None] * brake[None, :]
-    px = centre[0] + s * np.cos(cands.heading)[:, None] + back * math.cos(theta)
-    py = centre[1] + s * np.sin(cands.heading)[:, None] + back * math.sin(theta)
-    gap = np.hypot(px[:, :, None] - future[:, :, 0].T[None],
-                   py[:, :, None] - future[:, :, 1].T[None])
-    return (gap - radius.T[None, :, :]).min(axis=2).min(axis=1)
+                              ref_motion.circle_counts(xy, centre, radii, 72))
 
 
 def test_dynamic_clearance_equals_its_definition():
@@ -186,33 +114,9 @@ def test_dynamic_clearance_equals_its_definition():
     for theta, v0 in ((0.4, 0.0), (0.4, 0.7), (-3.0, 1.9), (3.1, 0.3)):
         got = dynamic_clearance(cands, centre, theta, v0, LIM, cfg.turn_in_place, future,
                                 radius, times)
-        want = plain_dynamic_clearance(cands, centre, theta, v0, LIM, cfg.turn_in_place,
-                                       future, radius, times)
+        want = ref_motion.dynamic_clearance(cands, centre, theta, v0, LIM, cfg.turn_in_place,
+                                            future, radius, times)
         assert np.array_equal(got, want)
-
-
-def plain_candidates(cfg, centre, theta, goal_heading, static_xy, robot_radius, max_v,
-                     goal_gap=np.inf):
-    """Eq. 14's candidates with their static admissibility, with NumPy."""
-    from mld_nav.mld.priority import _candidate_layout, free_distances
-    offsets, levels, speed, want, quarter = _candidate_layout(
-        cfg.n_headings, cfg.speed_levels, max_v, cfg.step_time)
-    headings = np.concatenate((theta + offsets, [goal_heading]))
-    reach = levels[0] * cfg.step_time
-    wide, tight = free_distances(static_xy, centre, headings, (
-        robot_radius + cfg.safety_margin, robot_radius + cfg.min_margin), reach)
-    n = levels.size
-    heading = np.concatenate((np.repeat(headings, n), [theta]))
-    free_w = np.concatenate((np.repeat(wide, n), [reach]))
-    free_t = np.concatenate((np.repeat(tight, n), [reach]))
-    min_step = np.minimum(quarter, max(goal_gap, 0.02))
-    narrow = (free_w < min_step) & (free_t >= min_step)
-    length = np.minimum(want, np.where(narrow, free_t, free_w))
-    static_ok = (length >= min_step) | (speed == 0.0)
-    u = np.empty((heading.size, 2))
-    u[:-1, 0], u[:-1, 1] = np.repeat(np.cos(headings), n), np.repeat(np.sin(headings), n)
-    u[-1] = np.cos(heading[-1:])[0], np.sin(heading[-1:])[0]
-    return heading, length, centre + length[:, None] * u, narrow, static_ok
 
 
 @pytest.mark.parametrize('seed', range(3))
@@ -229,7 +133,7 @@ def test_candidates_equal_their_numpy_definition(seed):
         gap = (np.inf, 0.05, 0.3, -1.0)[k % 4]
         cands = build_candidates(cfg, centre, theta, goal_heading, points, LIM.radius,
                                  LIM.max_v, gap)
-        heading, length, end, narrow, static_ok = plain_candidates(
+        heading, length, end, narrow, static_ok = ref_motion.candidates(
             cfg, centre, theta, goal_heading, points, LIM.radius, LIM.max_v, gap)
         for got, want in ((cands.heading, heading), (cands.length, length), (cands.end, end),
                           (cands.narrow, narrow), (cands.static_ok, static_ok)):
@@ -253,44 +157,26 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     # four fast small tracks in their second scan, not yet moving, one of them missed now
     age[:4], missed[:4], vel[:4], radius[:4], dynamic[:4], still[:4], run[:4] = \
         2, [0, 0, 0, 1], 0.8, 0.3, False, False, 0
-    want_vel, want_anchor = vel.copy(), anchor.copy()
-    # the NumPy definition (ObstacleTracker._classify and _settled as they were)
-    speed = np.hypot(vel[:, 0], vel[:, 1])
-    start = run == 1
-    want_anchor[start, :2], want_anchor[start, 2] = centre[start], 2.0
-    moved = np.hypot(*(centre - want_anchor[:, :2]).T)
-    settled = (run >= 5) & (moved < 0.5 * speed * (2.0 - want_anchor[:, 2]))
-    sigma = np.sqrt(np.maximum(cov[:, 0, 0], cov[:, 1, 1]))
-    small = radius <= 1.25
-    moving = (speed > 0.15) & (sigma < 0.1) & (speed > 3.0 * sigma) & (age >= 3)
-    stay = dynamic & (speed >= 0.08)
-    want_vel[settled] = 0.0
-    want_dynamic = small & ~settled & ((moving & ~still) | stay)
-    # seen in its second scan now, faster than young_speed (0.3) and 3 sigma is predicted
-    young = (age == 2) & (missed == 0) & ~still & (speed > 0.3) & (speed > 3.0 * sigma)
-    want_predicted = want_dynamic | (small & (moving | young) & ~settled)
-    got = kernels.classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, run,
-                                  anchor, 2.0, 5, 1.25, (0.15, 0.1, 0.08, 0.3))
+    args = (centre, vel.copy(), cov, radius, age, missed, dynamic, still, run, anchor.copy(),
+            2.0, 5, 1.25, (0.15, 0.1, 0.08, 0.3))
+    want_dynamic, want_predicted, want_vel, want_anchor = ref_tracks.classify_tracks(*args)
+    got = kernels.classify_tracks(*args)
     assert np.array_equal(got[0], want_dynamic) and np.array_equal(got[1], want_predicted)
+    # seen in its second scan now, faster than young_speed (0.3) and 3 sigma: predicted
     assert np.array_equal(want_predicted[:4] & ~want_dynamic[:4], [True, True, True, False])
-    assert np.array_equal(vel, want_vel) and np.array_equal(anchor, want_anchor)
-    assert settled.any() and want_dynamic.any()
+    assert np.array_equal(args[1], want_vel) and np.array_equal(args[9], want_anchor)
+    settled = (want_vel == 0.0).all(axis=1) & (vel != 0.0).any(axis=1)
+    assert want_dynamic.any() and settled.any()  # (the cases are not all trivial)
     keep, new = rng.random(m) < 0.7, rng.uniform(-3, 3, (5, 2))
     # the last odd measurement and its variance, NaN for none
     suspect = np.where(still[:, None], np.column_stack((vel, radius)), np.nan)
-    out = kernels.compact_tracks(keep, 100, new, np.full(5, 0.3), 0.25 * np.eye(2),
-                                 np.arange(m), centre, vel, cov, radius, age, age, dynamic,
-                                 still, run, anchor, suspect, age, radius, 7.5)
-    p0 = np.repeat(0.25 * np.eye(2)[None], 5, axis=0)
-    assert len(out) == 14
-    for got, kept, added in zip(out, (np.arange(m), centre, vel, cov, radius, age, age, dynamic,
-                                      still, np.where(still, run + 1, 0), anchor, suspect, age,
-                                      radius),
-                                (100 + np.arange(5), new, np.zeros((5, 2)), p0, np.full(5, 0.3),
-                                 np.ones(5), np.zeros(5), np.zeros(5), np.zeros(5),
-                                 np.zeros(5), np.zeros((5, 3)), np.full((5, 3), np.nan),
-                                 np.zeros(5), np.full(5, 7.5))):
-        assert np.array_equal(got, np.concatenate((kept[keep], added)), equal_nan=True)
+    args = (keep, 100, new, np.full(5, 0.3), 0.25 * np.eye(2), np.arange(m), centre, vel, cov,
+            radius, age, age, dynamic, still, run, anchor, suspect, age, radius, 7.5)
+    out = kernels.compact_tracks(*args)
+    want = ref_tracks.compact_tracks(*args)
+    assert len(out) == len(want) == 14
+    for got, exp in zip(out, want):
+        assert np.array_equal(got, exp, equal_nan=True)
 
 
 def test_end_displacements_equal_their_numpy_definition():
@@ -306,21 +192,13 @@ def test_end_displacements_equal_their_numpy_definition():
     before = rng.normal(0, 3, (m, 2))
     prev_row = np.where(rng.random(n_prev) < 0.8, rng.permutation(n_prev) % m, -1)
     prev_end, prev_free = rng.normal(0, 3, (n_prev, 2, 2)), rng.random((n_prev, 2)) < 0.7
-    # the NumPy definition (ObstacleTracker._displacement as it was)
-    want = centroid[segs] - before[rows]
-    at = np.full(m, -1, dtype=np.int64)
-    at[prev_row[prev_row >= 0]] = np.flatnonzero(prev_row >= 0)
-    prev = at[rows]
-    ends = np.stack((start[segs], start[segs] + count[segs] - 1), axis=1)
-    free = end_free[segs] & (prev >= 0)[:, None]
-    free &= np.where((prev >= 0)[:, None], prev_free[np.maximum(prev, 0)], False)
-    partial = free.any(axis=1) & ~free.all(axis=1)
-    step = xy[ends[partial]] - prev_end[prev[partial]]
-    use = free[partial][:, :, None]
-    want[partial] = (step * use).sum(axis=1) / use.sum(axis=1)
-    got = kernels.end_displacements(centroid, before, xy, start, count, end_free, segs, rows,
-                                    prev_row, prev_end, prev_free, m)
-    assert partial.sum() >= 3 and (~partial).sum() >= 3
+    args = (centroid, before, xy, start, count, end_free, segs, rows, prev_row, prev_end,
+            prev_free, m)
+    want = ref_tracks.end_displacements(*args)
+    got = kernels.end_displacements(*args)
+    plain = centroid[segs] - before[rows]
+    partial = (want != plain).any(axis=1)
+    assert partial.sum() >= 3 and (~partial).sum() >= 3  # both kinds of prior
     assert np.array_equal(got, want)
     # a previous scan without segments: every prior is the centroid's displacement
     got = kernels.end_displacements(centroid, before, xy, start, count, end_free, segs, rows,
@@ -330,15 +208,18 @@ def test_end_displacements_equal_their_numpy_definition():
 
 
 def test_warm_up_compiles_every_signature_the_planner_uses():
-    """After `warm_up` (the planner's constructor), closed-loop runs through open space, a
-    concave trap (the wavefront) and moving obstacles (the fan) compile nothing more: the
-    first scan does not wait for numba. In a fresh process, so that no earlier test has
-    compiled a signature already."""
+    """
+    Compile nothing more after `warm_up` (the planner's constructor) in closed loop.
+
+    Runs through open space, a concave trap (the wavefront) and moving obstacles (the fan):
+    the first scan does not wait for numba. In a fresh process, so that no earlier test has
+    compiled a signature already.
+    """
     import os
     import pathlib
     import subprocess
     import sys
-    code = '''
+    code = """
 from mld_nav.mld import kernels
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.harness import run_episode, limits_for
@@ -351,7 +232,7 @@ for env in ('mix_1', 'concave_2'):
     run_episode(spec, MLDPlanner(limits_for(spec)))
 print(sorted(n for n in names if len(getattr(kernels, n).signatures) != before[n]))
 print(len(names))
-'''
+"""
     root = pathlib.Path(__file__).resolve().parents[1]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(root)] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
@@ -359,3 +240,75 @@ print(len(names))
                          timeout=600, check=True, cwd=root, env=env).stdout.split('\n')
     assert out[0] == '[]', f'compiled at run time: {out[0]}'
     assert int(out[1]) >= 30  # (the kernels were found)
+
+
+# Random and edge inputs (empty arrays, one element, coincident points), shrunk by hypothesis
+# toward the smallest sizes; derandomized, so that a run is repeatable.
+PROPERTY = settings(max_examples=60, deadline=None, derandomize=True)
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2 ** 32 - 1), s=st.integers(0, 6), steps=st.integers(1, 12))
+def test_rollout_equals_its_definition_on_any_commands(seed, s, steps):
+    rng = np.random.default_rng(seed)
+    args = (rng.uniform(-5, 5, (s, 3)), rng.uniform(-0.5, 1.5, s), rng.uniform(-3, 3, s),
+            rng.uniform(-1, 2, s), rng.uniform(-4, 4, s), LIM, 0.1, steps)
+    for got, want in zip(rollout_from(*args), ref_motion.rollout(*args)):
+        assert got.shape == want.shape and np.array_equal(got, want)
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2 ** 32 - 1), s=st.integers(0, 5), steps=st.integers(1, 8),
+       movers=st.integers(0, 4))
+def test_fan_outcome_equals_its_definition_on_any_fan(seed, s, steps, movers):
+    rng = np.random.default_rng(seed)
+    poses = rng.uniform(-1, 1, (s, steps, 3))
+    future = rng.uniform(-1, 1, (movers, steps, 2))
+    if movers and s:
+        future[0, 0] = poses[0, 0, :2]  # an obstacle centre on a pose
+    radius = rng.uniform(0.0, 0.6, movers)
+    wall = rng.random((s, steps)) < 0.2
+    got = kernels.fan_outcome(poses, future, radius, wall, 0.05)
+    for a, b in zip(got, ref_motion.fan_outcome(poses, future, radius, wall, 0.05)):
+        assert np.array_equal(a, b)
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2 ** 32 - 1), n=st.integers(1, 40), obstacles=st.integers(0, 4))
+def test_trajectory_penalty_equals_its_definition_on_any_candidates(seed, n, obstacles):
+    rng = np.random.default_rng(seed)
+    centre = rng.uniform(-1, 1, 2)
+    ends = centre + rng.uniform(-0.5, 0.5, (n, 2)) * (rng.random((n, 1)) < 0.8)  # some waits
+    future = rng.uniform(-2, 2, (obstacles, 6, 2))
+    radius = rng.uniform(0.1, 0.5, obstacles)
+    got = trajectory_penalty(centre, ends, future, radius, 0.2, 0.5)
+    if obstacles == 0:
+        assert np.array_equal(got, np.zeros(n))  # nothing predicted: no penalty
+    else:
+        want = ref_motion.trajectory_penalty(centre, ends, future, radius, 0.2, 0.5)
+        assert np.array_equal(got, want)
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2 ** 32 - 1), n=st.integers(1, 200),
+       samples=st.sampled_from([8, 36, 72]))
+def test_circle_counts_equal_their_definition_on_any_points(seed, n, samples):
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(-2.5, 2.5, (n, 2))
+    xy[rng.random(n) < 0.1] = 0.0  # points on the centre
+    radii = np.sort(rng.uniform(0.1, 2.5, 4))
+    assert np.array_equal(circle_counts(xy, (0.0, 0.0), radii, samples),
+                          ref_motion.circle_counts(xy, (0.0, 0.0), radii, samples))
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2 ** 32 - 1), n=st.integers(0, 12), m=st.integers(0, 12))
+def test_association_costs_equal_their_definition_on_any_sizes(seed, n, m):
+    rng = np.random.default_rng(seed)
+    centroid, seg_radius = rng.uniform(-2, 2, (n, 2)), rng.uniform(0.05, 1.0, n)
+    centre, radius = rng.uniform(-2, 2, (m, 2)), rng.uniform(0.05, 1.0, m)
+    if n and m:
+        centre[0] = centroid[0]  # a track exactly on a segment
+    got = kernels.association_costs(centroid, seg_radius, centre, radius, 0.5)
+    want = ref_tracks.association_costs(centroid, seg_radius, centre, radius, 0.5)
+    assert got.shape == want.shape == (n, m) and np.array_equal(got, want)

@@ -1,22 +1,37 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The tracker's velocity filter (kernels.filter): the written-out 2x2 algebra equals the textbook
-Kalman update with LAPACK inverses to rounding, each gating rule does what it says, and the
-measurements fed to it are bit for bit their NumPy definition.
+The tracker's velocity filter (kernels.filter) against its textbook form.
+
+The written-out 2x2 algebra equals the textbook Kalman update with LAPACK inverses to
+rounding, each gating rule does what it says, and the measurements fed to it are bit for bit
+their NumPy definition (mld_nav.mld.kernels.reference.filter).
 """
 
+from mld_nav.mld.alignment import ANCHOR_NOISE, prior_term, PRIOR_WEIGHT, shift_covariance
+from mld_nav.mld.kernels import kalman_update, shift_covariances, velocity_measurements
+from mld_nav.mld.kernels.reference import filter as ref_filter
+from mld_nav.mld.tracking import CENTROID_NOISE, EXTENT_CHANGE
 import numpy as np
 import pytest
-
-from mld_nav.mld.alignment import ANCHOR_NOISE, PRIOR_WEIGHT, prior_term, shift_covariance
-from mld_nav.mld.kernels import kalman_update, shift_covariances, velocity_measurements
-from mld_nav.mld.kernels.filter import TURN_COS, TURN_SPEED, TURN_SPEED_RATIO, TURN_VARIANCE
-from mld_nav.mld.tracking import CENTROID_NOISE, EXTENT_CHANGE
 
 EYE = np.eye(2)[None]
 
 
 def spd(rng, k, low, high):
-    """k random symmetric positive definite 2x2 matrices with eigenvalues in [low, high]."""
+    """Return k random symmetric positive definite 2x2 matrices, eigenvalues in [low, high]."""
     angle = rng.uniform(0, np.pi, k)
     c, s = np.cos(angle), np.sin(angle)
     rot = np.stack((np.stack((c, -s), 1), np.stack((s, c), 1)), 1)
@@ -25,54 +40,13 @@ def spd(rng, k, low, high):
     return rot @ diag @ rot.transpose(0, 2, 1)
 
 
-def textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, max_speed):
-    """The filter with np.linalg.inv, slogdet and batched products (as the tracker had it
-    until the tenth session, with the thirteenth session's manoeuvre rule and the sixteenth's
-    turn rule), on copies: returns (vel, cov, coast, suspect) and how many rows the turn rule
-    restarted (not back from clutter)."""
-    vel, cov, coast, suspect = vel.copy(), cov.copy(), coast.copy(), suspect.copy()
-    p, v, zk, rk = cov[ok], vel[ok], z[ok], meas_cov[ok]
-    nis = lambda e, s_inv: np.einsum('ki,kij,kj->k', e, s_inv, e)  # noqa: E731
-    s0 = p + rk
-    dev0 = nis(zk - v, np.linalg.inv(s0))
-    odd = dev0 > 25.0
-    last = pending[ok]
-    has = ~np.isnan(last[:, 0])
-    manoeuvre = np.zeros(odd.shape, dtype=bool)
-    if np.any(has):
-        prior = (np.nan_to_num(last[:, 2]) + pair_q)[:, None, None] * EYE
-        s1 = rk + prior
-        dev1 = nis(zk - np.nan_to_num(last[:, :2]), np.linalg.inv(s1))
-        deviance = dev0 + np.linalg.slogdet(s0)[1] - dev1 - np.linalg.slogdet(s1)[1]
-        manoeuvre = has & (dev0 > 9.0) & (deviance > 9.2)
-    speed, seen = np.hypot(*v.T), np.hypot(*zk.T)
-    turned = ((speed >= TURN_SPEED) & (np.abs(seen - speed) <= TURN_SPEED_RATIO * speed)
-              & (np.einsum('ki,ki->k', v, zk) < TURN_COS * speed * seen)
-              & (np.maximum(rk[:, 0, 0], rk[:, 1, 1]) <= TURN_VARIANCE))
-    back = odd & ((coast[ok] > 0) | turned) & ~manoeuvre
-    turns = int(np.sum(back & turned & (coast[ok] == 0)))
-    coast[ok] = 0
-    p = np.where(back[:, None, None], p + 1e2 * EYE, p)
-    restart = (np.nan_to_num(last[:, 2]) + pair_q + 0.1)[:, None, None] * EYE
-    p = np.where(manoeuvre[:, None, None], restart, p)
-    v = np.where(manoeuvre[:, None], np.nan_to_num(last[:, :2]), v)
-    gain = p @ np.linalg.inv(p + rk)
-    take = ~odd | manoeuvre | back
-    gain = np.where(take[:, None, None], gain, 0.0)
-    skipped = odd & ~take
-    kept = np.column_stack((zk, np.maximum(rk[:, 0, 0], rk[:, 1, 1])))
-    old = np.column_stack((vel[ok], np.maximum(cov[ok][:, 0, 0], cov[ok][:, 1, 1])))
-    suspect[ok] = np.where(skipped[:, None], kept, np.where(back[:, None], old, np.nan))
-    vel[ok] = v + np.einsum('kij,kj->ki', gain, zk - v)
-    cov[ok] = (EYE - gain) @ p
-    speed = np.hypot(vel[:, 0], vel[:, 1])
-    vel *= np.minimum(1.0, max_speed / np.maximum(speed, 1e-9))[:, None]
-    return vel, cov, coast, suspect, turns
-
-
 def random_tracks(rng, m):
-    """Track arrays and measurements mixing agreeing, odd, paired, turning (a quarter of
-    them: the velocity turned at about its speed) and coasting cases."""
+    """
+    Return track arrays and measurements of every kind.
+
+    Agreeing, odd, paired, turning (a quarter of them: the velocity turned at about its
+    speed) and coasting cases.
+    """
     vel = rng.normal(0, 0.6, (m, 2))
     cov = spd(rng, m, 1e-4, 0.05)
     meas_cov = spd(rng, m, 1e-4, 0.02)
@@ -97,8 +71,8 @@ def test_kalman_update_equals_the_textbook_form(seed):
     rng = np.random.default_rng(seed)
     vel, cov, coast, suspect, z, meas_cov, pending = random_tracks(rng, 200)
     ok = rng.random(200) < 0.8
-    *want, turns = textbook_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, 4e-3,
-                                   1.6)
+    *want, turns = ref_filter.kalman_update(vel, cov, coast, suspect, ok, z, meas_cov, pending,
+                                            4e-3, 1.6)
     kalman_update(vel, cov, coast, suspect, np.flatnonzero(ok), z, meas_cov, pending, 4e-3,
                   1.6)
     assert turns >= 5  # the turn rule restarted some (not only clutter)
@@ -110,8 +84,11 @@ def test_kalman_update_equals_the_textbook_form(seed):
 
 def one_track(v=(0.5, 0.0), z=(0.52, 0.01), pending=(np.nan, np.nan), coast=0,
               z_var=1e-3):
-    """A single well-known track (velocity variance 1e-3) and a measurement of variance
-    `z_var`; a pending suspect velocity has variance 1e-3."""
+    """
+    Return a single well-known track and a measurement of variance `z_var`.
+
+    The track's velocity variance is 1e-3, and so is a pending suspect velocity's.
+    """
     return (np.array([v], float), 1e-3 * np.eye(2)[None].copy(), np.array([coast]),
             np.full((1, 3), np.nan), np.array([z], float), z_var * np.eye(2)[None].copy(),
             np.array([(*pending, np.nan if np.isnan(pending[0]) else 1e-3)], float))
@@ -139,7 +116,7 @@ def test_a_single_odd_measurement_is_skipped_and_kept_as_suspect():
 
 @pytest.mark.parametrize('z', [(0.0, 0.5), (-0.5, 0.0), (0.3, -0.45), (0.0, 0.6)])
 def test_an_odd_measurement_that_turns_the_velocity_at_its_speed_restarts_at_once(z):
-    # a bounce or a turn (sixteenth session): the speed kept within TURN_SPEED_RATIO and the
+    # a bounce or a turn: the speed kept within TURN_SPEED_RATIO and the
     # heading turned by more than 30 degrees; the old velocity stays the alternative (as on
     # coming back from clutter), so a bad match costs one scan
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=z)
@@ -155,8 +132,8 @@ def test_an_odd_measurement_that_turns_the_velocity_at_its_speed_restarts_at_onc
     ((1.0, 0.0), (0.0, 1.0), 0.05, 'a measurement too weak'),
     ((1.0, 0.0), (0.85, 0.45), 1e-4, 'a turn under 30 degrees'),
 ])
-def test_an_odd_measurement_is_no_turn_unless_it_keeps_the_speed_of_a_fast_track(v, z, z_var,
-                                                                                  why):
+def test_an_odd_measurement_is_no_turn_unless_it_keeps_the_speed_of_a_fast_track(
+        v, z, z_var, why):
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(v=v, z=z, z_var=z_var)
     update(vel, cov, coast, suspect, z, meas_cov, pending)
     assert np.array_equal(vel[0], v), why  # skipped, kept as the suspect
@@ -184,8 +161,8 @@ def test_a_bounce_across_a_scan_restarts_the_track_at_the_next():
 
 def test_a_weak_measurement_that_favours_the_pending_manoeuvre_confirms_it():
     # a sliver of the obstacle (measurement sigma 0.32 m/s) near the pending velocity: not
-    # odd against the track (NIS 12), but explained far better by the manoeuvre; until the
-    # thirteenth session the track took it with a gain of 1 % and forgot the suspect
+    # odd against the track (NIS 12), but explained far better by the manoeuvre (a plain
+    # update would take it with a gain of 1 % and forget the suspect)
     vel, cov, coast, suspect, z, meas_cov, pending = one_track(z=(-0.6, 0.0),
                                                                pending=(-0.5, 0.0), z_var=0.1)
     update(vel, cov, coast, suspect, z, meas_cov, pending)
@@ -228,9 +205,7 @@ def test_shift_covariance_equals_its_inverse_form():
     scale, use = rng.uniform(1, 100, 50), rng.random(50) < 0.7
     range_var = 2e-4
     extra = PRIOR_WEIGHT ** 2 * ANCHOR_NOISE ** 2 - PRIOR_WEIGHT * range_var
-    h_inv = np.linalg.inv(info)
-    want = (range_var * h_inv + extra * (h_inv @ h_inv)) * scale[:, None, None]
-    want[~use] = 0.0
+    want = ref_filter.shift_covariances_inverse(info, use, range_var, extra, scale)
     got = shift_covariances(info, use, range_var, prior_term(range_var), scale)
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-18)
     # the alignment's own (unscaled, every track): the same numbers divided by the scale
@@ -240,28 +215,6 @@ def test_shift_covariance_equals_its_inverse_form():
     open_face = np.array([[[PRIOR_WEIGHT, 0.0], [0.0, 1e4]]])
     along = shift_covariance(open_face, range_var)[0, 0, 0]
     assert along == pytest.approx(ANCHOR_NOISE ** 2, rel=1e-9)
-
-
-def plain_measurements(ok, z, info, range_var, inv_dt2, segs, rows, seg_radius, track_radius,
-                       end_free, missed, seen, centre, vel, centroid, t, seen_velocity, dt):
-    """The tracker's three velocity measurements as they were in NumPy (on copies)."""
-    ok, z = ok.copy(), z.copy()
-    scale = np.full(info.shape[0], inv_dt2)
-    scale[rows] *= 1.0 + ((seg_radius[segs] - track_radius[rows]) / EXTENT_CHANGE) ** 2
-    cov = shift_covariances(info, ok, range_var, prior_term(range_var), scale)
-    whole = end_free[segs].all(axis=1)
-    back = (missed[rows] >= 1) & ~ok[rows] & whole
-    r, s = rows[back], segs[back]
-    gap = t - seen[r]
-    z[r] = (centroid[s] - (centre[r] - vel[r] * gap[:, None])) / gap[:, None]
-    cov[r] = (2.0 * CENTROID_NOISE ** 2 / gap ** 2).reshape(-1, 1, 1) * EYE
-    ok[r] = True
-    half = ~ok[rows] & (missed[rows] == 0) & ~whole
-    r = rows[half]
-    z[r] = seen_velocity[r]
-    cov[r] = (ANCHOR_NOISE / dt) ** 2 * EYE
-    ok[r] = True
-    return ok, z, cov
 
 
 @pytest.mark.parametrize('seed', range(4))
@@ -276,7 +229,7 @@ def test_velocity_measurements_equal_their_numpy_definition(seed):
             rng.random((k + 5, 2)) < 0.6, rng.integers(0, 3, m), t - rng.uniform(0.1, 0.5, m),
             rng.uniform(-5, 5, (m, 2)), rng.normal(0, 1, (m, 2)), rng.uniform(-5, 5, (k + 5, 2)),
             t, rng.normal(0, 1, (m, 2)), dt)
-    want = plain_measurements(*args)
+    want = ref_filter.velocity_measurements(*args)
     ok, z = args[0].copy(), args[1].copy()
     (info, range_var, inv_dt2, segs, rows, seg_radius, track_radius, end_free, missed, seen,
      centre, vel, centroid, t, seen_velocity, dt) = args[2:]

@@ -15,18 +15,20 @@
 """
 Compiled loops of the planner's hot spots (numba, no fastmath: IEEE arithmetic as NumPy's).
 
-Each kernel mirrors a NumPy (or KD-tree) definition named in its docstring and gives the same
-numbers, bit for bit (test_mld_kernels.py, test_mld_kernels_scan.py and test_mld_fast_paths.py
-check each against its definition): the same operations in the same order, only without the
-temporary arrays and the overhead of many small NumPy calls. sqrt and hypot are the C
-library's, as NumPy's; cos and sin are the C library's too, which the tests check against
-NumPy's (a NumPy built with SIMD versions could differ); exp and atan2 are left to NumPy.
-Nearest-point searches use a grid of cells instead of a KD-tree: the same nearest point (up to
-exact ties) compared by squared distance as the KD-tree does. The velocity filter's kernels
-(filter.py) are the exception: they are the definition, with the 2x2 algebra written out, and
-are tested against LAPACK's forms to rounding; so is the surface memory's update (surfaces.py),
-whose behaviour is tested as the memory's. `warm_up` compiles (or loads from numba's
-cache) every kernel once per process.
+Each kernel mirrors a NumPy (or KD-tree) definition, kept readable in the subpackage
+`reference` (named in the kernel's docstring), and gives the same numbers, bit for bit
+(test_mld_kernels.py, test_mld_kernels_scan.py and test_mld_fast_paths.py check each
+against its definition): the same operations in the same order, only without the temporary
+arrays and the overhead of many small NumPy calls. A change of a kernel's logic starts in
+its reference. sqrt and hypot are the C library's, as NumPy's; cos and sin are the C
+library's too, which the tests check against NumPy's (a NumPy built with SIMD versions could
+differ); exp and atan2 are left to NumPy. Nearest-point searches use a grid of cells instead
+of a KD-tree: the same nearest point (up to exact ties) compared by squared distance as the
+KD-tree does. The velocity filter's kernels (filter.py) are the exception: they are the
+definition, with the 2x2 algebra written out, and are tested against LAPACK's forms
+(`reference.filter`) to rounding; so is the surface memory's update (surfaces.py), whose
+behaviour is tested as the memory's. `warm_up` compiles (or loads from numba's cache) every
+kernel once per process.
 """
 
 from __future__ import annotations

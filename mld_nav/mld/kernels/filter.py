@@ -109,7 +109,7 @@ def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, se
        (`seen` [s]) over that time, variance `centroid_var2` / gap^2;
     3. a half-hidden track in view in both scans that neither measured: `seen_velocity` (its
        free end's displacement / dt), variance `anchor_var`.
-    Mirrors the NumPy form of `ObstacleTracker._measure` as it was, bit for bit.
+    Mirrors `reference.filter.velocity_measurements`, bit for bit.
     """
     k = info.shape[0]
     scale = np.full(k, inv_dt2)

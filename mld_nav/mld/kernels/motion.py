@@ -243,8 +243,7 @@ def bounce_predictions(centre, velocity, radius, times, surface_xy):
     mirrored, v -= 2 (v . n) n, whenever it moves toward the nearest surface point, n the unit
     vector from that point to the centre (a disc's contact normal, departure 28): the
     constant-velocity prediction of paper section III.2 with our reflection. Mirrors
-    `prediction.predict_with_bounces` as it was defined with a KD-tree
-    (test_mld_fast_paths.py).
+    `reference.motion.reflecting`, the step-by-step definition with a KD-tree.
     """
     m, k_n = centre.shape[0], times.size
     out = np.empty((m, k_n, 2))

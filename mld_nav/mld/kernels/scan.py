@@ -440,7 +440,7 @@ def body_discs(xy, start, count, centroid, ox, oy):
     slice's `centroid` (m, 2), with l the lateral coordinate: half-width h = (max l - min l)
     / 2, the centre h behind the nearest point (depth along u) at the middle of the lateral
     span, the radius the largest distance from it to a point, and at least h. Mirrors
-    `test_mld_kernels_scan.plain_bodies` (segmentation.body_discs).
+    `reference.scan.body_discs` (segmentation.body_discs).
     """
     m = start.size
     centre, radius = np.empty((m, 2)), np.zeros(m)
@@ -478,8 +478,8 @@ def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, 
     `before` per track row): the displacement of its centroid, or, where exactly one of its
     ends is free in both scans, of that end (the previous scan's segments: track rows
     `prev_row`, -1 for none, end points `prev_end` (p, 2, 2), free ends `prev_free`).
-    Mirrors `ObstacleTracker._displacement` as it was in NumPy (mean over the ends free in
-    both, (s0 u0 + s1 u1) / (u0 + u1), of the segments with one such end and not two).
+    Mirrors `reference.tracks.end_displacements` (mean over the ends free in both,
+    (s0 u0 + s1 u1) / (u0 + u1), of the segments with one such end and not two).
     """
     k = segs.size
     out = np.empty((k, 2))
@@ -511,7 +511,7 @@ def silhouette_flags(beam, r, start, count, full_beams, beams, margin):
     Flag the segment ends that are the obstacle's own silhouette.
 
     (m, 2) bool per segment (start, count): its first / last point is the obstacle's own
-    silhouette. Mirrors `segmentation.silhouette_ends` as it was in NumPy.
+    silhouette. Mirrors `reference.scan.silhouette_ends`.
     """
     n, m = r.size, start.size
     out = np.empty((m, 2), np.bool_)
@@ -563,9 +563,8 @@ def carve_cuts(xy, start, count, centroid, radius, centres, radii, min_points, m
     The cuts (first points of new segments, unsorted, with repeats) that carve the discs
     (`centres`, `radii`) out of the segments (`start`, `count`, `centroid`, `radius`) they are
     merged into, with the constants of `segmentation.carve_starts` (margin CARVE_MARGIN,
-    depth CARVE_DEPTH, seam CARVE_SEAM, reach CARVE_REACH). Mirrors the NumPy definition
-    `plain_carve_starts` of test_mld_kernels_scan.py (same comparisons, medians and first
-    maxima).
+    depth CARVE_DEPTH, seam CARVE_SEAM, reach CARVE_REACH). Mirrors `reference.scan.carve_starts`
+    (same comparisons, medians and first maxima).
     """
     k, m = centres.shape[0], start.shape[0]
     cuts = np.empty(16, dtype=np.int64)  # grown by _push

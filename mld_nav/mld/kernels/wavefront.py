@@ -355,8 +355,8 @@ def line_blocked(hits, needed, origin, cell, a, b, clearance):
 
     Whether the centre of an occupied cell (hits >= needed) of the grid `hits` (h, w) lies
     within `clearance` [m] of the segment a-b [m]: only the cells of the segment's bounding
-    box grown by `clearance` are looked at. Mirrors `ScanMemory.blocked_line` as it was in
-    NumPy (over every occupied cell's centre), up to the rounding of its products.
+    box grown by `clearance` are looked at. Mirrors `reference.wavefront.line_blocked`
+    (over every occupied cell's centre), up to the rounding of its products.
     """
     h, w = hits.shape
     abx, aby = b[0] - a[0], b[1] - a[1]
