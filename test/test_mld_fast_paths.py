@@ -123,7 +123,7 @@ def test_wavefront_with_small_queues_compacts_to_the_same_field():
     # bucket entries for just over the most this search has live at once (93): the stale
     # ones are compacted away (the planner's queues hold 8 per cell, more than ever live)
     state[4] = tuple(a[:94] for a in state[4])
-    kernels.settle(cost, blocked, *state, np.arange(n), 0.5 * math.sqrt(2), BLOCKED_COST)
+    kernels.settle((cost, blocked), tuple(state), np.arange(n), 0.5 * math.sqrt(2), BLOCKED_COST)
     plain = ref_wavefront.field(memory, 2, 0.3, 0.35)
     assert np.array_equal(state[1].reshape(memory.shape) * memory.cell, plain)
 

@@ -157,21 +157,24 @@ def test_track_bookkeeping_equals_its_numpy_definition():
     # four fast small tracks in their second scan, not yet moving, one of them missed now
     age[:4], missed[:4], vel[:4], radius[:4], dynamic[:4], still[:4], run[:4] = \
         2, [0, 0, 0, 1], 0.8, 0.3, False, False, 0
-    args = (centre, vel.copy(), cov, radius, age, missed, dynamic, still, run, anchor.copy(),
-            2.0, 5, 1.25, (0.15, 0.1, 0.08, 0.3))
+    tracks = kernels.new_tracks(m, centre=centre, vel=vel.copy(), cov=cov, radius=radius,
+                                age=age, missed=missed, dynamic=dynamic, still=still,
+                                still_run=run, anchor=anchor.copy())
+    args = (tracks, 2.0, 5, 1.25, (0.15, 0.1, 0.08, 0.3))
     want_dynamic, want_predicted, want_vel, want_anchor = ref_tracks.classify_tracks(*args)
     got = kernels.classify_tracks(*args)
     assert np.array_equal(got[0], want_dynamic) and np.array_equal(got[1], want_predicted)
     # seen in its second scan now, faster than young_speed (0.3) and 3 sigma: predicted
     assert np.array_equal(want_predicted[:4] & ~want_dynamic[:4], [True, True, True, False])
-    assert np.array_equal(args[1], want_vel) and np.array_equal(args[9], want_anchor)
+    assert np.array_equal(tracks[2], want_vel) and np.array_equal(tracks[10], want_anchor)
     settled = (want_vel == 0.0).all(axis=1) & (vel != 0.0).any(axis=1)
     assert want_dynamic.any() and settled.any()  # (the cases are not all trivial)
     keep, new = rng.random(m) < 0.7, rng.uniform(-3, 3, (5, 2))
     # the last odd measurement and its variance, NaN for none
     suspect = np.where(still[:, None], np.column_stack((vel, radius)), np.nan)
-    args = (keep, 100, new, np.full(5, 0.3), 0.25 * np.eye(2), np.arange(m), centre, vel, cov,
-            radius, age, age, dynamic, still, run, anchor, suspect, age, radius, 7.5)
+    tracks = (np.arange(m), centre, vel, cov, radius, age, age, dynamic, still, run, anchor,
+              suspect, age, radius)
+    args = (keep, 100, (new, np.full(5, 0.3)), 0.25 * np.eye(2), tracks, 7.5)
     out = kernels.compact_tracks(*args)
     want = ref_tracks.compact_tracks(*args)
     assert len(out) == len(want) == 14
@@ -192,8 +195,8 @@ def test_end_displacements_equal_their_numpy_definition():
     before = rng.normal(0, 3, (m, 2))
     prev_row = np.where(rng.random(n_prev) < 0.8, rng.permutation(n_prev) % m, -1)
     prev_end, prev_free = rng.normal(0, 3, (n_prev, 2, 2)), rng.random((n_prev, 2)) < 0.7
-    args = (centroid, before, xy, start, count, end_free, segs, rows, prev_row, prev_end,
-            prev_free, m)
+    segments = (xy, start, count, centroid, np.ones(n_seg), end_free)
+    args = (segments, (segs, rows), before, (prev_row, prev_end, prev_free), m)
     want = ref_tracks.end_displacements(*args)
     got = kernels.end_displacements(*args)
     plain = centroid[segs] - before[rows]
@@ -201,9 +204,9 @@ def test_end_displacements_equal_their_numpy_definition():
     assert partial.sum() >= 3 and (~partial).sum() >= 3  # both kinds of prior
     assert np.array_equal(got, want)
     # a previous scan without segments: every prior is the centroid's displacement
-    got = kernels.end_displacements(centroid, before, xy, start, count, end_free, segs, rows,
-                                    np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)),
-                                    np.zeros((0, 2), dtype=bool), m)
+    got = kernels.end_displacements(segments, (segs, rows), before,
+                                    (np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)),
+                                     np.zeros((0, 2), dtype=bool)), m)
     assert np.array_equal(got, centroid[segs] - before[rows])
 
 

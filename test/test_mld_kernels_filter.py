@@ -20,6 +20,7 @@ rounding, each gating rule does what it says, and the measurements fed to it are
 their NumPy definition (mld_nav.mld.kernels.reference.filter).
 """
 
+from mld_nav.mld import kernels
 from mld_nav.mld.alignment import ANCHOR_NOISE, prior_term, PRIOR_WEIGHT, shift_covariance
 from mld_nav.mld.kernels import kalman_update, shift_covariances, velocity_measurements
 from mld_nav.mld.kernels.reference import filter as ref_filter
@@ -71,9 +72,9 @@ def test_kalman_update_equals_the_textbook_form(seed):
     rng = np.random.default_rng(seed)
     vel, cov, coast, suspect, z, meas_cov, pending = random_tracks(rng, 200)
     ok = rng.random(200) < 0.8
-    *want, turns = ref_filter.kalman_update(vel, cov, coast, suspect, ok, z, meas_cov, pending,
-                                            4e-3, 1.6)
-    kalman_update(vel, cov, coast, suspect, np.flatnonzero(ok), z, meas_cov, pending, 4e-3,
+    *want, turns = ref_filter.kalman_update((vel, cov, coast, suspect), ok, (z, meas_cov),
+                                            pending, 4e-3, 1.6)
+    kalman_update((vel, cov, coast, suspect), np.flatnonzero(ok), (z, meas_cov), pending, 4e-3,
                   1.6)
     assert turns >= 5  # the turn rule restarted some (not only clutter)
     for got, exp in zip((vel, cov, coast, suspect), want):
@@ -95,7 +96,7 @@ def one_track(v=(0.5, 0.0), z=(0.52, 0.01), pending=(np.nan, np.nan), coast=0,
 
 
 def update(vel, cov, coast, suspect, z, meas_cov, pending, max_speed=2.0):
-    kalman_update(vel, cov, coast, suspect, np.array([0]), z, meas_cov, pending, 1e-3,
+    kalman_update((vel, cov, coast, suspect), np.array([0]), (z, meas_cov), pending, 1e-3,
                   max_speed)
 
 
@@ -194,8 +195,8 @@ def test_back_from_clutter_restarts_and_keeps_the_old_velocity_as_suspect():
 def test_every_track_is_capped_at_the_largest_obstacle_speed():
     vel = np.array([[3.0, 4.0], [0.3, 0.4], [0.0, -9.0]])  # the last two not updated
     cov, meas_cov = np.tile(1e-3 * np.eye(2), (3, 1, 1)), np.tile(1e-3 * np.eye(2), (3, 1, 1))
-    kalman_update(vel, cov, np.zeros(3, np.int64), np.full((3, 3), np.nan), np.array([0]),
-                  vel.copy(), meas_cov, np.full((3, 3), np.nan), 1e-3, 1.0)
+    kalman_update((vel, cov, np.zeros(3, np.int64), np.full((3, 3), np.nan)), np.array([0]),
+                  (vel.copy(), meas_cov), np.full((3, 3), np.nan), 1e-3, 1.0)
     np.testing.assert_allclose(vel, [[0.6, 0.8], [0.3, 0.4], [0.0, -1.0]])
 
 
@@ -224,20 +225,22 @@ def test_velocity_measurements_equal_their_numpy_definition(seed):
     m, k, dt, t = 30, 25, 0.1, 7.0
     rows = rng.choice(m, k, replace=False)
     segs = rng.permutation(k + 5)[:k]
-    args = (rng.random(m) < 0.5, rng.normal(0, 1, (m, 2)), spd(rng, m, 0.3, 40.0), 2e-4,
-            1.0 / dt ** 2, segs, rows, rng.uniform(0.1, 0.5, k + 5), rng.uniform(0.1, 0.5, m),
-            rng.random((k + 5, 2)) < 0.6, rng.integers(0, 3, m), t - rng.uniform(0.1, 0.5, m),
-            rng.uniform(-5, 5, (m, 2)), rng.normal(0, 1, (m, 2)), rng.uniform(-5, 5, (k + 5, 2)),
-            t, rng.normal(0, 1, (m, 2)), dt)
-    want = ref_filter.velocity_measurements(*args)
-    ok, z = args[0].copy(), args[1].copy()
-    (info, range_var, inv_dt2, segs, rows, seg_radius, track_radius, end_free, missed, seen,
-     centre, vel, centroid, t, seen_velocity, dt) = args[2:]
-    cov = velocity_measurements(ok, z, info, range_var, prior_term(range_var), inv_dt2, segs,
-                                rows, seg_radius, track_radius, EXTENT_CHANGE, end_free,
-                                missed, seen, centre, vel, centroid, t,
-                                2.0 * CENTROID_NOISE ** 2, seen_velocity,
-                                (ANCHOR_NOISE / dt) ** 2)
+    ok0, z0, info = rng.random(m) < 0.5, rng.normal(0, 1, (m, 2)), spd(rng, m, 0.3, 40.0)
+    seg_radius, track_radius = rng.uniform(0.1, 0.5, k + 5), rng.uniform(0.1, 0.5, m)
+    end_free, missed = rng.random((k + 5, 2)) < 0.6, rng.integers(0, 3, m)
+    seen, centre = t - rng.uniform(0.1, 0.5, m), rng.uniform(-5, 5, (m, 2))
+    vel, centroid = rng.normal(0, 1, (m, 2)), rng.uniform(-5, 5, (k + 5, 2))
+    seen_velocity, range_var = rng.normal(0, 1, (m, 2)), 2e-4
+    segments = (np.zeros((0, 2)), np.zeros(k + 5, np.int64), np.ones(k + 5, np.int64), centroid,
+                seg_radius, end_free)
+    tracks = kernels.new_tracks(m, radius=track_radius, missed=missed, seen=seen, centre=centre,
+                                vel=vel)
+    noise = (range_var, prior_term(range_var), 1.0 / dt ** 2, EXTENT_CHANGE,
+             2.0 * CENTROID_NOISE ** 2, (ANCHOR_NOISE / dt) ** 2)
+    rest = (info, (segs, rows), segments, tracks, seen_velocity, t, noise)
+    want = ref_filter.velocity_measurements((ok0, z0), *rest)
+    ok, z = ok0.copy(), z0.copy()
+    cov = velocity_measurements((ok, z), *rest)
     assert np.array_equal(ok, want[0]) and np.array_equal(z, want[1])
     assert np.array_equal(cov, want[2])
-    assert ok.sum() > args[0].sum()  # (some were measured the other two ways)
+    assert ok.sum() > ok0.sum()  # (some were measured the other two ways)

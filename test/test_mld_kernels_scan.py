@@ -217,10 +217,14 @@ def test_prune_tracks_equals_its_numpy_definition(seed):
               rng.integers(1, 9, m), rng.integers(0, 6, m), rng.uniform(0, 9, m),
               rng.integers(0, 10, m))
     dynamic = rng.random(m) < 0.6
-    want = ref_tracks.prune_tracks(rows, centroid, seg_radius, xy, *arrays, dynamic, 9.5, 3, 8)
-    got_rows, got_arrays = rows.copy(), tuple(a.copy() for a in arrays)
-    keep, new = kernels.prune_tracks(got_rows, centroid, seg_radius, xy, *got_arrays, dynamic,
-                                     9.5, 3, 8)
+    names = ('centre', 'radius', 'age', 'missed', 'seen', 'coast')
+    tracks = kernels.new_tracks(m, dynamic=dynamic, **dict(zip(names, arrays)))
+    segments = (xy, np.zeros(k, np.int64), np.ones(k, np.int64), centroid, seg_radius,
+                np.ones((k, 2), bool))
+    want = ref_tracks.prune_tracks(rows, segments, tracks, 9.5, (3, 8))
+    got_rows = rows.copy()
+    keep, new = kernels.prune_tracks(got_rows, segments, tracks, 9.5, (3, 8))
+    got_arrays = tuple(tracks[i] for i in (1, 4, 5, 6, 13, 12))  # as `names`
     for got, exp in zip((keep, new, got_rows) + got_arrays, want):
         assert np.array_equal(got, exp)
     assert not keep.all() and keep[~np.isin(np.arange(m), picked)].any()  # both verdicts
@@ -318,9 +322,9 @@ def test_carve_cuts_equal_the_numpy_definition():
         got = sg.carve_starts(*args)
         assert np.array_equal(got, want)
         cut += want.size > seg.start.size
-        got_raw = kernels.carve_cuts(seg.xy, seg.start, seg.count, seg.centroid, seg.radius,
-                                     centres, radii, min_points, sg.CARVE_MARGIN,
-                                     sg.CARVE_DEPTH, sg.CARVE_SEAM, sg.CARVE_REACH)
+        got_raw = kernels.carve_cuts(
+            (seg.xy, seg.start, seg.count, seg.centroid, seg.radius), (centres, radii),
+            min_points, (sg.CARVE_MARGIN, sg.CARVE_DEPTH, sg.CARVE_SEAM, sg.CARVE_REACH))
         both += got_raw.size >= 2
     assert cut >= 20 and both >= 3  # the cases carve, some on both sides
     # and the seam between two tracks side by side (test_mld_perception's case)

@@ -67,10 +67,11 @@ class ScanMemory:
         self.hits = np.ascontiguousarray(self.hits)
         angles = np.ascontiguousarray(angles, dtype=float)
         changed = kernels.memory_update(
-            self.hits, self.origin, float(self.cell), np.asarray(sensor, dtype=float),
-            np.cos(angles), np.sin(angles), np.ascontiguousarray(ranges, dtype=float),
+            (self.hits, self.origin, float(self.cell), int(hits_needed)),
+            (np.asarray(sensor, dtype=float), np.cos(angles), np.sin(angles),
+             np.ascontiguousarray(ranges, dtype=float)),
             samples.astype(float), float(back), np.ascontiguousarray(wall_xy, dtype=float),
-            int(hits_needed), self._mark, self._touched, self._before)
+            (self._mark, self._touched, self._before))
         if changed:  # the occupancy can only have changed in the cells touched
             self.dirty = True
 
@@ -115,7 +116,8 @@ class ScanMemory:
             reach = float(np.max(np.hypot(i - fi, j - fj)))
             kernels.wavefront_aim(self._wave[2], self.shape[1], fi, fj, reach,
                                   0.99 * float(self._wave[0].min()))
-        kernels.settle(*self._wave, flat, 0.5 * math.sqrt(2), BLOCKED_COST)
+        kernels.settle(tuple(self._wave[:2]), tuple(self._wave[2:]), flat, 0.5 * math.sqrt(2),
+                       BLOCKED_COST)
         return self._wave[3][flat]
 
     @property

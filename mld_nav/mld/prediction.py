@@ -90,7 +90,7 @@ class SurfaceMemory:
         (kernels.surface_memory_update)."""
         f = np.ascontiguousarray
         self._key, self.xy, self._t = kernels.surface_memory_update(
-            self._key, self.xy, self._t, f(xy, dtype=float), float(t), MEMORY_TIME,
-            MEMORY_CELL, float(origin[0]), float(origin[1]), f(free_angles, dtype=float),
-            f(free_ranges, dtype=float), float(increment),
-            SEEN_THROUGH, MEMORY_MAX)
+            (self._key, self.xy, self._t), f(xy, dtype=float), float(t),
+            (float(origin[0]), float(origin[1]), f(free_angles, dtype=float),
+             f(free_ranges, dtype=float), float(increment)),
+            (MEMORY_TIME, MEMORY_CELL, SEEN_THROUGH, MEMORY_MAX))

@@ -133,12 +133,12 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
         (wide, tight), c, s = polygon_free_distances(static_xy, centre, headings, polygon, (
             cfg.safety_margin, cfg.min_margin), reach)
     # per heading its speeds, then waiting: the step each has (compiled: the NumPy form is
-    # `plain_candidates` in test_mld_kernels.py)
+    # `reference.motion.candidates`)
     wait = np.array([theta])  # (its cos and sin by NumPy, as the headings')
     heading, length, end, narrow, static_ok = kernels.candidate_steps(
-        headings, levels.size, float(theta), wide, tight, c, s, float(np.cos(wait)[0]),
-        float(np.sin(wait)[0]), speed, want, quarter, float(goal_gap), float(reach),
-        float(centre[0]), float(centre[1]))
+        (headings, wide, tight, c, s), (levels.size, speed, want, quarter),
+        (float(centre[0]), float(centre[1]), float(theta), float(np.cos(wait)[0]),
+         float(np.sin(wait)[0])), float(goal_gap), float(reach))
     return CandidateSet(heading, speed.copy(), length, end, narrow, static_ok)
 
 
@@ -177,9 +177,10 @@ def dynamic_clearance(cands: CandidateSet, centre: np.ndarray, theta: float, v0:
     # the robot at each time: s along the candidate (clipped to its step), plus the braking
     # run along the current heading for the turns; then its gap to every obstacle
     return kernels.candidate_gaps(
-        centre.astype(float), np.cos(cands.heading), np.sin(cands.heading),
-        cands.speed, cands.length, turn, turns, brake, math.cos(theta), math.sin(theta), times,
-        np.ascontiguousarray(future, dtype=float), np.ascontiguousarray(radius, dtype=float))
+        centre.astype(float), (math.cos(theta), math.sin(theta)),
+        (np.cos(cands.heading), np.sin(cands.heading), cands.speed, cands.length),
+        (turn, turns, brake), (times, np.ascontiguousarray(future, dtype=float),
+                               np.ascontiguousarray(radius, dtype=float)))
 
 
 def trajectory_penalty(centre: np.ndarray, ends: np.ndarray, future: np.ndarray,

@@ -123,11 +123,11 @@ def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid:
     (its NumPy definition is test_mld_kernels_scan.py's `plain_carve_starts`).
     """
     f = np.ascontiguousarray
-    cuts = kernels.carve_cuts(f(xy, dtype=float), f(start, dtype=np.int64),
-                              f(count, dtype=np.int64), f(centroid, dtype=float),
-                              f(radius, dtype=float), f(centres, dtype=float),
-                              f(radii, dtype=float), int(min_points), CARVE_MARGIN, CARVE_DEPTH,
-                              CARVE_SEAM, int(CARVE_REACH))
+    cuts = kernels.carve_cuts((f(xy, dtype=float), f(start, dtype=np.int64),
+                               f(count, dtype=np.int64), f(centroid, dtype=float),
+                               f(radius, dtype=float)),
+                              (f(centres, dtype=float), f(radii, dtype=float)), int(min_points),
+                              (CARVE_MARGIN, CARVE_DEPTH, CARVE_SEAM, int(CARVE_REACH)))
     return np.union1d(starts, cuts) if cuts.size else starts
 
 

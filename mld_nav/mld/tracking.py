@@ -228,10 +228,9 @@ class ObstacleTracker:
         z = shift / dt
         sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
         meas_cov = kernels.velocity_measurements(
-            ok, z, info, sigma2, prior_term(sigma2), 1.0 / dt ** 2, matched, track,
-            seg.radius, self._radius, EXTENT_CHANGE, seg.end_free, self._missed, self._seen,
-            self._centre, self._vel, seg.centroid, float(t), 2.0 * CENTROID_NOISE ** 2,
-            anchor / dt, (ANCHOR_NOISE / dt) ** 2)
+            (ok, z), info, (matched, track), kernels.segment_arrays(seg), self._tracks(),
+            anchor / dt, float(t), (sigma2, prior_term(sigma2), 1.0 / dt ** 2, EXTENT_CHANGE,
+                                    2.0 * CENTROID_NOISE ** 2, (ANCHOR_NOISE / dt) ** 2))
         if ok.any():
             self._kalman_update(ok, z, meas_cov, dt, pending)
 
@@ -246,9 +245,8 @@ class ObstacleTracker:
         last entry of `id_to_row` is no track's).
         """
         p_row, p_end, p_free = self._prev_ends
-        return kernels.end_displacements(seg.centroid, before, seg.xy, seg.start, seg.count,
-                                         seg.end_free, segs, rows, id_to_row[p_row], p_end,
-                                         p_free, self._ids.size)
+        return kernels.end_displacements(kernels.segment_arrays(seg), (segs, rows), before,
+                                         (id_to_row[p_row], p_end, p_free), self._ids.size)
 
     def _kalman_update(self, ok: np.ndarray, z: np.ndarray, meas_cov: np.ndarray, dt: float,
                        pending: np.ndarray):
@@ -287,8 +285,8 @@ class ObstacleTracker:
         out.
         """
         cfg = self.config
-        kernels.kalman_update(self._vel, self._cov, self._coast, self._suspect,
-                              np.flatnonzero(ok), z, meas_cov, pending,
+        kernels.kalman_update((self._vel, self._cov, self._coast, self._suspect),
+                              np.flatnonzero(ok), (z, meas_cov), pending,
                               float((cfg.accel_noise * dt) ** 2), float(cfg.max_obstacle_speed))
 
     def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float) -> None:
@@ -304,17 +302,14 @@ class ObstacleTracker:
         """
         cfg = self.config
         keep, new = kernels.prune_tracks(
-            rows, seg.centroid, seg.radius, seg.xy, self._centre, self._radius, self._age,
-            self._missed, self._seen, self._coast, self._dynamic, float(t),
-            int(cfg.track_max_missed), int(cfg.track_max_coast))
+            rows, kernels.segment_arrays(seg), self._tracks(), float(t),
+            (int(cfg.track_max_missed), int(cfg.track_max_coast)))
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
         (self._ids, self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
          self._dynamic, self._still, self._still_run, self._anchor, self._suspect,
          self._coast, self._seen) = kernels.compact_tracks(
-            keep, self._next_id, seg.centroid[new], seg.radius[new], self._p0, self._ids,
-            self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
-            self._dynamic, still, self._still_run, self._anchor, self._suspect, self._coast,
-            self._seen, float(t))
+            keep, self._next_id, (seg.centroid[new], seg.radius[new]), self._p0,
+            self._tracks(still), float(t))
         self._next_id += new.size
 
     def _classify(self, t: float) -> None:
@@ -330,11 +325,15 @@ class ObstacleTracker:
         """
         cfg = self.config
         self._dynamic, self._predicted = kernels.classify_tracks(
-            self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
-            self._dynamic, self._still, self._still_run, self._anchor, float(t),
-            int(cfg.still_scans), float(0.5 * cfg.max_dynamic_extent),
+            self._tracks(), float(t), int(cfg.still_scans), float(0.5 * cfg.max_dynamic_extent),
             (float(cfg.dynamic_speed), float(cfg.dynamic_confidence), float(cfg.static_speed),
              float(cfg.young_speed)))
+
+    def _tracks(self, still: np.ndarray | None = None) -> tuple:
+        """Return the track arrays as kernels.TRACKS orders them (`still` for _still)."""
+        return (self._ids, self._centre, self._vel, self._cov, self._radius, self._age,
+                self._missed, self._dynamic, self._still if still is None else still,
+                self._still_run, self._anchor, self._suspect, self._coast, self._seen)
 
     # -- outputs --
     def _chord_ids(self, seg: Segments, rows: np.ndarray) -> np.ndarray:

@@ -38,6 +38,7 @@ from mld_nav.mld.kernels.grid import footprint_clearance, shape_clearance
 from mld_nav.mld.kernels.motion import (bounce_predictions, candidate_gaps, candidate_steps,
                                         clearance_timing, disc_stops, fan_outcome, path_gaps,
                                         rollout)
+from mld_nav.mld.kernels.records import new_tracks, segment_arrays, SEGMENTS, TRACKS
 from mld_nav.mld.kernels.scan import (align_icp, association_costs, body_discs, carve_cuts,
                                       circle_counts, classify_tracks, compact_tracks,
                                       end_displacements, prune_tracks, scan_points,
@@ -59,7 +60,8 @@ __all__ = ['footprint_clearance', 'shape_clearance', 'candidate_steps', 'clearan
            'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
            'end_displacements', 'silhouette_flags', 'association_costs', 'carve_cuts',
            'shift_covariances', 'velocity_measurements', 'kalman_update',
-           'surface_memory_update', 'warm_up']
+           'surface_memory_update', 'TRACKS', 'SEGMENTS', 'new_tracks', 'segment_arrays',
+           'warm_up']
 
 _warm = False
 
@@ -81,16 +83,17 @@ def warm_up() -> None:
     disc_stops(pts, one, one, np.ones((1, 2)), 1.0)
     polygon_stops(pts, one, one, np.array([[0.2, 0.1], [-0.2, 0.1], [0.0, -0.2]]),
                   np.array([0.1, 0.0]), 1.0)
-    candidate_gaps(np.zeros(2), one, one, one, one, one, one, one, 1.0, 0.0, one,
-                   np.zeros((1, 1, 2)), np.ones((1, 1)))
+    candidate_gaps(np.zeros(2), (1.0, 0.0), (one, one, one, one), (one, one, one),
+                   (one, np.zeros((1, 1, 2)), np.ones((1, 1))))
     three = np.ones(3)
     three.flags.writeable = False  # as priority's cached candidate layout
-    candidate_steps(one, 2, 0.0, one, one, one, one, 1.0, 0.0, three, three, three, 1.0, 1.0,
-                    0.0, 0.0)
+    candidate_steps((one, one, one, one, one), (2, three, three, three), (0.0, 0.0, 0.0, 1.0, 0.0),
+                    1.0, 1.0)
     clearance_timing(one, one, 0.0, 0.5, 3.0, 1.0, 3.0, one)
     wave = wavefront_state(np.ones((2, 2)), 0)
     wavefront_aim(wave[0], 2, 0.5, 0.5, 0.5, 0.99)
-    settle(np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_), *wave, np.arange(4), 0.7, 1e3)
+    settle((np.ones((2, 2)), np.zeros((2, 2), dtype=np.bool_)), tuple(wave), np.arange(4), 0.7,
+           1e3)
     ranges = np.array([1.0, np.inf])
     ranges.flags.writeable = False  # as a Scan's
     scan_points(ranges, 0.0, 0.1, 0.0, 0.0, 0.0, 0.05, 6.0)
@@ -99,8 +102,8 @@ def warm_up() -> None:
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)
     still_residuals(scan, scan, 1, 0.1, np.zeros((1, 2)))
     bounce_predictions(pts, pts, one, one, pts)
-    surface_memory_update(np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros(0), pts, 0.0,
-                          30.0, 0.1, 0.0, 0.0, np.array([0.0, 1.0]), np.ones(2), 0.1, 0.3, 10)
+    surface_memory_update((np.zeros(0, dtype=np.int64), np.zeros((0, 2)), np.zeros(0)), pts, 0.0,
+                          (0.0, 0.0, np.array([0.0, 1.0]), np.ones(2), 0.1), (30.0, 0.1, 0.3, 10))
     path_gaps(one, pts, pts, np.ones(2), 0.1)
     segment_breaks(pts, rows, one, 0.1, 0, 0.1, 3.0)
     segment_stats(pts, rows[:1], np.array([2]), np.ones(1, dtype=np.bool_))
@@ -115,27 +118,26 @@ def warm_up() -> None:
     line_blocked(np.zeros((2, 2), dtype=np.int16), 2, np.zeros(2), 0.25, pts[0], pts[1], 0.2)
     wavefront_costs(np.ones((2, 2)), np.zeros((2, 2)), 0.0, 0.35, 1e3)
     flag, i1, f1, f2 = np.ones(2, dtype=np.bool_), np.zeros(2, dtype=np.int64), np.ones(2), pts
-    compact_tracks(flag, 2, pts, f1, np.eye(2), i1, f2, f2, np.zeros((2, 2, 2)), f1, i1, i1,
-                   flag, flag, i1, np.zeros((2, 3)), np.full((2, 3), np.nan), i1, f1, 0.0)
-    classify_tracks(f2, f2.copy(), np.zeros((2, 2, 2)), f1, i1, i1, flag, flag, i1,
-                    np.zeros((2, 3)), 1.0, 3, 1.25, (0.1, 0.2, 0.05, 0.3))
-    end_displacements(pts, pts, pts, rows[:1], np.array([2]), np.ones((1, 2), dtype=np.bool_),
-                      rows[:1], rows[:1], rows[:1], np.zeros((1, 2, 2)),
-                      np.ones((1, 2), dtype=np.bool_), 2)
-    prune_tracks(np.array([0, -1]), pts, f1, pts, f2.copy(), f1.copy(), i1.copy(), i1.copy(),
-                 f1.copy(), i1.copy(), flag, 0.0, 3, 8)
+    tracks = new_tracks(2, suspect=np.full((2, 3), np.nan))
+    segments = (pts, rows[:1], np.array([2]), pts[:1], one, np.ones((1, 2), dtype=np.bool_))
+    compact_tracks(flag, 2, (pts, f1), np.eye(2), tracks, 0.0)
+    classify_tracks(tracks, 1.0, 3, 1.25, (0.1, 0.2, 0.05, 0.3))
+    end_displacements(segments, (rows[:1], rows[:1]), pts,
+                      (rows[:1], np.zeros((1, 2, 2)), np.ones((1, 2), dtype=np.bool_)), 2)
+    prune_tracks(np.array([0, -1]), segments, tracks, 0.0, (3, 8))
     association_costs(pts, one[[0, 0]], pts, one[[0, 0]], 0.5)
     line = np.column_stack((np.full(6, 2.0), np.linspace(-0.5, 0.5, 6)))
-    carve_cuts(line, np.array([0]), np.array([6]), np.array([[2.0, 0.0]]), np.array([0.5]),
-               np.array([[2.0, -0.3], [2.0, 0.3]]), np.array([0.1, 0.1]), 2, 0.1, 0.05, 1.5, 2)
+    carve_cuts((line, np.array([0]), np.array([6]), np.array([[2.0, 0.0]]), np.array([0.5])),
+               (np.array([[2.0, -0.3], [2.0, 0.3]]), np.array([0.1, 0.1])), 2,
+               (0.1, 0.05, 1.5, 2))
     eye = np.eye(2)[None].repeat(2, axis=0)
     shift_covariances(eye, flag, 1e-4, 1e-4, f1)
-    kalman_update(f2.copy(), eye.copy(), i1.copy(), np.ones((2, 3)), i1, f2, eye, np.ones((2, 3)),
-                  0.1, 2.0)
-    velocity_measurements(flag.copy(), f2.copy(), eye, 1e-4, 1e-4, 100.0, i1, i1, f1, f1, 0.1,
-                          np.ones((2, 2), dtype=np.bool_), i1, f1, f2, f2, f2, 1.0, 5e-3, f2,
-                          0.25)
+    kalman_update((f2.copy(), eye.copy(), i1.copy(), np.ones((2, 3))), i1, (f2, eye),
+                  np.ones((2, 3)), 0.1, 2.0)
+    velocity_measurements((flag.copy(), f2.copy()), eye, (i1, i1), segments, tracks, f2, 1.0,
+                          (1e-4, 1e-4, 100.0, 0.1, 5e-3, 0.25))
     silhouette_flags(rows, one[[0, 0]], rows[:1], np.array([2]), 0, 2, 0.1)
-    memory_update(np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, np.zeros(2), one, one,
-                  one, one, 0.3, pts, 2, np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64),
-                  np.zeros(4, dtype=np.bool_))
+    memory_update((np.zeros((2, 2), dtype=np.int16), np.zeros(2), 0.25, 2),
+                  (np.zeros(2), one, one, one), one, 0.3, pts,
+                  (np.zeros(4, dtype=np.int64), np.zeros(4, dtype=np.int64),
+                   np.zeros(4, dtype=np.bool_)))

@@ -92,9 +92,7 @@ def shift_covariances(info, use, range_var, extra, scale):
 
 
 @njit(cache=True)
-def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, seg_radius,
-                          track_radius, extent_change, end_free, missed, seen, centre, vel,
-                          centroid, t, centroid_var2, seen_velocity, anchor_var):
+def velocity_measurements(measured, info, matched, segments, tracks, seen_velocity, t, noise):
     """
     Fill in the tracks' velocity measurements; return their covariances.
 
@@ -109,8 +107,16 @@ def velocity_measurements(ok, z, info, range_var, extra, inv_dt2, segs, rows, se
        (`seen` [s]) over that time, variance `centroid_var2` / gap^2;
     3. a half-hidden track in view in both scans that neither measured: `seen_velocity` (its
        free end's displacement / dt), variance `anchor_var`.
-    Mirrors `reference.filter.velocity_measurements`, bit for bit.
+    Mirrors `reference.filter.velocity_measurements`, bit for bit. Grouped: `measured` is
+    (ok, z), filled in place; `matched` (segs, rows); `segments` and `tracks` the SEGMENTS and
+    TRACKS tuples (records.py; their radii give `seg_radius` and `track_radius`); `noise` is
+    (range_var, extra, inv_dt2, extent_change, centroid_var2, anchor_var).
     """
+    ok, z = measured
+    segs, rows = matched
+    _, _, _, centroid, seg_radius, end_free = segments
+    _, centre, vel, _, track_radius, _, missed, _, _, _, _, _, _, seen = tracks
+    range_var, extra, inv_dt2, extent_change, centroid_var2, anchor_var = noise
     k = info.shape[0]
     scale = np.full(k, inv_dt2)
     for q in range(segs.shape[0]):
@@ -142,7 +148,7 @@ def _log_det(a, b, c, d):
 
 
 @njit(cache=True)
-def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, max_speed):
+def kalman_update(state, rows, measured, pending, pair_q, max_speed):
     """
     Update the tracks' velocities from their measurements, in place.
 
@@ -152,8 +158,10 @@ def kalman_update(vel, cov, coast, suspect, rows, z, meas_cov, pending, pair_q, 
     for the rules). `suspect` and `pending` (m, 3) hold a suspect velocity and its variance
     [m^2/s^2] per track row; `pending` is the last scan's (NaN: none). `pair_q` [m^2/s^2] is
     the process noise between two scans. Every track's speed is capped at `max_speed`
-    afterwards.
+    afterwards. Grouped: `state` is (vel, cov, coast, suspect), `measured` (z, meas_cov).
     """
+    vel, cov, coast, suspect = state
+    z, meas_cov = measured
     for q in range(rows.shape[0]):
         r = rows[q]
         p00, p01, p10, p11 = cov[r, 0, 0], cov[r, 0, 1], cov[r, 1, 0], cov[r, 1, 1]

@@ -128,14 +128,20 @@ def footprint_clearance(points, poses, half, circ, cap):
         nearest[p] = d
         out[p] = min(d - half, cap)
         if d - circ < cap:
-            out[p] = _square_clearance(points, order, first, nx, ny, i, j, poses[p], half,
+            out[p] = _square_clearance(points, (order, first, nx, ny), (i, j), poses[p], half,
                                        bound, cap)
     return nearest, out
 
 
 @njit(cache=True)
-def _square_clearance(points, order, first, nx, ny, i, j, pose, half, bound, cap):
-    """Min of `cap` and the square's signed distance to the points within `bound` of `pose`."""
+def _square_clearance(points, cells, at, pose, half, bound, cap):
+    """
+    Min of `cap` and the square's signed distance to the points within `bound` of `pose`.
+
+    `cells` is (order, first, nx, ny) of `_grid`, `at` the cell (i, j) of the pose.
+    """
+    order, first, nx, ny = cells
+    i, j = at
     px, py = pose[0], pose[1]
     c, s = math.cos(pose[2]), math.sin(pose[2])
     out = cap
@@ -200,14 +206,20 @@ def shape_clearance(points, poses, verts, half, circ, cap):
             continue
         out[p] = min(d - half, cap)
         if d - circ < cap:
-            out[p] = _polygon_clearance(points, order, first, nx, ny, i, j, poses[p], verts,
+            out[p] = _polygon_clearance(points, (order, first, nx, ny), (i, j), poses[p], verts,
                                         bound, cap)
     return nearest, out
 
 
 @njit(cache=True)
-def _polygon_clearance(points, order, first, nx, ny, i, j, pose, verts, bound, cap):
-    """Min of `cap` and the polygon's signed distance to the points within `bound` of `pose`."""
+def _polygon_clearance(points, cells, at, pose, verts, bound, cap):
+    """
+    Min of `cap` and the polygon's signed distance to the points within `bound` of `pose`.
+
+    `cells` is (order, first, nx, ny) of `_grid`, `at` the cell (i, j) of the pose.
+    """
+    order, first, nx, ny = cells
+    i, j = at
     px, py = pose[0], pose[1]
     c, s = math.cos(pose[2]), math.sin(pose[2])
     out = cap

@@ -126,17 +126,23 @@ def disc_stops(rel, c, s, radii, reach):
 
 
 @njit(cache=True)
-def candidate_steps(headings, n, theta, wide, tight, cos_h, sin_h, cos_t, sin_t, speed, want,
-                    quarter, goal_gap, reach, cx, cy):
+def candidate_steps(fan, layout, pose, goal_gap, reach):
     """
     Build eq. 14's candidates from their headings' free distances.
+
+    `fan` is (headings, wide, tight, cos_h, sin_h) per heading, `layout` (n, speed, want,
+    quarter) per candidate, `pose` (cx, cy, theta, cos_t, sin_t).
 
     Eq. 14's candidates from their headings' free distances: per heading of `headings` (h,)
     its `n` speeds, then waiting ('theta', free `reach`); the step available (the wide
     margin's free distance `wide`, or the tight one's `tight` where only that one leaves the
     least step, min(quarter, max(goal_gap, 0.02))), whether it is narrow and statically
-    admissible, and its end (cx, cy) + step (cos, sin). Mirrors `priority.build_candidates`.
+    admissible, and its end (cx, cy) + step (cos, sin). Mirrors `reference.motion.candidates`
+    (`priority.build_candidates`).
     """
+    headings, wide, tight, cos_h, sin_h = fan
+    n, speed, want, quarter = layout
+    cx, cy, theta, cos_t, sin_t = pose
     total = headings.size * n + 1
     heading, length, end = np.empty(total), np.empty(total), np.empty((total, 2))
     narrow, static_ok = np.empty(total, dtype=np.bool_), np.empty(total, dtype=np.bool_)
@@ -182,10 +188,13 @@ def clearance_timing(heading, speed, theta, turn_in_place, max_omega, v0, acc, t
 
 
 @njit(cache=True)
-def candidate_gaps(centre, cos_h, sin_h, speed, length, turn, turns, brake, cos_t, sin_t,
-                   times, future, radius):
+def candidate_gaps(centre, heading, candidates, timing, prediction):
     """
     Return each candidate's least gap to the predicted obstacles.
+
+    `heading` is the current heading's (cos_t, sin_t), `candidates` (cos_h, sin_h, speed,
+    length), `timing` (turn, turns, brake) of `clearance_timing`, `prediction` (times, future,
+    radius).
 
     Per candidate (c,): min over the predicted times and obstacles of the distance from the
     robot on the candidate to the predicted centre, minus that obstacle's radius at that time
@@ -194,6 +203,10 @@ def candidate_gaps(centre, cos_h, sin_h, speed, length, turn, turns, brake, cos_
     time-synchronised. Mirrors `priority.dynamic_clearance`; an obstacle whose bound
     max(|dx|, |dy|) - radius (never above the hypot) cannot lower the minimum is skipped.
     """
+    cos_t, sin_t = heading
+    cos_h, sin_h, speed, length = candidates
+    turn, turns, brake = timing
+    times, future, radius = prediction
     out = np.full(speed.size, np.inf)
     for c in range(speed.size):
         g = np.inf

@@ -313,10 +313,12 @@ def circle_counts(xy, bearing, cx, cy, radii, samples, area):
 
 
 @njit(cache=True)
-def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, seen, coast,
-                 dynamic, t, max_missed, max_coast):
+def prune_tracks(rows, segments, tracks, t, limits):
     """
     Update the matched tracks and flag the ones to drop, in place.
+
+    `segments` and `tracks` are the SEGMENTS and TRACKS tuples (records.py); `limits` is
+    (max_missed, max_coast).
 
     The bookkeeping of `ObstacleTracker._spawn_and_prune` before the arrays are compacted, in
     place: a track matched to segment s (rows[s] >= 0) takes its centroid and radius, grows
@@ -327,6 +329,9 @@ def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, se
     the kept flags (m,) and the segments that start tracks; `rows` is remapped in place to
     the compacted rows (new tracks after the kept ones, in segment order).
     """
+    xy, _, _, centroid, seg_radius, _ = segments
+    _, centre, _, _, radius, age, missed, dynamic, _, _, _, _, coast, seen = tracks
+    max_missed, max_coast = limits
     m, n_seg = centre.shape[0], rows.shape[0]
     is_seen = np.zeros(m, np.bool_)
     for s in range(n_seg):
@@ -364,10 +369,12 @@ def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, se
 
 
 @njit(cache=True)
-def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, cov, radius,
-                   age, missed, dynamic, still, still_run, anchor, suspect, coast, seen, t):
+def compact_tracks(keep, next_id, new, p0, tracks, t):
     """
     Return the track arrays with the kept rows and the new tracks.
+
+    `tracks` is a TRACKS tuple (records.py), `new` the new tracks' (centroid, radius); the
+    result is a TRACKS tuple.
 
     The track arrays with the rows `keep` kept, then one new track per segment (centroid,
     radius) with the ids from `next_id`, covariance p0 and everything else zero (age 1); a
@@ -375,6 +382,9 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
     track has no suspect measurement (NaN) and was last seen (`seen`, [s]) at `t`.
     Mirrors the concatenations of `ObstacleTracker._spawn_and_prune`.
     """
+    centroid, radius_new = new
+    (ids, centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor, suspect,
+     coast, seen) = tracks
     rows = np.flatnonzero(keep)
     n, k = rows.size, centroid.shape[0]
     out = (np.empty(n + k, np.int64), np.empty((n + k, 2)), np.zeros((n + k, 2)),
@@ -396,10 +406,9 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
 
 
 @njit(cache=True)
-def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor,
-                    t, still_scans, small_radius, speeds):
+def classify_tracks(tracks, t, still_scans, small_radius, speeds):
     """
-    Return the moving and predicted flags per track.
+    Return the moving and predicted flags per track (`tracks`: a TRACKS tuple, records.py).
 
     Moving and predicted flags per track; settled tracks' velocities zeroed and the anchors of
     runs of unmoved scans that start now set (centre, t), in place. speeds = (dynamic speed,
@@ -407,6 +416,7 @@ def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still
     now, faster than this and than 3 sigma, is predicted). Mirrors `ObstacleTracker._classify`
     (its NumPy definition: test_mld_kernels.test_track_bookkeeping_equals_its_numpy_definition).
     """
+    _, centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor, _, _, _ = tracks
     dynamic_speed, confidence, static_speed, young_speed = speeds
     m = centre.shape[0]
     moving_out, predicted = np.zeros(m, np.bool_), np.zeros(m, np.bool_)
@@ -469,10 +479,12 @@ def body_discs(xy, start, count, centroid, ox, oy):
 
 
 @njit(cache=True)
-def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, prev_row,
-                      prev_end, prev_free, tracks):
+def end_displacements(segments, matched, before, previous, tracks):
     """
     Return the alignment's prior displacement per matched segment.
+
+    `segments`: a SEGMENTS tuple (records.py); `matched`: (segs, rows); `previous`: the
+    previous scan's segments (prev_row, prev_end, prev_free); `tracks`: the number of tracks.
 
     The alignment's prior per matched segment `segs` (track rows `rows`, previous centroids
     `before` per track row): the displacement of its centroid, or, where exactly one of its
@@ -481,6 +493,9 @@ def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, 
     Mirrors `reference.tracks.end_displacements` (mean over the ends free in both,
     (s0 u0 + s1 u1) / (u0 + u1), of the segments with one such end and not two).
     """
+    xy, start, count, centroid, _, end_free = segments
+    segs, rows = matched
+    prev_row, prev_end, prev_free = previous
     k = segs.size
     out = np.empty((k, 2))
     at = np.full(tracks, -1, np.int64)
@@ -555,17 +570,21 @@ def association_costs(seg_centroid, seg_radius, centre, radius, gate):
 
 
 @njit(cache=True)
-def carve_cuts(xy, start, count, centroid, radius, centres, radii, min_points, margin, depth,
-               seam, reach):
+def carve_cuts(segments, discs, min_points, constants):
     """
     Return the cuts that carve the track discs out of the segments.
 
-    The cuts (first points of new segments, unsorted, with repeats) that carve the discs
-    (`centres`, `radii`) out of the segments (`start`, `count`, `centroid`, `radius`) they are
-    merged into, with the constants of `segmentation.carve_starts` (margin CARVE_MARGIN,
-    depth CARVE_DEPTH, seam CARVE_SEAM, reach CARVE_REACH). Mirrors `reference.scan.carve_starts`
-    (same comparisons, medians and first maxima).
+    `segments`: (xy, start, count, centroid, radius); `discs`: (centres, radii);
+    `constants`: (margin, depth, seam, reach). The cuts (first points of new segments,
+    unsorted, with repeats) that carve the discs (`centres`, `radii`) out of the segments
+    (`start`, `count`, `centroid`, `radius`) they are merged into, with the constants of
+    `segmentation.carve_starts` (margin CARVE_MARGIN, depth CARVE_DEPTH, seam CARVE_SEAM,
+    reach CARVE_REACH). Mirrors `reference.scan.carve_starts` (same comparisons, medians and
+    first maxima).
     """
+    xy, start, count, centroid, radius = segments
+    centres, radii = discs
+    margin, depth, seam, reach = constants
     k, m = centres.shape[0], start.shape[0]
     cuts = np.empty(16, dtype=np.int64)  # grown by _push
     nc = 0

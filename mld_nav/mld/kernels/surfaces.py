@@ -65,8 +65,7 @@ def _bearings_in_order(angles, ranges):
 
 
 @njit(cache=True)
-def surface_memory_update(key, xy, seen, new_xy, t, max_age, cell, ox, oy, angles, ranges,
-                          increment, through, max_points):
+def surface_memory_update(memory, new_xy, t, scan, limits):
     """
     Return the surface memory after a scan.
 
@@ -76,8 +75,12 @@ def surface_memory_update(key, xy, seen, new_xy, t, max_age, cell, ox, oy, angle
     free `ranges`, from (ox, oy), that runs that far past them); then every point of
     `new_xy` takes its cell (of side `cell`; the last of a cell seen now wins, and it
     replaces the one remembered there), and if more than `max_points` remain the oldest go.
-    Returns the new (key, xy, seen), sorted by key.
+    Returns the new (key, xy, seen), sorted by key. Grouped: `memory` is (key, xy, seen),
+    `scan` (ox, oy, angles, ranges, increment), `limits` (max_age, cell, through, max_points).
     """
+    key, xy, seen = memory
+    ox, oy, angles, ranges, increment = scan
+    max_age, cell, through, max_points = limits
     m, n_a = key.size, angles.size
     angles, ranges = _bearings_in_order(angles, ranges)
     keep = np.empty(m, dtype=np.bool_)

@@ -80,8 +80,7 @@ def wavefront_aim(heur, w, fi, fj, reach, lower):
 
 
 @njit(cache=True)
-def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, floats, targets,
-           diagonal_half, blocked_cost):
+def settle(grid, state, targets, diagonal_half, blocked_cost):
     """
     Settle wavefront labels until those of the targets are final.
 
@@ -103,7 +102,10 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
     entries, entries (cell, label, next), overflow (cell, label), [free entry, entries used,
     overflow size, bucket], [key of bucket 0, bucket width]. One loop on purpose: with the
     relaxation or the queueing in their own functions it ran 2-4x slower (not inlined).
+    Grouped: `grid` is (cost, blocked), `state` the list of `wavefront_state` as a tuple.
     """
+    cost, blocked = grid
+    heur, dist, done, head, entries, overflow, ints, floats = state
     h, w = cost.shape
     c, wall = cost.ravel(), blocked.ravel()
     cell, label, after = entries
@@ -121,8 +123,7 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
         while k < BUCKETS and head[k] < 0:
             k += 1
         if k == BUCKETS:
-            free, used, spill, base = _refill(heur, dist, done, head, entries, overflow, free,
-                                              used, spill, base, width)
+            free, used, spill, base = _refill(state, free, used, spill, base, width)
             if spill < 0:
                 spill, k = 0, 0
                 break
@@ -193,8 +194,14 @@ def _bucket(value, base, width):
 
 
 @njit(cache=True)
-def _queue(dist, done, head, entries, overflow, free, used, spill, b, v, d):
-    """Queue cell v with label d in bucket b, or in the overflow (`settle` does it inline)."""
+def _queue(state, counts, b, v, d):
+    """
+    Queue cell v with label d in bucket b, or in the overflow (`settle` does it inline).
+
+    `state` as `settle`'s, `counts` (free, used, spill); returns the new counts.
+    """
+    _, dist, done, head, entries, overflow, _, _ = state
+    free, used, spill = counts
     if b >= BUCKETS:
         if spill == overflow[0].size:
             spill = _drop_stale(dist, done, overflow, spill)
@@ -249,13 +256,14 @@ def _compact(dist, done, head, entries):
 
 
 @njit(cache=True)
-def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, width):
+def _refill(state, free, used, spill, base, width):
     """
     Restart the empty ring at the least live overflow key.
 
     The ring is empty: restart it at the least live overflow key; returns free, used,
-    overflow size (-1: nothing left) and the new key of bucket 0.
+    overflow size (-1: nothing left) and the new key of bucket 0. `state` as `settle`'s.
     """
+    heur, dist, done, _, _, overflow, _, _ = state
     keep, low = 0, np.inf
     for p in range(spill):
         v, d = overflow[0][p], overflow[1][p]
@@ -268,7 +276,7 @@ def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, 
     spill = 0
     for p in range(keep):
         v, d = overflow[0][p], overflow[1][p]
-        free, used, spill = _queue(dist, done, head, entries, overflow, free, used, spill,
+        free, used, spill = _queue(state, (free, used, spill),
                                    _bucket(d + heur[v], low, width), v, d)
     return free, used, spill, low
 
@@ -300,10 +308,12 @@ def _cell_cost(dist, penalty, inflation, soft, blocked_cost):
 
 
 @njit(cache=True)
-def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, back, wall_xy,
-                  needed, mark, touched, before):
+def memory_update(grid, beams, samples, back, wall_xy, scratch):
     """
     Add one scan to the occupancy counts, in place.
+
+    `grid` is (hits, origin, cell, needed), `beams` (sensor, cos_a, sin_a, ranges), `scratch`
+    (mark, touched, before).
 
     One scan into the occupancy counts `hits` (h, w), in place: every cell the beams cross at
     `samples` [m] short of their range minus `back` loses one hit (once per scan), then every
@@ -313,6 +323,9 @@ def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, bac
     bool: scratch. Mirrors `ScanMemory.update` (its fancy-indexed writes touch each cell once,
     its wall cells `ScanMemory.cells`).
     """
+    hits, origin, cell, needed = grid
+    sensor, cos_a, sin_a, ranges = beams
+    mark, touched, before = scratch
     h, w = hits.shape
     flat = hits.ravel()
     n = 0

@@ -14,24 +14,24 @@
 
 """The velocity filter's textbook forms (np.linalg), and its measurements in NumPy."""
 
-from mld_nav.mld.alignment import ANCHOR_NOISE, prior_term
 from mld_nav.mld.kernels.filter import (shift_covariances, TURN_COS, TURN_SPEED,
                                         TURN_SPEED_RATIO, TURN_VARIANCE)
-from mld_nav.mld.tracking import CENTROID_NOISE, EXTENT_CHANGE
 import numpy as np
 
 EYE = np.eye(2)[None]
 
 
-def kalman_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, max_speed):
+def kalman_update(state, ok, measured, pending, pair_q, max_speed):
     """
     Run the filter with np.linalg.inv, slogdet and batched products, on copies.
 
     Returns (vel, cov, coast, suspect) and how many rows the turn rule restarted (not back
-    from clutter). `ok` selects the measured rows. Equal to `kernels.kalman_update` to
-    rounding, not bit for bit (LAPACK's inverse and BLAS's products).
+    from clutter). `ok` selects the measured rows (a mask, or the rows); the other arguments
+    as `kernels.kalman_update`. Equal to it to rounding, not bit for bit (LAPACK's inverse
+    and BLAS's products).
     """
-    vel, cov, coast, suspect = vel.copy(), cov.copy(), coast.copy(), suspect.copy()
+    vel, cov, coast, suspect = (a.copy() for a in state)
+    z, meas_cov = measured
     p, v, zk, rk = cov[ok], vel[ok], z[ok], meas_cov[ok]
 
     def nis(e, s_inv):
@@ -73,30 +73,32 @@ def kalman_update(vel, cov, coast, suspect, ok, z, meas_cov, pending, pair_q, ma
     return vel, cov, coast, suspect, turns
 
 
-def velocity_measurements(ok, z, info, range_var, inv_dt2, segs, rows, seg_radius,
-                          track_radius, end_free, missed, seen, centre, vel, centroid, t,
-                          seen_velocity, dt):
+def velocity_measurements(measured, info, matched, segments, tracks, seen_velocity, t, noise):
     """
     Return the tracker's three velocity measurements (on copies): ok, z, covariances.
 
     The alignment's shift covariance is the kernel's (`shift_covariances`, checked against its
-    inverse form by `shift_covariances_inverse`).
+    inverse form by `shift_covariances_inverse`). Arguments as `kernels.velocity_measurements`.
     """
-    ok, z = ok.copy(), z.copy()
+    ok, z = (a.copy() for a in measured)
+    segs, rows = matched
+    _, _, _, centroid, seg_radius, end_free = segments
+    _, centre, vel, _, track_radius, _, missed, _, _, _, _, _, _, seen = tracks
+    range_var, extra, inv_dt2, extent_change, centroid_var2, anchor_var = noise
     scale = np.full(info.shape[0], inv_dt2)
-    scale[rows] *= 1.0 + ((seg_radius[segs] - track_radius[rows]) / EXTENT_CHANGE) ** 2
-    cov = shift_covariances(info, ok, range_var, prior_term(range_var), scale)
+    scale[rows] *= 1.0 + ((seg_radius[segs] - track_radius[rows]) / extent_change) ** 2
+    cov = shift_covariances(info, ok, range_var, extra, scale)
     whole = end_free[segs].all(axis=1)
     back = (missed[rows] >= 1) & ~ok[rows] & whole
     r, s = rows[back], segs[back]
     gap = t - seen[r]
     z[r] = (centroid[s] - (centre[r] - vel[r] * gap[:, None])) / gap[:, None]
-    cov[r] = (2.0 * CENTROID_NOISE ** 2 / gap ** 2).reshape(-1, 1, 1) * EYE
+    cov[r] = (centroid_var2 / gap ** 2).reshape(-1, 1, 1) * EYE
     ok[r] = True
     half = ~ok[rows] & (missed[rows] == 0) & ~whole
     r = rows[half]
     z[r] = seen_velocity[r]
-    cov[r] = (ANCHOR_NOISE / dt) ** 2 * EYE
+    cov[r] = anchor_var * EYE
     ok[r] = True
     return ok, z, cov
 

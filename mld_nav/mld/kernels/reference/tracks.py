@@ -17,9 +17,11 @@
 import numpy as np
 
 
-def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, seen, coast,
-                 dynamic, t, max_missed, max_coast):
-    """Return the tracker's bookkeeping before compaction, on copies."""
+def prune_tracks(rows, segments, tracks, t, limits):
+    """Return the tracker's bookkeeping before compaction, on copies (`kernels.prune_tracks`)."""
+    xy, _, _, centroid, seg_radius, _ = segments
+    _, centre, _, _, radius, age, missed, dynamic, _, _, _, _, coast, seen = tracks
+    max_missed, max_coast = limits
     rows, centre, radius, age, missed, seen, coast = (
         a.copy() for a in (rows, centre, radius, age, missed, seen, coast))
     matched = rows >= 0
@@ -44,13 +46,13 @@ def prune_tracks(rows, centroid, seg_radius, xy, centre, radius, age, missed, se
     return keep, new, rows, centre, radius, age, missed, seen, coast
 
 
-def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor,
-                    t, still_scans, small_radius, speeds):
+def classify_tracks(tracks, t, still_scans, small_radius, speeds):
     """
     Return the moving and predicted flags, the velocities and the anchors (on copies).
 
-    `ObstacleTracker._classify` and its settling test; `speeds` as `kernels.classify_tracks`.
+    `ObstacleTracker._classify` and its settling test; arguments as `kernels.classify_tracks`.
     """
+    _, centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor, _, _, _ = tracks
     dynamic_speed, confidence, static_speed, young_speed = speeds
     vel, anchor = vel.copy(), anchor.copy()
     speed = np.hypot(vel[:, 0], vel[:, 1])
@@ -70,9 +72,11 @@ def classify_tracks(centre, vel, cov, radius, age, missed, dynamic, still, still
     return moving_out, predicted, vel, anchor
 
 
-def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, cov, radius,
-                   age, missed, dynamic, still, still_run, anchor, suspect, coast, seen, t):
+def compact_tracks(keep, next_id, new, p0, tracks, t):
     """Return the kept rows of the track arrays followed by one new track per segment."""
+    centroid, radius_new = new
+    (ids, centre, vel, cov, radius, age, missed, dynamic, still, still_run, anchor, suspect,
+     coast, seen) = tracks
     k = centroid.shape[0]
     kept = (ids, centre, vel, cov, radius, age, missed, dynamic, still,
             np.where(still, still_run + 1, 0), anchor, suspect, coast, seen)
@@ -82,14 +86,17 @@ def compact_tracks(keep, next_id, centroid, radius_new, p0, ids, centre, vel, co
     return tuple(np.concatenate((a[keep], b)) for a, b in zip(kept, added))
 
 
-def end_displacements(centroid, before, xy, start, count, end_free, segs, rows, prev_row,
-                      prev_end, prev_free, tracks):
+def end_displacements(segments, matched, before, previous, tracks):
     """
     Return the alignment's prior displacement per matched segment.
 
     `ObstacleTracker._displacement`: the mean over the ends free in both scans of the
-    segments with one such end and not two, else the centroid's displacement.
+    segments with one such end and not two, else the centroid's displacement. Arguments as
+    `kernels.end_displacements`.
     """
+    xy, start, count, centroid, _, end_free = segments
+    segs, rows = matched
+    prev_row, prev_end, prev_free = previous
     out = centroid[segs] - before[rows]
     at = np.full(tracks, -1, dtype=np.int64)
     at[prev_row[prev_row >= 0]] = np.flatnonzero(prev_row >= 0)
