@@ -534,14 +534,16 @@ def test_the_surface_memory_drops_its_oldest_points_beyond_its_cap():
     from mld_nav.mld.kernels import surface_memory_update
 
     xy = np.stack((np.arange(5) + 0.05, np.full(5, 0.05)), axis=1)  # one per 0.1 m cell
-    key, _, seen = surface_memory_update(np.zeros(0, dtype=np.int64), np.zeros((0, 2)),
-                                         np.zeros(0), xy, 0.0, 30.0, 0.1, 0.0, 0.0,
-                                         np.zeros(0), np.zeros(0), 0.01, 0.3, 100)
+    key, _, seen = surface_memory_update((np.zeros(0, dtype=np.int64), np.zeros((0, 2)),
+                                          np.zeros(0)), xy, 0.0,
+                                         (0.0, 0.0, np.zeros(0), np.zeros(0), 0.01),
+                                         (30.0, 0.1, 0.3, 100))
     assert key.size == 5 and np.all(np.diff(key) > 0)
     seen = np.array([4.0, 0.0, 3.0, 1.0, 2.0])  # as if seen at these times
     # a scan at t = 5 that sees the second point again, with a cap of 3 points
-    key, kept, seen = surface_memory_update(key, xy, seen, xy[1:2] + 0.01, 5.0, 30.0, 0.1,
-                                            0.0, 0.0, np.zeros(0), np.zeros(0), 0.01, 0.3, 3)
+    key, kept, seen = surface_memory_update((key, xy, seen), xy[1:2] + 0.01, 5.0,
+                                            (0.0, 0.0, np.zeros(0), np.zeros(0), 0.01),
+                                            (30.0, 0.1, 0.3, 3))
     assert np.array_equal(seen, [4.0, 5.0, 3.0])  # the two oldest (1 and 2) went
     assert np.array_equal(kept, [xy[0], xy[1] + 0.01, xy[2]])
 
