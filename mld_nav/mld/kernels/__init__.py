@@ -33,22 +33,24 @@ kernel once per process.
 
 from __future__ import annotations
 
+from mld_nav.mld.kernels.carve import carve_cuts
 from mld_nav.mld.kernels.filter import kalman_update, shift_covariances, velocity_measurements
 from mld_nav.mld.kernels.grid import footprint_clearance, shape_clearance
+from mld_nav.mld.kernels.memory import (line_blocked, memory_update, surface_samples,
+                                        wall_costs, wavefront_costs)
 from mld_nav.mld.kernels.motion import (bounce_predictions, candidate_gaps, candidate_steps,
                                         clearance_timing, disc_stops, fan_outcome, path_gaps,
                                         rollout)
 from mld_nav.mld.kernels.records import new_tracks, segment_arrays, SEGMENTS, TRACKS
-from mld_nav.mld.kernels.scan import (align_icp, association_costs, body_discs, carve_cuts,
-                                      circle_counts, classify_tracks, compact_tracks,
-                                      end_displacements, prune_tracks, scan_points,
-                                      segment_breaks, segment_stats, silhouette_flags,
-                                      still_residuals, surface_chords)
+from mld_nav.mld.kernels.scan import (align_icp, circle_counts, scan_points, still_residuals,
+                                      surface_chords)
+from mld_nav.mld.kernels.segments import (body_discs, segment_breaks, segment_stats,
+                                          silhouette_flags)
 from mld_nav.mld.kernels.surfaces import surface_memory_update
 from mld_nav.mld.kernels.sweep import polygon_stops
-from mld_nav.mld.kernels.wavefront import (line_blocked, memory_update, settle, surface_samples,
-                                           wall_costs, wavefront_aim, wavefront_costs,
-                                           wavefront_state)
+from mld_nav.mld.kernels.tracks import (association_costs, classify_tracks, compact_tracks,
+                                        end_displacements, prune_tracks)
+from mld_nav.mld.kernels.wavefront import settle, wavefront_aim, wavefront_state
 import numpy as np
 
 __all__ = ['footprint_clearance', 'shape_clearance', 'candidate_steps', 'clearance_timing',
