@@ -1,5 +1,19 @@
+# Copyright 2026 mld_nav maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The scan memory: occupancy updates and the bucket-queue wavefront (escape.py).
+The scan memory's bucket-queue wavefront search (escape.py); its costs are memory.py's.
 
 numba kernels; see the package docstring for what they promise.
 """
@@ -8,11 +22,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
-__all__ = ['wavefront_state', 'wavefront_aim', 'settle', 'wavefront_costs', 'wall_costs',
-           'memory_update', 'line_blocked', 'surface_samples']
+__all__ = ['wavefront_state', 'wavefront_aim', 'settle']
 
 
 BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in an overflow)
@@ -20,6 +33,8 @@ BUCKETS = 2048  # label buckets of the wavefront's queue (farther labels wait in
 
 def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> list:
     """
+    Start a wavefront search from cell `src`.
+
     A wavefront search from cell `src` (flat index) over the grid `cost`: see `settle`; its
     heuristic is zero (Dijkstra) until `wavefront_aim` aims it. `reuse` may give a previous
     state of the same grid, whose arrays are then reset and reused.
@@ -49,6 +64,8 @@ def wavefront_state(cost: np.ndarray, src: int, reuse: list | None = None) -> li
 @njit(cache=True)
 def wavefront_aim(heur, w, fi, fj, reach, lower):
     """
+    Set the search's heuristic toward a cell, in place.
+
     The search's heuristic (`settle`), in place over the flat grid `heur` of width `w`:
     lower x max(0, distance [cells] to the cell (fi, fj) - reach). With `lower` below the
     least edge cost per cell of length, it never overestimates what is left of a path to a cell
@@ -62,9 +79,10 @@ def wavefront_aim(heur, w, fi, fj, reach, lower):
 
 
 @njit(cache=True)
-def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, floats, targets,
-           diagonal_half, blocked_cost):
+def settle(grid, state, targets, diagonal_half, blocked_cost):
     """
+    Settle wavefront labels until those of the targets are final.
+
     Wavefront labels [cells] (priority 1, eq. 15, through the scan memory): the least path
     costs over the 8-connected grid from the source, found as far as the labels of `targets`
     (flat indices) are final, resumed from where the last call stopped. An edge costs half its
@@ -83,7 +101,10 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
     entries, entries (cell, label, next), overflow (cell, label), [free entry, entries used,
     overflow size, bucket], [key of bucket 0, bucket width]. One loop on purpose: with the
     relaxation or the queueing in their own functions it ran 2-4x slower (not inlined).
+    Grouped: `grid` is (cost, blocked), `state` the list of `wavefront_state` as a tuple.
     """
+    cost, blocked = grid
+    heur, dist, done, head, entries, overflow, ints, floats = state
     h, w = cost.shape
     c, wall = cost.ravel(), blocked.ravel()
     cell, label, after = entries
@@ -101,8 +122,7 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
         while k < BUCKETS and head[k] < 0:
             k += 1
         if k == BUCKETS:
-            free, used, spill, base = _refill(heur, dist, done, head, entries, overflow, free,
-                                              used, spill, base, width)
+            free, used, spill, base = _refill(state, free, used, spill, base, width)
             if spill < 0:
                 spill, k = 0, 0
                 break
@@ -151,13 +171,15 @@ def settle(cost, blocked, heur, dist, done, head, entries, overflow, ints, float
 @njit(cache=True)
 def _verdict_key(c, heur, dist, v, least):
     """
+    Return the key the queue must pass for the label of `v` to be final.
+
     The key the queue must pass for the label of target `v` to be final (`settle`): its label
     + heur, less what the last edge into it costs at least beyond what the heuristic counts:
     a path from a queued cell y ends with an edge from a neighbour n, and costs at least
     (label of y + heur[y]) - heur[v] - 1.5 x `least` (heur changes by at most 0.99 x 1.41 x
     the least cell cost between n and v) + (least + c[v]) / 2 (the edge). Inside a wall that
     is about 500: a candidate there is settled as soon as those beside it are, where without
-    it the search went on over the whole grid first (ninth session: 0.8 ms a refresh).
+    it the search would go on over the whole grid first (about 0.8 ms a refresh).
     """
     return dist[v] + heur[v] - max(0.5 * (least + c[v]) - 1.5 * least, 0.0)
 
@@ -171,8 +193,14 @@ def _bucket(value, base, width):
 
 
 @njit(cache=True)
-def _queue(dist, done, head, entries, overflow, free, used, spill, b, v, d):
-    """Queue cell v with label d in bucket b, or in the overflow (`settle` does it inline)."""
+def _queue(state, counts, b, v, d):
+    """
+    Queue cell v with label d in bucket b, or in the overflow (`settle` does it inline).
+
+    `state` as `settle`'s, `counts` (free, used, spill); returns the new counts.
+    """
+    _, dist, done, head, entries, overflow, _, _ = state
+    free, used, spill = counts
     if b >= BUCKETS:
         if spill == overflow[0].size:
             spill = _drop_stale(dist, done, overflow, spill)
@@ -227,11 +255,14 @@ def _compact(dist, done, head, entries):
 
 
 @njit(cache=True)
-def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, width):
+def _refill(state, free, used, spill, base, width):
     """
+    Restart the empty ring at the least live overflow key.
+
     The ring is empty: restart it at the least live overflow key; returns free, used,
-    overflow size (-1: nothing left) and the new key of bucket 0.
+    overflow size (-1: nothing left) and the new key of bucket 0. `state` as `settle`'s.
     """
+    heur, dist, done, _, _, overflow, _, _ = state
     keep, low = 0, np.inf
     for p in range(spill):
         v, d = overflow[0][p], overflow[1][p]
@@ -244,162 +275,6 @@ def _refill(heur, dist, done, head, entries, overflow, free, used, spill, base, 
     spill = 0
     for p in range(keep):
         v, d = overflow[0][p], overflow[1][p]
-        free, used, spill = _queue(dist, done, head, entries, overflow, free, used, spill,
+        free, used, spill = _queue(state, (free, used, spill),
                                    _bucket(d + heur[v], low, width), v, d)
     return free, used, spill, low
-
-
-@njit(cache=True)
-def wavefront_costs(dist, penalty, inflation, soft, blocked_cost):
-    """
-    Per cell (h, w): the cost 1 + penalty + (blocked_cost where the wall distance `dist` [m]
-    is within `inflation`, else 4 min(max((soft - dist) / soft, 0), 1)) and whether it is
-    blocked. Mirrors the costs of `ScanMemory.refresh`.
-    """
-    h, w = dist.shape
-    cost, blocked = np.empty((h, w)), np.empty((h, w), dtype=np.bool_)
-    for i in range(h):
-        for j in range(w):
-            cost[i, j], blocked[i, j] = _cell_cost(dist[i, j], penalty[i, j], inflation, soft,
-                                                   blocked_cost)
-    return cost, blocked
-
-
-@njit(cache=True, inline='always')
-def _cell_cost(dist, penalty, inflation, soft, blocked_cost):
-    """One cell's (cost, blocked) of `wavefront_costs`, at wall distance `dist` [m]."""
-    blocked = dist <= inflation
-    near_wall = min(max((soft - dist) / max(soft, 1e-9), 0.0), 1.0) * 4.0
-    return 1.0 + penalty + (blocked_cost if blocked else near_wall), blocked
-
-
-@njit(cache=True)
-def memory_update(hits, origin, cell, sensor, cos_a, sin_a, ranges, samples, back, wall_xy,
-                  needed, mark, touched, before):
-    """
-    One scan into the occupancy counts `hits` (h, w), in place: every cell the beams cross at
-    `samples` [m] short of their range minus `back` loses one hit (once per scan), then every
-    cell in the grid holding a wall point of `wall_xy` (k, 2) [m] gains two (at most 8).
-    Returns whether a touched cell changed sides of `needed` (occupied or not). `mark`
-    (h * w,) int: scratch, 0 outside a call; `touched` (h * w,) int and `before` (h * w,)
-    bool: scratch. Mirrors `ScanMemory.update` (its fancy-indexed writes touch each cell once,
-    its wall cells `ScanMemory.cells`).
-    """
-    h, w = hits.shape
-    flat = hits.ravel()
-    n = 0
-    for b in range(ranges.size):
-        for k in range(samples.size):
-            if not samples[k] < ranges[b] - back:
-                break
-            cx = math.floor((sensor[0] + samples[k] * cos_a[b] - origin[0]) / cell)
-            cy = math.floor((sensor[1] + samples[k] * sin_a[b] - origin[1]) / cell)
-            if cx < 0 or cy < 0 or cx >= w or cy >= h or mark[cy * w + cx]:
-                continue
-            c = cy * w + cx
-            mark[c], touched[n], before[n] = 1, c, flat[c] >= needed
-            n += 1
-            flat[c] = max(flat[c] - 1, 0)
-    for q in range(wall_xy.shape[0]):
-        wj = math.floor((wall_xy[q, 0] - origin[0]) / cell)
-        wi = math.floor((wall_xy[q, 1] - origin[1]) / cell)
-        if wj < 0 or wi < 0 or wj >= w or wi >= h:
-            continue
-        c = wi * w + wj
-        if mark[c] == 2:
-            continue
-        if mark[c] == 0:
-            touched[n], before[n] = c, flat[c] >= needed
-            n += 1
-        mark[c] = 2
-        flat[c] = min(flat[c] + 2, 8)
-    changed = False
-    for q in range(n):
-        changed |= before[q] != (flat[touched[q]] >= needed)
-        mark[touched[q]] = 0
-    return changed
-
-
-@njit(cache=True)
-def line_blocked(hits, needed, origin, cell, a, b, clearance):
-    """
-    Whether the centre of an occupied cell (hits >= needed) of the grid `hits` (h, w) lies
-    within `clearance` [m] of the segment a-b [m]: only the cells of the segment's bounding
-    box grown by `clearance` are looked at. Mirrors `ScanMemory.blocked_line` as it was in
-    NumPy (over every occupied cell's centre), up to the rounding of its products.
-    """
-    h, w = hits.shape
-    abx, aby = b[0] - a[0], b[1] - a[1]
-    den = max(abx * abx + aby * aby, 1e-12)
-    j0 = max(int(math.floor((min(a[0], b[0]) - clearance - origin[0]) / cell)) - 1, 0)
-    j1 = min(int(math.floor((max(a[0], b[0]) + clearance - origin[0]) / cell)) + 1, w - 1)
-    i0 = max(int(math.floor((min(a[1], b[1]) - clearance - origin[1]) / cell)) - 1, 0)
-    i1 = min(int(math.floor((max(a[1], b[1]) + clearance - origin[1]) / cell)) + 1, h - 1)
-    for i in range(i0, i1 + 1):
-        y = origin[1] + (i + 0.5) * cell
-        for j in range(j0, j1 + 1):
-            if hits[i, j] < needed:
-                continue
-            x = origin[0] + (j + 0.5) * cell
-            t = min(max(((x - a[0]) * abx + (y - a[1]) * aby) / den, 0.0), 1.0)
-            if math.hypot(a[0] + t * abx - x, a[1] + t * aby - y) < clearance:
-                return True
-    return False
-
-
-@njit(cache=True)
-def wall_costs(hits, needed, penalty, cell, k, rmax, inflation, soft, blocked_cost):
-    """
-    The wavefront's costs and blocked cells (`wavefront_costs`) of the occupancy `hits` (h, w)
-    (a cell is occupied with `needed` hits or more), from the wall distance within reach: per
-    cell the least di^2 + dj^2 <= rmax over the occupied cells at offset (di, dj),
-    |di|, |dj| <= k, as sqrt(.) x cell (inf beyond, where the costs do not depend on it). In
-    one pass, without the grid-sized temporaries; bit for bit `wavefront_costs` of the
-    distance transform within reach (test_mld_fast_paths.py). Mirrors `escape._wall_costs`.
-    """
-    h, w = hits.shape
-    d2 = np.full(h * w, np.inf)
-    for oi in range(h):
-        for oj in range(w):
-            if hits[oi, oj] < needed:
-                continue
-            for di in range(-k, k + 1):
-                a = oi + di
-                if a < 0 or a >= h:
-                    continue
-                for dj in range(-k, k + 1):
-                    r2 = di * di + dj * dj
-                    b = oj + dj
-                    if r2 <= rmax and 0 <= b < w:
-                        d2[a * w + b] = min(d2[a * w + b], float(r2))
-    cost, blocked = np.empty((h, w)), np.empty((h, w), dtype=np.bool_)
-    for i in range(h):
-        for j in range(w):
-            cost[i, j], blocked[i, j] = _cell_cost(math.sqrt(d2[i * w + j]) * cell,
-                                                   penalty[i, j], inflation, soft, blocked_cost)
-    return cost, blocked
-
-
-@njit(cache=True)
-def surface_samples(xy, label, spacing, max_gap):
-    """
-    The points, then samples a + (i / n) (b - a), i < n = ceil(|b - a| / spacing), along each
-    chord a -> b between consecutive points of one segment no longer than `max_gap`.
-    Mirrors `escape.surface_samples`.
-    """
-    n = xy.shape[0]
-    count = np.zeros(n - 1, dtype=np.int64)
-    for k in range(n - 1):
-        length = math.hypot(xy[k + 1, 0] - xy[k, 0], xy[k + 1, 1] - xy[k, 1])
-        if label[k + 1] == label[k] and label[k + 1] >= 0 and length <= max_gap:
-            count[k] = math.ceil(length / spacing)
-    out = np.empty((n + count.sum(), 2))
-    out[:n] = xy
-    q = n
-    for k in range(n - 1):
-        for i in range(count[k]):
-            f = i / count[k]
-            out[q, 0] = xy[k, 0] + f * (xy[k + 1, 0] - xy[k, 0])
-            out[q, 1] = xy[k, 1] + f * (xy[k + 1, 1] - xy[k, 1])
-            q += 1
-    return out
