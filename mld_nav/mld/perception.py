@@ -72,8 +72,8 @@ def scan_to_points(scan: Scan, pose: Pose2D, t: float) -> ScanPoints:
     """
     Return the valid returns of `scan` as odometry-frame points (beam order kept).
 
-    Compiled: kernels.scan_points; its definition, in NumPy, is `plain_scan_to_points` in
-    test_mld_kernels_scan.py.
+    Compiled: kernels.scan_points; its definition, in NumPy, is
+    `kernels.reference.scan.scan_to_points`.
     """
     r = np.ascontiguousarray(scan.ranges, dtype=float)
     inc = abs(scan.angle_increment)

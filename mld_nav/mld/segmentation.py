@@ -136,7 +136,7 @@ def carve_starts(xy: np.ndarray, start: np.ndarray, count: np.ndarray, centroid:
 
     A carved piece keeps `min_points` points at least (a remainder with fewer is dropped as
     noise, as any). `xy`: the points in the segments' order. Compiled: kernels.carve_cuts
-    (its NumPy definition is test_mld_kernels_scan.py's `plain_carve_starts`).
+    (its NumPy definition is `kernels.reference.scan.carve_starts`).
     """
     f = np.ascontiguousarray
     cuts = kernels.carve_cuts((f(xy, dtype=float), f(start, dtype=np.int64),
