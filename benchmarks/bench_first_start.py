@@ -100,7 +100,7 @@ def first_answers(prefix: pathlib.Path, ns: str, limit: float = 180.0) -> tuple[
     k = 0
     try:
         while time.perf_counter() - t0 < limit and math.isnan(moving):
-            t = 1.0 + 0.2 * k
+            t = time.time()  # stamps judged against the node's clock (stamp_tolerance)
             odom_pub.publish(odometry_to_msg(Pose2D(), Twist2D(), t,
                                              child_frame_id='base_footprint'))
             scan_pub.publish(scan_to_msg(Scan(np.full(360, 2.5), 0.0, math.pi / 180, 0.12,
@@ -180,8 +180,11 @@ def main(argv=None) -> int:
             print(f'{kind:<10} {signal.Signals(sig).name:<8} {after:>12.2f} {delay:>12.3f} '
                   f'{rc:>6}')
         worst = max(r[3] for r in rows)
+        # status 0: the node's handler ran; -signal: the signal came before Python installed
+        # any handler and ended the process by its default action (also honoured)
+        clean = all(r[4] in (0, -r[1]) for r in rows)
         print(f'budgets: first answer <= 10 s; signals within 1 s: worst {worst:.3f} s, '
-              f'all status 0: {all(r[4] == 0 for r in rows)}')
+              f'every exit clean (status 0, or ended by the signal itself): {clean}')
     return 0
 
 
