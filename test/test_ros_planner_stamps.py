@@ -121,6 +121,7 @@ def test_an_odd_scan_stamp_is_dropped_with_a_log_and_the_next_scans_are_answered
     assert len(node.planner.steps) == 1  # not planned on
     for k in range(3, 6):  # the planner is not silenced by a stamp it has seen
         send(probe, 100.0 + 0.1 * k)
+        answers(probe, k - 1)  # each answered before the next (the node keeps the newest)
     assert answers(probe, 4)[-3:] == [DRIVE] * 3
     assert [t for _, _, t in node.planner.steps] == pytest.approx([100.1, 100.3, 100.4, 100.5])
     assert 'dropped: scan' in capfd.readouterr().err

@@ -64,6 +64,9 @@ ZERO = Twist2D(0.0, 0.0)
 STARTING = 'starting: building the planner (numba compiles its kernels once per install)'
 STATUS_QOS = QoSProfile(depth=1, durability=QoSDurabilityPolicy.TRANSIENT_LOCAL)
 ODOM_QOS = qos_profile_sensor_data  # best effort matches reliable and best-effort bases
+# the newest scan only: a node that fell behind answers the scan that came last, not the oldest
+# of a queue (each of which would delay the answer to the next one)
+SCAN_QOS = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
 # goals: a reliable subscription (no goal lost to a reliable publisher) and a best-effort one
 # (the only kind a best-effort publisher reaches); a message seen by both is taken once
 GOAL_QOS_BEST_EFFORT = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.BEST_EFFORT)
@@ -167,7 +170,7 @@ class PlannerNode(Node):
         self.cmd_pub = self.create_publisher(cmd_type, 'cmd_vel', 10)
         self.status_pub = self.create_publisher(DiagnosticArray, 'planner_status', STATUS_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, 'planner_markers', 10)
-        self.create_subscription(LaserScan, 'scan', self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(LaserScan, 'scan', self._on_scan, SCAN_QOS)
         self.create_subscription(Odometry, 'odom', self._on_odom, ODOM_QOS)
         quiet = SubscriptionEventCallbacks(incompatible_qos=lambda event: None)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, 10,
@@ -387,4 +390,4 @@ class PlannerNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """`ros2 run mld_nav planner` (the planner is built while the node already answers)."""
-    return run_node(functools.partial(PlannerNode, background=True), args)
+    return run_node(functools.partial(PlannerNode, background=True), args, lean=True)

@@ -31,6 +31,7 @@ import sys
 import threading
 
 from mld_nav.nodes.build import abandon_builds
+from mld_nav.nodes.lean_spin import LeanLoop
 from mld_nav.nodes.params import ParameterError
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -55,8 +56,17 @@ def install_stop_handlers() -> None:
         signal.signal(sig, lambda signum, frame: STOP.set())
 
 
-def spin_until_stopped(node) -> None:
-    """Spin with a bounded wait until `STOP` is set or the context is shut down."""
+def spin_until_stopped(node, lean: bool = False) -> None:
+    """
+    Spin with a bounded wait until `STOP` is set or the context is shut down.
+
+    With `lean`, on a `LeanLoop` (lean_spin.py) instead of rclpy's executor.
+    """
+    if lean:
+        loop = LeanLoop(node)
+        while rclpy.ok() and not STOP.is_set():
+            loop.spin_once(0.1)
+        return
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
@@ -66,8 +76,13 @@ def spin_until_stopped(node) -> None:
         executor.shutdown(timeout_sec=1.0)
 
 
-def run_node(factory: Callable[..., object], args: list[str] | None = None) -> int:
-    """Init, build the node, spin until Ctrl-C, say last words, shut down; return the status."""
+def run_node(factory: Callable[..., object], args: list[str] | None = None,
+             lean: bool = False) -> int:
+    """
+    Init, build the node, spin until Ctrl-C, say last words, shut down; return the status.
+
+    `lean`: spin on a `LeanLoop` (lean_spin.py), for a node that only needs what it serves.
+    """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     install_stop_handlers()
     node = None
@@ -80,7 +95,7 @@ def run_node(factory: Callable[..., object], args: list[str] | None = None) -> i
             node = factory()
         finally:
             signal.pthread_sigmask(signal.SIG_UNBLOCK, _SIGNALS)
-        spin_until_stopped(node)
+        spin_until_stopped(node, lean)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (*CONFIG_ERRORS, ImportError, OSError) as exc:
