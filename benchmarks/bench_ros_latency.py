@@ -17,11 +17,13 @@ Scan -> cmd_vel latency of the planner node through DDS, and whether it keeps up
 
 The planner node runs in its own process (`mld_nav.nodes.planner_node:main`, MLD, TwistStamped
 so each command carries the stamp of the scan it answers); this process replays scans and
-odometry recorded from a headless run and times each answer. A minimal echo node (a scan in,
-its stamp out, same QoS and DDS profile) runs the same replay after it: the planner's target
-is p50 <= echo p50 + offline step p50 + 0.5 ms. Budgets (DESIGN.md): p99 <= 5 ms
-scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan. Figures are noisy on a
-shared machine: run it on an idle one, and read the medians. "offline step p50" is the
+odometry recorded from a headless run and times each answer. The planner runs twice per
+case: as started, and with `cpu_affinity` (every thread on one CPU, `--cpu-affinity`, the
+highest CPU by default). A minimal echo node (a scan in, its stamp out, same QoS and DDS
+profile, as started) runs the same replay after them: each planner row's target is
+p50 <= echo p50 + offline step p50 + 0.5 ms, and the verdict is printed per row. Budgets
+(DESIGN.md): p99 <= 5 ms scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan.
+Figures are noisy on a shared machine: run it on an idle one, and read the medians. "offline step p50" is the
 planner's step on the same scans in this process before the node starts (the recorded run):
 beside it, "step p50" (in the node, with this process and the DDS threads busy on the other
 core) shows what sharing the machine costs (docs/mld.md: on a machine whose two vCPUs share a
@@ -30,7 +32,7 @@ Beside each node's latency: its CPU time per scan and how often its main thread 
 (wall time it waited for a CPU), with the load average: on a loaded machine a node that
 computes for milliseconds per scan is preempted where a node that only echoes is not.
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_ros_latency.py [--seconds 10]
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_ros_latency.py [--seconds 10] [--cases 0,1]
 """
 
 from __future__ import annotations
@@ -156,9 +158,9 @@ def process_cpu(pid: int) -> tuple[float, int]:
     return ticks / os.sysconf('SC_CLK_TCK'), switches
 
 
-def start_planner(rate: float, markers: bool = False) -> subprocess.Popen:
+def start_planner(rate: float, markers: bool = False, cpus: str = '') -> subprocess.Popen:
     args = ['--ros-args', '-p', 'cmd_vel_stamped:=true', '-p', f'controller_frequency:={rate}',
-            '-p', f'publish_markers:={str(markers).lower()}']
+            '-p', f'publish_markers:={str(markers).lower()}', '-p', f'cpu_affinity:={cpus!r}']
     code = f'from mld_nav.nodes.planner_node import main; import sys; sys.exit(main({args!r}))'
     return subprocess.Popen([sys.executable, '-c', code], cwd=ROOT,
                             env=dict(os.environ, PYTHONPATH=str(ROOT)),
@@ -290,11 +292,13 @@ def watchdog_delay(probe, ex, inputs, last: int) -> float:
     return math.nan
 
 
-def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner') -> dict:
+def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner',
+          cpus: str = '') -> dict:
+    """Run one node (the planner, on `cpus` when given, or the echo) through one case."""
     offline: list[float] = []
     spec, inputs = recorded_inputs(scenario, beams, fov, rate, int(min(seconds * rate, 400)),
                                    offline)
-    proc = start_echo() if node == 'echo' else start_planner(rate)
+    proc = start_echo() if node == 'echo' else start_planner(rate, cpus=cpus)
     rclpy.init()
     try:
         probe = Probe('bench_probe')
@@ -336,8 +340,10 @@ def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner') -> d
         except subprocess.TimeoutExpired:  # stuck in its shutdown: its figures are in already
             proc.kill()
             proc.wait()
-    result['name'] = name if node == 'planner' else f'{name}, {node}'
+    result['name'] = f'{name}, {node}' if node == 'echo' else \
+        f'{name}, cpu_affinity {cpus}' if cpus else name
     result['offline_step_p50'] = float(np.percentile(offline, 50))
+    result['rate'] = rate
     result['idle_step_p50'] = float(np.percentile(idle_step_times(spec, inputs, rate), 50)) \
         if node == 'planner' else math.nan
     return result
@@ -347,14 +353,14 @@ CASES = (('360 beams @ 10 Hz', 360, 2 * math.pi, 10.0),
          ('1081 beams / 270 deg @ 40 Hz', 1081, math.radians(270), 40.0))
 
 
-def print_table(pairs) -> None:
-    """Print each case's planner and echo rows next to each other."""
-    print(f'{"case":<36} {"sent":>5} {"answ.":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} '
+def print_table(groups) -> None:
+    """Print each case's planner rows and its echo row next to each other."""
+    print(f'{"case":<46} {"sent":>5} {"answ.":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} '
           f'{"step p50":>8} {"DDS+node p50/p99":>17} {"p50 1st/2nd half":>17} '
           f'{"CPU/scan":>8} {"preempt/scan":>12} {"load":>5}')
-    for r, e in pairs:
-        for x in (r, e):
-            print(f'{x["name"]:<36} {x["sent"]:>5} {x["answered"]:>5} {1e3 * x["p50"]:>7.2f} '
+    for planners, e in groups:
+        for x in (*planners, e):
+            print(f'{x["name"]:<46} {x["sent"]:>5} {x["answered"]:>5} {1e3 * x["p50"]:>7.2f} '
                   f'{1e3 * x["p99"]:>7.2f} {1e3 * x["max"]:>7.2f} {1e3 * x["step_p50"]:>8.2f} '
                   f'{1e3 * x["overhead_p50"]:>8.2f}/{1e3 * x["overhead_p99"]:<8.2f} '
                   f'{1e3 * x["first_half_p50"]:>8.2f}/{1e3 * x["second_half_p50"]:<8.2f} '
@@ -363,42 +369,58 @@ def print_table(pairs) -> None:
           'context switches of its main thread per scan; load: 1-min load average)')
 
 
-def print_verdicts(pairs) -> None:
-    """Print the watchdog, the step offline, and the targets, case by case."""
-    for r, _ in pairs:
+def print_verdicts(groups) -> None:
+    """Print the watchdog, the step offline, and the targets, planner row by planner row."""
+    rows = [(r, e) for planners, e in groups for r in planners]
+    for r, _ in rows:
         print(f'watchdog ({r["name"]}): zero Twist {1e3 * r["watchdog"]:.0f} ms after the last '
               f'scan (timeout 300 ms + one control period)')
-    for r, _ in pairs:
+    for r, _ in rows:
         print(f'offline step p50 ({r["name"]}, thread CPU time): '
               f'{1e3 * r["offline_step_p50"]:.2f} ms back to back, '
               f'{1e3 * r["idle_step_p50"]:.2f} ms idle between steps as in the node')
-    for r, e in pairs:
+    for r, e in rows:
         target = e['p50'] + r['offline_step_p50'] + 0.0005
         print(f'target ({r["name"]}): p50 {1e3 * r["p50"]:.2f} ms <= echo p50 '
               f'{1e3 * e["p50"]:.2f} + offline step p50 {1e3 * r["offline_step_p50"]:.2f} + '
               f'0.5 = {1e3 * target:.2f} ms: {"met" if r["p50"] <= target else "NOT met"}; '
               f'p99 {1e3 * r["p99"]:.2f} <= {1e3 * BUDGET_P99:.0f} ms: '
               f'{"met" if r["p99"] <= BUDGET_P99 else "NOT met"}')
-    fast = pairs[1][0]
-    ok = fast['answered'] >= 0.98 * fast['sent'] and \
-        fast['second_half_p50'] < 2.0 * fast['first_half_p50'] + 0.005
-    print(f'keeps up with 40 Hz x 1081 beams (>= 98 % answered, no growing lag): '
-          f'{"yes" if ok else "NO"}')
+    for r, _ in rows:
+        if r['rate'] == 40.0:
+            ok = r['answered'] >= 0.98 * r['sent'] and \
+                r['second_half_p50'] < 2.0 * r['first_half_p50'] + 0.005
+            print(f'keeps up with 40 Hz x 1081 beams (>= 98 % answered, no growing lag; '
+                  f'{r["name"]}): {"yes" if ok else "NO"}')
     print('load average (1, 5, 15 min) at the end: ' +
           ', '.join(f'{v:.2f}' for v in os.getloadavg()))
+
+
+def default_cpu() -> str:
+    """Return the highest CPU this process may use ('' without CPU affinity on this system)."""
+    return str(max(os.sched_getaffinity(0))) if hasattr(os, 'sched_getaffinity') else ''
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--seconds', type=float, default=10.0)
     ap.add_argument('--scenario', default='convex_1')
+    ap.add_argument('--cases', default=','.join(str(i) for i in range(len(CASES))),
+                    help='which cases, by index (0: 360 beams @ 10 Hz, 1: 1081 beams @ 40 Hz)')
+    ap.add_argument('--cpu-affinity', default=default_cpu(),
+                    help="the planner's cpu_affinity in its second row ('': no such row)")
     args = ap.parse_args(argv)
-    pairs = []
-    for name, beams, fov, rate in CASES:  # each case's planner and echo close in time
-        pairs.append((bench(name, args.scenario, beams, fov, rate, args.seconds),
-                      bench(name, args.scenario, beams, fov, rate, args.seconds, 'echo')))
-    print_table(pairs)
-    print_verdicts(pairs)
+    groups = []
+    for i in (int(c) for c in args.cases.split(',')):
+        name, beams, fov, rate = CASES[i]  # each case's planners and echo close in time
+        planners = [bench(name, args.scenario, beams, fov, rate, args.seconds)]
+        if args.cpu_affinity:
+            planners.append(bench(name, args.scenario, beams, fov, rate, args.seconds,
+                                  cpus=args.cpu_affinity))
+        groups.append((planners, bench(name, args.scenario, beams, fov, rate, args.seconds,
+                                       'echo')))
+    print_table(groups)
+    print_verdicts(groups)
     return 0
 
 

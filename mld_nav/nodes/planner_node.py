@@ -178,7 +178,8 @@ class PlannerNode(Node):
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, 10,
                                  event_callbacks=quiet)  # best-effort publishers: see below
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, GOAL_QOS_BEST_EFFORT)
-        self.create_timer(self.cfg.limits.control_period, self._watchdog)
+        # restarted by every step: it wakes the node only when a scan is late (or none comes)
+        self._watchdog_timer = self.create_timer(self.cfg.limits.control_period, self._watchdog)
 
     # -- callbacks: every one converts, and answers bad input with a zero Twist --
     def _now(self) -> float:
@@ -285,6 +286,7 @@ class PlannerNode(Node):
         self._pending = None
         self.inputs.gate.stepped(scan.stamp)
         self._decide(scan, pose, velocity, max(odom_t, scan.stamp))
+        self._watchdog_timer.reset()
 
     def _decide(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> None:
         cov, factor = self.inputs.coverage(scan)
