@@ -23,8 +23,9 @@ highest CPU by default). A minimal echo node (a scan in, its stamp out, same QoS
 profile, as started) runs the same replay after them: each planner row's target is
 p50 <= echo p50 + offline step p50 + 0.5 ms, and the verdict is printed per row. Budgets
 (DESIGN.md): p99 <= 5 ms scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan.
-Figures are noisy on a shared machine: run it on an idle one, and read the medians. "offline step p50" is the
-planner's step on the same scans in this process before the node starts (the recorded run):
+Figures are noisy on a shared machine: run it on an idle one, and read the medians.
+"offline step p50" is the planner's step on the same scans in this process before the node
+starts (the recorded run):
 beside it, "step p50" (in the node, with this process and the DDS threads busy on the other
 core) shows what sharing the machine costs (docs/mld.md: on a machine whose two vCPUs share a
 core, about twice the time); the step is also timed idle between steps, as the node runs it.
