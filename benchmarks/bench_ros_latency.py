@@ -387,6 +387,12 @@ def print_verdicts(groups) -> None:
               f'0.5 = {1e3 * target:.2f} ms: {"met" if r["p50"] <= target else "NOT met"}; '
               f'p99 {1e3 * r["p99"]:.2f} <= {1e3 * BUDGET_P99:.0f} ms: '
               f'{"met" if r["p99"] <= BUDGET_P99 else "NOT met"}')
+    for r, e in rows:  # the node's own overhead: what is left once the step is taken out
+        over = r['overhead_p50'] - e['p50']
+        print(f'node overhead ({r["name"]}): latency - step p50 {1e3 * r["overhead_p50"]:.2f} ms'
+              f' = echo p50 + {1e3 * over:.2f} ms: {"within" if over <= 0.0005 else "beyond"}'
+              f' the 0.5 ms allowance (the step itself: {1e3 * r["step_p50"]:.2f} ms in the '
+              f'node, {1e3 * r["idle_step_p50"]:.2f} ms offline idle between steps)')
     for r, _ in rows:
         if r['rate'] == 40.0:
             ok = r['answered'] >= 0.98 * r['sent'] and \
