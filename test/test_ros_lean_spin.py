@@ -20,7 +20,6 @@ import time
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from mld_nav.nodes.lean_spin import LeanLoop
-from mld_nav.nodes.params import ParameterError
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
 from mld_nav.planner_base import Planner
@@ -160,25 +159,4 @@ def test_lean_loop_refuses_a_node_it_cannot_run():
         with pytest.raises(ValueError, match='coroutine callback'):
             LeanLoop(with_coroutine).spin_once(0.0)
     finally:
-        rclpy.try_shutdown()
-
-
-def test_cpu_affinity_pins_every_thread_and_a_bad_cpu_is_refused_by_name():
-    rclpy.init()
-    before = os.sched_getaffinity(0)
-    cpu = min(before)
-    try:
-        node = PlannerNode(factory=Recording, namespace=NS, parameter_overrides=[
-            Parameter('planner', value='recording'), Parameter('cpu_affinity', value=str(cpu))])
-        threads = [int(t) for t in os.listdir('/proc/self/task')]
-        assert len(threads) > 1  # the DDS threads as well as this one
-        assert all(os.sched_getaffinity(t) == {cpu} for t in threads)
-        node.destroy_node()
-        for bad, why in (('9999', 'CPU 9999 not available'), ('one', 'expected CPU numbers')):
-            with pytest.raises(ParameterError, match=f'cpu_affinity: {why}'):
-                PlannerNode(factory=Recording, namespace=NS, parameter_overrides=[
-                    Parameter('planner', value='recording'), Parameter('cpu_affinity', value=bad)])
-    finally:
-        for t in os.listdir('/proc/self/task'):
-            os.sched_setaffinity(int(t), before)
         rclpy.try_shutdown()

@@ -36,7 +36,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from mld_nav.input_gate import blind_reason
-from mld_nav.nodes.affinity import pin_process
 from mld_nav.nodes.build import PlannerBuild, same_goal
 from mld_nav.nodes.frames import BaseFrame, tf2_buffer, TransformError, Transforms
 from mld_nav.nodes.params import declare_table, in_range, ParamSpec
@@ -98,7 +97,6 @@ class PlannerNode(Node):
         values = declare_table(self, self._table[1:])
         values['planner'] = name
         self.cfg = config_from_values(values)
-        pin_process(self.cfg.cpu_affinity)  # before the build thread starts: it inherits
         self.planner: Planner | None = None
         self._build = PlannerBuild(self._factory, self.cfg, self._background)
         self.planner = self._build.result()  # None while a background build runs

@@ -27,7 +27,6 @@ from dataclasses import dataclass
 import math
 
 from mld_nav.footprint import FootprintError, parse_footprint
-from mld_nav.nodes.affinity import parse_cpus
 from mld_nav.nodes.params import in_range, mld_param_table, ParameterError, ParamSpec
 from mld_nav.planner_base import RobotLimits
 
@@ -76,8 +75,6 @@ PLANNER_TABLE = (
               'the clock (ahead or behind) is dropped', (0.01, 1e6)),
     ParamSpec('min_known_fraction', 0.5, 'share of known beams (returns or +inf) below which '
               'the command is slowed in proportion (0: never)', (0.0, 1.0)),
-    ParamSpec('cpu_affinity', '', 'CPUs the whole process runs on, comma-separated (e.g. "1"); '
-              '"": as started. Opt-in: less scan -> cmd_vel latency, fewer CPUs'),
 )
 
 DYNAMIC_NAMES = frozenset(s.name for s in PLANNER_TABLE if s.dynamic)
@@ -109,7 +106,6 @@ class PlannerNodeConfig:
     core_params: dict  # MLD parameters (field name -> value)
     stamp_tolerance: float = 0.5  # [s]
     min_known_fraction: float = 0.5
-    cpu_affinity: tuple[int, ...] = ()  # (): as started
 
 
 def footprint_side_from(values: dict) -> float:
@@ -166,5 +162,4 @@ def config_from_values(values: dict) -> PlannerNodeConfig:
         sync_odom=bool(values['sync_odom']),
         publish_markers=bool(values['publish_markers']), core_params=core,
         stamp_tolerance=float(values['stamp_tolerance']),
-        min_known_fraction=float(values['min_known_fraction']),
-        cpu_affinity=parse_cpus(values.get('cpu_affinity', '')))
+        min_known_fraction=float(values['min_known_fraction']))
