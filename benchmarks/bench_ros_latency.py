@@ -17,11 +17,10 @@ Scan -> cmd_vel latency of the planner node through DDS, and whether it keeps up
 
 The planner node runs in its own process (`mld_nav.nodes.planner_node:main`, MLD, TwistStamped
 so each command carries the stamp of the scan it answers); this process replays scans and
-odometry recorded from a headless run and times each answer. The planner runs twice per
-case: as started, and with `cpu_affinity` (every thread on one CPU, `--cpu-affinity`, the
-highest CPU by default). A minimal echo node (a scan in, its stamp out, same QoS and DDS
-profile, as started) runs the same replay after them: each planner row's target is
-p50 <= echo p50 + offline step p50 + 0.5 ms, and the verdict is printed per row. Budgets
+odometry recorded from a headless run and times each answer. A minimal echo node (a scan
+in, its stamp out, same QoS and DDS profile) runs the same replay after it: the planner's
+target is p50 <= echo p50 + offline step p50 + 0.5 ms, with a verdict per case, and beside it
+the node's own overhead (latency minus the step) against the echo's latency. Budgets
 (DESIGN.md): p99 <= 5 ms scan -> cmd_vel; the node keeps up with a 40 Hz, 1081-beam scan.
 Figures are noisy on a shared machine: run it on an idle one, and read the medians.
 "offline step p50" is the planner's step on the same scans in this process before the node
@@ -159,9 +158,9 @@ def process_cpu(pid: int) -> tuple[float, int]:
     return ticks / os.sysconf('SC_CLK_TCK'), switches
 
 
-def start_planner(rate: float, markers: bool = False, cpus: str = '') -> subprocess.Popen:
+def start_planner(rate: float, markers: bool = False) -> subprocess.Popen:
     args = ['--ros-args', '-p', 'cmd_vel_stamped:=true', '-p', f'controller_frequency:={rate}',
-            '-p', f'publish_markers:={str(markers).lower()}', '-p', f'cpu_affinity:={cpus!r}']
+            '-p', f'publish_markers:={str(markers).lower()}']
     code = f'from mld_nav.nodes.planner_node import main; import sys; sys.exit(main({args!r}))'
     return subprocess.Popen([sys.executable, '-c', code], cwd=ROOT,
                             env=dict(os.environ, PYTHONPATH=str(ROOT)),
@@ -293,13 +292,12 @@ def watchdog_delay(probe, ex, inputs, last: int) -> float:
     return math.nan
 
 
-def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner',
-          cpus: str = '') -> dict:
-    """Run one node (the planner, on `cpus` when given, or the echo) through one case."""
+def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner') -> dict:
+    """Run one node (the planner or the echo) through one case; return its figures."""
     offline: list[float] = []
     spec, inputs = recorded_inputs(scenario, beams, fov, rate, int(min(seconds * rate, 400)),
                                    offline)
-    proc = start_echo() if node == 'echo' else start_planner(rate, cpus=cpus)
+    proc = start_echo() if node == 'echo' else start_planner(rate)
     rclpy.init()
     try:
         probe = Probe('bench_probe')
@@ -341,8 +339,7 @@ def bench(name, scenario, beams, fov, rate, seconds, node: str = 'planner',
         except subprocess.TimeoutExpired:  # stuck in its shutdown: its figures are in already
             proc.kill()
             proc.wait()
-    result['name'] = f'{name}, {node}' if node == 'echo' else \
-        f'{name}, cpu_affinity {cpus}' if cpus else name
+    result['name'] = name if node == 'planner' else f'{name}, {node}'
     result['offline_step_p50'] = float(np.percentile(offline, 50))
     result['rate'] = rate
     result['idle_step_p50'] = float(np.percentile(idle_step_times(spec, inputs, rate), 50)) \
@@ -356,12 +353,12 @@ CASES = (('360 beams @ 10 Hz', 360, 2 * math.pi, 10.0),
 
 def print_table(groups) -> None:
     """Print each case's planner rows and its echo row next to each other."""
-    print(f'{"case":<46} {"sent":>5} {"answ.":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} '
+    print(f'{"case":<36} {"sent":>5} {"answ.":>5} {"p50 ms":>7} {"p99 ms":>7} {"max ms":>7} '
           f'{"step p50":>8} {"DDS+node p50/p99":>17} {"p50 1st/2nd half":>17} '
           f'{"CPU/scan":>8} {"preempt/scan":>12} {"load":>5}')
     for planners, e in groups:
         for x in (*planners, e):
-            print(f'{x["name"]:<46} {x["sent"]:>5} {x["answered"]:>5} {1e3 * x["p50"]:>7.2f} '
+            print(f'{x["name"]:<36} {x["sent"]:>5} {x["answered"]:>5} {1e3 * x["p50"]:>7.2f} '
                   f'{1e3 * x["p99"]:>7.2f} {1e3 * x["max"]:>7.2f} {1e3 * x["step_p50"]:>8.2f} '
                   f'{1e3 * x["overhead_p50"]:>8.2f}/{1e3 * x["overhead_p99"]:<8.2f} '
                   f'{1e3 * x["first_half_p50"]:>8.2f}/{1e3 * x["second_half_p50"]:<8.2f} '
@@ -403,27 +400,17 @@ def print_verdicts(groups) -> None:
           ', '.join(f'{v:.2f}' for v in os.getloadavg()))
 
 
-def default_cpu() -> str:
-    """Return the highest CPU this process may use ('' without CPU affinity on this system)."""
-    return str(max(os.sched_getaffinity(0))) if hasattr(os, 'sched_getaffinity') else ''
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--seconds', type=float, default=10.0)
     ap.add_argument('--scenario', default='convex_1')
     ap.add_argument('--cases', default=','.join(str(i) for i in range(len(CASES))),
                     help='which cases, by index (0: 360 beams @ 10 Hz, 1: 1081 beams @ 40 Hz)')
-    ap.add_argument('--cpu-affinity', default=default_cpu(),
-                    help="the planner's cpu_affinity in its second row ('': no such row)")
     args = ap.parse_args(argv)
     groups = []
     for i in (int(c) for c in args.cases.split(',')):
         name, beams, fov, rate = CASES[i]  # each case's planners and echo close in time
         planners = [bench(name, args.scenario, beams, fov, rate, args.seconds)]
-        if args.cpu_affinity:
-            planners.append(bench(name, args.scenario, beams, fov, rate, args.seconds,
-                                  cpus=args.cpu_affinity))
         groups.append((planners, bench(name, args.scenario, beams, fov, rate, args.seconds,
                                        'echo')))
     print_table(groups)
