@@ -36,6 +36,7 @@ import functools
 
 from mld_nav.mld import kernels
 from mld_nav.mld.alignment import align_tracks, ANCHOR_NOISE, prior_term, static_consistency
+from mld_nav.mld.conditioning import ScanConditioner
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import Deferred
 from mld_nav.mld.perception import scan_problem, scan_to_points, ScanPoints
@@ -88,6 +89,8 @@ class ObstacleTracker:
         # velocity covariance [m^2/s^2]
         self.frame: TrackFrame | None = None
         self._next_id = 0  # ids stay unique across resets
+        self.conditioner = ScanConditioner(self.config.range_noise, self.config.segment_gap,
+                                           self.config.segment_gap_ratio)
         self.reset()
 
     def reset(self) -> None:
@@ -114,14 +117,15 @@ class ObstacleTracker:
         self._cur_use = None
         self._t: float | None = None
         self._memory = SurfaceMemory()  # static surfaces seen, for the reflections
+        self.conditioner.reset()
 
     def update(self, scan: Scan, pose: Pose2D, t: float) -> Sequence[TrackedObstacle]:
         """Fold one scan into the tracks; returns the tracks in view with their predictions."""
         if scan_problem(scan):
             self.reset()
             points = scan_to_points(_EMPTY, pose, t)
-        else:
-            points = scan_to_points(scan, pose, t)
+        else:  # measured noise and dropouts handled first (conditioning.py)
+            points = scan_to_points(self.conditioner.condition(scan), pose, t)
         if self._t is not None and not t > self._t:
             self.reset()  # time stood still or went backwards: velocities would be garbage
         cfg = self.config
@@ -233,14 +237,15 @@ class ObstacleTracker:
         guess[young] = anchor[young]
         far = np.hypot(*(anchor - guess).T) > REALIGN_GAP
         guess[far] = anchor[far]  # a manoeuvre or a bad state: align from what was seen
+        noise = self.conditioner.noise  # [m] the range noise of this scan (conditioning.py)
         shift, info, matches = align_tracks(prev, cur, guess, anchor, cfg.icp_iterations,
-                                            cfg.icp_gate, 3.0 * cfg.range_noise + 0.02)
-        sigma = cfg.range_noise * 1.5 + 0.005
+                                            cfg.icp_gate, 3.0 * noise + 0.02)
+        sigma = noise * 1.5 + 0.005
         self._still = static_consistency(prev, cur, m, 3.0 * sigma, 1.5 * sigma, shift,
                                          0.75 * sigma)
         ok = matches >= 4
         z = shift / dt
-        sigma2 = 2.0 * cfg.range_noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
+        sigma2 = 2.0 * noise ** 2 + 0.003 ** 2  # [m^2] two scans + model error
         meas_cov = kernels.velocity_measurements(
             (ok, z), info, (matched, track), kernels.segment_arrays(seg), self._tracks(),
             anchor / dt, float(t), (sigma2, prior_term(sigma2), 1.0 / dt ** 2, EXTENT_CHANGE,
