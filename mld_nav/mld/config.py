@@ -131,6 +131,9 @@ class MLDConfig:
     slow_distance: float = _f(0.6, 0.0, 10.0, '[m] clearance under which speed falls')
     min_slow_factor: float = _f(0.35, 0.0, 1.0, 'speed factor at zero clearance margin')
     goal_slowdown: float = _f(1.0, 0.0, 10.0, '[m] distance to goal over which v falls')
+    # -- arrival (our addition) --
+    arrival_share: float = _f(0.25, 0.01, 1.0, 'share of the goal tolerance within which the '
+                              'goal is reached (odometry drifts: aim for the centre)')
     # -- failure (Fig. 6) --
     fail_after: float = _f(12.0, 0.0, 1000.0, '[s] no admissible position this long: failed')
     goal_blocked_after: float = _f(3.0, 0.0, 1000.0, '[s] goal inside static points: failed')

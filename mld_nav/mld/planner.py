@@ -133,7 +133,7 @@ class MLDPlanner(Planner):
         if self._start is None:
             self._start = (pose.x, pose.y)
         goal_distance = pose.distance_to(self.goal.x, self.goal.y)  # eq. 10
-        if goal_distance <= self.goal.tolerance:
+        if goal_distance <= self._arrival():
             return self._stop(ref, 'goal reached', Status.REACHED)
         bad = scan_problem(scan)
         if bad:
@@ -155,7 +155,7 @@ class MLDPlanner(Planner):
         self._remember(frame)
         goal_heading = math.atan2(goal[1] - centre[1], goal[0] - centre[0])  # eq. 9
         cands = build_candidates(cfg, centre, pose.theta, goal_heading, static_xy, lim.radius,
-                                 lim.max_v, goal_distance - 0.8 * self.goal.tolerance,
+                                 lim.max_v, goal_distance - 0.8 * self._arrival(),
                                  sweep_polygon(lim))
         clear = evaluate_dynamic(cfg, lim, cands, centre, pose.theta, max(ref.v, 0.0), frame)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
@@ -278,7 +278,17 @@ class MLDPlanner(Planner):
             else StaticContact(frame.segments.xy, lim).clearance(
                 np.array([[pose.x, pose.y, pose.theta]]), 1.0)[0]
         return velocity_command(cfg, lim, pose.theta, heading, speed, ref, ahead, near,
-                                goal_distance - 0.5 * self.goal.tolerance)
+                                goal_distance - 0.5 * self._arrival())
+
+    def _arrival(self) -> float:
+        """
+        Return the distance to the goal [m] at which the robot has arrived.
+
+        That is `arrival_share` of the goal's tolerance: odometry drifts, so where it puts the
+        tolerance's edge the robot may be outside it; aiming for the centre leaves the drift
+        the whole tolerance.
+        """
+        return self.config.arrival_share * self.goal.tolerance
 
     def _choose(self, cands, admissible, frame, centre, goal, goal_heading, static_xy, t):
         """Goal seeking when the way to the goal is free, else the priority ranking."""
