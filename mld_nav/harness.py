@@ -69,7 +69,8 @@ def limits_for(spec: WorldSpec) -> RobotLimits:
     side = r.side if r.footprint == 'square' else r.circumradius * math.sqrt(2.0)
     return RobotLimits(footprint_side=side, max_v=r.max_v, min_v=r.min_v,
                        max_omega=r.max_omega, acc_v=r.acc_v, acc_omega=r.acc_omega,
-                       control_period=1.0 / spec.lidar.rate, **shape)
+                       control_period=1.0 / spec.lidar.rate,
+                       control_delay=r.control_delay, **shape)
 
 
 def run_episode(spec: WorldSpec, planner: Planner | str, *, optimal_length: float = math.nan,

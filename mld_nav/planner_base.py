@@ -44,6 +44,9 @@ class RobotLimits:
     base_link, Nav2's `footprint`, which may lie off centre) is given; `footprint` wins.
     `footprint_side` stays what a planner that models a square reads (the side of a square
     about the same size); `radius` holds the whole robot about base_link for every shape.
+    `control_delay` is the configured time from sending a command to the base applying it
+    (driver and controller latency, as the robot's configuration states it; a planner cannot
+    tell it from odometry alone): MLD plans from the state the base reaches by then.
     """
 
     footprint_side: float = 0.3  # [m] square footprint side
@@ -55,8 +58,11 @@ class RobotLimits:
     control_period: float = 0.1  # [s] 1 / controller_frequency (the scan period)
     robot_radius: float = 0.0  # [m] robot_radius (> 0: a circular robot)
     footprint: tuple[tuple[float, float], ...] = ()  # [m] footprint polygon in base_link
+    control_delay: float = 0.0  # [s] a command takes effect this long after it is sent
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.control_delay) and 0.0 <= self.control_delay <= 10.0):
+            raise ValueError(f'control_delay must be in [0, 10] s, got {self.control_delay}')
         if self.footprint:
             pts = tuple((float(x), float(y)) for x, y in self.footprint)
             check_polygon(pts)

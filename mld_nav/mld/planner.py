@@ -35,6 +35,7 @@ from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
 from mld_nav.mld.evasion import evasive_command, held_contact, shield, StaticContact
+from mld_nav.mld.latency import CommandForecast, shifted_frame
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
@@ -63,12 +64,14 @@ class MLDPlanner(Planner):
         self.config = (config or MLDConfig()).replace(**overrides) if overrides else (
             config or MLDConfig())
         self.tracker = ObstacleTracker(self.config)
+        self.forecast = CommandForecast(limits)
         kernels.warm_up()  # compiled (or loaded) here, not at the first scan
         self.goal: Goal | None = None
         self.memory: ScanMemory | None = None
         self._clear_run()
 
     def _clear_run(self) -> None:
+        self.forecast.reset()
         self._last_t: float | None = None
         self._last_pose: Pose2D | None = None
         self._last_cmd = Twist2D()
@@ -95,6 +98,8 @@ class MLDPlanner(Planner):
             decision = Decision(brake(self.limits, ref), Status.RUNNING,
                                 f'internal error: {type(exc).__name__}: {exc}')
         self._last_cmd = decision.cmd
+        if math.isfinite(t):
+            self.forecast.record(float(t), decision.cmd)
         return decision
 
     def _stop(self, ref: Twist2D, reason: str, status: Status = Status.RUNNING,
@@ -121,6 +126,7 @@ class MLDPlanner(Planner):
         if why:
             if why.startswith('time went backwards'):
                 self.tracker.reset()
+                self.forecast.reset()
                 self._last_t = t
             return self._stop(ref, why)
         dt = t - self._last_t if self._last_t is not None else self.limits.control_period
@@ -132,16 +138,19 @@ class MLDPlanner(Planner):
         self._last_t, self._last_pose = t, pose
         if self._start is None:
             self._start = (pose.x, pose.y)
-        goal_distance = pose.distance_to(self.goal.x, self.goal.y)  # eq. 10
+        # the decisions plan from where the base will be when this command takes effect
+        # (latency.py; the measured state when the base has no delay)
+        ahead, ref = self.forecast.forecast(pose, ref, t)
+        goal_distance = ahead.distance_to(self.goal.x, self.goal.y)  # eq. 10
         if goal_distance <= self._arrival():
             return self._stop(ref, 'goal reached', Status.REACHED)
         bad = scan_problem(scan)
         if bad:
             self.tracker.reset()
             return self._stop(ref, f'bad scan: {bad}')
-        self.tracker.update(scan, pose, t)
-        frame = self.tracker.frame
-        return self._decide(frame, pose, ref, t, goal_distance)
+        self.tracker.update(scan, pose, t)  # the scan was taken where the robot is now
+        frame = shifted_frame(self.tracker.frame, self.forecast.delay)
+        return self._decide(frame, ahead, ref, t, goal_distance)
 
     # -- the decision layers --
     def _decide(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
