@@ -76,3 +76,5 @@ planner:
     goal_slowdown: 1.0  # [m] distance to goal over which v falls
     fail_after: 12.0  # [s] no admissible position this long: failed
     goal_blocked_after: 3.0  # [s] goal inside static points: failed
+    reference_radius: 0.21  # [m] circumradius the lengths are tuned for; a smaller robot scales them down (0: off)
+    reference_step: 1.2  # [m] top step the score weights in metres are tuned for; a shorter one scales them down (0: off)

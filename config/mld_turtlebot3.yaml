@@ -88,3 +88,5 @@ planner:
     goal_slowdown: 0.3  # [m] distance to goal over which v falls
     fail_after: 12.0  # [s] no admissible position this long: failed
     goal_blocked_after: 3.0  # [s] goal inside static points: failed
+    reference_radius: 0.0  # [m] the lengths above are this robot's own: not scaled (0: off)
+    reference_step: 0.0  # [m] the weights above are this robot's own: not scaled (0: off)

@@ -137,6 +137,11 @@ class MLDConfig:
     # -- failure (Fig. 6) --
     fail_after: float = _f(12.0, 0.0, 1000.0, '[s] no admissible position this long: failed')
     goal_blocked_after: float = _f(3.0, 0.0, 1000.0, '[s] goal inside static points: failed')
+    # -- the robot's scale (our addition, scaling.py) --
+    reference_radius: float = _f(0.21, 0.0, 10.0, '[m] circumradius the lengths are tuned for; '
+                                 'a smaller robot scales them down (0: off)')
+    reference_step: float = _f(1.2, 0.0, 100.0, '[m] top step the score weights in metres are '
+                               'tuned for; a shorter one scales them down (0: off)')
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

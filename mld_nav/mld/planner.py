@@ -41,6 +41,7 @@ from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
                                   trajectory_penalty)
 from mld_nav.mld.safety import braking_room, crosses_predictions, evaluate_dynamic
+from mld_nav.mld.scaling import robot_scaled
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
 from mld_nav.planner_base import Planner, RobotLimits
@@ -61,8 +62,9 @@ class MLDPlanner(Planner):
                  **overrides):
         self.limits = limits
         self.seed = seed  # the planner is deterministic; kept for the common constructor
-        self.config = (config or MLDConfig()).replace(**overrides) if overrides else (
+        given = (config or MLDConfig()).replace(**overrides) if overrides else (
             config or MLDConfig())
+        self.config = robot_scaled(given, limits)  # the effective parameters (scaling.py)
         self.tracker = ObstacleTracker(self.config)
         self.forecast = CommandForecast(limits)
         kernels.warm_up()  # compiled (or loaded) here, not at the first scan
@@ -165,9 +167,10 @@ class MLDPlanner(Planner):
         goal_heading = math.atan2(goal[1] - centre[1], goal[0] - centre[0])  # eq. 9
         cands = build_candidates(cfg, centre, pose.theta, goal_heading, static_xy, lim.radius,
                                  lim.max_v, goal_distance - 0.8 * self._arrival(),
-                                 sweep_polygon(lim))
+                                 sweep_polygon(lim), lim.control_period)
         clear = evaluate_dynamic(cfg, lim, cands, centre, pose.theta, max(ref.v, 0.0), frame)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
+        admissible[-1] &= _waiting_helps(frame)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
             return self._shielded_stop(frame, pose, ref, failed, Status.FAILED, build_debug(
@@ -310,21 +313,34 @@ class MLDPlanner(Planner):
                                             cfg.safety_margin, d_goal)[0] >= d_goal - 1e-6
                 and not crosses_predictions(cfg, lim, frame, centre, goal)):
             return 'goal_seeking', goal_idx, None
-        if blocked_memory:
+        # the field ranks where remembered walls cut the line, and everywhere once the robot
+        # has stalled: the straight line led it into a minimum the field has marked since
+        field = blocked_memory or self._stalled()
+        if field:
             self.memory.refresh(t, cfg.replan_period, cfg.memory_hits, cfg.memory_inflation,
                                 cfg.memory_soft)
             # only the admissible candidates are ranked (the others' score is inf)
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)),
-                                                np.append(True, admissible))
+                                                np.append(True, admissible), smooth=True)
         else:  # eq. 15 on the closest point of each step (a step may pass the goal)
             dist = np.append(np.hypot(*(centre - goal)),
                              segment_distance(centre, cands.end, goal))
-        self._watch_progress(float(dist[0]), centre, t, blocked_memory)
+        self._watch_progress(float(dist[0]), centre, t, field)
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
         score = np.where(admissible, score, np.inf)
         if not np.any(np.isfinite(score)):
             return 'no_admissible', None, score
-        return ('escape' if blocked_memory else 'priority'), int(np.argmin(score)), score
+        return ('escape' if field else 'priority'), int(np.argmin(score)), score
+
+    def _stalled(self) -> bool:
+        """
+        Whether the progress memory has marked a place in this run. Ranked by the straight
+        line, a robot in front of a passage the grid holds open but its footprint does not
+        fit went back to it whenever the remembered walls stopped cutting the line (a gap
+        of two cells seen from a few centimetres aside), and its marks, which only the field
+        reads, never pushed it away: it stood there until judged stuck.
+        """
+        return self.memory is not None and self.memory.stalls > 0
 
     def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
         """Progress memory: no gain in distance-to-goal for `stall_time` marks the place."""
@@ -399,6 +415,18 @@ class MLDPlanner(Planner):
         if t - self._goal_hidden_since >= cfg.goal_blocked_after:
             return 'goal inside an obstacle'
         return ''
+
+
+def _waiting_helps(frame: TrackFrame) -> bool:
+    """
+    Waiting is a candidate only while a moving obstacle is predicted: among static obstacles
+    standing still never changes what the robot can do, and a wait that outranks every move
+    (each loses ground, or gains nothing measurable) stood the robot still until its run was
+    judged stuck. Without it the least bad move is driven, and the progress memory marks
+    the place when it leads nowhere. With no move admissible the robot still waits
+    (Fig. 6 'new position found? no').
+    """
+    return frame.dyn_future.shape[0] > 0
 
 
 def _circle_reading(before: np.ndarray, now: np.ndarray, centre: tuple[float, float],

@@ -42,7 +42,7 @@ from mld_nav.mld.config import MLDConfig
 import numpy as np
 
 __all__ = ['CandidateSet', 'free_distance', 'free_distances', 'polygon_free_distances',
-           'sweep_polygon', 'footprint_free_distance', 'build_candidates',
+           'sweep_polygon', 'footprint_free_distance', 'build_candidates', 'drivable_least',
            'dynamic_clearance', 'trajectory_penalty']
 
 
@@ -133,19 +133,21 @@ def footprint_free_distance(limits, points: np.ndarray, origin: np.ndarray,
 
 def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_heading: float,
                      static_xy: np.ndarray, robot_radius: float, max_v: float,
-                     goal_gap: float = np.inf, polygon: np.ndarray | None = None
-                     ) -> CandidateSet:
+                     goal_gap: float = np.inf, polygon: np.ndarray | None = None,
+                     period: float = 0.0) -> CandidateSet:
     """
     Eq. 14 candidates with their static admissibility (full margin, else reduced margin).
 
     The robot sweeps its disc of `robot_radius`, or, when given, its `polygon` (k, 2) in
     base_link facing each heading (`sweep_polygon`).
 
-    A step must be at least a quarter of its nominal length, or `goal_gap` [m] (what is left
-    to the goal), so that a goal right next to an obstacle can still be reached.
+    A step must be at least a quarter of its nominal length and longer than the command
+    can drive it (`drivable_least`, with the control `period` [s]), or `goal_gap` [m] (what
+    is left to the goal), so that a goal right next to an obstacle can still be reached.
     """
     offsets, levels, speed, want, quarter = _candidate_layout(
         cfg.n_headings, cfg.speed_levels, max_v, cfg.step_time)
+    quarter = drivable_least(quarter, speed, cfg.stop_distance, period)
     headings = np.concatenate((theta + offsets, [goal_heading]))
     reach = levels[0] * cfg.step_time
     if polygon is None:
@@ -162,6 +164,21 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
         (float(centre[0]), float(centre[1]), float(theta), float(np.cos(wait)[0]),
          float(np.sin(wait)[0])), float(goal_gap), float(reach))
     return CandidateSet(heading, speed.copy(), length, end, narrow, static_ok)
+
+
+def drivable_least(quarter: np.ndarray, speed: np.ndarray, stop_distance: float,
+                   period: float) -> np.ndarray:
+    """
+    The least step [m] per candidate: its quarter step, and never less than the braking
+    allowance `stop_distance` plus half a control `period` at its speed. The command drives
+    only the part of a step beyond the allowance (command.py), so a shorter step was chosen
+    and never driven: a 0.1 m robot at 0.22 m/s has quarter steps of 1.7-3.3 cm against the
+    paper robot's 5 cm allowance, and stood where such steps won. For the paper robot the
+    quarter step is the larger (0.15-0.3 m against 0.1-0.15 m).
+    """
+    if period <= 0.0:
+        return quarter
+    return np.maximum(quarter, stop_distance + 0.5 * period * speed)
 
 
 @functools.lru_cache(maxsize=8)
