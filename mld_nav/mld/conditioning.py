@@ -38,9 +38,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mld_nav.types import Scan
+import numpy as np
 
 __all__ = ['ScanConditioner', 'range_noise_of', 'mark_dropouts', 'smooth_ranges', 'NOISY',
            'MAX_HALF', 'GATE', 'DROPOUT_RUN']
@@ -57,9 +56,11 @@ _MAD = 1.4826 / math.sqrt(6.0)  # median |second difference| -> sigma of one ran
 
 def range_noise_of(ranges: np.ndarray, range_min: float, range_max: float) -> float:
     """
-    [m] The range noise sigma a scan shows (NaN when it has fewer than MIN_TRIPLES triples of
-    neighbouring returns): a second difference r[k-1] - 2 r[k] + r[k+1] has variance 6 sigma^2
-    on a surface smooth at the beam spacing; the median ignores the edges.
+    Return the range noise sigma [m] a scan shows.
+
+    NaN when the scan has fewer than MIN_TRIPLES triples of neighbouring returns. A second
+    difference r[k-1] - 2 r[k] + r[k+1] has variance 6 sigma^2 on a surface smooth at the beam
+    spacing; the median ignores the edges.
     """
     r = np.asarray(ranges, dtype=float)
     ok = np.isfinite(r) & (r >= range_min) & (r < range_max)
@@ -78,7 +79,9 @@ def _returns(r: np.ndarray, range_min: float, range_max: float) -> np.ndarray:
 def mark_dropouts(r: np.ndarray, range_min: float, range_max: float, increment: float,
                   gap: float, gap_ratio: float, full_circle: bool) -> np.ndarray:
     """
-    The ranges with every run of at most DROPOUT_RUN no-return beams (+inf) between two
+    Mark the short runs of dropped beams inside one surface as unknown.
+
+    Return the ranges with every run of at most DROPOUT_RUN no-return beams (+inf) between two
     returns closer than the segmentation's gap for that many beams (gap + gap_ratio r
     dtheta beams) set to NaN: a surface the beams missed, not free space.
     """
@@ -111,8 +114,11 @@ def mark_dropouts(r: np.ndarray, range_min: float, range_max: float, increment: 
 def smooth_ranges(r: np.ndarray, ok: np.ndarray, half: int, gate: float,
                   full_circle: bool) -> tuple[np.ndarray, np.ndarray]:
     """
-    Each return (`ok`) replaced by the mean of the returns within `half` beams (either side)
-    whose range is within `gate` [m] of its own; and how many were averaged, per beam.
+    Average each return with its neighbours on the same surface.
+
+    Return the ranges with each return (`ok`) replaced by the mean of the returns within
+    `half` beams (either side) whose range is within `gate` [m] of its own; and how many were
+    averaged, per beam.
     """
     n = r.size
     total = np.where(ok, r, 0.0)
@@ -148,7 +154,7 @@ class ScanConditioner:
         self.noise = self.range_noise
 
     def condition(self, scan: Scan) -> Scan:
-        """The scan the tracker reads (module docstring); sets `noise` for it."""
+        """Return the scan the tracker reads (module docstring); set `noise` for it."""
         r = scan.ranges
         inc = abs(scan.angle_increment)
         full = inc * r.size >= 2.0 * math.pi - 1e-6

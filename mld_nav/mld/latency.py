@@ -29,14 +29,13 @@ instant. With no delay the forecast is the measurement itself.
 
 from __future__ import annotations
 
+from collections import deque
 import dataclasses
 import math
-from collections import deque
-
-import numpy as np
 
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D, Twist2D, wrap_angle
+import numpy as np
 
 __all__ = ['CommandForecast', 'arc', 'shifted_frame']
 
@@ -56,7 +55,7 @@ def arc(pose: Pose2D, v: float, omega: float, h: float) -> Pose2D:
 
 
 def _follow(target: Twist2D, current: Twist2D, lim: RobotLimits, h: float) -> Twist2D:
-    """The velocity the base holds over `h` [s] when asked for `target` (limits as a base)."""
+    """Return the velocity the base holds over `h` [s] when asked for `target` (its limits)."""
     v = min(max(target.v, lim.min_v), lim.max_v)
     w = min(max(target.omega, -lim.max_omega), lim.max_omega)
     dv, dw = lim.acc_v * h, lim.acc_omega * h
@@ -77,7 +76,7 @@ class CommandForecast:
         self._sent.clear()
 
     def record(self, t: float, cmd: Twist2D) -> None:
-        """The command sent at `t` [s]."""
+        """Keep the command sent at `t` [s]."""
         if self.delay <= 0.0:
             return
         if self._sent and t <= self._sent[-1][0]:
@@ -86,8 +85,9 @@ class CommandForecast:
 
     def forecast(self, pose: Pose2D, velocity: Twist2D, t: float) -> tuple[Pose2D, Twist2D]:
         """
-        The pose and velocity at t + `control_delay`, from the measured ones at `t`: over
-        the delay the base follows the command in force at each instant (the last sent at
+        Return the pose and velocity at t + `control_delay`, from the measured ones at `t`.
+
+        Over the delay the base follows the command in force at each instant (the last sent at
         least `control_delay` before it; before any, the velocity measured).
         """
         if self.delay <= 0.0:
@@ -116,10 +116,11 @@ class CommandForecast:
 
 def shifted_frame(frame, lead: float):
     """
-    The tracker's frame seen `lead` [s] later: every predicted track's centre where its
-    prediction puts it then, and its predicted centres at `lead` + the frame's times
-    (interpolated; beyond the horizon on the last predicted velocity). Velocities, radii,
-    times and the scan are the frame's.
+    Return the tracker's frame seen `lead` [s] later.
+
+    Every predicted track's centre is where its prediction puts it then, and its predicted
+    centres are those at `lead` + the frame's times (interpolated; beyond the horizon on the
+    last predicted velocity). Velocities, radii, times and the scan are the frame's.
     """
     future = frame.dyn_future
     if lead <= 0.0 or future.shape[0] == 0:

@@ -35,8 +35,8 @@ from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.debug import build_debug
 from mld_nav.mld.escape import ScanMemory, surface_samples
 from mld_nav.mld.evasion import evasive_command, held_contact, shield, StaticContact
-from mld_nav.mld.latency import CommandForecast, shifted_frame
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
+from mld_nav.mld.latency import CommandForecast, shifted_frame
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
                                   trajectory_penalty)
