@@ -13,6 +13,7 @@ planner:
     acc_lim_x: 2.0
     acc_lim_theta: 6.0
     controller_frequency: 10.0  # the planner steps once per scan: set it to the scan rate
+    control_delay: 0.0  # [s] command latency of the driver and controller (measure it on the base)
     watchdog_timeout: 0.3
     xy_goal_tolerance: 0.25
     base_frame: base_link

@@ -12,6 +12,7 @@ planner:
     acc_lim_x: 3.0
     acc_lim_theta: 6.0
     controller_frequency: 10.0
+    control_delay: 0.0  # [s] the base applies each command this long after it is sent
     sensing_radius: 2.0  # R4 [m]: outer sensing circle (paper: max range)
     circle_r1: 0.4  # R1 / R4 (paper 0.2 / 0.5): min safe threshold
     circle_r2: 0.6  # R2 / R4 (paper 0.3 / 0.5)

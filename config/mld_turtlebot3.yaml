@@ -15,6 +15,7 @@ planner:
     acc_lim_x: 2.5
     acc_lim_theta: 3.2
     controller_frequency: 5.0  # the LDS's scan rate: one step per scan
+    control_delay: 0.0  # [s] the base applies each command this long after it is sent
     watchdog_timeout: 0.5  # [s] 2.5 scan periods of the 5 Hz LDS
     xy_goal_tolerance: 0.15
     # frames (REP-105, the TB3 URDF): base_scan is 32 mm behind base_footprint's origin

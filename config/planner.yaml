@@ -18,6 +18,7 @@ planner:
     footprint_side: 0.3       # [m] (or robot_radius, or footprint: "[[x, y], ...]" in base_link)
     xy_goal_tolerance: 0.2    # [m]
     controller_frequency: 10.0  # [Hz] = the scan rate (one step per scan)
+    control_delay: 0.0        # [s] the base applies each command this long after it is sent
     watchdog_timeout: 0.3     # [s] no fresh /scan or /odom -> zero Twist
     cmd_vel_stamped: false    # true (or Nav2's enable_stamped_cmd_vel): TwistStamped on /cmd_vel
     base_frame: ''            # '' adopts the odometry's child frame (base_footprint, base_link)

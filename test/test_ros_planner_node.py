@@ -283,3 +283,13 @@ def test_markers_are_built_for_a_listener_only(ros, monkeypatch):
     assert spin_until(ex, lambda: markers)
     assert built == [2.0] and markers[0].markers[0].header.stamp.sec == 2
     teardown(node, probe, ex)
+
+
+def test_control_delay_reaches_the_robot_limits_and_a_negative_one_is_refused(ros):
+    node = PlannerNode(factory=StandIn, namespace=NS, parameter_overrides=[
+        Parameter('planner', value='stand_in'), Parameter('control_delay', value=0.12)])
+    assert node.cfg.limits.control_delay == pytest.approx(0.12)
+    node.destroy_node()
+    with pytest.raises(rclpy.exceptions.InvalidParameterValueException, match='control_delay'):
+        PlannerNode(factory=StandIn, namespace=NS, parameter_overrides=[
+            Parameter('planner', value='stand_in'), Parameter('control_delay', value=-1.0)])

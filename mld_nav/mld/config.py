@@ -39,7 +39,7 @@ ROBOT_LIMIT_KEYS = {
     'footprint_side': 'footprint_side', 'max_vel_x': 'max_v', 'min_vel_x': 'min_v',
     'max_vel_theta': 'max_omega', 'acc_lim_x': 'acc_v', 'acc_lim_theta': 'acc_omega',
     'controller_frequency': 'control_period', 'robot_radius': 'robot_radius',
-    'footprint': 'footprint',
+    'footprint': 'footprint', 'control_delay': 'control_delay',
 }
 # The planner node's own keys that a profile may hold beside them (skipped here too).
 NODE_KEYS = frozenset({

@@ -51,6 +51,8 @@ PLANNER_TABLE = (
               (0.01, 10.0), dynamic=True),
     ParamSpec('controller_frequency', 10.0, '[Hz] control rate the planner plans for '
               '(the scan rate; one step per scan)', (0.5, 200.0)),
+    ParamSpec('control_delay', 0.0, '[s] the base applies each command this long after it is '
+              'sent (driver and controller latency)', (0.0, 10.0)),
     ParamSpec('watchdog_timeout', 0.3, '[s] no fresh scan or odometry this long: zero Twist',
               (0.01, 10.0), dynamic=True),
     ParamSpec('cmd_vel_stamped', False, 'publish geometry_msgs/TwistStamped instead of Twist'),
@@ -146,7 +148,8 @@ def config_from_values(values: dict) -> PlannerNodeConfig:
                          max_omega=float(values['max_vel_theta']),
                          acc_v=float(values['acc_lim_x']),
                          acc_omega=float(values['acc_lim_theta']),
-                         control_period=1.0 / float(values['controller_frequency']))
+                         control_period=1.0 / float(values['controller_frequency']),
+                         control_delay=float(values['control_delay']))
     core = {s.name: values[s.name] for s in mld_param_table()} \
         if values['planner'] == 'mld' else {}
     frames = tuple(f.strip() for f in str(values['goal_frames']).split(',') if f.strip())

@@ -62,6 +62,7 @@ def planner_overrides(spec, planner: str, params: dict) -> list[Parameter]:
                   max_vel_x=float(r.max_v), min_vel_x=float(r.min_v),
                   max_vel_theta=float(r.max_omega), acc_lim_x=float(r.acc_v),
                   acc_lim_theta=float(r.acc_omega), controller_frequency=float(li.rate),
+                  control_delay=float(r.control_delay),
                   xy_goal_tolerance=float(spec.goal_tolerance),
                   scan_mount=[float(li.mount.x), float(li.mount.y), float(li.mount.theta)],
                   sync_odom=True, use_sim_time=True)  # sim odometry has the scan's stamps
