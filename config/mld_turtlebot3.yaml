@@ -87,5 +87,6 @@ planner:
     slow_distance: 0.3  # [m] clearance under which speed falls
     min_slow_factor: 0.35  # speed factor at zero clearance margin
     goal_slowdown: 0.3  # [m] distance to goal over which v falls
+    arrival_share: 0.25  # share of xy_goal_tolerance within which the goal is reached
     fail_after: 12.0  # [s] no admissible position this long: failed
     goal_blocked_after: 3.0  # [s] goal inside static points: failed

@@ -60,6 +60,13 @@ def test_every_shipped_profile_lists_the_control_delay_and_is_a_valid_table(name
     MLDConfig.from_dict(params)  # the MLD parts of the file are valid, its robot keys skipped
 
 
+@pytest.mark.parametrize('name', ['mld_paper.yaml', 'mld_turtlebot3.yaml'])
+def test_the_full_mld_profiles_list_every_mld_parameter(name):
+    params = yaml.safe_load((ROOT / 'config' / name).read_text())['planner']['ros__parameters']
+    missing = sorted(set(MLDConfig.field_names()) - set(params))
+    assert not missing, f'{name} lacks {missing}'
+
+
 def test_a_profile_control_delay_feeds_robot_limits():
     data = {'planner': {'ros__parameters': {'control_delay': 0.08, 'max_vel_x': 1.0}}}
     limits = robot_limits_from_dict(data)
