@@ -119,7 +119,8 @@ def test_a_control_rate_above_the_scan_rate_and_drifting_odometry_match_the_head
     A 20 Hz world, 10 Hz scans and drifting odometry: ROS and headless runs end alike.
 
     The world ticks at 20 Hz, scans come at 10 Hz, odometry over-reports by 1 %: the planner
-    stops where its odometry says the goal is, short of the true goal, on both paths alike.
+    aims for the goal's centre (arrival_share of the tolerance), so the drift leaves the robot
+    inside the true goal's tolerance, on both paths alike.
     """
     from sim_world.scenario import scenario_path
     text = scenario_path('convex_1').read_text()
@@ -128,6 +129,6 @@ def test_a_control_rate_above_the_scan_rate_and_drifting_odometry_match_the_head
     m = run_scenario(str(path), 0, tmp_path / 'run', picture=False, record_bag=False,
                      namespace=NS + 'r')
     ref = run_episode(load_scenario(str(path)).instantiate(0), 'mld').metrics
-    assert (m.reason, ref.reason) == ('stuck', 'stuck')
+    assert (m.reason, ref.reason) == ('reached', 'reached')
     assert m.path_length == pytest.approx(ref.path_length, rel=1e-6)
     assert m.sim_time == pytest.approx(ref.sim_time, abs=1e-6)
