@@ -12,6 +12,7 @@ planner:
     acc_lim_x: 3.0
     acc_lim_theta: 6.0
     controller_frequency: 10.0
+    control_delay: 0.0  # [s] the base applies each command this long after it is sent
     sensing_radius: 2.0  # R4 [m]: outer sensing circle (paper: max range)
     circle_r1: 0.4  # R1 / R4 (paper 0.2 / 0.5): min safe threshold
     circle_r2: 0.6  # R2 / R4 (paper 0.3 / 0.5)
@@ -75,6 +76,7 @@ planner:
     slow_distance: 0.6  # [m] clearance under which speed falls
     min_slow_factor: 0.35  # speed factor at zero clearance margin
     goal_slowdown: 1.0  # [m] distance to goal over which v falls
+    arrival_share: 0.25  # share of xy_goal_tolerance within which the goal is reached
     fail_after: 12.0  # [s] no admissible position this long: failed
     goal_blocked_after: 3.0  # [s] goal inside static points: failed
     reference_radius: 0.21  # [m] circumradius the lengths are tuned for; a smaller robot scales them down (0: off)
