@@ -44,7 +44,8 @@ import numpy as np
 __all__ = ['ScanConditioner', 'range_noise_of', 'mark_dropouts', 'smooth_ranges', 'NOISY',
            'MAX_HALF', 'GATE', 'DROPOUT_RUN']
 
-NOISY = 1.5  # a scan this many times noisier than the configured noise is smoothed
+NOISY = 3.0  # a scan this many times noisier than the configured noise is smoothed (the
+# estimate reads up to about twice the true noise on small round obstacles)
 MAX_HALF = 4  # beams either side a smoothed return averages at most
 GATE = 3.0  # [noise sigmas of a difference] a neighbour this far off in range is not averaged
 DROPOUT_RUN = 3  # beams: a run of dropouts at most this long inside one surface is unknown
