@@ -27,7 +27,7 @@ planner:
     icp_gate: 0.3  # [m] first-iteration gate for point matches
     range_noise: 0.01  # [m] lidar range noise sigma (measurement model)
     accel_noise: 0.3  # [m/s^2] obstacle acceleration sigma (filter)
-    max_obstacle_speed: 5.0  # [m/s] estimates are clipped to this speed
+    max_obstacle_speed: 3.0  # [m/s] estimates are clipped to this speed
     dynamic_speed: 0.15  # [m/s] speed above which a track is moving
     static_speed: 0.08  # [m/s] speed below which a moving track stops
     dynamic_confidence: 0.1  # [m/s] max velocity sigma to call moving
@@ -65,7 +65,6 @@ planner:
     replan_period: 1.0  # [s] min time between wavefront updates
     evade_horizon: 1.5  # [s] horizon of the evasive (v, omega) rollouts
     evade_trigger: 1.0  # [s] chosen move meets an obstacle this soon: evade
-    evade_berth: 0.15  # [m] evasive moves keeping this gap to moving obstacles: ranked by progress
     evade_speeds: 5  # speeds in the evasive fan (0 .. max_vel_x)
     evade_turns: 13  # yaw rates in the evasive fan (-max .. max)
     shield_margin: 0.05  # [m] footprint clearance kept when stopping

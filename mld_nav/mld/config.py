@@ -77,7 +77,7 @@ class MLDConfig:
     icp_gate: float = _f(0.3, 0.02, 2.0, '[m] first-iteration gate for point matches')
     range_noise: float = _f(0.01, 0.0, 0.5, '[m] lidar range noise sigma (measurement model)')
     accel_noise: float = _f(0.3, 0.01, 50.0, '[m/s^2] obstacle acceleration sigma (filter)')
-    max_obstacle_speed: float = _f(5.0, 0.1, 20.0, '[m/s] estimates are clipped to this speed')
+    max_obstacle_speed: float = _f(3.0, 0.1, 20.0, '[m/s] estimates are clipped to this speed')
     dynamic_speed: float = _f(0.15, 0.01, 5.0, '[m/s] speed above which a track is moving')
     static_speed: float = _f(0.08, 0.0, 5.0, '[m/s] speed below which a moving track stops')
     dynamic_confidence: float = _f(0.1, 0.001, 5.0, '[m/s] max velocity sigma to call moving')
@@ -120,8 +120,6 @@ class MLDConfig:
     # -- evasion and the stopping shield (our addition, evasion.py) --
     evade_horizon: float = _f(1.5, 0.2, 10.0, '[s] horizon of the evasive (v, omega) rollouts')
     evade_trigger: float = _f(1.0, 0.0, 10.0, '[s] chosen move meets an obstacle this soon: evade')
-    evade_berth: float = _f(0.15, 0.0, 1.0, '[m] evasive moves keeping this gap to moving '
-                            'obstacles are ranked by goal progress (1: widest gap first)')
     evade_speeds: int = _f(5, 2, 20, 'speeds in the evasive fan (0 .. max_vel_x)')
     evade_turns: int = _f(13, 3, 61, 'yaw rates in the evasive fan (-max .. max)')
     shield_margin: float = _f(0.05, 0.0, 0.5, '[m] footprint clearance kept when stopping')

@@ -162,15 +162,13 @@ class ScanMemory:
         self.dirty = True
         self.field_time = -math.inf
 
-    def distance_to_goal(self, xy: np.ndarray, wanted: np.ndarray | None = None,
-                         smooth: bool = False) -> np.ndarray:
+    def distance_to_goal(self, xy: np.ndarray, wanted: np.ndarray | None = None) -> np.ndarray:
         """
         Return the field value at points [m].
 
         Outside the grid: Euclidean distance plus a penalty. `wanted` (bool per point) may name
         the points whose values are used: the others get the outside value, and the search does
-        not go on for them. `smooth`: the value interpolated between cell centres
-        (`_interpolated`) instead of the point's cell's.
+        not go on for them.
         """
         euclid = np.hypot(*(xy - self.goal).T)
         if self._wave is None:
@@ -179,32 +177,7 @@ class ScanMemory:
         out = euclid + 10.0
         ok = ok if wanted is None else ok & wanted
         out[ok] = self._settle(i[ok] * self.shape[1] + j[ok]) * self.cell
-        if smooth and ok.any():
-            out[ok] = self._interpolated(xy[ok], out[ok])
         return np.where(np.isfinite(out), out, euclid + 100.0)
-
-    def _interpolated(self, xy: np.ndarray, own: np.ndarray) -> np.ndarray:
-        """
-        The field [m] at points `xy` (in the grid) interpolated bilinearly between the centres
-        of the four cells about each point that are not walls (their weights renormalised);
-        `own` (the point's cell's value) where all four are walls or unreached. A step
-        shorter than a cell mostly ends in the cell it starts from, where the cell's value
-        says it gains nothing: a robot whose steps are a few centimetres long, near
-        obstacles, saw every candidate tie and turned from one to the next in place.
-        """
-        h, w = self.shape
-        u = (xy - self.origin) / self.cell - 0.5  # in cell centres: (column, row)
-        j0, i0 = np.floor(u[:, 0]).astype(np.int64), np.floor(u[:, 1]).astype(np.int64)
-        fj, fi = u[:, 0] - j0, u[:, 1] - i0
-        rows = np.clip(np.stack((i0, i0, i0 + 1, i0 + 1)), 0, h - 1)
-        cols = np.clip(np.stack((j0, j0 + 1, j0, j0 + 1)), 0, w - 1)
-        weight = np.stack(((1 - fi) * (1 - fj), (1 - fi) * fj, fi * (1 - fj), fi * fj))
-        label = self._settle((rows * w + cols).ravel()).reshape(rows.shape) * self.cell
-        weight = np.where(self._wave[1][rows, cols] | ~np.isfinite(label), 0.0, weight)
-        total = weight.sum(axis=0)
-        mixed = (weight * np.where(weight > 0.0, label, 0.0)).sum(axis=0) / np.maximum(
-            total, 1e-12)
-        return np.where(total > 1e-9, mixed, own)
 
 
 def _wall_costs(hits: np.ndarray, hits_needed: int, penalty: np.ndarray, cell: float,

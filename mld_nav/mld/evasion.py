@@ -197,7 +197,7 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
                     future: np.ndarray, radius: np.ndarray, times: np.ndarray,
                     goal: np.ndarray, horizon: float, margin: float, levels: tuple[int, int],
                     preferred: Twist2D | None = None,
-                    threat_margin: float | None = None, berth: float = 1.0) -> Evasion:
+                    threat_margin: float | None = None) -> Evasion:
     """
     Return the (v, omega) of the fan whose first predicted contact comes latest.
 
@@ -205,9 +205,7 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
     and their radii plus the robot's; `margin` [m] is the clearance that counts as contact.
     `preferred`, when given, is rolled out too (held over the horizon) and scored alike.
     The robot is `threatened` when stopping where it stands would let a moving obstacle come
-    within `threat_margin` [m] (default, and at least, `margin`). Among the moves with no
-    contact, those that keep `berth` [m] (1 m: the widest berth wins) are ranked by goal
-    progress, the others by their berth (`_free_key`).
+    within `threat_margin` [m] (default, and at least, `margin`).
     """
     dt, steps = _horizon(times, horizon)
     v_t, w_t = _fan(levels, lim.min_v, lim.max_v, lim.max_omega)  # the fan, then: stop
@@ -216,30 +214,16 @@ def evasive_command(pose: Pose2D, ref: Twist2D, lim: RobotLimits, contact: Stati
         v_t, w_t = np.append(v_t, preferred.v), np.append(w_t, preferred.omega)
     poses = rollout(pose, ref, v_t, w_t, lim, dt, steps)
     wall = ~contact.safe(poses, contact.needs(pose, margin))
-    first, first_hit, gaps = _outcome(poses, future, radius, wall, margin, steps)
+    first, first_hit, berth = _outcome(poses, future, radius, wall, margin, steps)
     progress = np.hypot(poses[:, -1, 0] - goal[0], poses[:, -1, 1] - goal[1])
-    key = first * 1e3 + np.where(first == steps, _free_key(gaps, progress, berth), gaps)
+    key = first * 1e3 + np.where(first == steps, 10.0 * berth - 0.1 * progress, berth)
     best = int(np.argmax(key))
     # the preferred move is judged on moving obstacles only (static ones are the shield's)
     preferred_ttc = _seconds(times, first_hit[-1], steps) if preferred is not None else math.inf
     threat = margin if threat_margin is None else max(threat_margin, margin)
     return Evasion(limit(float(v_t[best]), float(w_t[best]), lim, ref),
-                   _seconds(times, first[best], steps), bool(gaps[stop] < threat),
+                   _seconds(times, first[best], steps), bool(berth[stop] < threat),
                    preferred_ttc)
-
-
-def _free_key(gaps: np.ndarray, progress: np.ndarray, berth: float) -> np.ndarray:
-    """
-    Rank of the moves with no predicted contact (higher wins): their least gap [m] to the
-    moving obstacles up to `berth` [m], then their distance to the goal at the horizon's end
-    [m] (`progress`), 1 m of it worth 1 cm of gap below `berth`. With `berth` under 1 m,
-    a wider gap beyond it only breaks ties (1 m of gap for 10 cm of progress): a robot that
-    keeps `berth` to a mover passes it on its way instead of fleeing from it (a corridor's
-    head-on traffic, a crowd).
-    """
-    if berth >= 1.0:  # the gaps are capped at 1 m: the widest berth, then progress
-        return 10.0 * gaps - 0.1 * progress
-    return 10.0 * np.minimum(gaps, berth) - 0.1 * progress + 0.01 * gaps
 
 
 def held_contact(pose: Pose2D, ref: Twist2D, lim: RobotLimits, cmd: Twist2D,

@@ -44,7 +44,6 @@ from mld_nav.mld.safety import braking_room, crosses_predictions, evaluate_dynam
 from mld_nav.mld.scaling import robot_scaled
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
-from mld_nav.mld.visibility import motion_limits, scan_sees_rear
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D,
                            wrap_angle)
@@ -84,7 +83,6 @@ class MLDPlanner(Planner):
         self._blocked_since: float | None = None
         self._goal_hidden_since: float | None = None
         self._best: tuple[float, float] | None = None  # (distance to goal, when)
-        self._rear_seen = True  # the last scan covers the rear half-plane (visibility.py)
 
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal` (the static map is not used)."""
@@ -153,7 +151,6 @@ class MLDPlanner(Planner):
             self.tracker.reset()
             return self._stop(ref, f'bad scan: {bad}')
         self.tracker.update(scan, pose, t)  # the scan was taken where the robot is now
-        self._rear_seen = scan_sees_rear(scan)
         frame = shifted_frame(self.tracker.frame, self.forecast.delay)
         return self._decide(frame, ahead, ref, t, goal_distance)
 
@@ -221,11 +218,7 @@ class MLDPlanner(Planner):
         Moving ones' included.
         """
         contact = StaticContact(frame.segments.xy, self.limits)
-        return shield(cmd, pose, ref, self._moves(ref), contact, margin)[0]
-
-    def _moves(self, ref: Twist2D):
-        """The limits of the evasive fan and the shield: no reverse into a blind rear."""
-        return motion_limits(self.limits, self._rear_seen, ref.v)
+        return shield(cmd, pose, ref, self.limits, contact, margin)[0]
 
     def _no_admissible(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                        goal: np.ndarray, static_xy: np.ndarray, parts) -> Decision:
@@ -278,12 +271,10 @@ class MLDPlanner(Planner):
                  threat_margin: float | None = None):
         """Return the evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
-        return evasive_command(pose, ref, self._moves(ref), StaticContact(static_xy, lim),
-                               frame.dyn_future,
+        return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
                                self._contact_radius(frame), frame.times, goal,
                                cfg.evade_horizon, cfg.min_margin,
-                               (cfg.evade_speeds, cfg.evade_turns), preferred, threat_margin,
-                               cfg.evade_berth)
+                               (cfg.evade_speeds, cfg.evade_turns), preferred, threat_margin)
 
     def _command(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, heading: float,
                  speed: float, static_xy, goal_distance: float) -> Twist2D:
@@ -330,7 +321,7 @@ class MLDPlanner(Planner):
                                 cfg.memory_soft)
             # only the admissible candidates are ranked (the others' score is inf)
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)),
-                                                np.append(True, admissible), smooth=True)
+                                                np.append(True, admissible))
         else:  # eq. 15 on the closest point of each step (a step may pass the goal)
             dist = np.append(np.hypot(*(centre - goal)),
                              segment_distance(centre, cands.end, goal))

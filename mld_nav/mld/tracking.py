@@ -56,7 +56,6 @@ EXTENT_CHANGE = 0.1  # [m] a change of a segment's radius between two scans that
 CENTROID_NOISE = 0.05  # [m] standard deviation of a whole segment's centroid (where its ends
 # fall between beams), for the velocity of a track seen again after scans unseen
 REMEMBER_AGE = 10  # scans: a static track this old has its surfaces remembered (departure 28)
-NEW_TRACK_SPEED = 1.5  # [m/s] sigma of a new track's velocity in each axis (the prior, vague)
 CARVE_YOUNG = 4  # scans: a track this young going faster than `dynamic_speed` is carved out
 _EYE = np.eye(2)[None]  # (1, 2, 2) identity, made once (read-only)
 _EYE.flags.writeable = False
@@ -86,9 +85,8 @@ class ObstacleTracker:
         self.config = config or MLDConfig()
         self.times = prediction_times(self.config.prediction_horizon, self.config.prediction_dt)
         self._times_list = self.times.tolist()
-        self._p0 = NEW_TRACK_SPEED ** 2 * np.eye(2)  # a new track's velocity covariance
-        # [m^2/s^2] (half the 3 m/s the estimates were once clipped at; kept apart from the
-        # clip, `max_obstacle_speed`, which movers faster than that need raised)
+        self._p0 = (0.5 * self.config.max_obstacle_speed) ** 2 * np.eye(2)  # a new track's
+        # velocity covariance [m^2/s^2]
         self.frame: TrackFrame | None = None
         self._next_id = 0  # ids stay unique across resets
         self.conditioner = ScanConditioner(self.config.range_noise, self.config.segment_gap,
