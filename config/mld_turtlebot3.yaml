@@ -15,6 +15,7 @@ planner:
     acc_lim_x: 2.5
     acc_lim_theta: 3.2
     controller_frequency: 5.0  # the LDS's scan rate: one step per scan
+    control_delay: 0.0  # [s] the base applies each command this long after it is sent
     watchdog_timeout: 0.5  # [s] 2.5 scan periods of the 5 Hz LDS
     xy_goal_tolerance: 0.15
     # frames (REP-105, the TB3 URDF): base_scan is 32 mm behind base_footprint's origin
@@ -86,5 +87,8 @@ planner:
     slow_distance: 0.3  # [m] clearance under which speed falls
     min_slow_factor: 0.35  # speed factor at zero clearance margin
     goal_slowdown: 0.3  # [m] distance to goal over which v falls
+    arrival_share: 0.25  # share of xy_goal_tolerance within which the goal is reached
     fail_after: 12.0  # [s] no admissible position this long: failed
     goal_blocked_after: 3.0  # [s] goal inside static points: failed
+    reference_radius: 0.0  # [m] the lengths above are this robot's own: not scaled (0: off)
+    reference_step: 0.0  # [m] the weights above are this robot's own: not scaled (0: off)

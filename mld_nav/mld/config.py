@@ -39,7 +39,7 @@ ROBOT_LIMIT_KEYS = {
     'footprint_side': 'footprint_side', 'max_vel_x': 'max_v', 'min_vel_x': 'min_v',
     'max_vel_theta': 'max_omega', 'acc_lim_x': 'acc_v', 'acc_lim_theta': 'acc_omega',
     'controller_frequency': 'control_period', 'robot_radius': 'robot_radius',
-    'footprint': 'footprint',
+    'footprint': 'footprint', 'control_delay': 'control_delay',
 }
 # The planner node's own keys that a profile may hold beside them (skipped here too).
 NODE_KEYS = frozenset({
@@ -131,9 +131,17 @@ class MLDConfig:
     slow_distance: float = _f(0.6, 0.0, 10.0, '[m] clearance under which speed falls')
     min_slow_factor: float = _f(0.35, 0.0, 1.0, 'speed factor at zero clearance margin')
     goal_slowdown: float = _f(1.0, 0.0, 10.0, '[m] distance to goal over which v falls')
+    # -- arrival (our addition) --
+    arrival_share: float = _f(0.25, 0.01, 1.0, 'share of the goal tolerance within which the '
+                              'goal is reached (odometry drifts: aim for the centre)')
     # -- failure (Fig. 6) --
     fail_after: float = _f(12.0, 0.0, 1000.0, '[s] no admissible position this long: failed')
     goal_blocked_after: float = _f(3.0, 0.0, 1000.0, '[s] goal inside static points: failed')
+    # -- the robot's scale (our addition, scaling.py) --
+    reference_radius: float = _f(0.21, 0.0, 10.0, '[m] circumradius the lengths are tuned for; '
+                                 'a smaller robot scales them down (0: off)')
+    reference_step: float = _f(1.2, 0.0, 100.0, '[m] top step the score weights in metres are '
+                               'tuned for; a shorter one scales them down (0: off)')
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -59,6 +59,7 @@ class ScanMemory:
         self._aimed = False  # whether the search has its heuristic (the first `_settle`)
         self.dirty = False
         self.penalty = np.zeros(self.shape)  # extra cost where the robot got stuck
+        self.stalls = 0  # places marked (mark_stall)
         # scratch of `update`: cells marked, the cells touched and whether each was occupied
         self._mark = np.zeros(self.hits.size, dtype=np.int64)
         self._touched = np.empty(self.hits.size, dtype=np.int64)
@@ -157,6 +158,7 @@ class ScanMemory:
         cy = (xy[1] - self.origin[1]) / self.cell - 0.5
         near = (xx - cx) ** 2 + (yy - cy) ** 2 <= (radius / self.cell) ** 2
         self.penalty[near] += amount
+        self.stalls += 1
         self.dirty = True
         self.field_time = -math.inf
 
@@ -164,9 +166,9 @@ class ScanMemory:
         """
         Return the field value at points [m].
 
-        Outside the grid: Euclidean distance plus a penalty. `wanted` (bool per point) may name the
-        points whose values are used: the others get the outside value, and the search does not go
-        on for them.
+        Outside the grid: Euclidean distance plus a penalty. `wanted` (bool per point) may name
+        the points whose values are used: the others get the outside value, and the search does
+        not go on for them.
         """
         euclid = np.hypot(*(xy - self.goal).T)
         if self._wave is None:
