@@ -15,15 +15,16 @@
 
 import dataclasses
 
-import pytest
-from shapely.geometry import Point
-
 from mld_nav.harness import run_episode
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.planner import MLDPlanner
-from mld_nav.mld.scaling import SIZE_LENGTHS, STEP_WEIGHTS, robot_scaled
+from mld_nav.mld.priority import drivable_least
+from mld_nav.mld.scaling import robot_scaled, SIZE_LENGTHS, STEP_WEIGHTS
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Pose2D
+import numpy as np
+import pytest
+from shapely.geometry import Point
 from sim_world.families.profiles import LIDAR_PROFILES, ROBOT_PROFILES
 from sim_world.spec import WorldSpec
 
@@ -69,7 +70,7 @@ def _cylinder(x, y):
 
 
 def _pocket_world(lidar: str) -> WorldSpec:
-    """A TurtleBot3 facing a pocket of touching cylinders open toward it, the goal behind."""
+    """Return a TurtleBot3 facing a pocket of touching cylinders open to it, the goal behind."""
     d, cx, cy = 0.15, 2.0, 1.5
     centres = [(cx, cy + j * d) for j in range(-3, 4)]
     centres += [(cx - i * d, cy + s * 3 * d) for i in range(1, 4) for s in (-1, 1)]
@@ -81,9 +82,20 @@ def _pocket_world(lidar: str) -> WorldSpec:
 @pytest.mark.parametrize('lidar', ['lds', 'hokuyo_720'])
 def test_a_turtlebot3_with_the_default_parameters_leaves_a_pocket_of_cylinders(lidar):
     """
+    Drive out of the pocket with the scaled lengths.
+
     With the paper robot's lengths the TurtleBot3 stood in front of the pocket: its 0.13 m
     steps ended in its own 0.25 m cell of the escape's grid and gained nothing on waiting.
     """
     m = run_episode(_pocket_world(lidar), 'mld').metrics
     assert m.success, m.reason
     assert m.collisions == 0 and m.min_clearance >= 0.03
+
+
+def test_the_least_step_is_the_quarter_step_or_the_braking_allowance_and_half_a_period():
+    # a TurtleBot3's 1.7-3.3 cm quarter steps against the 5 cm allowance, and the paper robot's
+    quarter = np.array([0.017, 0.033, 0.3, 0.1])
+    speed = np.array([0.22, 0.22, 2.0, 2.0])
+    got = drivable_least(quarter, speed, 0.05, 0.1)
+    np.testing.assert_allclose(got, [0.061, 0.061, 0.3, 0.15])
+    assert drivable_least(quarter, speed, 0.05, 0.0) is quarter  # no period: the quarter step

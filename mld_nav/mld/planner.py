@@ -334,11 +334,12 @@ class MLDPlanner(Planner):
 
     def _stalled(self) -> bool:
         """
-        Whether the progress memory has marked a place in this run. Ranked by the straight
-        line, a robot in front of a passage the grid holds open but its footprint does not
-        fit went back to it whenever the remembered walls stopped cutting the line (a gap
-        of two cells seen from a few centimetres aside), and its marks, which only the field
-        reads, never pushed it away: it stood there until judged stuck.
+        Return whether the progress memory has marked a place in this run.
+
+        Ranked by the straight line, a robot in front of a passage the grid holds open but its
+        footprint does not fit went back to it whenever the remembered walls stopped cutting
+        the line (a gap of two cells seen from a few centimetres aside), and its marks, which
+        only the field reads, never pushed it away: it stood there until judged stuck.
         """
         return self.memory is not None and self.memory.stalls > 0
 
@@ -419,12 +420,13 @@ class MLDPlanner(Planner):
 
 def _waiting_helps(frame: TrackFrame) -> bool:
     """
-    Waiting is a candidate only while a moving obstacle is predicted: among static obstacles
-    standing still never changes what the robot can do, and a wait that outranks every move
-    (each loses ground, or gains nothing measurable) stood the robot still until its run was
-    judged stuck. Without it the least bad move is driven, and the progress memory marks
-    the place when it leads nowhere. With no move admissible the robot still waits
-    (Fig. 6 'new position found? no').
+    Return whether waiting is a candidate: only while a moving obstacle is predicted.
+
+    Among static obstacles, standing still never changes what the robot can do, and a wait
+    that outranks every move (each loses ground, or gains nothing measurable) stood the robot
+    still until its run was judged stuck. Without it the least bad move is driven, and the
+    progress memory marks the place when it leads nowhere. With no move admissible the robot
+    still waits (Fig. 6 'new position found? no').
     """
     return frame.dyn_future.shape[0] > 0
 

@@ -169,8 +169,10 @@ def build_candidates(cfg: MLDConfig, centre: np.ndarray, theta: float, goal_head
 def drivable_least(quarter: np.ndarray, speed: np.ndarray, stop_distance: float,
                    period: float) -> np.ndarray:
     """
-    The least step [m] per candidate: its quarter step, and never less than the braking
-    allowance `stop_distance` plus half a control `period` at its speed. The command drives
+    Return the least step [m] per candidate: its quarter step, or more.
+
+    Never less than the braking allowance `stop_distance` plus half a control `period` at its
+    speed. The command drives
     only the part of a step beyond the allowance (command.py), so a shorter step was chosen
     and never driven: a 0.1 m robot at 0.22 m/s has quarter steps of 1.7-3.3 cm against the
     paper robot's 5 cm allowance, and stood where such steps won. For the paper robot the
@@ -178,7 +180,9 @@ def drivable_least(quarter: np.ndarray, speed: np.ndarray, stop_distance: float,
     """
     if period <= 0.0:
         return quarter
-    return np.maximum(quarter, stop_distance + 0.5 * period * speed)
+    least = np.maximum(quarter, stop_distance + 0.5 * period * speed)
+    least.flags.writeable = False  # as the cached layout's: one compiled kernel signature
+    return least
 
 
 @functools.lru_cache(maxsize=8)

@@ -12,8 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-The paper-tuned lengths of MLDConfig, scaled down for a robot smaller and slower than the
-paper's (our addition).
+The paper-tuned lengths of MLDConfig, scaled down for a smaller, slower robot (our addition).
 
 The defaults were tuned for the paper robot: a 0.3 m square (circumradius 0.21 m) with steps
 of 1.2 m (2 m/s x `step_time`). Applied as they are to a 0.1 m TurtleBot3 whose steps are
@@ -61,7 +60,7 @@ def step_scale(cfg: MLDConfig, limits) -> float:
 
 
 def robot_scaled(cfg: MLDConfig, limits) -> MLDConfig:
-    """The parameters the planner uses for `limits`' robot (`cfg` itself when nothing scales)."""
+    """Return the parameters for `limits`' robot (`cfg` itself when nothing scales)."""
     size, step = size_scale(cfg, limits), step_scale(cfg, limits)
     if size == 1.0 and step == 1.0:
         return cfg
