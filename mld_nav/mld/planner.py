@@ -170,7 +170,6 @@ class MLDPlanner(Planner):
                                  sweep_polygon(lim), lim.control_period)
         clear = evaluate_dynamic(cfg, lim, cands, centre, pose.theta, max(ref.v, 0.0), frame)
         admissible = cands.static_ok & (clear >= cfg.dynamic_margin)
-        admissible[-1] &= _waiting_helps(frame)
         failed = self._goal_blocked(static_xy, goal, goal_distance, t)
         if failed:
             return self._shielded_stop(frame, pose, ref, failed, Status.FAILED, build_debug(
@@ -416,19 +415,6 @@ class MLDPlanner(Planner):
         if t - self._goal_hidden_since >= cfg.goal_blocked_after:
             return 'goal inside an obstacle'
         return ''
-
-
-def _waiting_helps(frame: TrackFrame) -> bool:
-    """
-    Return whether waiting is a candidate: only while a moving obstacle is predicted.
-
-    Among static obstacles, standing still never changes what the robot can do, and a wait
-    that outranks every move (each loses ground, or gains nothing measurable) stood the robot
-    still until its run was judged stuck. Without it the least bad move is driven, and the
-    progress memory marks the place when it leads nowhere. With no move admissible the robot
-    still waits (Fig. 6 'new position found? no').
-    """
-    return frame.dyn_future.shape[0] > 0
 
 
 def _circle_reading(before: np.ndarray, now: np.ndarray, centre: tuple[float, float],
