@@ -44,6 +44,7 @@ from mld_nav.mld.safety import braking_room, crosses_predictions, evaluate_dynam
 from mld_nav.mld.scaling import robot_scaled
 from mld_nav.mld.sensing_circles import circle_counts, compare_counts
 from mld_nav.mld.tracking import ObstacleTracker, TrackFrame
+from mld_nav.mld.visibility import motion_limits, scan_sees_rear
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status, Twist2D,
                            wrap_angle)
@@ -83,6 +84,7 @@ class MLDPlanner(Planner):
         self._blocked_since: float | None = None
         self._goal_hidden_since: float | None = None
         self._best: tuple[float, float] | None = None  # (distance to goal, when)
+        self._rear_seen = True  # the last scan covers the rear half-plane (visibility.py)
 
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal` (the static map is not used)."""
@@ -151,6 +153,7 @@ class MLDPlanner(Planner):
             self.tracker.reset()
             return self._stop(ref, f'bad scan: {bad}')
         self.tracker.update(scan, pose, t)  # the scan was taken where the robot is now
+        self._rear_seen = scan_sees_rear(scan)
         frame = shifted_frame(self.tracker.frame, self.forecast.delay)
         return self._decide(frame, ahead, ref, t, goal_distance)
 
@@ -217,7 +220,11 @@ class MLDPlanner(Planner):
         Moving ones' included.
         """
         contact = StaticContact(frame.segments.xy, self.limits)
-        return shield(cmd, pose, ref, self.limits, contact, margin)[0]
+        return shield(cmd, pose, ref, self._moves(ref), contact, margin)[0]
+
+    def _moves(self, ref: Twist2D) -> RobotLimits:
+        """Return the limits of the evasive fan and the shield: no reverse into a blind rear."""
+        return motion_limits(self.limits, self._rear_seen, ref.v)
 
     def _no_admissible(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                        goal: np.ndarray, static_xy: np.ndarray, parts) -> Decision:
@@ -270,7 +277,8 @@ class MLDPlanner(Planner):
                  threat_margin: float | None = None):
         """Return the evasive fan (evasion.py) against the plainly predicted moving obstacles."""
         cfg, lim = self.config, self.limits
-        return evasive_command(pose, ref, lim, StaticContact(static_xy, lim), frame.dyn_future,
+        return evasive_command(pose, ref, self._moves(ref), StaticContact(static_xy, lim),
+                               frame.dyn_future,
                                self._contact_radius(frame), frame.times, goal,
                                cfg.evade_horizon, cfg.min_margin,
                                (cfg.evade_speeds, cfg.evade_turns), preferred, threat_margin)
