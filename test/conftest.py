@@ -22,6 +22,8 @@ per test session (docs/design.md), set before anything imports rclpy.
 import os
 import pathlib
 
+import pytest
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 DDS_PROFILE = ROOT / 'config' / 'dds' / 'fastdds_shm_only.xml'
@@ -30,3 +32,30 @@ os.environ['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('MPLBACKEND', 'Agg')
+
+
+@pytest.fixture
+def fixed_planner():
+    """
+    Return a stub Planner class for the node tests.
+
+    It answers every scan with (0.4 m/s, -0.2 rad/s) and keeps the stamps of the scans it
+    stepped on (`stamps`).
+    """
+    from mld_nav.planner_base import Planner
+    from mld_nav.types import Decision, Twist2D
+
+    class Fixed(Planner):
+        name = 'fixed'
+
+        def __init__(self, cfg):
+            self.goal, self.stamps = None, []
+
+        def reset(self, goal, static_map=None):
+            self.goal = goal
+
+        def step(self, scan, pose, velocity, t):
+            self.stamps.append(scan.stamp)
+            return Decision(Twist2D(0.4, -0.2))
+
+    return Fixed

@@ -22,8 +22,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from mld_nav.nodes.lean_spin import LeanLoop
 from mld_nav.nodes.planner_node import PlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
-from mld_nav.planner_base import Planner
-from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from mld_nav.types import Goal, Pose2D, Scan, Twist2D
 from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg, stamp_to_sec
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -41,23 +40,6 @@ pytestmark = pytest.mark.ros
 NS = f'/lean{os.getpid()}'
 
 
-class Recording(Planner):
-    """Answers every scan with (0.4, -0.2) and keeps the stamps of the scans it stepped on."""
-
-    name = 'recording'
-
-    def __init__(self, cfg):
-        self.goal = None
-        self.stamps = []
-
-    def reset(self, goal, static_map=None):
-        self.goal = goal
-
-    def step(self, scan, pose, velocity, t):
-        self.stamps.append(scan.stamp)
-        return Decision(Twist2D(0.4, -0.2))
-
-
 class Turns:
     """Spin the planner on its LeanLoop and the probe on an executor, in turns."""
 
@@ -71,10 +53,10 @@ class Turns:
 
 
 @pytest.fixture()
-def rig():
+def rig(fixed_planner):
     rclpy.init()
-    node = PlannerNode(factory=Recording, namespace=NS, parameter_overrides=[
-        Parameter('planner', value='recording'), Parameter('cmd_vel_stamped', value=True)])
+    node = PlannerNode(factory=fixed_planner, namespace=NS, parameter_overrides=[
+        Parameter('planner', value='fixed'), Parameter('cmd_vel_stamped', value=True)])
     probe = Probe(namespace=NS)
     probe.publisher(LaserScan, 'scan', qos_profile_sensor_data)
     probe.publisher(Odometry, 'odom')

@@ -21,8 +21,7 @@ import time
 from geometry_msgs.msg import PoseStamped, Twist
 from mld_nav.nodes.lifecycle_node import ManagedPlannerNode
 from mld_nav.nodes.probe import Probe, spin_until
-from mld_nav.planner_base import Planner
-from mld_nav.types import Decision, Goal, Pose2D, Scan, Twist2D
+from mld_nav.types import Goal, Pose2D, Scan, Twist2D
 from msg_adapters import goal_to_msg, odometry_to_msg, scan_to_msg
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -38,24 +37,11 @@ pytestmark = pytest.mark.ros
 NS = f'/h4l{os.getpid()}'
 
 
-class Forward(Planner):
-    name = 'forward'
-
-    def __init__(self, cfg):
-        self.goal = None
-
-    def reset(self, goal, static_map=None):
-        self.goal = goal
-
-    def step(self, scan, pose, velocity, t):
-        return Decision(Twist2D(0.4, 0.0))
-
-
 @pytest.fixture
-def rig():
+def rig(fixed_planner):
     rclpy.init()
-    node = ManagedPlannerNode(factory=Forward, background=False, namespace=NS,
-                              parameter_overrides=[Parameter('planner', value='forward')])
+    node = ManagedPlannerNode(factory=fixed_planner, background=False, namespace=NS,
+                              parameter_overrides=[Parameter('planner', value='fixed')])
     probe = Probe('lifecycle_probe', namespace=NS)
     ex = SingleThreadedExecutor()
     ex.add_node(node)
@@ -117,9 +103,9 @@ def test_only_an_active_node_commands_and_deactivate_says_zero(rig):
     assert node.planner is not None
 
 
-def test_a_bad_parameter_fails_configure_with_its_name(rig):
-    bad = ManagedPlannerNode(factory=Forward, background=False, namespace=NS + 'b',
-                             parameter_overrides=[Parameter('planner', value='forward'),
+def test_a_bad_parameter_fails_configure_with_its_name(rig, fixed_planner):
+    bad = ManagedPlannerNode(factory=fixed_planner, background=False, namespace=NS + 'b',
+                             parameter_overrides=[Parameter('planner', value='fixed'),
                                                   Parameter('footprint', value='[[0, 0]]')])
     assert bad.trigger_configure() == TransitionCallbackReturn.FAILURE
     assert bad.lifecycle_state == 'unconfigured'
