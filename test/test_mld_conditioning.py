@@ -72,6 +72,27 @@ def test_a_short_dropout_inside_a_wall_is_unknown():
     assert np.isinf(r[100:102]).all()  # the input is left as it was
 
 
+@pytest.mark.parametrize('no_return', [6.0, 7.5])  # range_max, or beyond it
+def test_a_driver_that_reports_no_return_as_range_max_gets_the_same_marking(no_return):
+    r = room(n=360)
+    r[[50, 51, 200, 201, 202]] = no_return
+    r[300:300 + DROPOUT_RUN + 1] = no_return  # too long: stays as it was
+    out = dropouts(r)
+    assert np.isnan(out[[50, 51, 200, 201, 202]]).all()
+    assert (out[300:300 + DROPOUT_RUN + 1] == no_return).all()
+    assert np.array_equal(np.isnan(out), np.isnan(dropouts(np.where(r == no_return, np.inf, r))))
+
+
+def test_several_short_runs_and_one_round_the_back_are_all_marked():
+    r = room(n=360)
+    runs = [[-1, 0, 1], [10], [20, 21], [100, 101, 102]]
+    for run in runs:
+        r[run] = np.inf
+    out = dropouts(r)
+    assert np.isnan(out[sum(runs, [])]).all()
+    assert np.isfinite(out).sum() == 360 - 9
+
+
 def test_a_doorway_between_two_surfaces_far_apart_stays_free():
     r = room(n=360, radius=2.0)
     r[102:200] = 4.0  # a deeper surface beyond the gap

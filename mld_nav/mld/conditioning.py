@@ -82,12 +82,15 @@ def mark_dropouts(r: np.ndarray, range_min: float, range_max: float, increment: 
     """
     Mark the short runs of dropped beams inside one surface as unknown.
 
-    Return the ranges with every run of at most DROPOUT_RUN no-return beams (+inf) between two
+    Return the ranges with every run of at most DROPOUT_RUN no-return beams between two
     returns closer than the segmentation's gap for that many beams (gap + gap_ratio r
-    dtheta beams) set to NaN: a surface the beams missed, not free space.
+    dtheta beams) set to NaN: a surface the beams missed, not free space. A no-return beam
+    is one the tracker reads as free: +inf, or a finite range at or beyond `range_max` (what
+    many drivers report for no echo).
     """
     ret = _returns(r, range_min, range_max)
-    free = r == np.inf
+    with np.errstate(invalid='ignore'):
+        free = r >= range_max  # (+inf included, NaN not)
     if not free.any() or not ret.any():
         return r
     idx = np.flatnonzero(ret)
@@ -105,10 +108,11 @@ def mark_dropouts(r: np.ndarray, range_min: float, range_max: float, increment: 
     angle = increment * (b - a)
     chord = np.sqrt(np.maximum(ra * ra + rb * rb - 2.0 * ra * rb * np.cos(angle), 0.0))
     join = chord <= gap + gap_ratio * np.minimum(ra, rb) * increment * (b - a)
+    first, length = a[join] + 1, b[join] - a[join] - 1  # the runs' beams (round the back: mod)
+    k = (np.repeat(first - np.cumsum(length) + length, length) + np.arange(length.sum())) \
+        % r.size
     out = r.copy()
-    for lo, hi in zip(a[join].tolist(), b[join].tolist()):
-        k = np.arange(lo + 1, hi) % r.size
-        out[k[free[k]]] = np.nan
+    out[k[free[k]]] = np.nan
     return out
 
 
