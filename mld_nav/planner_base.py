@@ -121,6 +121,14 @@ class Planner(abc.ABC):
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal`."""
 
+    def sent(self, cmd: Twist2D, t: float) -> None:
+        """
+        Take note of the command the base was sent for the step at `t` [s].
+
+        The node calls it after its run-time caps (`max_vel_x`, a slowdown, a stop on a blind
+        scan); a planner that models its own commands takes that one instead of its own.
+        """
+
     @abc.abstractmethod
     def step(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> Decision:
         """

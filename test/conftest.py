@@ -40,7 +40,7 @@ def fixed_planner():
     Return a stub Planner class for the node tests.
 
     It answers every scan with (0.4 m/s, -0.2 rad/s) and keeps the stamps of the scans it
-    stepped on (`stamps`).
+    stepped on (`stamps`) and the commands the node says it sent (`sent_cmds`).
     """
     from mld_nav.planner_base import Planner
     from mld_nav.types import Decision, Twist2D
@@ -49,7 +49,7 @@ def fixed_planner():
         name = 'fixed'
 
         def __init__(self, cfg):
-            self.goal, self.stamps = None, []
+            self.goal, self.stamps, self.sent_cmds = None, [], []
 
         def reset(self, goal, static_map=None):
             self.goal = goal
@@ -57,5 +57,8 @@ def fixed_planner():
         def step(self, scan, pose, velocity, t):
             self.stamps.append(scan.stamp)
             return Decision(Twist2D(0.4, -0.2))
+
+        def sent(self, cmd, t):
+            self.sent_cmds.append((cmd.v, cmd.omega))
 
     return Fixed

@@ -18,9 +18,10 @@ import math
 
 from mld_nav.harness import limits_for
 from mld_nav.mld.latency import arc, CommandForecast, shifted_frame
+from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.tracking import TrackFrame
 from mld_nav.planner_base import RobotLimits
-from mld_nav.types import Pose2D, Twist2D
+from mld_nav.types import Goal, Pose2D, Scan, Twist2D
 import numpy as np
 import pytest
 from sim_world.spec import LidarSpec, RobotSpec, WorldSpec
@@ -105,6 +106,32 @@ def test_a_clock_that_does_not_advance_clears_the_queue():
     assert ahead == Pose2D() and v == Twist2D()  # the stop, from rest; the 1 m/s are gone
     f.reset()
     assert close(f.forecast(Pose2D(), Twist2D(0.5, 0.0), 0.2)[0], Pose2D(0.05, 0.0, 0.0))
+
+
+def test_a_second_command_at_the_same_time_replaces_the_first_and_keeps_the_older():
+    f, g = CommandForecast(LIMITS), CommandForecast(LIMITS)
+    for q in (f, g):
+        q.record(0.0, Twist2D(1.0, 0.0))
+    f.record(0.05, Twist2D(1.0, 0.0))
+    f.record(0.05, Twist2D(0.0, 0.0))  # the node capped the step at 0.05 to a stop
+    g.record(0.05, Twist2D(0.0, 0.0))
+    assert f.forecast(Pose2D(), Twist2D(1.0, 0.0), 0.1) == \
+        g.forecast(Pose2D(), Twist2D(1.0, 0.0), 0.1)
+    ahead, _ = f.forecast(Pose2D(), Twist2D(1.0, 0.0), 0.1)
+    assert ahead.x > 0.0  # the 1 m/s sent at 0.0 still drives the base
+
+
+def test_the_planner_forecasts_on_the_command_the_node_sent():
+    lim = RobotLimits(control_delay=0.3)
+    planners = MLDPlanner(lim), MLDPlanner(lim)
+    scan = Scan(np.full(360, np.inf), -math.pi, 2 * math.pi / 360, 0.05, 6.0)
+    for p in planners:
+        p.reset(Goal(5.0, 0.0))
+        assert p.step(scan, Pose2D(), Twist2D(1.0, 0.0), 0.0).cmd.v > 0.5  # open space
+    planners[1].sent(Twist2D(0.0, 0.0), 0.0)  # capped to a stop by the node
+    free, capped = (p.forecast.forecast(Pose2D(), Twist2D(1.0, 0.0), 0.1)[0] for p in planners)
+    assert capped.x < free.x - 0.05  # braking from 0.2 s on, not driving on
+    assert planners[1]._last_cmd == Twist2D(0.0, 0.0)
 
 
 def world_with_delay(delay: float) -> World:

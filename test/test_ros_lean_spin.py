@@ -106,6 +106,7 @@ def test_lean_loop_answers_scans_serves_parameters_and_runs_the_watchdog(rig):
     send(probe, t2)
     assert spin_until(turns, lambda: answered(probe, t2))
     assert last(probe) == (0.25, -0.2)  # the cap set through the parameter service
+    assert node.planner.sent_cmds[-1] == (0.25, -0.2)  # and the planner told so
     n = len(probe.got['cmd_vel'])  # no data from now on: the watchdog timer stops the robot
     assert spin_until(turns, lambda: len(probe.got['cmd_vel']) > n, timeout=5.0)
     assert last(probe) == (0.0, 0.0)

@@ -76,11 +76,13 @@ class CommandForecast:
         self._sent.clear()
 
     def record(self, t: float, cmd: Twist2D) -> None:
-        """Keep the command sent at `t` [s]."""
+        """Keep the command sent at `t` [s]; a second one at the same `t` replaces the first."""
         if self.delay <= 0.0:
             return
-        if self._sent and t <= self._sent[-1][0]:
-            self._sent.clear()  # the clock did not advance: the old queue means nothing
+        if self._sent and t == self._sent[-1][0]:
+            self._sent.pop()  # the same step: what was really sent (`MLDPlanner.sent`)
+        elif self._sent and t < self._sent[-1][0]:
+            self._sent.clear()  # the clock went back: the old queue means nothing
         self._sent.append((float(t), cmd))
 
     def forecast(self, pose: Pose2D, velocity: Twist2D, t: float) -> tuple[Pose2D, Twist2D]:

@@ -106,6 +106,16 @@ class MLDPlanner(Planner):
             self.forecast.record(float(t), decision.cmd)
         return decision
 
+    def sent(self, cmd: Twist2D, t: float) -> None:
+        """
+        Take the command the node really sent for the step at `t` (after its caps).
+
+        The forecast then rolls the base forward on it, not on the faster one decided.
+        """
+        self._last_cmd = cmd
+        if math.isfinite(t):
+            self.forecast.record(float(t), cmd)
+
     def _stop(self, ref: Twist2D, reason: str, status: Status = Status.RUNNING,
               debug: DebugInfo | None = None) -> Decision:
         return Decision(brake(self.limits, ref), status, reason, debug or DebugInfo())

@@ -289,7 +289,7 @@ class PlannerNode(Node):
     def _decide(self, scan: Scan, pose: Pose2D, velocity: Twist2D, t: float) -> None:
         cov, factor = self.inputs.coverage(scan)
         if cov.blind:  # nothing to plan on: stop and say why
-            self.publish_cmd(ZERO, scan.stamp)
+            self.planner.sent(self.publish_cmd(ZERO, scan.stamp), t)
             return self._publish_status(Status.RUNNING, blind_reason(cov), scan.stamp)
         t0 = time.perf_counter()
         try:
@@ -302,7 +302,8 @@ class PlannerNode(Node):
         elapsed = time.perf_counter() - t0
         running = decision.status is Status.RUNNING
         cmd, reason = self.inputs.slowed(decision.cmd, decision.reason, cov, factor)
-        self.publish_cmd(cmd if running else ZERO, scan.stamp)  # latency first
+        sent = self.publish_cmd(cmd if running else ZERO, scan.stamp)  # latency first
+        self.planner.sent(sent, t)
         self._publish_status(decision.status, reason, scan.stamp, decision.debug.mode, elapsed)
         # the view is built for a listener only: it costs more CPU than the rest of the answer
         if self.cfg.publish_markers and self.marker_pub.get_subscription_count():
@@ -336,8 +337,8 @@ class PlannerNode(Node):
             self.get_logger().info('scan and odometry are back')
 
     # -- output --
-    def publish_cmd(self, cmd: Twist2D, stamp: float | None = None) -> None:
-        """Publish a command, capped by the run-time speed limits."""
+    def publish_cmd(self, cmd: Twist2D, stamp: float | None = None) -> Twist2D:
+        """Publish a command, capped by the run-time speed limits; return what was sent."""
         v_cap, w_cap = self._caps
         v = min(max(cmd.v, self.cfg.limits.min_v), v_cap)
         w = min(max(cmd.omega, -w_cap), w_cap)
@@ -349,6 +350,7 @@ class PlannerNode(Node):
             self.cmd_pub.publish(twist_stamped_to_msg(out, max(t, 0.0), self._base.name))
         else:
             self.cmd_pub.publish(twist_to_msg(out))
+        return out
 
     def _publish_status(self, status: Status | None, reason: str, t: float, mode: str = '',
                         step_time: float = math.nan) -> None:
