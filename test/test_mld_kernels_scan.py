@@ -221,10 +221,9 @@ def test_prune_tracks_equals_its_numpy_definition(seed):
     tracks = kernels.new_tracks(m, dynamic=dynamic, **dict(zip(names, arrays)))
     segments = (xy, np.zeros(k, np.int64), np.ones(k, np.int64), centroid, seg_radius,
                 np.ones((k, 2), bool))
-    blind = rng.random(m) < 0.3  # (predicted out of the scan's view)
-    want = ref_tracks.prune_tracks(rows, segments, tracks, 9.5, (3, 8), blind)
+    want = ref_tracks.prune_tracks(rows, segments, tracks, 9.5, (3, 8))
     got_rows = rows.copy()
-    keep, new = kernels.prune_tracks(got_rows, segments, tracks, 9.5, (3, 8), blind)
+    keep, new = kernels.prune_tracks(got_rows, segments, tracks, 9.5, (3, 8))
     got_arrays = tuple(tracks[i] for i in (1, 4, 5, 6, 13, 12))  # as `names`
     for got, exp in zip((keep, new, got_rows) + got_arrays, want):
         assert np.array_equal(got, exp)

@@ -33,7 +33,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 import functools
-import math
 
 from mld_nav.mld import kernels
 from mld_nav.mld.alignment import align_tracks, ANCHOR_NOISE, prior_term, static_consistency
@@ -48,7 +47,7 @@ from mld_nav.types import Pose2D, Scan, TrackedObstacle
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ['ObstacleTracker', 'TrackFrame', 'out_of_view']
+__all__ = ['ObstacleTracker', 'TrackFrame']
 
 REALIGN_GAP = 0.1  # [m] the alignment starts from the seen displacement when the prediction
 # is further than this from it (ICP keeps its start along the directions a shape leaves open)
@@ -136,7 +135,7 @@ class ObstacleTracker:
                            self._carving())
         rows = self._associate(seg)
         self._measure(seg, rows, dt, t)
-        self._spawn_and_prune(seg, rows, t, out_of_view(scan, pose, self._centre))
+        self._spawn_and_prune(seg, rows, t)
         self._classify(t)
         self._t = t
         point_row = _per_point(seg, rows)
@@ -311,8 +310,7 @@ class ObstacleTracker:
                               np.flatnonzero(ok), (z, meas_cov), pending,
                               float((cfg.accel_noise * dt) ** 2), float(cfg.max_obstacle_speed))
 
-    def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float,
-                         blind: np.ndarray) -> None:
+    def _spawn_and_prune(self, seg: Segments, rows: np.ndarray, t: float) -> None:
         """
         Update the tracks: matched ones take the new centroid, new segments start tracks.
 
@@ -322,16 +320,13 @@ class ObstacleTracker:
         predicted (within 1.5 radii + 0.1 m) has merged with another segment (a wall it
         passes): it keeps coasting on its prediction, for at most `track_max_coast` scans
         until it is measured again, instead of being dropped after `track_max_missed`.
-        Out of view (our addition): so does a moving track predicted outside the scan's field
-        of view (`blind`, `out_of_view`): a lidar of 270 deg does not see a mover it has turned
-        its back on, and a robot that forgot it stood in its way.
         Compiled: kernels.prune_tracks (the bookkeeping, `rows` remapped in place to the
         compacted rows) and kernels.compact_tracks.
         """
         cfg = self.config
         keep, new = kernels.prune_tracks(
             rows, kernels.segment_arrays(seg), self._tracks(), float(t),
-            (int(cfg.track_max_missed), int(cfg.track_max_coast)), blind)
+            (int(cfg.track_max_missed), int(cfg.track_max_coast)))
         still = self._still if self._still.size == keep.size else np.zeros(keep.size, bool)
         (self._ids, self._centre, self._vel, self._cov, self._radius, self._age, self._missed,
          self._dynamic, self._still, self._still_run, self._anchor, self._suspect,
@@ -501,28 +496,3 @@ def _per_point(seg: Segments, per_segment: np.ndarray) -> np.ndarray:
 
 
 _EMPTY = Scan(np.zeros(0), 0.0, 1.0, 0.0, 1.0)
-
-
-def out_of_view(scan: Scan, pose: Pose2D, centre: np.ndarray) -> np.ndarray:
-    """
-    Return which points (m, 2) [m] (odometry frame) the scan cannot see, (m,) bool.
-
-    Beyond its `range_max`, or at a bearing outside its beams' sector (a lidar of under 360 deg;
-    each beam covers half an increment either side), from the sensor at `pose` composed with
-    the scan's mount.
-    """
-    n = len(scan)
-    if centre.shape[0] == 0 or n == 0:
-        return np.zeros(centre.shape[0], dtype=bool)
-    sensor = pose.compose(scan.mount)
-    rel = centre - (sensor.x, sensor.y)
-    far = np.hypot(rel[:, 0], rel[:, 1]) > scan.range_max
-    inc = abs(float(scan.angle_increment))
-    span = inc * n
-    if span >= 2.0 * math.pi - 1e-9:
-        return far
-    lowest = scan.angle_min if scan.angle_increment > 0.0 else \
-        scan.angle_min + scan.angle_increment * (n - 1)
-    start = sensor.theta + lowest - 0.5 * inc
-    bearing = np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - start, 2.0 * math.pi)
-    return far | (bearing > span)

@@ -126,7 +126,7 @@ def warm_up() -> None:
     classify_tracks(tracks, 1.0, 3, 1.25, (0.1, 0.2, 0.05, 0.3))
     end_displacements(segments, (rows[:1], rows[:1]), pts,
                       (rows[:1], np.zeros((1, 2, 2)), np.ones((1, 2), dtype=np.bool_)), 2)
-    prune_tracks(np.array([0, -1]), segments, tracks, 0.0, (3, 8), np.zeros(2, np.bool_))
+    prune_tracks(np.array([0, -1]), segments, tracks, 0.0, (3, 8))
     association_costs(pts, one[[0, 0]], pts, one[[0, 0]], 0.5)
     line = np.column_stack((np.full(6, 2.0), np.linspace(-0.5, 0.5, 6)))
     carve_cuts((line, np.array([0]), np.array([6]), np.array([[2.0, 0.0]]), np.array([0.5])),

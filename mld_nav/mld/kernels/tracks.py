@@ -30,7 +30,7 @@ __all__ = ['prune_tracks', 'compact_tracks', 'classify_tracks', 'end_displacemen
 
 
 @njit(cache=True)
-def prune_tracks(rows, segments, tracks, t, limits, blind):
+def prune_tracks(rows, segments, tracks, t, limits):
     """
     Update the matched tracks and flag the ones to drop, in place.
 
@@ -42,10 +42,7 @@ def prune_tracks(rows, segments, tracks, t, limits, blind):
     a scan older, is unmissed and last seen at `t`; the others miss one more scan. A moving
     track that vanished while points of `xy` lie within 1.5 radii + 0.1 m of its predicted
     centre is hiding in clutter and kept (at most `max_coast` scans: `coast` counts them);
-    so is a moving track unseen whose predicted centre lies outside the scan's field of view
-    (`blind` (m,) bool: the sector a lidar of under 360 deg does not cover, or beyond its
-    range), with the same cap; otherwise a track is kept while missed <= `max_missed`
-    (moving) or 0 (static). Returns
+    otherwise a track is kept while missed <= `max_missed` (moving) or 0 (static). Returns
     the kept flags (m,) and the segments that start tracks; `rows` is remapped in place to
     the compacted rows (new tracks after the kept ones, in segment order).
     """
@@ -76,10 +73,6 @@ def prune_tracks(rows, segments, tracks, t, limits, blind):
                     hidden = coast[r] < max_coast
                     break
             coast[r] += 1
-        elif not is_seen[r] and dynamic[r] and blind[r]:
-            coast[r] += 1
-        if not is_seen[r] and dynamic[r] and blind[r] and coast[r] <= max_coast:
-            hidden = True
         keep[r] = hidden or missed[r] <= (max_missed if dynamic[r] else 0)
     new_row = np.cumsum(keep) - 1
     kept = new_row[m - 1] + 1 if m else 0

@@ -17,7 +17,7 @@
 import numpy as np
 
 
-def prune_tracks(rows, segments, tracks, t, limits, blind):
+def prune_tracks(rows, segments, tracks, t, limits):
     """Return the tracker's bookkeeping before compaction, on copies (`kernels.prune_tracks`)."""
     xy, _, _, centroid, seg_radius, _ = segments
     _, centre, _, _, radius, age, missed, dynamic, _, _, _, _, coast, seen = tracks
@@ -39,10 +39,6 @@ def prune_tracks(rows, segments, tracks, t, limits, blind):
     coast[hiding] += 1
     hidden = np.zeros(centre.shape[0], dtype=bool)
     hidden[hiding[supported]] = True
-    gone = ~is_seen & dynamic & blind
-    if xy.shape[0] == 0:
-        coast[gone] += 1  # (counted above when there are points)
-    hidden |= gone & (coast <= max_coast)  # out of view: coasts as in clutter
     keep = hidden | (missed <= np.where(dynamic, max_missed, 0))
     new = np.flatnonzero(~matched)
     rows[matched] = np.cumsum(keep)[rows[matched]] - 1
