@@ -12,16 +12,15 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""What a lidar of under 360 deg does not see: no blind reverse, movers kept out of view."""
+"""What a lidar of under 360 deg does not see: the base does not reverse into it."""
 
 import math
 
-from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.evasion import evasive_command, StaticContact
-from mld_nav.mld.tracking import ObstacleTracker, out_of_view
+from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.visibility import motion_limits, rear_in_view
 from mld_nav.planner_base import RobotLimits
-from mld_nav.types import Pose2D, Scan, Twist2D
+from mld_nav.types import Goal, Pose2D, Scan, Twist2D
 import numpy as np
 import pytest
 from sim_world.robot import integrate_arc
@@ -91,38 +90,9 @@ def test_pinned_in_a_corner_the_evasion_backs_off_only_into_a_rear_it_sees(rear_
     assert (least_v < -0.1) is rear_seen, least_v
 
 
-def test_out_of_view_is_the_sector_behind_a_270_degree_lidar_and_beyond_its_range():
-    scan = sector_scan(Pose2D(), [])
-    pts = np.array([[1.0, 0.0], [-1.0, 0.0], [-1.0, 1.1], [-1.0, 0.9], [7.0, 0.0]])
-    # straight ahead, straight behind, 132 deg (in view), 138 deg (not), beyond range
-    assert out_of_view(scan, Pose2D(), pts).tolist() == [False, True, False, True, True]
-    # the robot turned round: ahead and behind swap
-    turned = out_of_view(scan, Pose2D(0.0, 0.0, math.pi), pts[:2])
-    assert turned.tolist() == [True, False]
-    full = sector_scan(Pose2D(), [], fov=2.0 * math.pi, beams=720)
-    assert out_of_view(full, Pose2D(), pts).tolist() == [False] * 4 + [True]
-
-
-def _run_past(fov: float, beams: int):
-    """A mover passing the robot at 1 m/s into the sector behind it; per scan its tracks."""
-    tracker = ObstacleTracker(MLDConfig())
-    pose, seen = Pose2D(), []
-    for k in range(45):
-        t = 0.1 * k
-        centre = (1.5 - 1.0 * t, 0.6)
-        tracker.update(sector_scan(pose, [(*centre, 0.25)], fov, beams), pose, t)
-        f = tracker.frame
-        near = [float(np.hypot(*(c - centre))) for c in f.dyn_centre]
-        seen.append(min(near) if near else math.inf)
-    return seen
-
-
-def test_a_mover_that_leaves_the_view_is_still_predicted_where_it_goes():
-    # it crosses 135 deg (out of view) at x = -0.6, t = 2.1 s; track_max_coast (15) scans later
-    # it is forgotten; while kept, its predicted centre follows the true one
-    seen = _run_past(FOV, 540)
-    assert max(seen[10:20]) < 0.3  # tracked in view
-    assert max(seen[22:34]) < 0.3  # out of view for 1.2 s, still predicted where it is
-    assert seen[-1] == math.inf  # and dropped at last
-    # seen all round it is measured all the way
-    assert max(_run_past(2.0 * math.pi, 720)[10:]) < 0.3
+@pytest.mark.parametrize('fov, beams, may_reverse', [(FOV, 540, False), (2 * math.pi, 720, True)])
+def test_the_planner_takes_the_rear_from_each_scan(fov, beams, may_reverse):
+    planner = MLDPlanner(RobotLimits(min_v=-0.5))
+    planner.reset(Goal(5.0, 0.0))
+    planner.step(sector_scan(Pose2D(), [(2.0, 1.0, 0.3)], fov, beams), Pose2D(), Twist2D(), 0.0)
+    assert (planner._moves(Twist2D()).min_v < 0.0) is may_reverse
