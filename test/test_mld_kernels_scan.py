@@ -338,3 +338,28 @@ def test_carve_cuts_equal_the_numpy_definition():
             np.array([[2.05, 0.27], [2.0, -0.23]]), np.array([0.25, 0.25]), 2, seg.start)
     want = ref_scan.carve_starts(*args)
     assert want.size == 2 and np.array_equal(sg.carve_starts(*args), want)
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_dropout_marks_and_the_noise_median_equal_their_numpy_definitions(seed):
+    from mld_nav.mld.conditioning import DROPOUT_RUN, mark_dropouts, MIN_TRIPLES, range_noise_of
+    rng = np.random.default_rng(60 + seed)
+    n, full = (360, 1081)[seed % 2], seed % 3 != 0
+    inc = (2.0 * math.pi if full else 1.5 * math.pi) / n
+    r = 2.0 + 1.5 * np.sin(np.arange(n) / 40.0) + 0.02 * rng.standard_normal(n)
+    r[rng.random(n) < 0.25] = np.inf  # dropouts, runs of every length
+    r[rng.random(n) < 0.05] = 6.0 if seed < 3 else 7.5  # no echo as range_max, or beyond
+    r[rng.random(n) < 0.02] = np.nan
+    r[[0, 1, -1]] = np.inf  # a run round the back
+    r.flags.writeable = False  # as a Scan's
+    want = ref_scan.mark_dropouts(r, 0.05, 6.0, inc, 0.12, 3.0, full, DROPOUT_RUN)
+    got = mark_dropouts(r, 0.05, 6.0, inc, 0.12, 3.0, full)
+    assert np.array_equal(got, want, equal_nan=True)
+    assert np.isnan(got).sum() > np.isnan(r).sum()  # (some runs were marked)
+    median = ref_scan.second_difference_median(r, 0.05, 6.0, MIN_TRIPLES)
+    assert range_noise_of(r, 0.05, 6.0) == pytest.approx(median * 1.4826 / math.sqrt(6.0),
+                                                         rel=1e-15)
+    few = np.full(n, np.inf)
+    few[:MIN_TRIPLES + 1] = 2.0  # MIN_TRIPLES - 1 triples
+    assert math.isnan(range_noise_of(few, 0.05, 6.0))
+    assert math.isnan(ref_scan.second_difference_median(few, 0.05, 6.0, MIN_TRIPLES))

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 
+from mld_nav.mld import kernels
 from mld_nav.types import Scan
 import numpy as np
 
@@ -61,15 +62,11 @@ def range_noise_of(ranges: np.ndarray, range_min: float, range_max: float) -> fl
 
     NaN when the scan has fewer than MIN_TRIPLES triples of neighbouring returns. A second
     difference r[k-1] - 2 r[k] + r[k+1] has variance 6 sigma^2 on a surface smooth at the beam
-    spacing; the median ignores the edges.
+    spacing; the median ignores the edges. Compiled: kernels.second_difference_median.
     """
-    r = np.asarray(ranges, dtype=float)
-    ok = np.isfinite(r) & (r >= range_min) & (r < range_max)
-    both = ok[:-2] & ok[1:-1] & ok[2:]
-    if int(both.sum()) < MIN_TRIPLES:
-        return math.nan
-    d2 = r[:-2][both] - 2.0 * r[1:-1][both] + r[2:][both]
-    return float(_MAD * np.median(np.abs(d2)))
+    r = np.ascontiguousarray(ranges, dtype=float)
+    return float(_MAD * kernels.second_difference_median(r, float(range_min), float(range_max),
+                                                         MIN_TRIPLES))
 
 
 def _returns(r: np.ndarray, range_min: float, range_max: float) -> np.ndarray:
@@ -86,33 +83,16 @@ def mark_dropouts(r: np.ndarray, range_min: float, range_max: float, increment: 
     returns closer than the segmentation's gap for that many beams (gap + gap_ratio r
     dtheta beams) set to NaN: a surface the beams missed, not free space. A no-return beam
     is one the tracker reads as free: +inf, or a finite range at or beyond `range_max` (what
-    many drivers report for no echo).
+    many drivers report for no echo). `r` itself when nothing is marked. Compiled:
+    kernels.dropout_marks; the NumPy definition is `kernels.reference.scan.mark_dropouts`.
     """
-    ret = _returns(r, range_min, range_max)
-    with np.errstate(invalid='ignore'):
-        free = r >= range_max  # (+inf included, NaN not)
-    if not free.any() or not ret.any():
+    marks, marked = kernels.dropout_marks(np.ascontiguousarray(r, dtype=float), float(range_min),
+                                          float(range_max), float(increment), float(gap),
+                                          float(gap_ratio), bool(full_circle), DROPOUT_RUN)
+    if not marked:
         return r
-    idx = np.flatnonzero(ret)
-    if full_circle:  # the last return and the first are neighbours round the back
-        nxt = np.append(idx[1:], idx[0] + r.size)
-    else:
-        nxt = idx[1:]
-        idx = idx[:-1]
-    run = nxt - idx - 1  # beams between two consecutive returns
-    cand = (run >= 1) & (run <= DROPOUT_RUN)
-    if not cand.any():
-        return r
-    a, b = idx[cand], nxt[cand]
-    ra, rb = r[a], r[b % r.size]
-    angle = increment * (b - a)
-    chord = np.sqrt(np.maximum(ra * ra + rb * rb - 2.0 * ra * rb * np.cos(angle), 0.0))
-    join = chord <= gap + gap_ratio * np.minimum(ra, rb) * increment * (b - a)
-    first, length = a[join] + 1, b[join] - a[join] - 1  # the runs' beams (round the back: mod)
-    k = (np.repeat(first - np.cumsum(length) + length, length) + np.arange(length.sum())) \
-        % r.size
     out = r.copy()
-    out[k[free[k]]] = np.nan
+    out[marks] = np.nan
     return out
 
 

@@ -42,7 +42,8 @@ from mld_nav.mld.kernels.motion import (bounce_predictions, candidate_gaps, cand
                                         clearance_timing, disc_stops, fan_outcome, path_gaps,
                                         rollout)
 from mld_nav.mld.kernels.records import new_tracks, segment_arrays, SEGMENTS, TRACKS
-from mld_nav.mld.kernels.scan import (align_icp, circle_counts, scan_points, still_residuals,
+from mld_nav.mld.kernels.scan import (align_icp, circle_counts, dropout_marks, scan_points,
+                                      second_difference_median, still_residuals,
                                       surface_chords)
 from mld_nav.mld.kernels.segments import (body_discs, segment_breaks, segment_stats,
                                           silhouette_flags)
@@ -57,7 +58,8 @@ __all__ = ['footprint_clearance', 'shape_clearance', 'candidate_steps', 'clearan
            'rollout', 'fan_outcome', 'disc_stops', 'polygon_stops', 'candidate_gaps',
            'path_gaps', 'bounce_predictions', 'wavefront_state', 'wavefront_aim', 'settle',
            'wavefront_costs', 'wall_costs', 'memory_update', 'line_blocked',
-           'surface_samples', 'scan_points', 'align_icp',
+           'surface_samples', 'scan_points', 'dropout_marks', 'second_difference_median',
+           'align_icp',
            'still_residuals', 'segment_breaks', 'segment_stats', 'surface_chords',
            'circle_counts', 'prune_tracks', 'compact_tracks', 'classify_tracks', 'body_discs',
            'end_displacements', 'silhouette_flags', 'association_costs', 'carve_cuts',
@@ -99,6 +101,9 @@ def warm_up() -> None:
     ranges = np.array([1.0, np.inf])
     ranges.flags.writeable = False  # as a Scan's
     scan_points(ranges, 0.0, 0.1, 0.0, 0.0, 0.0, 0.05, 6.0)
+    for r in (ranges, np.array([1.0, np.inf])):  # a Scan's (read-only), a smoothed copy
+        dropout_marks(r, 0.05, 6.0, 0.1, 0.1, 3.0, True, 3)
+        second_difference_median(r, 0.05, 6.0, 30)
     rows = np.zeros(2, dtype=np.int64)
     scan = (pts, rows, pts, pts, rows, np.ones(2, dtype=np.bool_))
     align_icp(scan, scan, np.zeros((1, 2)), np.zeros((1, 2)), 1, 0.3, 0.05, 0.3)

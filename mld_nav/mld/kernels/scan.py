@@ -26,7 +26,8 @@ from mld_nav.mld.kernels.grid import _grid, _nearest
 from numba import njit
 import numpy as np
 
-__all__ = ['scan_points', 'align_icp', 'still_residuals', 'surface_chords', 'circle_counts']
+__all__ = ['scan_points', 'align_icp', 'still_residuals', 'surface_chords', 'circle_counts',
+           'dropout_marks', 'second_difference_median']
 
 
 @njit(cache=True)
@@ -219,3 +220,79 @@ def circle_counts(xy, bearing, cx, cy, radii, samples, area):
                 for q in range(4):
                     counts[i, q] += area[k, q]
     return counts
+
+
+@njit(cache=True)
+def dropout_marks(r, range_min, range_max, increment, gap, gap_ratio, full_circle, max_run):
+    """
+    Return which beams are short dropout runs inside one surface (n,) bool, and how many.
+
+    The beams `reference.scan.mark_dropouts` (conditioning.mark_dropouts) sets to NaN: a run
+    of 1 to `max_run` no-return beams (+inf, or a finite range at or beyond `range_max`)
+    between two returns (finite, in [range_min, range_max)) whose chord is within the
+    segmentation's gap for that many beams.
+    """
+    n = r.shape[0]
+    first = last = -1
+    any_free = False
+    for k in range(n):
+        if r[k] >= range_max:
+            any_free = True
+        elif math.isfinite(r[k]) and r[k] >= range_min:
+            if first < 0:
+                first = k
+            last = k
+    marks = np.zeros(n, np.bool_)
+    marked = 0
+    if not any_free or first < 0:
+        return marks, marked
+    a = first
+    while True:
+        b = a + 1
+        while b < n and not (math.isfinite(r[b]) and range_min <= r[b] < range_max):
+            b += 1
+        if b >= n:
+            if not full_circle:
+                break
+            b = first + n  # the last return and the first are neighbours round the back
+        run = b - a - 1
+        if 1 <= run <= max_run:
+            ra, rb = r[a], r[b % n]
+            angle = increment * (b - a)
+            chord = math.sqrt(max(ra * ra + rb * rb - 2.0 * ra * rb * math.cos(angle), 0.0))
+            if chord <= gap + gap_ratio * min(ra, rb) * increment * (b - a):
+                for j in range(a + 1, b):
+                    kk = j % n
+                    if r[kk] >= range_max:
+                        marks[kk] = True
+                        marked += 1
+        if b >= n or a == last:
+            break
+        a = b
+    return marks, marked
+
+
+@njit(cache=True)
+def second_difference_median(r, range_min, range_max, min_triples):
+    """
+    Return the median of |r[k-1] - 2 r[k] + r[k+1]| over triples of returns, NaN if too few.
+
+    `reference.scan.second_difference_median` (conditioning.range_noise_of before its scale):
+    a return is finite and in [range_min, range_max); fewer than `min_triples` triples: NaN.
+    """
+    n = r.shape[0]
+    d = np.empty(max(n - 2, 0))
+    m = 0
+    for k in range(1, n - 1):
+        ok = True
+        for j in (k - 1, k, k + 1):
+            if not (math.isfinite(r[j]) and range_min <= r[j] < range_max):
+                ok = False
+        if ok:
+            d[m] = abs(r[k - 1] - 2.0 * r[k] + r[k + 1])
+            m += 1
+    if m < min_triples:
+        return np.nan
+    s = np.sort(d[:m])
+    h = m // 2
+    return s[h] if m % 2 else (s[h - 1] + s[h]) / 2.0

@@ -14,6 +14,8 @@
 
 """Scan points, segments, chords, alignment, silhouettes and carving, in NumPy."""
 
+import math
+
 from mld_nav.mld import segmentation as sg
 from mld_nav.mld.alignment import PRIOR_WEIGHT
 import numpy as np
@@ -224,3 +226,49 @@ def widest(step: np.ndarray, lo: int, hi: int) -> int:
     """Return the widest of `step[lo..hi]` (clipped to the steps there are), -1 if none."""
     lo, hi = max(lo, 0), min(hi, step.size - 1)
     return lo + int(np.argmax(step[lo:hi + 1])) if hi >= lo else -1
+
+
+def _returns(r: np.ndarray, range_min: float, range_max: float) -> np.ndarray:
+    with np.errstate(invalid='ignore'):
+        return np.isfinite(r) & (r >= range_min) & (r < range_max)
+
+
+def second_difference_median(ranges, range_min, range_max, min_triples):
+    """Return the median |second difference| of the returns (`kernels.second_difference_median`)."""
+    r = np.asarray(ranges, dtype=float)
+    ok = np.isfinite(r) & (r >= range_min) & (r < range_max)
+    both = ok[:-2] & ok[1:-1] & ok[2:]
+    if int(both.sum()) < min_triples:
+        return math.nan
+    d2 = r[:-2][both] - 2.0 * r[1:-1][both] + r[2:][both]
+    return float(np.median(np.abs(d2)))
+
+
+def mark_dropouts(r, range_min, range_max, increment, gap, gap_ratio, full_circle, max_run):
+    """Return the ranges with the short dropout runs marked NaN (`kernels.dropout_marks`)."""
+    ret = _returns(r, range_min, range_max)
+    with np.errstate(invalid='ignore'):
+        free = r >= range_max  # (+inf included, NaN not)
+    if not free.any() or not ret.any():
+        return r
+    idx = np.flatnonzero(ret)
+    if full_circle:  # the last return and the first are neighbours round the back
+        nxt = np.append(idx[1:], idx[0] + r.size)
+    else:
+        nxt = idx[1:]
+        idx = idx[:-1]
+    run = nxt - idx - 1  # beams between two consecutive returns
+    cand = (run >= 1) & (run <= max_run)
+    if not cand.any():
+        return r
+    a, b = idx[cand], nxt[cand]
+    ra, rb = r[a], r[b % r.size]
+    angle = increment * (b - a)
+    chord = np.sqrt(np.maximum(ra * ra + rb * rb - 2.0 * ra * rb * np.cos(angle), 0.0))
+    join = chord <= gap + gap_ratio * np.minimum(ra, rb) * increment * (b - a)
+    first, length = a[join] + 1, b[join] - a[join] - 1  # the runs' beams (round the back: mod)
+    k = (np.repeat(first - np.cumsum(length) + length, length) + np.arange(length.sum())) \
+        % r.size
+    out = r.copy()
+    out[k[free[k]]] = np.nan
+    return out
