@@ -227,9 +227,11 @@ def replay(probe, ex, inputs, rate: float, seconds: float, goal, first: int = 0)
         t = t_wall + (k - first) * period  # stamps advance at the replay rate
         msg = scan_to_msg(Scan(scan.ranges, scan.angle_min, scan.angle_increment,
                                scan.range_min, scan.range_max, stamp=t))
-        if k % len(inputs) == 0:
-            probe.pubs['goal_pose'].publish(goal)  # a new lap: reset the planner's memory
         odom_pub.publish(odometry_to_msg(pose, vel, t))
+        if k % len(inputs) == 0:  # a new lap: the odometry jumps back, which restarts the
+            # node's run and drops its goal; the goal goes once the node has had the jump
+            spin_until(ex, lambda: False, timeout=0.05)
+            probe.pubs['goal_pose'].publish(goal)
         sent[stamp_to_ns(msg.header.stamp)] = time.perf_counter()
         scan_pub.publish(msg)
         deadline = t_start + (k + 1 - first) * period
