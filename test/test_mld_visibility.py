@@ -23,6 +23,8 @@ from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Goal, Pose2D, Scan, Twist2D
 import numpy as np
 import pytest
+from sim_world.geometry import circle, polygon_segments
+from sim_world.lidar import cast_rays
 from sim_world.robot import integrate_arc
 
 FOV = 1.5 * math.pi  # a 270 deg Hokuyo
@@ -31,18 +33,12 @@ FOV = 1.5 * math.pi  # a 270 deg Hokuyo
 def sector_scan(pose: Pose2D, circles, fov: float = FOV, beams: int = 540) -> Scan:
     """Ray-cast circles (cx, cy, r) from `pose` over `fov` centred ahead (range 6 m)."""
     inc = fov / beams
-    rel_ang = -0.5 * fov + 0.5 * inc + inc * np.arange(beams)
-    ang = rel_ang + pose.theta
-    d = np.stack((np.cos(ang), np.sin(ang)), axis=1)
-    ranges = np.full(beams, np.inf)
-    for cx, cy, r in circles:
-        rel = np.array([cx - pose.x, cy - pose.y])
-        b = d @ rel
-        disc = b * b - (rel @ rel - r * r)
-        t = np.where(disc > 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
-        ranges = np.minimum(ranges, np.where(t > 0, t, np.inf))
+    amin = -0.5 * fov + 0.5 * inc
+    segs = polygon_segments([circle(cx, cy, r) for cx, cy, r in circles])
+    ranges = cast_rays(pose.x, pose.y, pose.theta, segs, beams, amin, inc, 6.0,
+                       fov >= 2.0 * math.pi - 1e-9)
     ranges[ranges > 6.0] = np.inf
-    return Scan(ranges, float(rel_ang[0]), inc, 0.05, 6.0)
+    return Scan(ranges, amin, inc, 0.05, 6.0)
 
 
 @pytest.mark.parametrize('fov, mount, covered', [

@@ -101,14 +101,12 @@ class MLDPlanner(Planner):
         except Exception as exc:  # noqa: BLE001 - the contract: step never raises
             decision = Decision(brake(self.limits, ref), Status.RUNNING,
                                 f'internal error: {type(exc).__name__}: {exc}')
-        self._last_cmd = decision.cmd
-        if math.isfinite(t):
-            self.forecast.record(float(t), decision.cmd)
+        self.sent(decision.cmd, t)  # until the node says otherwise (`sent`)
         return decision
 
     def sent(self, cmd: Twist2D, t: float) -> None:
         """
-        Take the command the node really sent for the step at `t` (after its caps).
+        Take the command sent for the step at `t`: the decided one, then the node's (its caps).
 
         The forecast then rolls the base forward on it, not on the faster one decided.
         """

@@ -236,7 +236,7 @@ def _returns(r: np.ndarray, range_min: float, range_max: float) -> np.ndarray:
 def second_difference_median(ranges, range_min, range_max, min_triples):
     """Return the median |second difference| of returns (`kernels.second_difference_median`)."""
     r = np.asarray(ranges, dtype=float)
-    ok = np.isfinite(r) & (r >= range_min) & (r < range_max)
+    ok = _returns(r, range_min, range_max)
     both = ok[:-2] & ok[1:-1] & ok[2:]
     if int(both.sum()) < min_triples:
         return math.nan
