@@ -37,6 +37,7 @@ from mld_nav.mld.escape import ScanMemory, surface_samples
 from mld_nav.mld.evasion import evasive_command, held_contact, shield, StaticContact
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.latency import CommandForecast, shifted_frame
+from mld_nav.mld.patience import Patience, reactive_frame
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
                                   trajectory_penalty)
@@ -68,6 +69,8 @@ class MLDPlanner(Planner):
         self.config = robot_scaled(given, limits)  # the effective parameters (scaling.py)
         self.tracker = ObstacleTracker(self.config)
         self.forecast = CommandForecast(limits)
+        self.patience = Patience(self.config.patience, self.config.patience_hold,
+                                 self.config.stall_progress)
         kernels.warm_up()  # compiled (or loaded) here, not at the first scan
         self.goal: Goal | None = None
         self.memory: ScanMemory | None = None
@@ -75,6 +78,7 @@ class MLDPlanner(Planner):
 
     def _clear_run(self) -> None:
         self.forecast.reset()
+        self.patience.reset()
         self._last_t: float | None = None
         self._last_pose: Pose2D | None = None
         self._last_cmd = Twist2D()
@@ -85,6 +89,7 @@ class MLDPlanner(Planner):
         self._goal_hidden_since: float | None = None
         self._best: tuple[float, float] | None = None  # (distance to goal, when)
         self._rear_seen = True  # the last scan covers the rear half-plane (visibility.py)
+        self._held = False  # the last decision was held by moving obstacles (patience.py)
 
     def reset(self, goal: Goal, static_map: StaticMap | None = None) -> None:
         """Forget the previous run and aim for `goal` (the static map is not used)."""
@@ -169,6 +174,13 @@ class MLDPlanner(Planner):
     def _decide(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                 goal_distance: float) -> Decision:
         cfg, lim = self.config, self.limits
+        # impatient (patience.py), the layers but the evasion of the chosen move see the movers
+        # as they stand; `predicted` keeps their predictions
+        predicted = frame
+        self.patience.count(t, self._held)
+        if self.patience.impatient(t):
+            frame = reactive_frame(frame)
+        self._held = False
         centre = np.array([pose.x, pose.y])
         goal = np.array([self.goal.x, self.goal.y])
         seg = frame.segments
@@ -196,14 +208,15 @@ class MLDPlanner(Planner):
         heading, speed = float(cands.heading[best]), float(cands.speed[best])
         self._prev_heading = heading if speed > 0.0 else self._prev_heading
         cmd = self._command(frame, pose, ref, heading, speed, static_xy, goal_distance)
-        meets = self._meets(frame, pose, ref, cmd) if self._threat_near(frame, pose) else \
-            math.inf
+        meets = self._meets(predicted, pose, ref, cmd) if self._threat_near(predicted, pose) \
+            else math.inf
         if meets < cfg.evade_trigger:
             # the chosen move, driven on the robot's dynamics, meets a moving obstacle soon:
             # take the evasive manoeuvre if it meets it clearly later (our addition; the fan
             # is rolled out only now, its verdict on `cmd` is `meets`)
-            ev = self._evasion(frame, pose, ref, goal, static_xy, preferred=cmd)
+            ev = self._evasion(predicted, pose, ref, goal, static_xy, preferred=cmd)
             if ev.ttc > meets + 0.3:
+                self._held = True
                 return Decision(self._shielded(ev.cmd, frame, pose, ref, cfg.min_margin),
                                 Status.RUNNING, 'evading: the chosen move meets an obstacle',
                                 dataclasses.replace(debug, mode='evade'))
@@ -250,6 +263,7 @@ class MLDPlanner(Planner):
                                                 threat_margin=cfg.dynamic_margin)
         cands, admissible, score, reading = parts
         if threatened:
+            self._held = True
             self._blocked_since = None
             debug = build_debug(cfg.speed_levels, 'evade', frame, cands, admissible, score,
                                 None, reading)
@@ -327,6 +341,7 @@ class MLDPlanner(Planner):
                 and footprint_free_distance(lim, static_xy, centre, np.array([goal_heading]),
                                             cfg.safety_margin, d_goal)[0] >= d_goal - 1e-6
                 and not crosses_predictions(cfg, lim, frame, centre, goal)):
+            self.patience.gained(d_goal, t)
             return 'goal_seeking', goal_idx, None
         # the field ranks where remembered walls cut the line, and everywhere once the robot
         # has stalled: the straight line led it into a minimum the field has marked since
@@ -334,14 +349,19 @@ class MLDPlanner(Planner):
         if field:
             self.memory.refresh(t, cfg.replan_period, cfg.memory_hits, cfg.memory_inflation,
                                 cfg.memory_soft)
-            # only the admissible candidates are ranked (the others' score is inf)
+            # only the admissible candidates are ranked (the others' score is inf); with
+            # patience, those the static obstacles leave, for the test of being held
+            ranked = cands.static_ok if cfg.patience > 0.0 else admissible
             dist = self.memory.distance_to_goal(np.vstack((centre, cands.end)),
-                                                np.append(True, admissible))
+                                                np.append(True, ranked))
         else:  # eq. 15 on the closest point of each step (a step may pass the goal)
             dist = np.append(np.hypot(*(centre - goal)),
                              segment_distance(centre, cands.end, goal))
         self._watch_progress(float(dist[0]), centre, t, field)
         score = self._score(cands, dist[1:] - dist[0], frame, centre, goal)
+        if cfg.patience > 0.0:  # held by the movers: the best move the static obstacles leave
+            free = np.where(cands.static_ok, score, np.inf)  # fails the dynamic test
+            self._held = bool(np.isfinite(free).any() and not admissible[int(np.argmin(free))])
         score = np.where(admissible, score, np.inf)
         if not np.any(np.isfinite(score)):
             return 'no_admissible', None, score
@@ -361,6 +381,7 @@ class MLDPlanner(Planner):
     def _watch_progress(self, dist: float, centre: np.ndarray, t: float, field: bool) -> None:
         """Progress memory: no gain in distance-to-goal for `stall_time` marks the place."""
         cfg = self.config
+        self.patience.gained(dist, t)
         if self._best is None or dist < self._best[0] - cfg.stall_progress:
             self._best = (dist, t)
             return
