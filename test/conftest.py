@@ -19,6 +19,7 @@ DDS stays on this machine: the shared-memory-only Fast DDS profile and a ROS_DOM
 per test session (docs/design.md), set before anything imports rclpy.
 """
 
+import math
 import os
 import pathlib
 
@@ -62,3 +63,28 @@ def fixed_planner():
             self.sent_cmds.append((cmd.v, cmd.omega))
 
     return Fixed
+
+
+@pytest.fixture
+def circles_scan():
+    """
+    Return a function: the Scan of discs (cx, cy, r) seen from a pose, ray-cast by sim_world.
+
+    `circles_scan(pose, circles, fov=2 pi, beams=360)`: `fov` centred ahead, range 6 m, no
+    return beyond it (+inf).
+    """
+    import numpy as np
+    from mld_nav.types import Scan
+    from sim_world.geometry import circle, polygon_segments
+    from sim_world.lidar import cast_rays
+
+    def scan(pose, circles, fov: float = 2.0 * math.pi, beams: int = 360) -> Scan:
+        inc = fov / beams
+        amin = -0.5 * fov + 0.5 * inc
+        segs = polygon_segments([circle(cx, cy, r) for cx, cy, r in circles])
+        ranges = cast_rays(pose.x, pose.y, pose.theta, segs, beams, amin, inc, 6.0,
+                           fov >= 2.0 * math.pi - 1e-9)
+        ranges[ranges > 6.0] = np.inf
+        return Scan(ranges, amin, inc, 0.05, 6.0)
+
+    return scan

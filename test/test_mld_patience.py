@@ -14,27 +14,14 @@
 
 """Patience with moving obstacles: held back by their predictions, the robot takes them as is."""
 
-import math
-
 from mld_nav.harness import run_episode
 from mld_nav.mld.config import MLDConfig
 from mld_nav.mld.patience import Patience, reactive_frame
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.planner_base import RobotLimits
-from mld_nav.types import Goal, Pose2D, Scan, Twist2D
+from mld_nav.types import Goal, Pose2D, Twist2D
 import numpy as np
 from sim_world.families import get_family
-from sim_world.geometry import circle, polygon_segments
-from sim_world.lidar import cast_rays
-
-
-def disc_scan(pose: Pose2D, cx: float, cy: float, r: float) -> Scan:
-    """Return a 360-beam scan (range 6 m) of one disc, ray-cast by sim_world."""
-    inc = 2.0 * math.pi / 360
-    ranges = cast_rays(pose.x, pose.y, pose.theta, polygon_segments([circle(cx, cy, r)]), 360,
-                       -math.pi, inc, 6.0, True)
-    ranges[ranges > 6.0] = np.inf
-    return Scan(ranges, -math.pi, inc, 0.05, 6.0)
 
 
 def held_for(p: Patience, t0: float, t1: float, held: bool = True) -> None:
@@ -85,19 +72,13 @@ def test_patience_zero_is_never_impatient():
     assert not p.impatient(100.0)
 
 
-def crossing_frame(speed: float = 1.0):
-    """Return the tracker's frame after a disc crossed the way ahead at `speed` for a while."""
+def test_the_reactive_frame_holds_each_mover_one_prediction_step_ahead(circles_scan):
     planner = MLDPlanner(RobotLimits(), seed=0)
     planner.reset(Goal(6.0, 0.0, 0.3))
-    for k in range(12):
+    for k in range(12):  # a disc crossing the way ahead at 1 m/s
         t = 0.1 * k
-        planner.step(disc_scan(Pose2D(0.0, 0.0, 0.0), 2.0, -1.5 + speed * t, 0.25),
-                     Pose2D(0.0, 0.0, 0.0), Twist2D(), t)
-    return planner.tracker.frame
-
-
-def test_the_reactive_frame_holds_each_mover_one_prediction_step_ahead():
-    frame = crossing_frame()
+        planner.step(circles_scan(Pose2D(), [(2.0, -1.5 + t, 0.25)]), Pose2D(), Twist2D(), t)
+    frame = planner.tracker.frame
     assert frame.dyn_future.shape[0] == 1 and frame.times.size > 1
     spread = np.ptp(frame.dyn_future[0, :, 1])
     assert spread > 1.0  # the prediction sweeps the robot's way

@@ -20,25 +20,12 @@ from mld_nav.mld.evasion import evasive_command, StaticContact
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.mld.visibility import motion_limits, rear_in_view
 from mld_nav.planner_base import RobotLimits
-from mld_nav.types import Goal, Pose2D, Scan, Twist2D
+from mld_nav.types import Goal, Pose2D, Twist2D
 import numpy as np
 import pytest
-from sim_world.geometry import circle, polygon_segments
-from sim_world.lidar import cast_rays
 from sim_world.robot import integrate_arc
 
 FOV = 1.5 * math.pi  # a 270 deg Hokuyo
-
-
-def sector_scan(pose: Pose2D, circles, fov: float = FOV, beams: int = 540) -> Scan:
-    """Ray-cast circles (cx, cy, r) from `pose` over `fov` centred ahead (range 6 m)."""
-    inc = fov / beams
-    amin = -0.5 * fov + 0.5 * inc
-    segs = polygon_segments([circle(cx, cy, r) for cx, cy, r in circles])
-    ranges = cast_rays(pose.x, pose.y, pose.theta, segs, beams, amin, inc, 6.0,
-                       fov >= 2.0 * math.pi - 1e-9)
-    ranges[ranges > 6.0] = np.inf
-    return Scan(ranges, amin, inc, 0.05, 6.0)
 
 
 @pytest.mark.parametrize('fov, mount, covered', [
@@ -87,8 +74,9 @@ def test_pinned_in_a_corner_the_evasion_backs_off_only_into_a_rear_it_sees(rear_
 
 
 @pytest.mark.parametrize('fov, beams, may_reverse', [(FOV, 540, False), (2 * math.pi, 720, True)])
-def test_the_planner_takes_the_rear_from_each_scan(fov, beams, may_reverse):
+def test_the_planner_takes_the_rear_from_each_scan(fov, beams, may_reverse, circles_scan):
     planner = MLDPlanner(RobotLimits(min_v=-0.5))
     planner.reset(Goal(5.0, 0.0))
-    planner.step(sector_scan(Pose2D(), [(2.0, 1.0, 0.3)], fov, beams), Pose2D(), Twist2D(), 0.0)
+    planner.step(circles_scan(Pose2D(), [(2.0, 1.0, 0.3)], fov, beams), Pose2D(), Twist2D(),
+                 0.0)
     assert (planner._moves(Twist2D()).min_v < 0.0) is may_reverse

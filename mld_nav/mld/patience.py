@@ -23,15 +23,15 @@ cover the hall, so the robot waits, backs off and waits again until its time run
 as obstacles at their present places (the way a reactive planner sees them) the same walkers
 let it through.
 
-A decision is *held* by the movers when the move the static obstacles leave the ranking's
-first fails the dynamic test (eq. 16), or when the robot evades. `Patience` counts the time
-held since the distance to the goal last fell by `stall_progress`; at `patience` seconds the
-robot is impatient for `patience_hold` seconds: the decision layers see each mover where it
-will be one prediction step ahead and not moving (`reactive_frame`), so a gap that is open now
-counts as open. The stopping shield still keeps the footprint clear of every point in view,
-moving ones included, and the margins to the movers stay. A spell's start restarts the count,
-and the time held during a spell counts toward the next, so a robot held all through a spell
-goes on into the next one. A robot stalled among static obstacles alone is never held and
+A decision is *held* by the movers when the ranking's first move among those the static
+obstacles leave fails the dynamic test (eq. 16), or when the robot evades. `Patience` counts
+the time held since the distance to the goal last fell by `stall_progress`; at `patience`
+seconds the robot is impatient for `patience_hold` seconds: the decision layers see each mover
+where it will be one prediction step ahead and not moving (`reactive_frame`), so a gap that is
+open now counts as open. The stopping shield still keeps the footprint clear of every point in
+view, moving ones included, and the margins to the movers stay. A spell's start restarts the
+count, and the time held during a spell counts toward the next, so a robot held all through a
+spell goes on into the next one. A robot stalled among static obstacles alone is never held and
 stays patient.
 
 Off by default (`patience` 0): where the movers keep their paths whatever the robot does

@@ -174,8 +174,8 @@ class MLDPlanner(Planner):
     def _decide(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                 goal_distance: float) -> Decision:
         cfg, lim = self.config, self.limits
-        # impatient (patience.py), the layers but the evasion of the chosen move see the movers
-        # as they stand; `predicted` keeps their predictions
+        # impatient (patience.py), every layer but the chosen move's check sees the movers as
+        # they stand; that check keeps their predictions (`predicted`)
         predicted = frame
         self.patience.count(t, self._held)
         if self.patience.impatient(t):
