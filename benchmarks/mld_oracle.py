@@ -273,7 +273,8 @@ class OraclePlanner(MLDPlanner):
             point_settled=frame.point_settled & ~view.on_mover,
             dyn_centre=truth.centre[near], dyn_velocity=velocity[near],
             dyn_radius=truth.radius[near], dyn_future=future[near],
-            dyn_age=np.zeros(int(np.count_nonzero(near)), dtype=np.int64))  # (no tracks)
+            dyn_age=np.zeros(int(np.count_nonzero(near)), dtype=np.int64),  # (no tracks)
+            dyn_id=-1 - np.flatnonzero(near))  # each obstacle's own (negative) id
 
     def _see_surfaces(self, static_xy: np.ndarray) -> None:
         seen = self.twin.surface_tree.query(shapely.points(static_xy), predicate='dwithin',
@@ -310,12 +311,13 @@ class OraclePlanner(MLDPlanner):
                 v[track] = truth.velocity[obstacle]
             if self.oracle not in ('tracked_true_velocity', 'tracked_plus_missed'):
                 c[track], r[track] = truth.centre[obstacle], truth.radius[obstacle]
-        point_dynamic, age = frame.point_dynamic, frame.dyn_age
+        point_dynamic, age, ids = frame.point_dynamic, frame.dyn_age, frame.dyn_id
         if self.oracle in ('tracked_plus_missed', 'tracked_true_all', 'tracked_true_young'):
             add = np.flatnonzero(view.in_view & ~covered)
             c, v = np.vstack([c, truth.centre[add]]), np.vstack([v, truth.velocity[add]])
             r = np.concatenate([r, truth.radius[add]])
             age = np.concatenate([age, np.zeros(add.size, dtype=np.int64)])  # (no tracks)
+            ids = np.concatenate([ids, -1 - add])  # each obstacle's own (negative) id
             point_dynamic = point_dynamic.copy()
             point_dynamic[view.on[0][np.isin(view.on[1], add)]] = True
         if self.oracle == 'tracked_plus_missed':  # the tracker's own predictions kept
@@ -327,7 +329,7 @@ class OraclePlanner(MLDPlanner):
         return dataclasses.replace(
             frame, point_dynamic=point_dynamic,
             point_settled=frame.point_settled & ~point_dynamic, dyn_centre=c, dyn_velocity=v,
-            dyn_radius=r, dyn_future=future, dyn_age=age)
+            dyn_radius=r, dyn_future=future, dyn_age=age, dyn_id=ids)
 
 
 def one_run(job) -> dict:

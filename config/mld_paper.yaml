@@ -63,7 +63,8 @@ planner:
     stall_radius: 0.8  # [m] radius of the marked place
     stall_cost: 3.0  # extra cost per cell of a marked place
     replan_period: 1.0  # [s] min time between wavefront updates
-    patience: 0.0  # [s] held this long by movers: take them as they stand (0 = never)
+    patience: 3.0  # [s] held this long by movers, once some were seen making way: take them
+    # as they stand (0 = never)
     patience_hold: 6.0  # [s] how long an impatient spell lasts
     evade_horizon: 1.5  # [s] horizon of the evasive (v, omega) rollouts
     evade_trigger: 1.0  # [s] chosen move meets an obstacle this soon: evade

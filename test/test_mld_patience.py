@@ -14,14 +14,18 @@
 
 """Patience with moving obstacles: held back by their predictions, the robot takes them as is."""
 
-from mld_nav.harness import run_episode
+import math
+from types import SimpleNamespace
+
+from mld_nav.harness import limits_for, run_episode
 from mld_nav.mld.config import MLDConfig
-from mld_nav.mld.patience import Patience, reactive_frame
+from mld_nav.mld.patience import GiveWay, Patience, reactive_frame
 from mld_nav.mld.planner import MLDPlanner
 from mld_nav.planner_base import RobotLimits
 from mld_nav.types import Goal, Pose2D, Twist2D
 import numpy as np
 from sim_world.families import get_family
+from sim_world.scenario import load_scenario
 
 
 def held_for(p: Patience, t0: float, t1: float, held: bool = True) -> None:
@@ -92,10 +96,89 @@ def test_the_reactive_frame_holds_each_mover_one_prediction_step_ahead(circles_s
 
 
 def test_in_a_crowd_the_impatient_robot_arrives_where_the_patient_one_runs_out_of_time():
-    # the train split's crowd seed 1: a Jackal among 30-40 pedestrians, 36 s to cross the hall
-    spec = get_family('crowd').instantiate(1)
+    # the train split's crowd seed 5: a Jackal among 30-40 pedestrians, 36 s to cross the hall
+    spec = get_family('crowd').instantiate(5)
     assert spec.name.startswith('crowd_hard_jackal')
-    m = run_episode(spec, 'mld', planner_params={'patience': 3.0}).metrics
+    assert MLDConfig().patience == 3.0  # on by default
+    planner = MLDPlanner(limits_for(spec), seed=spec.seed)
+    m = run_episode(spec, planner).metrics
     assert m.reason == 'reached' and m.collisions == 0, m.reason
-    assert MLDConfig().patience == 0.0  # off unless asked for
-    assert run_episode(spec, 'mld').metrics.reason == 'timeout'
+    assert planner.give_way.seen  # the walkers were seen making way
+    assert run_episode(spec, 'mld', planner_params={'patience': 0.0}).metrics.reason == 'timeout'
+
+
+class Believer(GiveWay):
+    """A GiveWay that takes every mover for one that makes way."""
+
+    def observe(self, frame, xy, radius, t):
+        self.seen = True
+
+
+def test_among_random_walkers_that_never_made_way_the_robot_stays_patient():
+    # the paper's mix_4 seed 2 (25 random walkers): impatient whenever held it is hit
+    spec = load_scenario('mix_4').instantiate(2, dynamic=True)
+    planner = MLDPlanner(limits_for(spec), seed=spec.seed)
+    m = run_episode(spec, planner).metrics
+    assert m.reason == 'reached' and m.collisions == 0, m.reason
+    credulous = MLDPlanner(limits_for(spec), seed=spec.seed)
+    credulous.give_way = Believer()
+    assert run_episode(spec, credulous).metrics.reason == 'collision'
+
+
+def movers(centres, velocities, ids, radius=0.3):
+    """Return the moving-obstacle arrays of a tracker frame (what GiveWay reads)."""
+    return SimpleNamespace(dyn_centre=np.array(centres, float).reshape(-1, 2),
+                           dyn_velocity=np.array(velocities, float).reshape(-1, 2),
+                           dyn_radius=np.full(len(ids), radius), dyn_id=np.array(ids, np.int64))
+
+
+def walk(give_way, path, robot=lambda t: (0.0, 0.0), t1=2.0, ids=(7,)):
+    """Show `give_way` a mover at path(t) = (centre, velocity) every 0.1 s up to t1."""
+    for k in range(int(round(t1 / 0.1)) + 1):
+        t = 0.1 * k
+        c, v = path(t)
+        give_way.observe(movers([c], [v], ids), np.array(robot(t)), 0.3, t)
+
+
+def test_a_mover_that_keeps_its_path_at_the_standing_robot_has_not_given_way():
+    g = GiveWay()
+    walk(g, lambda t: ((3.0 - t, 0.2), (-1.0, 0.0)))  # straight at it, 0.2 m off its centre
+    assert not g.seen
+
+
+def turning(t, y0=0.0, sense=1.0):
+    """Return (centre, velocity) at t of a mover heading at the robot, turning 0.5 rad/s."""
+    a = math.pi + sense * 0.5 * t
+    return (2.5 - 0.8 * t, y0 + sense * 0.2 * t * t), (math.cos(a), math.sin(a))
+
+
+def test_a_mover_that_turns_off_its_collision_course_has_made_way():
+    # the closest approach of its straight path opens by about 1 m/s
+    g = GiveWay(movers=1)
+    walk(g, turning, t1=0.2)
+    assert not g.seen  # not yet the 0.3 s of evidence
+    walk(g, turning, t1=1.0)
+    assert g.seen
+
+
+def test_three_movers_that_made_way_are_a_crowd_one_may_have_turned_at_random():
+    g = GiveWay()
+    assert g.movers == 3
+    walk(g, turning)
+    assert not g.seen
+    for k in range(3):  # three walkers, each making way on its own side
+        for step in range(11):
+            t = 0.1 * step
+            c, v = turning(t, y0=0.05 * k, sense=(-1.0) ** k)
+            g.observe(movers([c], [v], [10 + k]), np.zeros(2), 0.3, 10.0 * (k + 1) + t)
+    assert g.seen
+
+
+def test_the_robot_driving_is_no_evidence_and_far_or_receding_movers_are_not_looked_at():
+    g = GiveWay(movers=1)
+    walk(g, turning, robot=lambda t: (0.5 * t, 0.0))  # the robot drives at 0.5 m/s
+    assert not g.seen
+    g.reset()
+    walk(g, lambda t: ((6.0, 0.1 * t * t), (-1.0, 0.2 * t)))  # 5 m off: beyond the reach
+    walk(g, lambda t: ((1.0 + t, 0.0), (1.0, 0.1 * t)))  # walking away from the robot
+    assert not g.seen

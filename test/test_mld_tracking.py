@@ -96,6 +96,7 @@ def test_a_fast_ball_is_predicted_from_its_second_scan(young_speed):
     tracker = ObstacleTracker(MLDConfig(young_speed=young_speed))
     rng = np.random.default_rng(4)
     pose = Pose2D(0.0, 0.0, 0.0)
+    ids = set()
     for k in range(3):
         t = 0.1 * k
         tracker.update(circle_scan(pose, [(2.5 - 1.2 * t, 0.4, 0.25)], 0.01, rng), pose, t)
@@ -105,9 +106,11 @@ def test_a_fast_ball_is_predicted_from_its_second_scan(young_speed):
             continue
         assert frame.dyn_centre.shape[0] == 1, k
         assert frame.dyn_age.tolist() == [k + 1], k  # its age in scans, public on the frame
+        ids.update(frame.dyn_id.tolist())  # and its id, the same from scan to scan
         assert frame.dyn_velocity[0] == pytest.approx((-1.2, 0.0), abs=0.25), k
         assert frame.dyn_future[0, 9] - frame.dyn_centre[0] == pytest.approx(
             frame.dyn_velocity[0] * 1.0)
+    assert len(ids) == 1
 
 
 def test_a_disc_sliding_past_across_the_line_of_sight_keeps_its_velocity():

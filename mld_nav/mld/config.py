@@ -117,8 +117,8 @@ class MLDConfig:
     stall_radius: float = _f(0.8, 0.05, 10.0, '[m] radius of the marked place')
     stall_cost: float = _f(3.0, 0.0, 100.0, 'extra cost per cell of a marked place')
     replan_period: float = _f(1.0, 0.0, 10.0, '[s] min time between wavefront updates')
-    patience: float = _f(0.0, 0.0, 100.0, '[s] held this long by movers: take them as they '
-                         'stand (patience.py; 0 = never; 3 among people)')
+    patience: float = _f(3.0, 0.0, 100.0, '[s] held this long by movers, once some were seen '
+                         'making way: take them as they stand (patience.py; 0 = never)')
     patience_hold: float = _f(6.0, 0.0, 100.0, '[s] how long an impatient spell lasts')
     # -- evasion and the stopping shield (our addition, evasion.py) --
     evade_horizon: float = _f(1.5, 0.2, 10.0, '[s] horizon of the evasive (v, omega) rollouts')

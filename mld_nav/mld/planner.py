@@ -37,7 +37,7 @@ from mld_nav.mld.escape import ScanMemory, surface_samples
 from mld_nav.mld.evasion import evasive_command, held_contact, shield, StaticContact
 from mld_nav.mld.geometry import clearance, segment_distance, wrap_angles
 from mld_nav.mld.latency import CommandForecast, shifted_frame
-from mld_nav.mld.patience import Patience, reactive_frame
+from mld_nav.mld.patience import GiveWay, Patience, reactive_frame
 from mld_nav.mld.perception import scan_problem
 from mld_nav.mld.priority import (build_candidates, footprint_free_distance, sweep_polygon,
                                   trajectory_penalty)
@@ -71,6 +71,7 @@ class MLDPlanner(Planner):
         self.forecast = CommandForecast(limits)
         self.patience = Patience(self.config.patience, self.config.patience_hold,
                                  self.config.stall_progress)
+        self.give_way = GiveWay()
         kernels.warm_up()  # compiled (or loaded) here, not at the first scan
         self.goal: Goal | None = None
         self.memory: ScanMemory | None = None
@@ -79,6 +80,7 @@ class MLDPlanner(Planner):
     def _clear_run(self) -> None:
         self.forecast.reset()
         self.patience.reset()
+        self.give_way.reset()
         self._last_t: float | None = None
         self._last_pose: Pose2D | None = None
         self._last_cmd = Twist2D()
@@ -174,11 +176,14 @@ class MLDPlanner(Planner):
     def _decide(self, frame: TrackFrame, pose: Pose2D, ref: Twist2D, t: float,
                 goal_distance: float) -> Decision:
         cfg, lim = self.config, self.limits
-        # impatient (patience.py), every layer but the chosen move's check sees the movers as
-        # they stand; that check keeps their predictions (`predicted`)
+        # impatient (patience.py: held `patience` s among movers seen making way), every layer
+        # but the chosen move's check sees the movers as they stand; that check keeps their
+        # predictions (`predicted`)
         predicted = frame
         self.patience.count(t, self._held)
-        if self.patience.impatient(t):
+        if cfg.patience > 0.0:
+            self.give_way.observe(frame, np.array([pose.x, pose.y]), self.limits.radius, t)
+        if self.give_way.seen and self.patience.impatient(t):
             frame = reactive_frame(frame)
         self._held = False
         centre = np.array([pose.x, pose.y])

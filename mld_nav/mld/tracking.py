@@ -31,7 +31,7 @@ below `static_speed` (hysteresis); clusters larger than `max_dynamic_extent` are
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import functools
 
 from mld_nav.mld import kernels
@@ -76,6 +76,8 @@ class TrackFrame:
     dyn_future: np.ndarray  # [m] (d, K, 2) predicted centres at `times`
     times: np.ndarray  # [s] (K,)
     dyn_age: np.ndarray  # (d,) scans since each predicted track was started (its age)
+    dyn_id: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # (d,)
+    # each predicted track's id (unique over the tracker's life)
 
 
 class ObstacleTracker:
@@ -391,7 +393,8 @@ class ObstacleTracker:
         tracks = Deferred(functools.partial(_records, np.flatnonzero(visible), future, dyn,
                                             state, self._times_list))
         return TrackFrame(points, seg, point_dynamic, point_settled, tracks, centre,
-                          self._vel[dyn], radius, future, self.times, self._age[dyn])
+                          self._vel[dyn], radius, future, self.times, self._age[dyn],
+                          self._ids[dyn])
 
     def _bodies(self, points: ScanPoints, seg: Segments, rows: np.ndarray, dyn: np.ndarray):
         """
