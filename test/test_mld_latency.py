@@ -172,7 +172,8 @@ def frame_of(centre, velocity, times=np.arange(1, 31) * 0.1):
     centre, velocity = np.asarray(centre, float), np.asarray(velocity, float)
     future = centre[:, None, :] + velocity[:, None, :] * times[None, :, None]
     return TrackFrame(None, None, np.zeros(0, bool), np.zeros(0, bool), (), centre, velocity,
-                      np.full(len(centre), 0.3), future, times, np.ones(len(centre), int))
+                      np.full(len(centre), 0.3), future, times, np.ones(len(centre), int),
+                      np.arange(len(centre)))
 
 
 def test_no_lead_or_no_tracks_leave_the_frame_as_it_is():

@@ -132,10 +132,10 @@ def movers(centres, velocities, ids, radius=0.3):
                            dyn_radius=np.full(len(ids), radius), dyn_id=np.array(ids, np.int64))
 
 
-def walk(give_way, path, robot=lambda t: (0.0, 0.0), t1=2.0, ids=(7,)):
-    """Show `give_way` a mover at path(t) = (centre, velocity) every 0.1 s up to t1."""
-    for k in range(int(round(t1 / 0.1)) + 1):
-        t = 0.1 * k
+def walk(give_way, path, robot=lambda t: (0.0, 0.0), t1=2.0, ids=(7,), t0=0.0):
+    """Show `give_way` a mover at path(t) = (centre, velocity) every 0.1 s from t0 to t1."""
+    for k in range(int(round((t1 - t0) / 0.1)) + 1):
+        t = t0 + 0.1 * k
         c, v = path(t)
         give_way.observe(movers([c], [v], ids), np.array(robot(t)), 0.3, t)
 
@@ -157,7 +157,7 @@ def test_a_mover_that_turns_off_its_collision_course_has_made_way():
     g = GiveWay(movers=1)
     walk(g, turning, t1=0.2)
     assert not g.seen  # not yet the 0.3 s of evidence
-    walk(g, turning, t1=1.0)
+    walk(g, turning, t0=0.3, t1=1.0)
     assert g.seen
 
 

@@ -36,12 +36,12 @@ stays patient.
 
 Only among movers that make way: where they keep their paths whatever the robot does
 (vehicles, swinging doors, the paper's random walkers) an impatient robot that enters their
-lanes is hit. So the robot becomes impatient only once it has seen, in this run, a mover make
-way for it (`GiveWay`): while the robot stood, a mover closing in on a collision course turned
-so that its straight path came to pass clear of the robot. A mover that keeps its velocity
-keeps its closest approach to a standing robot; one that makes way opens it. Movers that turn
-at random (the paper's walkers) sometimes pass that test too: a spurious one only lets the
-robot be impatient, the held time must still be there.
+lanes is hit. So the robot becomes impatient only once it has seen, in this run, three movers
+make way for it (`GiveWay`): while the robot stood, each closing in on a collision course
+turned so that its straight path came to pass clear of the robot. A mover that keeps its
+velocity keeps its closest approach to a standing robot; one that makes way opens it. Movers
+that turn at random (the paper's walkers) sometimes pass that test too: spurious ones only let
+the robot be impatient, the held time must still be there.
 """
 
 from __future__ import annotations
@@ -106,10 +106,10 @@ class GiveWay:
     At each scan, for every mover closing in (faster than `CLOSING_SPEED`, towards the robot)
     within `reach` [m] of the robot's body: the closest approach [m] of its straight
     constant-velocity path to the body (negative where the path runs through it). While the
-    robot stands (moves slower than `still` m/s), each
-    change of a mover's closest approach from a scan on a collision course (closest approach
-    below `course` m) to the next is summed per track with the time between the scans; a track
-    whose sum reaches `rate` m/s over at least `time` s has made way. Once `movers` tracks
+    robot stands (moves slower than `still` m/s), each change of a mover's closest approach
+    from a scan on a collision course (closest approach below `course` m) to the next is
+    summed per track with the time between the scans; a track whose sum reaches `rate` m/s
+    over at least `time` s has made way. Once `movers` tracks
     have, `seen` holds until the run is reset (one mover that turned away may have turned at
     random; three are a crowd that makes way). Defaults from the train split (crowd,
     crossing, corridor) and the paper's mix_4 (docs/mld.md, departure 34).

@@ -180,13 +180,13 @@ class MLDPlanner(Planner):
         # but the chosen move's check sees the movers as they stand; that check keeps their
         # predictions (`predicted`)
         predicted = frame
+        centre = np.array([pose.x, pose.y])
         self.patience.count(t, self._held)
         if cfg.patience > 0.0:
-            self.give_way.observe(frame, np.array([pose.x, pose.y]), self.limits.radius, t)
+            self.give_way.observe(frame, centre, lim.radius, t)
         if self.give_way.seen and self.patience.impatient(t):
             frame = reactive_frame(frame)
         self._held = False
-        centre = np.array([pose.x, pose.y])
         goal = np.array([self.goal.x, self.goal.y])
         seg = frame.segments
         static_xy = seg.xy[~frame.point_dynamic] if seg.xy.shape[0] else seg.xy

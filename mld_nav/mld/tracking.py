@@ -31,7 +31,7 @@ below `static_speed` (hysteresis); clusters larger than `max_dynamic_extent` are
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import functools
 
 from mld_nav.mld import kernels
@@ -76,8 +76,7 @@ class TrackFrame:
     dyn_future: np.ndarray  # [m] (d, K, 2) predicted centres at `times`
     times: np.ndarray  # [s] (K,)
     dyn_age: np.ndarray  # (d,) scans since each predicted track was started (its age)
-    dyn_id: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # (d,)
-    # each predicted track's id (unique over the tracker's life)
+    dyn_id: np.ndarray  # (d,) each predicted track's id (unique over the tracker's life)
 
 
 class ObstacleTracker:
