@@ -152,6 +152,7 @@ class Planner(abc.ABC):
 # name -> 'module:ClassName'; classes take (limits: RobotLimits, **params).
 PLANNERS = {
     'mld': 'mld_nav.mld.planner:MLDPlanner',
+    'mld_paper': 'mld_nav.mld.paper:PaperMLDPlanner',
     'bug2': 'mld_nav.baselines.bug2:Bug2Planner',
     'dwa': 'mld_nav.baselines.dwa:DWAPlanner',
     'vfh': 'mld_nav.baselines.vfh:VFHPlanner',

@@ -42,9 +42,9 @@ __all__ = ['make_all', 'trajectories_figure', 'summary_figure', 'comparison_figu
 
 CATEGORY_COLOURS = {'convex': '#4daf4a', 'concave': '#377eb8', 'maze': '#984ea3',
                     'narrow': '#ff7f00', 'mix': '#e41a1c'}
-PLANNER_COLOURS = {'mld': '#d62728', 'bug2': '#8c564b', 'dwa': '#1f77b4', 'vfh': '#2ca02c',
-                   'vo': '#9467bd', 'prm': '#7f7f7f', 'rrt': '#bcbd22', 'rbb': '#17becf',
-                   'gs': '#e377c2'}
+PLANNER_COLOURS = {'mld': '#d62728', 'mld_paper': '#ff9896', 'bug2': '#8c564b',
+                   'dwa': '#1f77b4', 'vfh': '#2ca02c', 'vo': '#9467bd', 'prm': '#7f7f7f',
+                   'rrt': '#bcbd22', 'rbb': '#17becf', 'gs': '#e377c2'}
 
 
 def _plt():
