@@ -65,7 +65,7 @@ planner:
     replan_period: 1.0  # [s] min time between wavefront updates
     patience: 3.0  # [s] held this long by movers, once some were seen making way: take them
     # as they stand (0 = never)
-    patience_hold: 6.0  # [s] how long an impatient spell lasts
+    patience_hold: 100.0  # [s] how long an impatient spell lasts (in most runs the rest of the run)
     evade_horizon: 1.5  # [s] horizon of the evasive (v, omega) rollouts
     evade_trigger: 1.0  # [s] chosen move meets an obstacle this soon: evade
     evade_speeds: 5  # speeds in the evasive fan (0 .. max_vel_x)

@@ -107,6 +107,20 @@ def test_in_a_crowd_the_impatient_robot_arrives_where_the_patient_one_runs_out_o
     assert run_episode(spec, 'mld', planner_params={'patience': 0.0}).metrics.reason == 'timeout'
 
 
+def test_a_spell_lasts_the_rest_of_a_crowd_crossing_where_a_short_one_runs_out_of_time():
+    # the train split's crowd seed 42: a Jackal among 20-29 pedestrians; with spells of 6 s the
+    # robot, patient again between them, waits for their predicted paths until its time is up
+    p = Patience(MLDConfig().patience, MLDConfig().patience_hold, 0.3)
+    held_for(p, 0.0, 3.0)
+    assert p.impatient(3.0) and p.impatient(90.0)  # not held since, still impatient
+    spec = get_family('crowd').instantiate(42)
+    assert spec.name.startswith('crowd_medium_jackal')
+    m = run_episode(spec, 'mld').metrics
+    assert m.reason == 'reached' and m.collisions == 0, m.reason
+    short = run_episode(spec, 'mld', planner_params={'patience_hold': 6.0}).metrics
+    assert short.reason == 'timeout'
+
+
 class Believer(GiveWay):
     """A GiveWay that takes every mover for one that makes way."""
 

@@ -119,7 +119,8 @@ class MLDConfig:
     replan_period: float = _f(1.0, 0.0, 10.0, '[s] min time between wavefront updates')
     patience: float = _f(3.0, 0.0, 100.0, '[s] held this long by movers, once some were seen '
                          'making way: take them as they stand (patience.py; 0 = never)')
-    patience_hold: float = _f(6.0, 0.0, 100.0, '[s] how long an impatient spell lasts')
+    patience_hold: float = _f(100.0, 0.0, 1000.0, '[s] how long an impatient spell lasts '
+                              '(100: in most runs the rest of the run)')
     # -- evasion and the stopping shield (our addition, evasion.py) --
     evade_horizon: float = _f(1.5, 0.2, 10.0, '[s] horizon of the evasive (v, omega) rollouts')
     evade_trigger: float = _f(1.0, 0.0, 10.0, '[s] chosen move meets an obstacle this soon: evade')
