@@ -48,8 +48,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 import math
 
-from mld_nav.baselines.common import points_in_world_frame, stop_before_step
-from mld_nav.mld.sensing_circles import circle_counts, compare_counts
+from mld_nav.baselines.common import clamp_twist, points_in_world_frame, stop_before_step
+from mld_nav.mld.sensing_circles import area_of, circle_counts, compare_counts
 from mld_nav.planner_base import Planner, RobotLimits
 from mld_nav.types import (Candidate, DebugInfo, Decision, Goal, Pose2D, Scan, StaticMap, Status,
                            TrackedObstacle, Twist2D, wrap_angle)
@@ -189,12 +189,6 @@ def off_trajectories(ends: np.ndarray, future: np.ndarray, keep: np.ndarray) -> 
     return np.all(d >= keep[None, :, None], axis=(1, 2))
 
 
-def _area(bearing: np.ndarray) -> np.ndarray:
-    """Area index 0..3 (the paper's 1..4, Fig. 5) of world bearings [rad]."""
-    b = np.asarray(bearing, dtype=float)
-    return np.select([b >= 0.5 * math.pi, b >= 0.0, b >= -0.5 * math.pi], [1, 0, 3], 2)
-
-
 class PaperMLDPlanner(Planner):
     """The MLD planner as written in the paper (docs/mld_paper.md): sensing circles decide."""
 
@@ -235,9 +229,7 @@ class PaperMLDPlanner(Planner):
         xy = xy[np.hypot(*(xy - centre).T) <= cfg.sensing_radius]  # sensor reading: R4
         obstacles = split_obstacles(xy, cfg.segment_gap)
         before, self._before = self._before, (xy, obstacles, t)
-        dt = t - before[2] if before is not None else 0.0
-        if before is None or not dt > 0.0:
-            before = (xy, obstacles, t)  # the first iteration: nothing to compare with
+        dt = t - before[2] if before is not None else 0.0  # 0: nothing to compare with
         dyn, vel, away = self._classify(before, obstacles, xy, centre, dt)
         period = dt if dt > 0.0 else lim.control_period  # T, the sample time
         future = predict_trajectories(obstacles.centroid[dyn], vel[dyn], period,
@@ -254,7 +246,7 @@ class PaperMLDPlanner(Planner):
         ends = next_positions(centre, headings, steps)
         free = way_clear(centre, ends, xy, keep)
         off = off_trajectories(ends, future, obstacles.radius[dyn] + keep)
-        forbidden = np.isin(_area(headings), away)
+        forbidden = np.isin(area_of(headings), away)
         admissible = free & off & ~forbidden
         dist = np.hypot(*(ends - goal).T)  # eq. 15
         score = np.where(admissible, dist, np.inf)
@@ -281,9 +273,8 @@ class PaperMLDPlanner(Planner):
         turn on the spot to phi_i, then a straight run.
         """
         error = wrap_angle(error)
-        omega = max(-self.limits.max_omega, min(self.limits.max_omega, HEADING_GAIN * error))
         v = speed if abs(error) <= self.config.aligned else 0.0
-        return Twist2D(float(v), float(omega))
+        return clamp_twist(v, HEADING_GAIN * error, self.limits)
 
     def _classify(self, before, obstacles: Obstacles, xy: np.ndarray, centre: np.ndarray,
                   dt: float):
@@ -310,12 +301,12 @@ class PaperMLDPlanner(Planner):
                                          self.limits.max_v * dt + cfg.segment_gap)
         bearing = np.arctan2(*(obstacles.centroid - centre).T[::-1])
         large = 2.0 * obstacles.radius > cfg.large_extent
-        in_changed = np.isin(_area(bearing), changed)
+        in_changed = np.isin(area_of(bearing), changed)
         moved = np.hypot(*vel.T) * dt > cfg.moved
         dyn = in_changed & found & moved & ~large
         vel[~dyn] = 0.0
         grew = (reading.counts - reading.previous)[:, changed].sum(axis=0) > 0
-        large_areas = np.unique(_area(bearing[large & in_changed]))
+        large_areas = np.unique(area_of(bearing[large & in_changed]))
         away = changed[grew & np.isin(changed, large_areas)]
         return dyn, vel, away
 

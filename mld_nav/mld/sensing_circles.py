@@ -33,7 +33,7 @@ import math
 from mld_nav.mld import kernels
 import numpy as np
 
-__all__ = ['CircleReading', 'circle_counts', 'compare_counts']
+__all__ = ['CircleReading', 'area_of', 'circle_counts', 'compare_counts']
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,14 +63,22 @@ def circle_counts(xy: np.ndarray, centre: tuple[float, float], radii, samples: i
                                  _area_of_sample(samples))
 
 
+def area_of(bearing) -> np.ndarray:
+    """
+    Return the area index 0..3 (the paper's areas 1..4, Fig. 5) of world bearings [rad].
+
+    Area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0) deg.
+    """
+    b = np.asarray(bearing, dtype=float)
+    return np.select([b >= 0.5 * math.pi, b >= 0.0, b >= -0.5 * math.pi], [1, 0, 3], 2)
+
+
 @functools.lru_cache(maxsize=8)
 def _area_of_sample(samples: int) -> np.ndarray:
     """Return (samples, 4) 0/1: sample k lies in area q (its bearing psi_k, paper Fig. 5)."""
     width = 2.0 * math.pi / samples
     psi = -math.pi + (np.arange(samples) + 0.5) * width
-    # area 1 = [0, 90), 2 = [90, 180), 3 = [-180, -90), 4 = [-90, 0)
-    area = np.select([psi >= math.pi / 2, psi >= 0.0, psi >= -math.pi / 2], [1, 0, 3], 2)
-    out = (area[:, None] == np.arange(4)[None, :]).astype(np.int64)
+    out = (area_of(psi)[:, None] == np.arange(4)[None, :]).astype(np.int64)
     out.flags.writeable = False
     return out
 
